@@ -135,6 +135,14 @@ class Grasp:
         """A copy with some fields changed (validated again)."""
         return dataclasses.replace(self, **changes)
 
+    def _replace_checked_arrays(self, **arrays: FloatArray) -> Grasp:
+        """A copy with fields replaced by arrays the caller has already validated (hot path)."""
+        new = object.__new__(Grasp)
+        new.__dict__.update(self.__dict__)
+        for name, value in arrays.items():
+            new.__dict__[name] = _frozen(value)
+        return new
+
     # -- derived quantities ---------------------------------------------------------------
     @property
     def n(self) -> int:

@@ -270,26 +270,50 @@ def analyze_stability(points: Any, forces: Any, *, planar: bool = False, tol: fl
         _check_planar(p, tol)
     if p.ndim == 3:
         return _analyze_batch(p, f, planar=planar, tol=tol, want_eig=eigenvalues)
-    M = _moment_matrix(p, f)
-    L, S, V = _invariants(M)
-    scale = float(_scale(p, f))
+    return single_report(p, f, planar=planar, tol=tol)
+
+
+def _invariants3(m: list[list[float]]) -> tuple[float, float, float]:
+    """:func:`_invariants` of one 3×3 matrix given as nested lists (fast for a single grasp)."""
+    (m00, m01, m02), (m10, m11, m12), (m20, m21, m22) = m
+    L = m00 + m11 + m22
+    S = (m00 * m11 - m01 * m10) + (m00 * m22 - m02 * m20) + (m11 * m22 - m12 * m21)
+    V = m00 * (m11 * m22 - m12 * m21) - m01 * (m10 * m22 - m12 * m20) + m02 * (m10 * m21 - m11 * m20)
+    return L, S, V
+
+
+def single_report(p: FloatArray, f: FloatArray, *, planar: bool = False, tol: float = 1e-9,
+                  M: FloatArray | None = None,
+                  eig: tuple[FloatArray, FloatArray] | None = None) -> StabilityReport:
+    """:func:`analyze_stability` of one (n, 3) pair without input checks (for the hot paths).
+
+    ``M`` (= pᵀf) and ``eig`` (= eigh of sym K) may be passed when the caller has them.
+    """
+    if M is None:
+        M = p.T @ f
+    m = M.tolist()
+    L, S, V = _invariants3(m)
+    scale = float(np.sqrt(np.einsum("ij,ij->i", p, p)) @ np.sqrt(np.einsum("ij,ij->i", f, f)))
     delta = tol * scale
-    Ls, Ss, Vs = _sym_invariants(M)
-    K = L * np.eye(3) - M
-    symK = 0.5 * (K + K.T)
-    w, U = np.linalg.eigh(symK)
-    moment = np.array([M[1, 2] - M[2, 1], M[2, 0] - M[0, 2], M[0, 1] - M[1, 0]])
-    asym = 0.5 * float(np.linalg.norm(moment))
+    if eig is None:
+        symK = -0.5 * (M + M.T)
+        symK[0, 0] += L
+        symK[1, 1] += L
+        symK[2, 2] += L
+        eig = np.linalg.eigh(symK)
+    w, U = eig
+    mx, my, mz = m[1][2] - m[2][1], m[2][0] - m[0][2], m[0][1] - m[1][0]
+    asym = 0.5 * (mx * mx + my * my + mz * mz) ** 0.5
     if planar:
-        stable = bool(L >= -delta)
-        margin = float(L)
+        stable = L >= -delta
+        margin = L
     else:
-        stable = bool(_shifted_lsv_verdict(Ls, Ss, Vs, delta))
+        ms = [[0.5 * (m[i][j] + m[j][i]) for j in range(3)] for i in range(3)]
+        stable = bool(_shifted_lsv_verdict(*_invariants3(ms), delta))
         margin = float(w[0])
     return StabilityReport(
-        L=float(L), S=float(S), V=float(V), eigenvalues=w, eigenvectors=U, margin=margin,
-        stable=stable, asymmetry=asym, in_equilibrium=bool(asym <= delta), scale=scale,
-        planar=planar, tol=tol,
+        L=L, S=S, V=V, eigenvalues=w, eigenvectors=U, margin=margin, stable=bool(stable),
+        asymmetry=asym, in_equilibrium=bool(asym <= delta), scale=scale, planar=planar, tol=tol,
     )
 
 

@@ -1,0 +1,128 @@
+r"""``objective="margin"``: the most stable admissible forces (private module).
+
+Maximise t subject to :math:`\operatorname{sym} K(f) \succeq t I`, equilibrium, the inner friction
+pyramids and the normal-force bounds. The LMI is again imposed by cuts
+:math:`v^T K(f) v - t \ge 0` (Kelley's method), with the trace row :math:`2L - 3t \ge 0`
+(planar: :math:`L - t \ge 0`, exact). A small proximal term
+:math:`\tfrac{\epsilon}{2}(|f - f_{ref}|^2/F^2 + t^2/(RF)^2)`, ε = 1e-8, makes the solution unique; F
+is the largest finite f_max and R the grasp's reach, so the answer is within a relative 1e-8 of the
+true maximum. A finite ``f_max`` is required: otherwise scaling the forces up raises the margin
+without bound.
+"""
+
+from __future__ import annotations
+
+import time
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+
+from ._assembly import Layout, reference_forces
+from ._diagnosis import diagnose
+from .errors import GraspError, InfeasibleGraspError, SolverError
+from .forceplan import ForcePlan
+
+if TYPE_CHECKING:
+    from .planner import ForcePlanner
+
+_EPS = 1e-8
+
+
+def solve_max_margin(planner: ForcePlanner, *, t0: float, reference: Any,
+                     strict: bool) -> ForcePlan:
+    """Solve the max-margin problem for the planner's current grasp (fresh QP per call)."""
+    from .planner import _make_plan, _sym_stiffness
+    from .qp import make_backend
+    from .stability import single_report
+
+    g = planner.grasp
+    finite = np.isfinite(g.f_max)
+    if not np.all(finite):
+        raise GraspError("f_max: objective='margin' needs a finite f_max at every contact "
+                         "(otherwise the margin grows without bound)", argument="f_max",
+                         expected="finite values", received="inf")
+    base = Layout(g, planner.facets, planner.planar, capacity=0)
+    n = g.n
+    nx = 3 * n + 1
+    cap = planner.max_cuts + 1
+    rows = base.row_L
+    m = rows + 1 + (0 if planner.planar else cap)
+    A = np.zeros((m, nx))
+    A[:rows, :-1] = base.A[:rows]
+    lower = np.full(m, -np.inf)
+    upper = np.full(m, np.inf)
+    lower[:rows], upper[:rows] = base.lower[:rows], base.upper[:rows]
+    eq = np.zeros(m, dtype=bool)
+    eq[: base.r] = True
+    p = g.points
+    F = float(np.max(g.f_max))
+    R = max(float(np.linalg.norm(p, axis=1).max()), 1e-12)
+    trace_row = np.concatenate([p.ravel() * (1.0 if planner.planar else 2.0),
+                                [-1.0 if planner.planar else -3.0]])
+    A[rows] = trace_row / np.linalg.norm(trace_row)
+    lower[rows] = 0.0
+    H = np.diag(np.concatenate([np.full(3 * n, _EPS / F**2), [_EPS / (R * F) ** 2]]))
+    q = np.zeros(nx)
+    f_ref = reference_forces(reference, g)
+    if f_ref is not None:
+        q[:-1] = -_EPS / F**2 * f_ref
+    q[-1] = -1.0
+    backend = make_backend(planner.solver)
+    backend.setup(H, q, A, lower, upper, eq)
+    iterations, cuts = 0, 0
+    known = None
+    status_qp, x = ("infeasible", None) if not base.wrench_ok else backend.solve()
+    iterations += 1
+    converged = True
+    while status_qp == "optimal" and x is not None and not planner.planar:
+        Fc = x[:-1].reshape(n, 3)
+        M, sym_k, sigma = _sym_stiffness(p, Fc)
+        w, U = np.linalg.eigh(sym_k)
+        known = (x, M, (w, U))
+        if w[0] >= x[-1] - planner.tol * sigma:
+            break
+        if cuts >= cap:
+            converged = False
+            break
+        v = U[:, 0]
+        c = p - np.outer(p @ v, v)
+        row = np.concatenate([c.ravel(), [-1.0]])
+        A[rows + 1 + cuts] = row / np.linalg.norm(row)
+        lower[rows + 1 + cuts] = 0.0
+        cuts += 1
+        backend.update(A=A, lower=lower)
+        status_qp, x_new = backend.solve()
+        iterations += 1
+        if status_qp == "optimal" and x_new is not None:
+            x = x_new
+    if status_qp == "failed":
+        raise SolverError(f"{planner.solver} failed on the max-margin QP")
+    binding: tuple[str, ...] = ()
+    if status_qp == "infeasible" or x is None:
+        d = diagnose(g, planner.facets)
+        forces, status, message, binding = d.forces.reshape(n, 3), "infeasible", d.message, \
+            d.binding
+        report = single_report(p, forces, planar=planner.planar, tol=planner.tol)
+    else:
+        forces = x[:-1].reshape(n, 3).copy()
+        if known is not None and known[0] is x:
+            report = single_report(p, forces, planar=planner.planar, tol=planner.tol,
+                                   M=known[1], eig=known[2])
+        else:
+            report = single_report(p, forces, planar=planner.planar, tol=planner.tol)
+        if report.stable:
+            status, message = "stable", (f"most stable admissible forces: λ_min(sym K) = "
+                                         f"{report.margin:.4g} N·m/rad")
+        else:
+            status, message = "unstable", (
+                f"no stable force distribution exists inside the friction cones and bounds: the "
+                f"best reachable λ_min is {report.margin:.4g} N·m/rad — stabilise with finger "
+                f"stiffness (handctrl.gain_bounds)")
+        if not converged:
+            message += f" (cut loop stopped after {cap} cuts)"
+    plan = _make_plan(g, base, forces, status, message, report, iterations, cuts,
+                      time.perf_counter() - t0, planner.solver, 0.0, binding, converged,
+                      planner.planar)
+    if strict and status == "infeasible":
+        raise InfeasibleGraspError(message, problem=g, plan=plan, binding=binding)
+    return plan
