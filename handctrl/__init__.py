@@ -27,6 +27,9 @@ from .geometry import (
     skew,
     tangent_basis,
 )
+from .forceplan import ForcePlan, PlanCheck
+from .grasp import Grasp
+from .planner import ForcePlanner, plan_forces
 from .stability import (
     LSV,
     BatchStabilityReport,
@@ -44,9 +47,13 @@ __all__ = [
     "LSV",
     "BatchStabilityReport",
     "ConfigError",
+    "ForcePlan",
+    "ForcePlanner",
+    "Grasp",
     "GraspError",
     "HandctrlError",
     "InfeasibleGraspError",
+    "PlanCheck",
     "ReachError",
     "SolverError",
     "StabilityReport",
@@ -60,6 +67,7 @@ __all__ = [
     "lsv",
     "modified_forces",
     "normal_tangential",
+    "plan_forces",
     "skew",
     "stiffness_center",
     "stiffness_tensor",

@@ -3,9 +3,10 @@ r"""``objective="margin"``: the most stable admissible forces (private module).
 Maximise t subject to :math:`\operatorname{sym} K(f) \succeq t I`, equilibrium, the inner friction
 pyramids and the normal-force bounds. The LMI is again imposed by cuts
 :math:`v^T K(f) v - t \ge 0` (Kelley's method), with the trace row :math:`2L - 3t \ge 0`
-(planar: :math:`L - t \ge 0`, exact). A small proximal term
-:math:`\tfrac{\epsilon}{2}(|f - f_{ref}|^2/F^2 + t^2/(RF)^2)`, ε = 1e-8, makes the solution unique; F
-is the largest finite f_max and R the grasp's reach, so the answer is within a relative 1e-8 of the
+(planar: :math:`L - t \ge 0`, exact). The QP is solved in the scaled
+variables f/F and t/(RF) (F the largest f_max, R the grasp's reach), where a small proximal term
+:math:`\tfrac{\epsilon}{2}(|f - f_{ref}|^2/F^2 + t^2/(RF)^2)`, ε = 1e-6, makes the solution unique
+and the active-set iterations well conditioned; the margin found is within about ε·RF of the
 true maximum. A finite ``f_max`` is required: otherwise scaling the forces up raises the margin
 without bound.
 """
@@ -25,7 +26,7 @@ from .forceplan import ForcePlan
 if TYPE_CHECKING:
     from .planner import ForcePlanner
 
-_EPS = 1e-8
+_EPS = 1e-6
 
 
 def solve_max_margin(planner: ForcePlanner, *, t0: float, reference: Any,
@@ -61,17 +62,27 @@ def solve_max_margin(planner: ForcePlanner, *, t0: float, reference: Any,
                                 [-1.0 if planner.planar else -3.0]])
     A[rows] = trace_row / np.linalg.norm(trace_row)
     lower[rows] = 0.0
-    H = np.diag(np.concatenate([np.full(3 * n, _EPS / F**2), [_EPS / (R * F) ** 2]]))
+    # Solve in scaled variables z = x / D, D = (F, ..., F, R F): all of order one.
+    D = np.concatenate([np.full(3 * n, F), [R * F]])
+    A_rows = rows + 1  # the rows filled so far; the cut rows are scaled as they come
+    A[:A_rows] *= D
+    row_scale = np.linalg.norm(A[:A_rows], axis=1)
+    row_scale[row_scale == 0.0] = 1.0
+    A[:A_rows] /= row_scale[:, None]
+    lower[:A_rows] /= row_scale
+    upper[:A_rows] /= row_scale
+    H = _EPS * np.eye(nx)
     q = np.zeros(nx)
     f_ref = reference_forces(reference, g)
     if f_ref is not None:
-        q[:-1] = -_EPS / F**2 * f_ref
+        q[:-1] = -_EPS * f_ref / F
     q[-1] = -1.0
     backend = make_backend(planner.solver)
     backend.setup(H, q, A, lower, upper, eq)
     iterations, cuts = 0, 0
     known = None
-    status_qp, x = ("infeasible", None) if not base.wrench_ok else backend.solve()
+    status_qp, z = ("infeasible", None) if not base.wrench_ok else backend.solve()
+    x = None if z is None else z * D
     iterations += 1
     converged = True
     while status_qp == "optimal" and x is not None and not planner.planar:
@@ -86,15 +97,15 @@ def solve_max_margin(planner: ForcePlanner, *, t0: float, reference: Any,
             break
         v = U[:, 0]
         c = p - np.outer(p @ v, v)
-        row = np.concatenate([c.ravel(), [-1.0]])
+        row = np.concatenate([c.ravel(), [-1.0]]) * D
         A[rows + 1 + cuts] = row / np.linalg.norm(row)
         lower[rows + 1 + cuts] = 0.0
         cuts += 1
         backend.update(A=A, lower=lower)
-        status_qp, x_new = backend.solve()
+        status_qp, z = backend.solve()
         iterations += 1
-        if status_qp == "optimal" and x_new is not None:
-            x = x_new
+        if status_qp == "optimal" and z is not None:
+            x = z * D
     if status_qp == "failed":
         raise SolverError(f"{planner.solver} failed on the max-margin QP")
     binding: tuple[str, ...] = ()

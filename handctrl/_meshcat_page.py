@@ -141,17 +141,16 @@ def _meshcat_js() -> str:
 _STYLE = """
 body { margin: 0; font-family: system-ui, -apple-system, "Segoe UI", sans-serif; }
 #meshcat-pane { width: 100vw; height: 100vh; overflow: hidden; }
-#handctrl-overlay { position: absolute; left: 12px; top: 12px; max-width: 60vw;
-  pointer-events: none; }
-#handctrl-status { display: inline-block; padding: 6px 12px; border-radius: 6px;
-  font-size: 18px; font-weight: 600; color: #fff; background: #555; }
+#handctrl-status { position: absolute; left: 12px; top: 12px; max-width: 70vw;
+  padding: 5px 12px; border-radius: 6px; font-size: 17px; font-weight: 600; color: #fff;
+  background: #555; pointer-events: none; }
 #handctrl-status.handctrl-stable { background: #2b8a3e; }
 #handctrl-status.handctrl-stabilized { background: #1c6fc2; }
 #handctrl-status.handctrl-unstable { background: #c92a2a; }
-#handctrl-status.handctrl-info { background: #555; }
-#handctrl-legend { margin-top: 6px; padding: 4px 8px; border-radius: 4px; font-size: 13px;
-  color: #222; background: rgba(255, 255, 255, 0.8); }
-#handctrl-legend div { margin: 2px 0; }
+#handctrl-legend { position: absolute; left: 12px; bottom: 12px; max-width: 70vw;
+  padding: 4px 8px; border-radius: 4px; font-size: 12px; color: #222;
+  background: rgba(255, 255, 255, 0.75); pointer-events: none; }
+#handctrl-legend div { margin: 1px 0; }
 """
 
 
@@ -169,7 +168,7 @@ def render_page(commands: list[bytes], *, title: str = "handctrl", status: str =
         status_div = (f'<div id="handctrl-status" class="handctrl-{html.escape(status_kind)}">'
                       f"{html.escape(status)}</div>") if status else ""
         legend_div = f'<div id="handctrl-legend">{lines}</div>' if legend else ""
-        overlay = f'<div id="handctrl-overlay">{status_div}{legend_div}</div>'
+        overlay = status_div + legend_div
     return f"""<!DOCTYPE html>
 <html>
 <head>

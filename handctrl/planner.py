@@ -66,7 +66,7 @@ class ForcePlanner:
 
     def __init__(self, grasp: Grasp, *, facets: int = 8, solver: str = "daqp",
                  planar: bool = False, max_cuts: int = 60, cut_capacity: int = 32,
-                 cut_aim: float = 1e-5, tol: float = 1e-9) -> None:
+                 cut_aim: float = 1e-7, tol: float = 1e-9) -> None:
         if not isinstance(facets, (int, np.integer)) or facets < 3:
             raise GraspError(f"facets: expected an integer >= 3, got {facets!r}",
                              argument="facets", expected="integer >= 3", received=repr(facets))

@@ -47,8 +47,12 @@ def _unit_direction(direction: Any) -> FloatArray:
     d = as_vector3("direction", direction)
     norm = float(np.linalg.norm(d))
     if norm == 0.0:
-        raise GraspError("direction: expected a non-zero vector", argument="direction",
-                         expected="non-zero 3-vector", received="zero vector")
+        raise GraspError(
+            "direction: expected a non-zero vector",
+            argument="direction",
+            expected="non-zero 3-vector",
+            received="zero vector",
+        )
     return d / norm
 
 
@@ -97,10 +101,12 @@ class Sphere(Shape):
     density: float = 1000.0
 
     def __post_init__(self) -> None:
-        object.__setattr__(self, "radius", as_scalar("radius", self.radius, minimum=0.0,
-                                                     strict=True))
-        object.__setattr__(self, "density", as_scalar("density", self.density, minimum=0.0,
-                                                      strict=True))
+        object.__setattr__(
+            self, "radius", as_scalar("radius", self.radius, minimum=0.0, strict=True)
+        )
+        object.__setattr__(
+            self, "density", as_scalar("density", self.density, minimum=0.0, strict=True)
+        )
 
     @classmethod
     def with_mass(cls, radius: float, mass: float) -> Sphere:
@@ -125,8 +131,12 @@ class Sphere(Shape):
         p = as_vectors("points", points)
         norms = np.linalg.norm(p, axis=1)
         if np.any(norms == 0.0):
-            raise GraspError("points: the centre of a sphere has no normal", argument="points",
-                             expected="points on the surface", received="the centre")
+            raise GraspError(
+                "points: the centre of a sphere has no normal",
+                argument="points",
+                expected="points on the surface",
+                received="the centre",
+            )
         return -p / norms[:, None]
 
     def signed_distance(self, points: Any) -> FloatArray:
@@ -190,8 +200,12 @@ class Box(Shape):
     def __post_init__(self) -> None:
         size = as_vector3("size", self.size)
         if np.any(size <= 0.0):
-            raise GraspError(f"size: expected three positive edge lengths, got {size.tolist()}",
-                             argument="size", expected="(3,) > 0", received=str(size.tolist()))
+            raise GraspError(
+                f"size: expected three positive edge lengths, got {size.tolist()}",
+                argument="size",
+                expected="(3,) > 0",
+                received=str(size.tolist()),
+            )
         object.__setattr__(self, "size", (float(size[0]), float(size[1]), float(size[2])))
         object.__setattr__(self, "density", _positive("density", self.density))
 
@@ -230,8 +244,12 @@ class Box(Shape):
         k = np.argmax(q, axis=1)
         rows = np.arange(p.shape[0])
         if np.any(q[rows, k] == 0.0):
-            raise GraspError("points: the centre of a box has no normal", argument="points",
-                             expected="points on the surface", received="the centre")
+            raise GraspError(
+                "points: the centre of a box has no normal",
+                argument="points",
+                expected="points on the surface",
+                received="the centre",
+            )
         out = np.zeros_like(p)
         out[rows, k] = -np.sign(p[rows, k])
         return out
@@ -245,17 +263,27 @@ class Box(Shape):
 
     def mesh(self, resolution: int = 32) -> tuple[FloatArray, np.ndarray]:
         """The 8 corners and 12 triangles of the box (``resolution`` is not used)."""
-        corners = np.array([[x, y, z] for x in (-1, 1) for y in (-1, 1) for z in (-1, 1)],
-                           dtype=np.float64)
+        corners = np.array(
+            [[x, y, z] for x in (-1, 1) for y in (-1, 1) for z in (-1, 1)], dtype=np.float64
+        )
         # vertex index = 4*ix + 2*iy + iz with i = 0 for -, 1 for +
-        faces = np.array([
-            [0, 1, 3], [0, 3, 2],  # x = -
-            [4, 6, 7], [4, 7, 5],  # x = +
-            [0, 4, 5], [0, 5, 1],  # y = -
-            [2, 3, 7], [2, 7, 6],  # y = +
-            [0, 2, 6], [0, 6, 4],  # z = -
-            [1, 5, 7], [1, 7, 3],  # z = +
-        ], dtype=np.int64)
+        faces = np.array(
+            [
+                [0, 1, 3],
+                [0, 3, 2],  # x = -
+                [4, 6, 7],
+                [4, 7, 5],  # x = +
+                [0, 4, 5],
+                [0, 5, 1],  # y = -
+                [2, 3, 7],
+                [2, 7, 6],  # y = +
+                [0, 2, 6],
+                [0, 6, 4],  # z = -
+                [1, 5, 7],
+                [1, 7, 3],  # z = +
+            ],
+            dtype=np.int64,
+        )
         return corners * self.half, faces
 
 
@@ -296,8 +324,7 @@ def _gauge(x: Any, y: Any, a: float, b: float, m: float) -> FloatArray:
     return np.asarray(top * ((u / safe) ** m + (v / safe) ** m) ** (1.0 / m))
 
 
-def _section_gradient(x: FloatArray, y: FloatArray, a: float, b: float,
-                      m: float) -> FloatArray:
+def _section_gradient(x: FloatArray, y: FloatArray, a: float, b: float, m: float) -> FloatArray:
     r"""A positive multiple of :math:`\nabla((|x|/a)^m + (|y|/b)^m)`, (k, 2), finite everywhere.
 
     For m ≥ 1 the gradient divided by ``top^(m-1)``; for m < 1 (concave, cusps on the axes) the
@@ -362,9 +389,12 @@ class _SuperellipseSolid(Shape):
         if bad.size:
             i = int(bad[0])
             where = "the axis" if np.all(p[i, :2] == 0.0) else "a cusp of the concave (m < 1) curve"
-            raise GraspError(f"points: row {i} lies on {where}, where the side wall has no normal",
-                             argument="points", expected="points with a defined normal",
-                             received=f"{p[i].tolist()}")
+            raise GraspError(
+                f"points: row {i} lies on {where}, where the side wall has no normal",
+                argument="points",
+                expected="points with a defined normal",
+                received=f"{p[i].tolist()}",
+            )
         out = np.zeros_like(p)
         out[:, :2] = -g / norms[:, None]
         return out
@@ -383,8 +413,11 @@ class _SuperellipseSolid(Shape):
         except GraspError:
             raise GraspError(
                 f"direction: the ray along {d.tolist()} meets a cusp of the concave (m < 1) "
-                "curve, where the surface has no normal", argument="direction",
-                expected="a direction off the axes", received=str(d.tolist())) from None
+                "curve, where the surface has no normal",
+                argument="direction",
+                expected="a direction off the axes",
+                received=str(d.tolist()),
+            ) from None
         return point, normal
 
     def signed_distance(self, points: Any) -> FloatArray:
@@ -409,8 +442,9 @@ class _SuperellipseSolid(Shape):
         c[np.abs(c) < 1e-15] = 0.0
         s[np.abs(s) < 1e-15] = 0.0
         e = 2.0 / self.m
-        return np.stack([self.a * np.sign(c) * np.abs(c) ** e,
-                         self.b * np.sign(s) * np.abs(s) ** e], axis=-1)
+        return np.stack(
+            [self.a * np.sign(c) * np.abs(c) ** e, self.b * np.sign(s) * np.abs(s) ** e], axis=-1
+        )
 
     def mesh(self, resolution: int = 64) -> tuple[FloatArray, np.ndarray]:
         """The extruded cross-section: side wall, and caps as fans from the axis (star-shaped)."""
@@ -486,8 +520,12 @@ class Cylinder(_SuperellipseSolid):
         cap = np.abs(p[:, 2]) / (0.5 * self.height)
         side = gauge >= cap
         if np.any((gauge == 0.0) & (cap == 0.0)):
-            raise GraspError("points: the centre of a cylinder has no normal", argument="points",
-                             expected="points on the surface", received="the centre")
+            raise GraspError(
+                "points: the centre of a cylinder has no normal",
+                argument="points",
+                expected="points on the surface",
+                received="the centre",
+            )
         out = np.zeros_like(p)
         out[~side, 2] = -np.sign(p[~side, 2])
         if np.any(side):
@@ -601,8 +639,9 @@ class SuperEllipse(_SuperellipseSolid):
         object.__setattr__(self, "thickness", _positive("thickness", t))
 
     @classmethod
-    def with_mass(cls, a: float, b: float, m: float, mass: float,
-                  thickness: float | None = None) -> SuperEllipse:
+    def with_mass(
+        cls, a: float, b: float, m: float, mass: float, thickness: float | None = None
+    ) -> SuperEllipse:
         """A superellipse plate of the given semi-axes [m] and mass [kg]."""
         shape = cls(a, b, m, thickness)
         return cls(a, b, m, shape.thickness, _positive("mass", mass) / shape.volume)
@@ -622,8 +661,9 @@ class SuperEllipse(_SuperellipseSolid):
             return None
         return float(np.arctan((self.a / self.b) ** (self.m / (2.0 - self.m))))
 
-    def contacts(self, psi: float, *, fn: float | None = None,
-                 ft: float | None = None) -> SuperEllipseContacts:
+    def contacts(
+        self, psi: float, *, fn: float | None = None, ft: float | None = None
+    ) -> SuperEllipseContacts:
         r"""The symmetric four-finger placement at grasping angle ψ (eqs. 48–52).
 
         Parameters
@@ -641,8 +681,12 @@ class SuperEllipse(_SuperellipseSolid):
         """
         angle = as_scalar("psi", psi)
         if not 0.0 <= angle <= 0.5 * np.pi:
-            raise GraspError(f"psi: expected a grasping angle in [0, pi/2], got {angle:g}",
-                             argument="psi", expected="0 <= psi <= pi/2", received=f"{angle:g}")
+            raise GraspError(
+                f"psi: expected a grasping angle in [0, pi/2], got {angle:g}",
+                argument="psi",
+                expected="0 <= psi <= pi/2",
+                received=f"{angle:g}",
+            )
         points, normals, tangents, lam = _placement(self.a, self.b, self.m, angle)
         forces = None
         f_n = f_t = None
@@ -650,9 +694,16 @@ class SuperEllipse(_SuperellipseSolid):
             f_n = 0.0 if fn is None else as_scalar("fn", fn)
             f_t = 0.0 if ft is None else as_scalar("ft", ft)
             forces = _read_only(f_n * normals + f_t * tangents)  # eq. 52
-        return SuperEllipseContacts(psi=angle, points=_read_only(points),
-                                    normals=_read_only(normals), tangents=_read_only(tangents),
-                                    lam=float(lam), fn=f_n, ft=f_t, forces=forces)
+        return SuperEllipseContacts(
+            psi=angle,
+            points=_read_only(points),
+            normals=_read_only(normals),
+            tangents=_read_only(tangents),
+            lam=float(lam),
+            fn=f_n,
+            ft=f_t,
+            forces=forces,
+        )
 
     def surface_point(self, direction: Any) -> tuple[FloatArray, FloatArray]:
         """The rim point on the in-plane ray along ``direction`` (|d_z| ≤ 1e-9|d|), its normal."""
@@ -660,8 +711,11 @@ class SuperEllipse(_SuperellipseSolid):
         if abs(d[2]) > 1e-9:
             raise GraspError(
                 f"direction: the planar SuperEllipse expects an in-plane direction (z = 0), got "
-                f"{d.tolist()}; use Cylinder for 3-D directions", argument="direction",
-                expected="z = 0", received=str(d.tolist()))
+                f"{d.tolist()}; use Cylinder for 3-D directions",
+                argument="direction",
+                expected="z = 0",
+                received=str(d.tolist()),
+            )
         d = np.array([d[0], d[1], 0.0])
         return self._side_point(d / np.linalg.norm(d))
 
