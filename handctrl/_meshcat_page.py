@@ -154,8 +154,14 @@ body { margin: 0; font-family: system-ui, -apple-system, "Segoe UI", sans-serif;
 """
 
 
-def render_page(commands: list[bytes], *, title: str = "handctrl", status: str = "",
-                status_kind: str = "info", legend: tuple[str, ...] = ()) -> str:
+def render_page(
+    commands: list[bytes],
+    *,
+    title: str = "handctrl",
+    status: str = "",
+    status_kind: str = "info",
+    legend: tuple[str, ...] = (),
+) -> str:
     """A self-contained HTML page that rebuilds the scene from ``commands`` (msgpack blobs).
 
     ``status`` and ``legend`` are plain text (escaped here); ``status_kind`` selects the colour of
@@ -165,8 +171,14 @@ def render_page(commands: list[bytes], *, title: str = "handctrl", status: str =
     overlay = ""
     if status or legend:
         lines = "".join(f"<div>{html.escape(line)}</div>" for line in legend)
-        status_div = (f'<div id="handctrl-status" class="handctrl-{html.escape(status_kind)}">'
-                      f"{html.escape(status)}</div>") if status else ""
+        status_div = (
+            (
+                f'<div id="handctrl-status" class="handctrl-{html.escape(status_kind)}">'
+                f"{html.escape(status)}</div>"
+            )
+            if status
+            else ""
+        )
         legend_div = f'<div id="handctrl-legend">{lines}</div>' if legend else ""
         overlay = status_div + legend_div
     return f"""<!DOCTYPE html>

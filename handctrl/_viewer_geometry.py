@@ -23,8 +23,8 @@ __all__ = [
     "YELLOW",
     "as_transform",
     "as_transforms",
-    "cone_outline",
     "cone_mesh",
+    "cone_outline",
     "cylinder_mesh",
     "frame_z_to",
     "length_label",
@@ -46,8 +46,12 @@ def as_transform(name: str, value: Any) -> FloatArray:
     """A 4×4 rigid transform (rotation with det +1, last row [0 0 0 1]), or a GraspError."""
     T = as_float_array(name, value)
     if T.shape != (4, 4):
-        raise GraspError(f"{name}: expected a 4x4 homogeneous transform, got shape {T.shape}",
-                         argument=name, expected="(4, 4)", received=f"shape {T.shape}")
+        raise GraspError(
+            f"{name}: expected a 4x4 homogeneous transform, got shape {T.shape}",
+            argument=name,
+            expected="(4, 4)",
+            received=f"shape {T.shape}",
+        )
     return _check_rigid(name, T)
 
 
@@ -55,8 +59,12 @@ def as_transforms(name: str, value: Any) -> FloatArray:
     """A stack of rigid transforms, shape (k, 4, 4)."""
     T = as_float_array(name, value)
     if T.ndim != 3 or T.shape[1:] != (4, 4):
-        raise GraspError(f"{name}: expected shape (k, 4, 4), got shape {T.shape}",
-                         argument=name, expected="(k, 4, 4)", received=f"shape {T.shape}")
+        raise GraspError(
+            f"{name}: expected shape (k, 4, 4), got shape {T.shape}",
+            argument=name,
+            expected="(k, 4, 4)",
+            received=f"shape {T.shape}",
+        )
     for k in range(T.shape[0]):
         _check_rigid(f"{name}[{k}]", T[k])
     return T
@@ -65,12 +73,18 @@ def as_transforms(name: str, value: Any) -> FloatArray:
 def _check_rigid(name: str, T: FloatArray) -> FloatArray:
     R = T[:3, :3]
     ortho = float(np.max(np.abs(R.T @ R - np.eye(3))))
-    if (np.max(np.abs(T[3] - [0.0, 0.0, 0.0, 1.0])) > TRANSFORM_TOL or ortho > TRANSFORM_TOL
-            or np.linalg.det(R) < 0.0):
+    if (
+        np.max(np.abs(T[3] - [0.0, 0.0, 0.0, 1.0])) > TRANSFORM_TOL
+        or ortho > TRANSFORM_TOL
+        or np.linalg.det(R) < 0.0
+    ):
         raise GraspError(
             f"{name}: expected a rigid transform (orthonormal rotation, det +1, last row "
             f"[0 0 0 1]); |RᵀR − I| = {ortho:.3g}, last row {T[3].tolist()}",
-            argument=name, expected="rigid 4x4 transform", received="not rigid")
+            argument=name,
+            expected="rigid 4x4 transform",
+            received="not rigid",
+        )
     return T
 
 
@@ -79,8 +93,9 @@ def frame_z_to(directions: FloatArray) -> FloatArray:
     return contact_frames(directions)
 
 
-def placement(rotation: FloatArray, position: FloatArray,
-              scale: tuple[float, float, float] = (1.0, 1.0, 1.0)) -> FloatArray:
+def placement(
+    rotation: FloatArray, position: FloatArray, scale: tuple[float, float, float] = (1.0, 1.0, 1.0)
+) -> FloatArray:
     """The 4×4 matrix ``[R diag(scale), p; 0 1]``."""
     T = np.eye(4)
     T[:3, :3] = rotation * np.asarray(scale)[None, :]
@@ -92,13 +107,18 @@ def cylinder_mesh(segments: int = 16) -> tuple[FloatArray, np.ndarray]:
     """A closed cylinder of radius 1 from z = 0 to z = 1."""
     a = 2.0 * np.pi * np.arange(segments) / segments
     ring = np.stack([np.cos(a), np.sin(a), np.zeros(segments)], axis=1)
-    verts = np.vstack([ring, ring + [0.0, 0.0, 1.0], [[0.0, 0.0, 0.0], [0.0, 0.0, 1.0]]])
+    top = ring + np.array([0.0, 0.0, 1.0])
+    verts = np.vstack([ring, top, [[0.0, 0.0, 0.0], [0.0, 0.0, 1.0]]])
     b0, t0 = 2 * segments, 2 * segments + 1
     faces = []
     for j in range(segments):
         k = (j + 1) % segments
-        faces += [[j, k, segments + k], [j, segments + k, segments + j],
-                  [b0, k, j], [t0, segments + j, segments + k]]
+        faces += [
+            [j, k, segments + k],
+            [j, segments + k, segments + j],
+            [b0, k, j],
+            [t0, segments + j, segments + k],
+        ]
     return verts, np.asarray(faces, dtype=np.int64)
 
 
@@ -141,8 +161,5 @@ def length_label(scale: float, unit: str) -> str:
     """``"1 N = 1 cm"``: how long one round quantity of ``unit`` is drawn at ``scale`` [m/unit]."""
     quantity = 10.0 ** np.round(np.log10(0.02 / scale))  # drawn about 1-5 cm long
     length = quantity * scale  # [m]
-    if length >= 0.01:
-        drawn = f"{length * 100:.3g} cm"
-    else:
-        drawn = f"{length * 1000:.3g} mm"
+    drawn = f"{length * 100:.3g} cm" if length >= 0.01 else f"{length * 1000:.3g} mm"
     return f"{quantity:g} {unit} = {drawn}"

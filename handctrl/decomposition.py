@@ -190,7 +190,8 @@ def decompose_forces(points: Any, forces: Any) -> ForceDecomposition:
     :math:`f^{ext}_i = f_c/n - r_i \times J_c^{-1}(m_o - \rho_c \times f_c)` (O(n), no 6×3n
     pseudo-inverse is formed) and :math:`f^{int} = f - f^{ext}`, so that :math:`G f^{int} = 0` and
     :math:`\sum_i f^{ext}_i \cdot f^{int}_i = 0`. The L of the parts are
-    :math:`\rho_c \cdot f_c` (eq. 25, exact when :math:`m_o = 0`) and
+    :math:`\rho_c \cdot f_c` (eq. 25; it holds for any :math:`m_o`, since
+    :math:`r_i \cdot (r_i \times w) = 0`) and
     :math:`\sum_i r_i \cdot f_i = \frac1n\sum_{i<j}\alpha_{ij}` (eq. 34).
 
     Raises

@@ -241,7 +241,7 @@ def _shade(
 def _L_figure(
     title: str, cases: Sequence[tuple[str, float, float, float]], mu: float, ratio: FloatArray
 ) -> Figure:
-    fig = Figure(figsize=(6.0, 4.2), layout="constrained")
+    fig = Figure(figsize=(6.0, 4.6), layout="constrained")
     ax = fig.add_subplot()
     handles = []
     for k, (label, a, b, m) in enumerate(cases):
@@ -256,7 +256,7 @@ def _L_figure(
     ax.set_xlabel("grasping angle ψ [deg]")
     ax.set_ylabel("f_t / f_n")
     ax.set_title(title)
-    ax.legend(handles=handles, loc="upper right", fontsize=8, framealpha=0.9)
+    fig.legend(handles=handles, loc="outside lower center", ncols=2, fontsize=8)
     return fig
 
 
@@ -295,21 +295,21 @@ def figure12(m: float = 2.0 / 3.0, mu: float = 1.0) -> Figure:
     ratio = np.linspace(-3.0, 3.0, 241)
     psi = np.linspace(0.0, 0.5 * np.pi, 181)
     lsv_grid = placement_lsv(1.0, 1.0, m, psi, ratio)
-    fig = Figure(figsize=(6.0, 4.2), layout="constrained")
+    fig = Figure(figsize=(6.0, 4.6), layout="constrained")
     ax = fig.add_subplot()
     for k, (name, vals) in enumerate((("L > 0", lsv_grid.L), ("S > 0", lsv_grid.S))):
         grid = RegionGrid(psi, ratio, np.asarray(vals), "psi", "ft/fn", name[0])
         _shade(ax, grid, _COLORS[k], xscale=180.0 / np.pi)
     ax.axhspan(-mu, mu, color="0.5", alpha=0.25, zorder=0)
-    ax.legend(
+    fig.legend(
         handles=[
             Patch(color=_COLORS[0], alpha=0.5, label="L > 0"),
             Patch(color=_COLORS[1], alpha=0.5, label="S > 0"),
             Patch(color="0.5", alpha=0.4, label=f"|f_t/f_n| ≤ μ = {mu:g}"),
         ],
-        loc="upper right",
+        loc="outside lower center",
+        ncols=3,
         fontsize=8,
-        framealpha=0.9,
     )
     ax.set_xlim(0.0, 90.0)
     ax.set_ylim(ratio[0], ratio[-1])

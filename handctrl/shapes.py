@@ -231,7 +231,7 @@ class Box(Shape):
 
     def surface_point(self, direction: Any) -> tuple[FloatArray, FloatArray]:
         d = _unit_direction(direction)
-        with np.errstate(divide="ignore"):
+        with np.errstate(divide="ignore", over="ignore"):  # a tiny component: t = inf
             t = np.where(d != 0.0, self.half / np.abs(d), np.inf)
         k = int(np.argmin(t))  # the face hit first = the largest normalised coordinate
         normal = np.zeros(3)

@@ -38,7 +38,6 @@ from pathlib import Path
 from typing import Any, NamedTuple
 
 import meshcat
-import meshcat.geometry as mg
 import numpy as np
 from meshcat.animation import Animation
 
@@ -54,6 +53,9 @@ from ._validation import (
     as_vectors,
     same_shape,
 )
+from ._viewer_draw import BODY, GROUPS, draw_arrows, draw_contacts, draw_stiffness, point_camera
+from ._viewer_draw import material as _material
+from ._viewer_draw import mesh as _mesh
 from .errors import GraspError
 from .geometry import cone_margin
 from .stability import StabilityReport, analyze_stability, modified_forces, stiffness_center
@@ -63,12 +65,6 @@ __all__ = ["STATUS_KINDS", "ContactsShown", "GraspViewer", "cone_colors"]
 #: Kinds of status label (they choose its colour).
 STATUS_KINDS = ("stable", "stabilized", "unstable", "info")
 
-ROOT = "/handctrl"
-BODY = f"{ROOT}/body"
-_GROUPS = {"hand": f"{ROOT}/hand", "body": BODY, "object": f"{BODY}/object",
-           "contacts": f"{BODY}/contacts", "cones": f"{BODY}/cones", "forces": f"{BODY}/forces",
-           "stiffness": f"{BODY}/stiffness"}
-_CAMERA = "/Cameras/default/rotated/<object>"
 _FOV = np.deg2rad(75.0)  # meshcat's default camera: vertical field of view
 OBJECT_COLOR = 0x9FB4CC  # light steel blue: the cone colours stay readable
 _RELATIVE_TOL = 1e-9  # margins above -tol·|f| count as inside (rounding of planned forces)
@@ -84,8 +80,9 @@ class ContactsShown(NamedTuple):
     cone_length: float  #: [m] drawn height of the cones
 
 
-def cone_colors(forces: Any, normals: Any, mu: Any, *, near: float = 0.1
-                ) -> tuple[FloatArray, FloatArray, tuple[int, ...]]:
+def cone_colors(
+    forces: Any, normals: Any, mu: Any, *, near: float = 0.1
+) -> tuple[FloatArray, FloatArray, tuple[int, ...]]:
     r"""Margins, relative margins and colours of forces in their friction cones.
 
     Returns ``(m, m / |f|, colours)`` with m = :func:`handctrl.cone_margin` [N]; a colour is green
@@ -95,18 +92,17 @@ def cone_colors(forces: Any, normals: Any, mu: Any, *, near: float = 0.1
     near = as_scalar("near", near, minimum=0.0)
     size = np.linalg.norm(np.asarray(forces, dtype=float), axis=1)
     relative = np.divide(margins, size, out=np.zeros_like(margins), where=size > 0.0)
-    colors = tuple(vg.RED if r < -_RELATIVE_TOL else vg.YELLOW if r < near or s == 0.0
-                   else vg.GREEN for r, s in zip(relative, size))
+    colors = tuple(
+        vg.RED if r < -_RELATIVE_TOL else vg.YELLOW if r < near or s == 0.0 else vg.GREEN
+        for r, s in zip(relative, size, strict=True)
+    )
     return margins, relative, colors
 
 
-def _material(color: int, opacity: float = 1.0, **extra: Any) -> mg.MeshPhongMaterial:
-    return mg.MeshPhongMaterial(color=color, opacity=opacity, transparent=opacity < 1.0,
-                                **extra)
-
-
-def _mesh(vertices: FloatArray, faces: np.ndarray) -> mg.TriangularMeshGeometry:
-    return mg.TriangularMeshGeometry(vertices, faces)
+def _bad(argument: str, message: str, expected: str, received: str) -> GraspError:
+    return GraspError(
+        f"{argument}: {message}", argument=argument, expected=expected, received=received
+    )
 
 
 class GraspViewer:
@@ -126,21 +122,32 @@ class GraspViewer:
     view_direction
         Direction from the scene centre to the camera for automatic framing (world frame).
 
-    Use it as a context manager (or call :meth:`close`) so a live server is stopped.
+    Use it as a context manager (or call :meth:`close`) so a live server is stopped. The status
+    label and the legend are part of the exported page only; a live meshcat tab shows the 3-D
+    scene (``handctrl view --open`` can simply open the saved page instead).
     """
 
-    def __init__(self, hand: Any = None, *, live: bool = False, zmq_url: str | None = None,
-                 title: str = "handctrl grasp", view_direction: Any = (1.0, -1.0, 0.3)) -> None:
+    def __init__(
+        self,
+        hand: Any = None,
+        *,
+        live: bool = False,
+        zmq_url: str | None = None,
+        title: str = "handctrl grasp",
+        view_direction: Any = (1.0, -1.0, 0.3),
+    ) -> None:
         if hand is not None and not (hasattr(hand, "model") and hasattr(hand, "visual_model")):
-            raise GraspError("hand: expected an object with .model and .visual_model "
-                             "(e.g. handctrl.Hand)", argument="hand",
-                             expected="object with .model, .visual_model",
-                             received=type(hand).__name__)
+            raise _bad(
+                "hand",
+                "expected an object with .model and .visual_model (e.g. handctrl.Hand)",
+                "object with .model, .visual_model",
+                type(hand).__name__,
+            )
         direction = as_vector3("view_direction", view_direction)
         if not np.linalg.norm(direction) > 0.0:
-            raise GraspError("view_direction: expected a non-zero vector",
-                             argument="view_direction", expected="non-zero 3-vector",
-                             received="zero vector")
+            raise _bad(
+                "view_direction", "expected a non-zero vector", "non-zero 3-vector", "zero vector"
+            )
         self._view_direction = direction / np.linalg.norm(direction)
         self._hand = hand
         self._hand_viz: Any = None
@@ -179,7 +186,7 @@ class GraspViewer:
         return None if self._live is None else str(self._live.web_url)
 
     @property
-    def meshcat(self) -> meshcat.Visualizer:
+    def visualizer(self) -> meshcat.Visualizer:
         """The underlying ``meshcat.Visualizer`` (its commands are recorded too)."""
         return self._vis
 
@@ -187,58 +194,97 @@ class GraspViewer:
     def show_hand(self, q: Any, *, transform_hand_to_world: Any = None) -> None:
         """Draw the hand's visual meshes at joint configuration ``q`` (shape (nq,)) [rad]."""
         if self._hand is None:
-            raise GraspError("hand: this viewer was created without a hand", argument="hand",
-                             expected="GraspViewer(hand, ...)", received="None")
+            raise _bad(
+                "hand", "this viewer was created without a hand", "GraspViewer(hand, ...)", "None"
+            )
         model = self._hand.model
         q = as_float_array("q", q, ndim=1)
         if q.shape != (model.nq,):
-            raise GraspError(f"q: expected shape ({model.nq},), got shape {q.shape}",
-                             argument="q", expected=f"({model.nq},)", received=f"{q.shape}")
-        T = np.eye(4) if transform_hand_to_world is None else vg.as_transform(
-            "transform_hand_to_world", transform_hand_to_world)
+            raise _bad(
+                "q",
+                f"expected shape ({model.nq},), got shape {q.shape}",
+                f"({model.nq},)",
+                f"{q.shape}",
+            )
+        T = (
+            np.eye(4)
+            if transform_hand_to_world is None
+            else vg.as_transform("transform_hand_to_world", transform_hand_to_world)
+        )
         if self._hand_viz is None:
             from pinocchio.visualize import MeshcatVisualizer
 
             viz = MeshcatVisualizer(model, None, self._hand.visual_model)
             viz.initViewer(viewer=self._vis)
-            viz.loadViewerModel(rootNodeName=_GROUPS["hand"])
+            viz.loadViewerModel(rootNodeName=GROUPS["hand"])
             self._hand_viz = viz
         self._hand_viz.display(q)
-        self._vis[_GROUPS["hand"]].set_transform(T)
+        self._vis[GROUPS["hand"]].set_transform(T)
         origins = np.array([M.translation for M in self._hand_viz.visual_data.oMg])
         self._extent["hand"] = origins @ T[:3, :3].T + T[:3, 3]
         self._update_camera()
 
-    def show_object(self, shape: Any, transform_object_to_world: Any = None, *,
-                    color: int = OBJECT_COLOR, opacity: float = 0.4, resolution: int = 48) -> None:
+    def show_object(
+        self,
+        shape: Any,
+        transform_object_to_world: Any = None,
+        *,
+        color: int = OBJECT_COLOR,
+        opacity: float = 0.4,
+        resolution: int = 48,
+    ) -> None:
         """Draw ``shape.mesh()`` at ``transform_object_to_world`` (4×4; identity by default).
 
         The object is translucent by default so the stiffness axes inside it stay visible.
         """
-        T = np.eye(4) if transform_object_to_world is None else vg.as_transform(
-            "transform_object_to_world", transform_object_to_world)
+        T = (
+            np.eye(4)
+            if transform_object_to_world is None
+            else vg.as_transform("transform_object_to_world", transform_object_to_world)
+        )
         opacity = as_scalar("opacity", opacity, minimum=0.0)
+        if opacity > 1.0:
+            raise _bad(
+                "opacity", f"expected a value in [0, 1], got {opacity:g}", "[0, 1]", f"{opacity:g}"
+            )
         if not hasattr(shape, "mesh"):
-            raise GraspError("shape: expected a handctrl Shape (with .mesh())", argument="shape",
-                             expected="Shape", received=type(shape).__name__)
+            raise _bad(
+                "shape", "expected a handctrl Shape (with .mesh())", "Shape", type(shape).__name__
+            )
         vertices, faces = shape.mesh(resolution)
         vertices = as_vectors("vertices", vertices)
         faces = np.asarray(faces)
-        if (faces.ndim != 2 or faces.shape[1] != 3 or not np.issubdtype(faces.dtype, np.integer)
-                or faces.min(initial=0) < 0 or faces.max(initial=0) >= len(vertices)):
-            raise GraspError("shape: mesh() returned invalid faces", argument="shape",
-                             expected="(F, 3) vertex indices", received=f"{faces.shape}")
-        self._vis[_GROUPS["object"]].set_transform(T)
-        self._vis[f"{_GROUPS['object']}/mesh"].set_object(
-            _mesh(vertices, faces), _material(color, min(opacity, 1.0)))
+        if (
+            faces.ndim != 2
+            or faces.shape[1] != 3
+            or not np.issubdtype(faces.dtype, np.integer)
+            or faces.min(initial=0) < 0
+            or faces.max(initial=0) >= len(vertices)
+        ):
+            raise _bad(
+                "shape", "mesh() returned invalid faces", "(F, 3) vertex indices", f"{faces.shape}"
+            )
+        self._vis[GROUPS["object"]].set_transform(T)
+        self._vis[f"{GROUPS['object']}/mesh"].set_object(
+            _mesh(vertices, faces), _material(color, opacity)
+        )
         self._object_pose = T
         self._extent["object"] = vertices @ T[:3, :3].T + T[:3, 3]
         self._update_camera()
 
-    def show_contacts(self, points: Any, normals: Any, mu: Any, forces: Any = None, *,
-                      scale: float | None = None, cone_length: float | None = None,
-                      near: float = 0.1, point_radius: float = 0.0025,
-                      arrow_length: float = 0.03) -> ContactsShown:
+    def show_contacts(
+        self,
+        points: Any,
+        normals: Any,
+        mu: Any,
+        forces: Any = None,
+        *,
+        scale: float | None = None,
+        cone_length: float | None = None,
+        near: float = 0.1,
+        point_radius: float = 0.0025,
+        arrow_length: float = 0.03,
+    ) -> ContactsShown:
         r"""Draw contact points, friction cones and (optionally) the force arrows.
 
         Parameters
@@ -261,11 +307,14 @@ class GraspViewer:
         n = as_unit_vectors("normals", normals)
         same_shape("points", p, "normals", n)
         m = as_per_contact("mu", mu, p.shape[0])
-        f = None
+        f: FloatArray | None = None
+        margins: FloatArray | None = None
+        relative: FloatArray | None = None
         if forces is not None:
             f = as_vectors("forces", forces)
             same_shape("points", p, "forces", f)
         point_radius = as_scalar("point_radius", point_radius, minimum=0.0, strict=True)
+        near = as_scalar("near", near, minimum=0.0)
         k = p.shape[0]
         if f is not None:
             margins, relative, colors = cone_colors(f, n, m, near=near)
@@ -276,85 +325,48 @@ class GraspViewer:
             scale = as_scalar("scale", scale, minimum=0.0, strict=True)
             default_cone = max(1.15 * scale * biggest, 0.01)
         else:
-            margins = relative = None
             colors = (vg.GREY,) * k
             default_cone = 0.02
-        length = default_cone if cone_length is None else as_scalar(
-            "cone_length", cone_length, minimum=0.0, strict=True)
+        length = (
+            default_cone
+            if cone_length is None
+            else as_scalar("cone_length", cone_length, minimum=0.0, strict=True)
+        )
         for group in ("contacts", "cones", "forces"):
-            self._vis[_GROUPS[group]].delete()
-        cone_v, cone_f = vg.cone_mesh(closed=False)
-        outline = vg.cone_outline().T.astype(np.float32)  # (3, 2k) line segment ends
-        frames = vg.frame_z_to(n)
-        for i in range(k):
-            node = self._vis[f"{_GROUPS['contacts']}/{i}"]
-            node.set_object(mg.Sphere(point_radius), _material(0x202020))
-            node.set_transform(vg.placement(np.eye(3), p[i]))
-            radius = max(m[i] * length, 5e-4)
-            cone = self._vis[f"{_GROUPS['cones']}/{i}"]
-            cone.set_transform(vg.placement(frames[i], p[i], (radius, radius, length)))
-            cone["surface"].set_object(_mesh(cone_v, cone_f),
-                                       _material(colors[i], 0.4, depthWrite=False))
-            cone["outline"].set_object(mg.LineSegments(
-                mg.PointsGeometry(outline), mg.LineBasicMaterial(color=colors[i])))
+            self._vis[GROUPS[group]].delete()
+        draw_contacts(self._vis, p, n, m, colors, length, point_radius)
         extent = [p, p + length * n]
         if f is not None:
-            assert scale is not None
-            self._draw_arrows(p, n, f, colors, scale, static=True)
+            assert scale is not None  # narrowing for mypy: set above whenever forces are given
+            draw_arrows(self._vis, p, n, f, colors, scale)
             extent.append(p + scale * f)
-            self._legend["forces"] = (f"finger forces on the object, drawn from the contact: "
-                                      f"{vg.length_label(scale, 'N')}")
+            self._legend["forces"] = (
+                f"finger forces on the object, drawn from the contact: "
+                f"{vg.length_label(scale, 'N')}"
+            )
         else:
             self._legend.pop("forces", None)
-        self._legend["cones"] = (f"friction cones (apex at the contact, half-angle atan μ): "
-                                 f"green inside, yellow within {near:g}·|f| of the boundary, "
-                                 f"red outside")
+        self._legend["cones"] = (
+            f"friction cones (apex at the contact, half-angle atan μ): "
+            f"green inside, yellow within {near:g}·|f| of the boundary, "
+            f"red outside"
+        )
         self._contacts = {"points": p, "normals": n, "colors": colors, "scale": scale}
         self._extent["contacts"] = np.vstack(extent)
         self._update_camera()
         return ContactsShown(margins, relative, colors, scale, length)
 
-    def _arrow_parts(self, tip: FloatArray, direction: FloatArray, length: float
-                     ) -> tuple[FloatArray, tuple[FloatArray, FloatArray], tuple[FloatArray,
-                                                                                   FloatArray]]:
-        """Rigid node placement and (position, scale) of the shaft and head of one arrow."""
-        width = 0.0012  # [m] shaft radius
-        head = 0.006  # [m] head length
-        s = max(min(1.0, length / head), 1e-6)
-        node = vg.placement(vg.frame_z_to(direction[None, :])[0], tip)
-        shaft = (np.array([0.0, 0.0, head * s]),
-                 np.array([width, width, max(length - head * s, 1e-6)]))
-        cap = (np.zeros(3), np.array([2.2 * width * s, 2.2 * width * s, head * s]))
-        return node, shaft, cap
-
-    def _draw_arrows(self, p: FloatArray, n: FloatArray, f: FloatArray, colors: tuple[int, ...],
-                     scale: float, *, static: bool, frame: Any = None) -> None:
-        size = np.linalg.norm(f, axis=1)
-        for i in range(p.shape[0]):
-            # the node sits at the arrow's tip, p + s f; its +z runs back to the tail at p
-            direction = -f[i] / size[i] if size[i] > 0.0 else -n[i]
-            node, shaft, cap = self._arrow_parts(p[i] + scale * f[i], direction, scale * size[i])
-            path = f"{_GROUPS['forces']}/{i}"
-            if static:
-                sv, sf = vg.cylinder_mesh()
-                hv, hf = vg.cone_mesh()
-                color = colors[i]
-                self._vis[f"{path}/shaft/mesh"].set_object(_mesh(sv, sf), _material(color))
-                self._vis[f"{path}/head/mesh"].set_object(_mesh(hv, hf), _material(color))
-                self._vis[path].set_transform(node)
-                self._vis[f"{path}/shaft"].set_transform(
-                    vg.placement(np.eye(3), shaft[0], tuple(shaft[1])))
-                self._vis[f"{path}/head"].set_transform(
-                    vg.placement(np.eye(3), cap[0], tuple(cap[1])))
-            else:
-                frame[path].set_transform(node)
-                for part, (pos, scl) in (("shaft", shaft), ("head", cap)):
-                    frame[f"{path}/{part}"].set_property("position", "vector3", pos.tolist())
-                    frame[f"{path}/{part}"].set_property("scale", "vector3", scl.tolist())
-
-    def show_stiffness(self, points: Any, forces: Any, weights: Any = None, *, kp: Any = None,
-                       origin: Any = None, scale: float | None = None,
-                       axis_length: float = 0.03) -> StabilityReport:
+    def show_stiffness(
+        self,
+        points: Any,
+        forces: Any,
+        weights: Any = None,
+        *,
+        kp: Any = None,
+        origin: Any = None,
+        scale: float | None = None,
+        axis_length: float = 0.03,
+    ) -> StabilityReport:
         r"""Draw the principal axes of K (eq. 3) at the stiffness centre ρ_s (eq. 66).
 
         Parameters
@@ -382,8 +394,11 @@ class GraspViewer:
         same_shape("points", p, "forces", f)
         o = self._object_pose[:3, 3] if origin is None else as_vector3("origin", origin)
         rho = p - o
-        w = np.ones(p.shape[0]) if weights is None else as_per_contact(
-            "weights", weights, p.shape[0], minimum=0.0, strict=True)
+        w = (
+            np.ones(p.shape[0])
+            if weights is None
+            else as_per_contact("weights", weights, p.shape[0], minimum=0.0, strict=True)
+        )
         if kp is not None:
             k_p = as_scalar("kp", kp, minimum=0.0, strict=True)
             f = modified_forces(rho, f, k_p * w)
@@ -396,25 +411,13 @@ class GraspViewer:
             axis_length = as_scalar("axis_length", axis_length, minimum=0.0, strict=True)
             scale = vg.nice_scale(axis_length / biggest) if biggest > 0.0 else 1.0
         scale = as_scalar("scale", scale, minimum=0.0, strict=True)
-        delta = report.tol * report.scale
-        group = _GROUPS["stiffness"]
-        self._vis[group].delete()
-        sv, sf = vg.cylinder_mesh()
-        frames = vg.frame_z_to(U.T.copy())
-        for j in range(3):
-            half = max(abs(lam[j]) * scale, 1e-6)
-            color = vg.BLUE if lam[j] >= -delta else vg.RED
-            node = self._vis[f"{group}/axis_{j}"]
-            node.set_object(_mesh(sv, sf), _material(color))
-            node.set_transform(vg.placement(frames[j], center - half * U[:, j],
-                                            (0.0015, 0.0015, 2.0 * half)))
-        centre = self._vis[f"{group}/center"]
-        centre.set_object(mg.Sphere(0.003), _material(0x8E44AD))
-        centre.set_transform(vg.placement(np.eye(3), center))
+        draw_stiffness(self._vis, center, lam, U, scale, report.tol * report.scale)
         which = "stabilised K (finger springs)" if kp is not None else "K"
-        self._legend["stiffness"] = (f"principal axes of {which} at the stiffness centre: "
-                                     f"{vg.length_label(scale, 'N·m/rad')}; blue λ ≥ 0, "
-                                     f"red λ < 0")
+        self._legend["stiffness"] = (
+            f"principal axes of {which} at the stiffness centre: "
+            f"{vg.length_label(scale, 'N·m/rad')}; blue λ ≥ 0, "
+            f"red λ < 0"
+        )
         return report
 
     def set_status(self, text: str, kind: str = "info") -> None:
@@ -423,19 +426,25 @@ class GraspViewer:
         ``kind`` is one of :data:`STATUS_KINDS` (it picks the colour).
         """
         if kind not in STATUS_KINDS:
-            raise GraspError(f"kind: expected one of {STATUS_KINDS}, got {kind!r}",
-                             argument="kind", expected=" | ".join(STATUS_KINDS),
-                             received=repr(kind))
+            raise _bad(
+                "kind",
+                f"expected one of {STATUS_KINDS}, got {kind!r}",
+                " | ".join(STATUS_KINDS),
+                repr(kind),
+            )
         self._status = (str(text), kind)
 
     def set_visible(self, name: str, visible: bool = True) -> None:
         """Show or hide a group: ``"hand"``, ``"object"``, ``"contacts"``, ``"cones"``,
         ``"forces"``, ``"stiffness"`` or ``"body"`` (all of the grasp)."""
-        if name not in _GROUPS:
-            raise GraspError(f"name: expected one of {sorted(_GROUPS)}, got {name!r}",
-                             argument="name", expected=" | ".join(sorted(_GROUPS)),
-                             received=repr(name))
-        self._vis[_GROUPS[name]].set_property("visible", bool(visible))
+        if name not in GROUPS:
+            raise _bad(
+                "name",
+                f"expected one of {sorted(GROUPS)}, got {name!r}",
+                " | ".join(sorted(GROUPS)),
+                repr(name),
+            )
+        self._vis[GROUPS[name]].set_property("visible", bool(visible))
 
     def set_camera(self, position: Any, target: Any) -> None:
         """Place the camera at ``position`` looking at ``target`` (world frame) [m].
@@ -445,9 +454,12 @@ class GraspViewer:
         pos = as_vector3("position", position)
         tgt = as_vector3("target", target)
         if np.allclose(pos, tgt):
-            raise GraspError("position: expected a camera position away from the target",
-                             argument="position", expected="position != target",
-                             received="position == target")
+            raise _bad(
+                "position",
+                "expected a camera position away from the target",
+                "position != target",
+                "position == target",
+            )
         self._camera = (pos, tgt)
         self._update_camera()
 
@@ -465,19 +477,29 @@ class GraspViewer:
         return target + distance * self._view_direction, target
 
     def _update_camera(self) -> None:
-        # meshcat orbits the camera around the origin: shift the scene so the target is there,
-        # and give the camera position in three.js' y-up axes, (x, y, z) -> (x, z, -y).
-        position, target = self.camera()
-        self._vis[ROOT].set_transform(vg.placement(np.eye(3), -target))
-        d = position - target
-        self._vis[_CAMERA].set_property("position", [float(d[0]), float(d[2]), float(-d[1])])
+        point_camera(self._vis, *self.camera())
 
     # -- convenience -----------------------------------------------------------------------
-    def show_grasp(self, points: Any, normals: Any, mu: Any, forces: Any, *, shape: Any = None,
-                   transform_object_to_world: Any = None, q: Any = None, weights: Any = None,
-                   kp: Any = None, status: str | None = None, status_kind: str = "info",
-                   scale: float | None = None) -> StabilityReport:
+    def show_grasp(
+        self,
+        points: Any,
+        normals: Any,
+        mu: Any,
+        forces: Any,
+        *,
+        shape: Any = None,
+        transform_object_to_world: Any = None,
+        q: Any = None,
+        weights: Any = None,
+        kp: Any = None,
+        status: str | None = None,
+        status_kind: str = "info",
+        scale: float | None = None,
+    ) -> StabilityReport:
         """Hand (if ``q``), object (if ``shape``), contacts, cones, forces and stiffness axes.
+
+        Everything is in the world frame; the object's centre of mass O (for K and ρ_s) is the
+        position of ``transform_object_to_world`` (or of the last drawn object, else the origin).
 
         The status label is ``status`` if given, otherwise the verdict: "stable", "stabilised
         by k_p = … N/m" (when ``kp`` makes the modified K ⪰ 0) or "unstable". Returns the report
@@ -507,8 +529,16 @@ class GraspViewer:
         self.set_status(status, status_kind)
         return plain
 
-    def animate(self, times: Any, poses: Any, forces: Any = None, *, play: bool = True,
-                repetitions: int = 1, speed: float = 1.0) -> None:
+    def animate(
+        self,
+        times: Any,
+        poses: Any,
+        forces: Any = None,
+        *,
+        play: bool = True,
+        repetitions: int = 1,
+        speed: float = 1.0,
+    ) -> None:
         r"""Animate the object's response: poses (k, 4, 4) of the object at ``times`` (k,) [s].
 
         Everything attached to the object (mesh, contacts, cones, arrows, stiffness axes) moves
@@ -518,27 +548,39 @@ class GraspViewer:
         """
         t = as_float_array("times", times, ndim=1)
         if t.shape[0] < 2 or np.any(np.diff(t) <= 0.0):
-            raise GraspError("times: expected at least 2 strictly increasing times",
-                             argument="times", expected="increasing (k,), k >= 2",
-                             received=f"shape {t.shape}")
+            raise _bad(
+                "times",
+                "expected at least 2 strictly increasing times",
+                "increasing (k,), k >= 2",
+                f"shape {t.shape}",
+            )
         P = vg.as_transforms("poses", poses)
         if P.shape[0] != t.shape[0]:
-            raise GraspError(f"poses: expected {t.shape[0]} poses (one per time), got "
-                             f"{P.shape[0]}", argument="poses",
-                             expected=f"({t.shape[0]}, 4, 4)", received=f"shape {P.shape}")
+            raise _bad(
+                "poses",
+                f"expected {t.shape[0]} poses (one per time), got {P.shape[0]}",
+                f"({t.shape[0]}, 4, 4)",
+                f"shape {P.shape}",
+            )
         speed = as_scalar("speed", speed, minimum=0.0, strict=True)
         F = None
         if forces is not None:
             if self._contacts is None or self._contacts["scale"] is None:
-                raise GraspError("forces: draw the contacts with forces (show_contacts) before "
-                                 "animating them", argument="forces",
-                                 expected="show_contacts(..., forces) first", received="forces")
+                raise _bad(
+                    "forces",
+                    "draw the contacts with forces (show_contacts) before animating them",
+                    "show_contacts(..., forces) first",
+                    "forces",
+                )
             n = self._contacts["points"].shape[0]
             F = as_float_array("forces", forces)
             if F.shape != (t.shape[0], n, 3):
-                raise GraspError(f"forces: expected shape ({t.shape[0]}, {n}, 3), got "
-                                 f"{F.shape}", argument="forces",
-                                 expected=f"({t.shape[0]}, {n}, 3)", received=f"{F.shape}")
+                raise _bad(
+                    "forces",
+                    f"expected shape ({t.shape[0]}, {n}, 3), got {F.shape}",
+                    f"({t.shape[0]}, {n}, 3)",
+                    f"{F.shape}",
+                )
         nominal_inverse = np.linalg.inv(self._object_pose)
         anim = Animation(default_framerate=1)  # keyframe "frames" are seconds
         for k in range(t.shape[0]):
@@ -546,12 +588,20 @@ class GraspViewer:
             with anim.at_frame(self._vis, (t[k] - t[0]) / speed) as frame:
                 frame[BODY].set_transform(D)
                 if F is not None and self._contacts is not None:
-                    c = self._contacts
-                    self._draw_arrows(c["points"], c["normals"], F[k] @ D[:3, :3], c["colors"],
-                                      c["scale"], static=False, frame=frame)
+                    c = self._contacts  # the arrows live in the body frame: f_body = Dᵀ f
+                    draw_arrows(
+                        self._vis,
+                        c["points"],
+                        c["normals"],
+                        F[k] @ D[:3, :3],
+                        c["colors"],
+                        c["scale"],
+                        frame=frame,
+                    )
         self._vis.set_animation(anim, play=play, repetitions=int(repetitions))
-        self._legend["animation"] = (f"animation: {t[-1] - t[0]:.3g} s in {t.shape[0]} poses"
-                                     + (f" at {speed:g}× speed" if speed != 1.0 else ""))
+        self._legend["animation"] = f"animation: {t[-1] - t[0]:.3g} s in {t.shape[0]} poses" + (
+            f" at {speed:g}× speed" if speed != 1.0 else ""
+        )
 
     # -- export ----------------------------------------------------------------------------
     def scene_paths(self) -> list[str]:
@@ -561,8 +611,13 @@ class GraspViewer:
     def html(self) -> str:
         """The self-contained page (meshcat's JavaScript inlined, works offline)."""
         text, kind = self._status
-        return render_page(self._recorder.commands(), title=self.title, status=text,
-                           status_kind=kind, legend=tuple(self._legend.values()))
+        return render_page(
+            self._recorder.commands(),
+            title=self.title,
+            status=text,
+            status_kind=kind,
+            legend=tuple(self._legend.values()),
+        )
 
     def save_html(self, path: str | os.PathLike[str]) -> Path:
         """Write :meth:`html` to ``path`` and return the path."""

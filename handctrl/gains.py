@@ -1,0 +1,318 @@
+r"""The gain selector: finger stiffness between the Liapunov and the contact-stability bounds.
+
+**Lower bound** (paper §6). Finger springs :math:`\Delta f_i = -k_{pi}\Delta x_i` (eq. 61) with
+:math:`k_{pi} = k_p w_i` make the object stable iff (eq. 65)
+
+.. math:: \operatorname{sym}K + k_p C \succeq 0,\qquad
+   C = \sum_i w_i\,\Omega(\rho_i-\rho_s)^T\Omega(\rho_i-\rho_s),\quad
+   \rho_s = \frac{\sum w_i\rho_i}{\sum w_i}\ \text{(eq. 66)},
+
+so the least stabilising gain is the largest generalized eigenvalue of :math:`(-\operatorname{sym}K, C)`
+(0 if sym K ⪰ 0 already); it is cross-checked by the L-S-V conditions of the modified forces
+:math:`f_i + k_{pi}(\rho_i-\rho_s)` (eqs. 67–68). ``planar``: :math:`k_p \ge -L_0/L_1`,
+:math:`L_1 = \sum w_i|\rho_i - \rho_s|^2` (sphere: f_n/a). With per-contact stiffness matrices
+:math:`W_i` (3×3) the full 6×6 condition :math:`\operatorname{diag}(0, \operatorname{sym}K) + k_p
+\sum_i G_i^T W_i G_i \succeq 0`, :math:`G_i = [I, -\Omega(\rho_i)]`, is solved the same way.
+
+**Upper bound** (§7): the largest k_p for which every corrected force stays in its turning friction
+cone under one simultaneous disturbance (|Δx| ≤ ``disturbance``, rotation ≤ ``rotation``); see
+:mod:`handctrl.contact_stability`. The paper's translational bounds (79) (sufficient, with 1 + μ)
+and (80) (necessary, with 1 − μ) are reported beside it.
+
+**Selection** (documented policy): inside a finite window the geometric mean √(lower·upper) (the
+same ratio of safety to both bounds); the lower bound times :data:`SAFETY` when the window is
+unbounded above; upper / :data:`SAFETY` when the forces are already stable (lower = 0); the
+grasp's natural gain Σ|f_i| / (n R) (the paper's f_n/a) when both are unconstrained.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+from ._validation import FloatArray, as_float_array, as_scalar, as_vectors, same_shape
+from .contact_stability import contact_limits, disturbance_limits, translational_limits
+from .damping import suggest_damping
+from .errors import GraspError
+from .geometry import _cone_margin, skew
+from .grasp import Grasp
+from .stability import StabilityReport, _check_planar, single_report
+
+__all__ = ["SAFETY", "GainBounds", "gain_bounds"]
+
+#: Factor between the selected gain and a one-sided bound (see the module policy).
+SAFETY = 2.0
+
+
+@dataclass(frozen=True, eq=False)
+class GainBounds:
+    r"""The gain window of a grasp and the selected gains.
+
+    Attributes
+    ----------
+    lower
+        Least stabilising k_p [N/m] (eqs. 65–68); 0 if the forces are already stable.
+    upper
+        Largest contact-stable k_p [N/m] for the disturbance (§7); inf if none is given.
+    feasible
+        Whether a compatible gain exists: lower < upper.
+    kp
+        The selected gain [N/m] (module policy), strictly inside the window; ``nan`` if empty.
+    kv
+        Suggested damping gain [N·s/m]: the least-damped mode of eq. 62 critically damped
+        (needs the grasp's mass and inertia; ``nan`` otherwise).
+    damping_ratio
+        The least damping ratio of the object's modes at (kp, kv).
+    max_disturbance
+        Largest translation radius [m] for which a compatible gain exists (at k_p = lower, with
+        the given rotation); inf if any size is tolerated.
+    upper_per_contact
+        Contact-stability limit of each contact (n,) [N/m].
+    limiting_contact
+        Index of the contact that sets ``upper`` (None if upper is inf).
+    upper_translation, upper_79, upper_80
+        Exact translational limit, and the paper's sufficient (79) and necessary (80) bounds, for
+        the translation alone [N/m] (inf without a translation; (80) is inf for μ ≥ 1).
+    stiffness_center
+        ρ_s (eq. 66) [m].
+    lower_check
+        L-S-V report of the modified forces (eq. 68) at k_p = lower·(1 + 1e-6) (or of the forces).
+    weights, disturbance, rotation, planar, policy, message
+        Inputs and a human sentence.
+    """
+
+    lower: float
+    upper: float
+    feasible: bool
+    kp: float
+    kv: float
+    damping_ratio: float
+    max_disturbance: float
+    upper_per_contact: FloatArray
+    limiting_contact: int | None
+    upper_translation: float
+    upper_79: float
+    upper_80: float
+    stiffness_center: FloatArray
+    lower_check: StabilityReport
+    weights: FloatArray
+    disturbance: float
+    rotation: float
+    planar: bool
+    policy: str
+    message: str
+    in_equilibrium: bool
+
+    @property
+    def window(self) -> tuple[float, float]:
+        """(lower, upper) [N/m]."""
+        return (self.lower, self.upper)
+
+    @property
+    def kp_per_contact(self) -> FloatArray:
+        """k_pi = kp·w_i (n,) or (n, 3, 3) [N/m]."""
+        w = self.weights
+        return self.kp * w
+
+
+def _weights(weights: Any, n: int) -> FloatArray:
+    if weights is None:
+        return np.ones(n)
+    w = as_float_array("weights", weights)
+    if w.shape == (n,):
+        if np.any(w <= 0):
+            raise GraspError("weights: expected positive stiffness weights", argument="weights",
+                             expected="> 0", received=str(w))
+        return w
+    if w.shape == (n, 3, 3):
+        if not np.allclose(w, np.swapaxes(w, 1, 2), atol=1e-9 * np.abs(w).max()):
+            raise GraspError("weights: expected symmetric (3, 3) stiffness matrices",
+                             argument="weights", expected="symmetric", received="asymmetric")
+        if np.linalg.eigvalsh(w).min() < -1e-9 * np.abs(w).max():
+            raise GraspError("weights: expected positive semi-definite stiffness matrices",
+                             argument="weights", expected="PSD", received="indefinite")
+        return w
+    raise GraspError(f"weights: expected None, ({n},) or ({n}, 3, 3), got shape {w.shape}",
+                     argument="weights", expected=f"({n},) or ({n}, 3, 3)",
+                     received=f"shape {w.shape}")
+
+
+def _gen_eig_max(A: FloatArray, B: FloatArray, what: str) -> float:
+    """Largest λ with det(A − λB) = 0 for symmetric A and SPD B (Cholesky of B)."""
+    try:
+        Lc = np.linalg.cholesky(B)
+    except np.linalg.LinAlgError:
+        raise GraspError(f"points: the contacts are collinear (or too few): the {what} tensor is "
+                         "singular, so no finger stiffness can stabilise rotation about their "
+                         "common line", argument="points", expected="non-collinear contacts",
+                         received="collinear") from None
+    Li = np.linalg.inv(Lc)
+    return float(np.linalg.eigvalsh(Li @ A @ Li.T)[-1])
+
+
+def _lower_bound(p: FloatArray, sym_k: FloatArray, w: FloatArray, planar: bool, L0: float
+                 ) -> tuple[float, FloatArray]:
+    """Least stabilising k_p and the stiffness centre (scalar or matrix weights)."""
+    if w.ndim == 1:
+        rho_s = (w @ p) / w.sum()
+        r = p - rho_s
+        if planar:
+            L1 = float(w @ np.einsum("ij,ij->i", r, r))
+            if L1 <= 0.0:
+                raise GraspError("points: all contacts coincide: no in-plane stiffness",
+                                 argument="points", expected="distinct contacts",
+                                 received="coincident")
+            return max(0.0, -L0 / L1), rho_s
+        Om = skew(r)
+        C = np.einsum("i,ikj,ikl->jl", w, Om, Om)
+        scale = max(float(np.trace(C)), 1e-300)
+        if np.linalg.eigvalsh(C)[0] <= 1e-9 * scale:
+            _gen_eig_max(sym_k, np.zeros((3, 3)), "stiffness-centre")  # raises: collinear
+        return max(0.0, _gen_eig_max(-sym_k, C, "stiffness-centre")), rho_s
+    # matrix weights: the 6×6 object stiffness diag(0, sym K) + k_p Σ G_iᵀ W_i G_i
+    Gi = np.concatenate([np.broadcast_to(np.eye(3), (len(p), 3, 3)), -skew(p)], axis=2)
+    C6 = np.einsum("iak,iab,ibl->kl", Gi, w, Gi)
+    D = np.zeros((6, 6))
+    D[3:, 3:] = sym_k
+    idx = [0, 1, 5] if planar else list(range(6))  # planar: x, y translation + z rotation
+    scale = max(float(np.trace(C6)), 1e-300)
+    sub = C6[np.ix_(idx, idx)]
+    if np.linalg.eigvalsh(sub)[0] <= 1e-9 * scale:
+        _gen_eig_max(D, np.zeros((len(idx), len(idx))), "finger stiffness")
+    K_sum = np.einsum("iab->ab", w)
+    rho_s = np.linalg.solve(K_sum, np.einsum("iab,ib->a", w, p)) if np.linalg.matrix_rank(
+        K_sum) == 3 else (p.mean(axis=0))
+    return max(0.0, _gen_eig_max(-D[np.ix_(idx, idx)], sub, "finger stiffness")), rho_s
+
+
+def _natural_gain(p: FloatArray, f: FloatArray) -> float:
+    """Σ|f_i| / (n R): the force-per-length scale of the grasp (the paper's f_n/a)."""
+    reach = max(float(np.linalg.norm(p, axis=1).max()), 1e-12)
+    return max(float(np.linalg.norm(f, axis=1).sum()) / (len(p) * reach), 1e-12)
+
+
+def gain_bounds(grasp: Grasp, forces: Any, *, disturbance: float = 0.0, rotation: float = 0.0,
+                weights: Any = None, planar: bool = False) -> GainBounds:
+    r"""Window of finger stiffness k_p between the Liapunov and the contact-stability bounds.
+
+    Parameters
+    ----------
+    grasp
+        Contact points, inward normals, μ (and mass/inertia for the damping suggestion).
+    forces
+        Planned forces (n, 3) [N] (or a :class:`~handctrl.ForcePlan`), inside their cones.
+    disturbance
+        Radius of the translational disturbance |Δx| ≤ d [m] (>= 0).
+    rotation
+        Largest rotation of the disturbance about any axis through O [rad] (planar: about z),
+        simultaneous with the translation; in [0, π).
+    weights
+        ``None`` (k_pi = k_p), (n,) scalars (k_pi = k_p w_i) or (n, 3, 3) Cartesian stiffness
+        shapes (K_i = k_p W_i, e.g. from :func:`handctrl.stiffness.cartesian_stiffness`).
+    planar
+        In-plane problem: rotation about z, translations in the xy plane.
+
+    Returns
+    -------
+    GainBounds
+        ``lower``, ``upper``, ``feasible``, ``kp``, ``kv``, ``max_disturbance`` and the details.
+    """
+    if not isinstance(grasp, Grasp):
+        raise GraspError(f"grasp: expected a handctrl.Grasp, got {type(grasp).__name__}",
+                         argument="grasp", expected="Grasp", received=type(grasp).__name__)
+    if hasattr(forces, "forces") and hasattr(forces, "status"):
+        forces = forces.forces
+    f = as_vectors("forces", forces)
+    same_shape("points", grasp.points, "forces", f)
+    d = as_scalar("disturbance", disturbance, minimum=0.0)
+    theta = as_scalar("rotation", rotation, minimum=0.0)
+    if theta >= np.pi:
+        raise GraspError(f"rotation: expected an angle in [0, π) rad, got {theta:g}",
+                         argument="rotation", expected="[0, π)", received=f"{theta:g}")
+    p, nrm, mu = grasp.points, grasp.normals, grasp.mu
+    if planar:
+        _check_planar(p, 1e-9)
+    w = _weights(weights, grasp.n)
+    margins = _cone_margin(f, nrm, mu)
+    fmax = max(float(np.abs(f).max()), 1e-300)
+    if np.any(margins < -1e-9 * fmax):
+        i = int(np.argmin(margins))
+        raise GraspError(f"forces: contact {i} is outside its friction cone by {-margins[i]:.3g} N: "
+                         "the grasp already slips, no gain can hold it", argument="forces",
+                         expected="forces inside their friction cones",
+                         received=f"cone margin {margins[i]:.3g} N at contact {i}")
+    report = single_report(p, f, planar=planar)
+    sym_k = report.eigenvectors @ np.diag(report.eigenvalues) @ report.eigenvectors.T
+    lower, rho_s = _lower_bound(p, sym_k, w, planar, report.L)
+    # cross-check by L-S-V of the modified forces (eq. 68)
+    if w.ndim == 1:
+        k_check = lower * (1.0 + 1e-6) + 1e-12
+        check = single_report(p, f + (k_check * w)[:, None] * (p - rho_s), planar=planar)
+    else:
+        check = report
+    k_nat = _natural_gain(p, f)
+    w_scalar = w if w.ndim == 1 else np.linalg.eigvalsh(w)[:, -1]
+    if w.ndim == 1 and theta == 0.0:  # translations only: the exact closed form
+        per_contact = translational_limits(f, nrm, mu, w, d)
+        at_zero = np.where(margins >= 0.0, margins, margins)
+    elif w.ndim == 1:
+        per_contact, at_zero = contact_limits(f, p, nrm, mu, w, d, theta, planar, k_nat)
+    else:
+        from ._matrix_limits import matrix_contact_limits
+
+        per_contact, at_zero = matrix_contact_limits(f, p, nrm, mu, w, d, theta, planar, k_nat)
+    if d == 0.0 and theta == 0.0:
+        per_contact = np.full(grasp.n, np.inf)
+    upper = float(per_contact.min())
+    limiting = None if not np.isfinite(upper) else int(np.argmin(per_contact))
+    trans = translational_limits(f, nrm, mu, w_scalar, d)
+    fn = np.einsum("ij,ij->i", f, nrm)
+    ft = np.linalg.norm(f - fn[:, None] * nrm, axis=1)
+    with np.errstate(divide="ignore"):
+        b79 = np.where(d > 0, (mu * fn - ft) / ((1 + mu) * w_scalar * max(d, 1e-300)), np.inf)
+        b80 = np.where((d > 0) & (mu < 1), (mu * fn + ft) / ((1 - np.minimum(mu, 0.999999))
+                                                            * w_scalar * max(d, 1e-300)), np.inf)
+    # the largest translation radius compatible with k_p = lower under the given rotation
+    if lower <= 0.0:
+        max_dist = np.inf if np.all(at_zero >= 0) else 0.0
+    elif theta == 0.0:  # closed form: k_pi d <= margin_i
+        max_dist = float(np.min(np.maximum(margins, 0.0) / (w_scalar * lower)))
+    else:
+        max_dist = float(disturbance_limits(f, p, nrm, mu, w_scalar, theta, planar, lower).min())
+    feasible = bool(lower < upper)
+    if not feasible:
+        kp, policy = float("nan"), "empty window: no gain is both Liapunov and contact stable"
+    elif lower > 0 and np.isfinite(upper):
+        kp, policy = float(np.sqrt(lower * upper)), "geometric mean of the window"
+    elif lower > 0:
+        kp, policy = SAFETY * lower, f"{SAFETY:g} × lower (no upper bound)"
+    elif np.isfinite(upper):
+        kp, policy = upper / SAFETY, f"upper / {SAFETY:g} (forces already stable)"
+    else:
+        kp, policy = k_nat, "natural gain Σ|f|/(nR) (forces stable, no disturbance given)"
+    kv, zeta = suggest_damping(grasp, p, sym_k, w, kp) if feasible else (float("nan"), float("nan"))
+    message = _message(lower, upper, feasible, kp, limiting, grasp, max_dist, report)
+    return GainBounds(
+        lower=lower, upper=upper, feasible=feasible, kp=kp, kv=kv, damping_ratio=zeta,
+        max_disturbance=float(max_dist), upper_per_contact=per_contact, limiting_contact=limiting,
+        upper_translation=float(trans.min()), upper_79=float(b79.min()), upper_80=float(b80.min()),
+        stiffness_center=rho_s, lower_check=check, weights=w, disturbance=d, rotation=theta,
+        planar=planar, policy=policy, message=message, in_equilibrium=report.in_equilibrium,
+    )
+
+
+def _message(lower: float, upper: float, feasible: bool, kp: float, limiting: int | None,
+             grasp: Grasp, max_dist: float, report: StabilityReport) -> str:
+    name = "" if limiting is None else (
+        f" (contact {limiting}{'' if grasp.labels is None else ' ' + grasp.labels[limiting]})")
+    if feasible:
+        text = f"k_p in ({lower:.4g}, {upper:.4g}) N/m{name}: selected {kp:.4g} N/m"
+    else:
+        text = (f"no compatible gain: stability needs k_p > {lower:.4g} N/m but the contacts slip "
+                f"above {upper:.4g} N/m{name}; the largest disturbance a compatible gain survives "
+                f"is {max_dist:.4g} m")
+    if not report.in_equilibrium:
+        text += "; WARNING: the forces are not in moment equilibrium (the bounds assume it)"
+    return text

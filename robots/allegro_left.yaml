@@ -1,0 +1,30 @@
+# Wonik Allegro hand (left), from example-robot-data. Registry entry read by Hand.from_registry.
+# Frames: the palm frame is the model root (palm_link); fingers extend along +z, the palm faces +x,
+# the index finger is at -y. Pinocchio orders the joints index, thumb, middle, ring.
+name: allegro_left
+urdf:
+  source: example-robot-data          # path relative to example-robot-data's robots/ folder
+  path: allegro_hand_description/urdf/allegro_left_hand.urdf
+pad_radius: 0.012                     # [m] the tip frames are the centres of 12 mm pad spheres
+torque_limit: 0.7                     # [N·m] realistic actuator range (the URDF says 15)
+fingers:
+  - name: index
+    tip: link_3.0_tip
+    joints: [joint_0.0, joint_1.0, joint_2.0, joint_3.0]
+    q_default: [0.0, 0.2, 0.2, 0.2]
+    q_pregrasp: [0.0, 0.6, 0.6, 0.6]
+  - name: middle
+    tip: link_7.0_tip
+    joints: [joint_4.0, joint_5.0, joint_6.0, joint_7.0]
+    q_default: [0.0, 0.2, 0.2, 0.2]
+    q_pregrasp: [0.0, 0.6, 0.6, 0.6]
+  - name: ring
+    tip: link_11.0_tip
+    joints: [joint_8.0, joint_9.0, joint_10.0, joint_11.0]
+    q_default: [0.0, 0.2, 0.2, 0.2]
+    q_pregrasp: [0.0, 0.6, 0.6, 0.6]
+  - name: thumb
+    tip: link_15.0_tip
+    joints: [joint_12.0, joint_13.0, joint_14.0, joint_15.0]
+    q_default: [0.5, 0.2, 0.2, 0.2]
+    q_pregrasp: [1.2, 0.4, 0.4, 0.4]

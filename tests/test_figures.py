@@ -1,0 +1,336 @@
+"""The paper's figures: the data drawn (computed by the library) against the closed forms.
+
+The closed forms (54), (56), (60), (69) and the Case-4 form of S that replaces the corrupted
+eq. 30 are written out here; handctrl.figures computes everything from lsv / shapes /
+decomposition.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from matplotlib.path import Path as MplPath
+
+from handctrl import GraspError, lsv, modified_forces
+from handctrl.decomposition import external_forces
+from handctrl.figures import (
+    FIGURES,
+    RegionGrid,
+    figure8,
+    figure11,
+    minimal_gain_surface,
+    region_gravity_S,
+    region_L_positive,
+    region_S_positive,
+    register_figure,
+    write_figures,
+)
+from handctrl.shapes import SuperEllipse
+
+HALF_PI = 0.5 * np.pi
+
+
+def L54(a, b, m, psi, fn, ft):
+    c, s = np.cos(psi), np.sin(psi)
+    lam = np.sqrt(a**2 * c ** (4 / m) * s**4 + b**2 * s ** (4 / m) * c**4)
+    D = a**2 * c ** (4 / m) * s**2 - b**2 * s ** (4 / m) * c**2
+    return 4 / lam * (ft * D - fn * a * b * c ** (2 / m) * s ** (2 / m))
+
+
+def stable56(a, b, m, psi, ratio):
+    """Eq. 56 as DESIGN.md reads it (f_n > 0); arrays broadcast."""
+    c, s = np.cos(psi), np.sin(psi)
+    D = a**2 * c ** (4 / m) * s**2 - b**2 * s ** (4 / m) * c**2
+    N = a * b * c ** (2 / m) * s ** (2 / m)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        t = N / D
+    return np.where(np.abs(D) < 1e-12, False, np.where(D > 0, ratio > t, ratio < t))
+
+
+def S_positive60(a, b, m, psi, ratio):
+    t = np.tan(psi)
+    return (-a / b * t ** (2 - 2 / m) < ratio) & (ratio < b / a * t ** (-2 + 2 / m))
+
+
+def case4_S(z, phi, psi):
+    """S of Case 4 (f = ρ = 1), derived from eq. 26 (the OCR'd eq. 30 is corrupted)."""
+    return (
+        np.sin(psi - phi)
+        * (z**2 * np.sin(phi) * np.cos(psi) - np.cos(phi) * np.sin(psi))
+        / (1 + z) ** 2
+    )
+
+
+INTERIOR = np.linspace(0.03, HALF_PI - 0.03, 60)
+SHAPES_L = [
+    (1, 1, 0.5),
+    (1, 1, 2 / 3),
+    (1, 1, 0.9),
+    (1, 1, 1.2),
+    (1, 1, 1.5),
+    (1, 1, 3.0),
+    (1, 1, 4.0),
+    (1, 1, 8.0),
+    (1.5, 1, 2.0),
+    (3, 1, 2.0),
+    (10.1, 1, 2.0),
+    (2, 0.7, 0.6),
+]
+
+
+# -- Figs. 8–11: L > 0 --------------------------------------------------------------------------
+
+
+@pytest.mark.parametrize(("a", "b", "m"), SHAPES_L)
+def test_region_L_positive_matches_eq_56(a, b, m):
+    ratio = np.linspace(-6, 6, 97)
+    grid = region_L_positive(a, b, m, psi=INTERIOR, ratio=ratio)
+    assert isinstance(grid, RegionGrid)
+    assert grid.values.shape == (ratio.size, INTERIOR.size)
+    P, R = np.meshgrid(grid.x, grid.y)
+    np.testing.assert_allclose(grid.values, L54(a, b, m, P, 1.0, R), atol=1e-10 * max(a, b))
+    clear = np.abs(grid.values) > 1e-9 * max(a, b)
+    assert clear.mean() > 0.95
+    np.testing.assert_array_equal(grid.positive[clear], stable56(a, b, m, P, R)[clear])
+
+
+@pytest.mark.parametrize("m", [0.5, 2 / 3, 0.9, 1.5, 4.0])
+def test_drawn_L_region_matches_eq_56(m):
+    """The filled area of the figure itself (contour paths, ψ in degrees) against eq. 56."""
+    fig = figure8(ms=(m,), mu=1.0)
+    ax = fig.axes[0]
+    filled = [c for c in ax.collections if getattr(c, "get_paths", None) and c.get_paths()]
+    area = filled[0]  # the contourf of L > 0 (first drawn)
+    paths = [p for p in area.get_paths() if len(p.vertices)]
+    rng = np.random.default_rng(1)
+    psi = rng.uniform(0.05, HALF_PI - 0.05, 4000)
+    ratio = rng.uniform(-1.9, 1.9, 4000)
+    L = L54(1.0, 1.0, m, psi, 1.0, ratio)
+    # away from the boundary (the drawn contour is piecewise linear on a 181 × 241 grid)
+    far = np.abs(L) > 0.05
+    pts = np.column_stack([np.degrees(psi), ratio])[far]
+    inside = np.zeros(len(pts), dtype=bool)
+    for path in paths:
+        inside |= MplPath(path.vertices, path.codes).contains_points(pts)
+    want = stable56(1.0, 1.0, m, psi[far], ratio[far])
+    assert far.sum() > 2000
+    assert np.mean(inside == want) > 0.995
+
+
+def test_concave_shapes_are_stable_inside_any_cone():
+    """Fig. 8: for m < 1 and any μ there are grasping angles with L > 0 and |f_t/f_n| ≤ μ."""
+    mu = 0.05
+    ratio = np.linspace(-mu, mu, 21)
+    for m in (0.5, 2 / 3, 0.9):
+        grid = region_L_positive(1, 1, m, psi=np.linspace(0, HALF_PI, 721), ratio=ratio)
+        assert grid.positive.any(), m
+
+
+@pytest.mark.parametrize("m", [1.0, 1.2, 1.5, 1.8, 3.0, 4.0, 8.0, 30.0])
+def test_convex_shapes_need_more_than_unit_friction(m):
+    """Figs. 9–10: for convex a = b shapes eq. 56 does not meet |f_t/f_n| ≤ 1."""
+    grid = region_L_positive(
+        1, 1, m, psi=np.linspace(0, HALF_PI, 721), ratio=np.linspace(-1, 1, 41)
+    )
+    assert not grid.positive.any()
+
+
+def test_fig_11_threshold():
+    """m = 2, a = z b: the lowest f_t/f_n with L > 0 is 2z/(z²−1), at ψ = π/4 (eq. 57)."""
+    for z in (1.5, 3.0, 10.1):
+        grid = region_L_positive(
+            z, 1, 2.0, psi=np.array([0.5, np.pi / 4, 1.0]), ratio=np.linspace(0, 3, 3001)
+        )
+        lowest = grid.y[np.argmax(grid.positive[:, 1])]
+        assert lowest == pytest.approx(2 * z / (z**2 - 1), abs=2e-3)
+    fig = figure11()
+    assert fig.axes[0].get_ylim()[0] < 0 < fig.axes[0].get_ylim()[1]
+
+
+def test_circle_has_no_L_positive_area():
+    grid = region_L_positive(1, 1, 2.0, ratio=np.linspace(-50, 50, 101))
+    assert not grid.positive.any()
+    np.testing.assert_allclose(grid.values, -4.0, rtol=1e-12)
+
+
+# -- Fig. 12: L > 0 vs S > 0 for the astroid -------------------------------------------------------
+
+
+def test_region_S_positive_matches_eq_60():
+    for a, b, m in [(1, 1, 2 / 3), (1, 1, 3.0), (2, 1, 1.5)]:
+        ratio = np.linspace(-5, 5, 81)
+        grid = region_S_positive(a, b, m, psi=INTERIOR, ratio=ratio)
+        P, R = np.meshgrid(grid.x, grid.y)
+        clear = np.abs(grid.values) > 1e-9
+        np.testing.assert_array_equal(grid.positive[clear], S_positive60(a, b, m, P, R)[clear])
+
+
+def test_astroid_L_and_S_never_both_positive():
+    """Fig. 12: regardless of μ the areas of L > 0 and S > 0 do not intersect (m = 2/3, a = b)."""
+    psi = np.linspace(0, HALF_PI, 361)
+    ratio = np.linspace(-50, 50, 2001)
+    L = region_L_positive(1, 1, 2 / 3, psi=psi, ratio=ratio)
+    S = region_S_positive(1, 1, 2 / 3, psi=psi, ratio=ratio)
+    assert L.positive.any()
+    assert S.positive.any()
+    assert not (L.positive & S.positive).any()
+
+
+# -- Fig. 13: minimal stabilising gain -------------------------------------------------------
+
+
+@pytest.mark.parametrize(("a", "b", "m"), [(1, 1, 2 / 3), (1, 1, 1.5), (1, 1, 4.0), (2, 1, 3.0)])
+def test_minimal_gain_matches_closed_form(a, b, m):
+    ratio = np.linspace(-1, 1, 21)
+    grid = minimal_gain_surface(a, b, m, psi=INTERIOR, ratio=ratio, fn=2.0)
+    P, R = np.meshgrid(grid.x, grid.y)
+    L0 = L54(a, b, m, P, 2.0, 2.0 * R)
+    L1 = 4 * (a**2 * np.cos(P) ** (4 / m) + b**2 * np.sin(P) ** (4 / m))  # §6
+    np.testing.assert_allclose(grid.values, (-L0 / L1) / (2.0 / np.sqrt(a * b)), atol=1e-12)
+
+
+def test_minimal_gain_is_the_stability_boundary():
+    """At k_p = −L₀/L₁ the modified forces (68) have L = 0; just above, L > 0."""
+    shape = SuperEllipse(1.0, 1.0, 3.0)
+    grid = minimal_gain_surface(1.0, 1.0, 3.0, psi=[0.3, 0.9], ratio=[-0.5, 0.4], fn=1.5)
+    for j, ratio in enumerate(grid.y):
+        for i, psi in enumerate(grid.x):
+            kp = grid.values[j, i] * 1.5  # f_n/√(ab) = 1.5
+            c = shape.contacts(psi, fn=1.5, ft=1.5 * ratio)
+            assert kp > 0
+            assert (
+                pytest.approx(0.0, abs=1e-12)
+                == lsv(c.points, modified_forces(c.points, c.forces, kp)).L
+            )
+            assert lsv(c.points, modified_forces(c.points, c.forces, kp * 1.01)).L > 0
+
+
+def test_minimal_gain_flat_for_the_circle_and_eq_69_at_the_critical_angle():
+    grid = minimal_gain_surface(0.3, 0.3, 2.0, ratio=np.linspace(-1, 1, 11))
+    np.testing.assert_allclose(grid.values, 1.0, rtol=1e-12)  # k_p > f_n/a
+    for a, b, m in [(1.0, 1.0, 2 / 3), (2.0, 1.0, 4.0), (1.0, 1.5, 0.5)]:
+        psi = SuperEllipse(a, b, m).critical_angle
+        g = minimal_gain_surface(a, b, m, psi=[psi, psi + 1e-3], ratio=[-0.7, 0.0, 0.9])
+        kp = g.values[:, 0] / np.sqrt(a * b)  # per unit f_n
+        np.testing.assert_allclose(kp, np.sin(psi) ** (1 - 2 / m) / b, rtol=1e-9)
+        np.testing.assert_allclose(kp, np.cos(psi) ** (1 - 2 / m) / a, rtol=1e-9)
+
+
+# -- Fig. 3: S ≥ 0 of the gravity-induced stiffness (Case 4) -------------------------------------
+
+
+@pytest.mark.parametrize("z", [0.5, 1.0, 2.0, 10.0])
+def test_region_gravity_S_matches_the_derived_closed_form(z):
+    grid = region_gravity_S(z)
+    PH, PS = np.meshgrid(grid.x, grid.y)
+    np.testing.assert_allclose(grid.values, case4_S(z, PH, PS), atol=1e-12)
+
+
+def test_region_gravity_S_against_direct_lsv():
+    """Sampled points of the grid against handctrl.lsv of the eq. 23 forces of real contacts."""
+    z = 2.0
+    phi = np.linspace(-np.pi, np.pi, 13)
+    psi = np.linspace(-np.pi, np.pi, 11)
+    grid = region_gravity_S(z, phi=phi, psi=psi)
+    u, v = np.sqrt(0.5 * z), np.sqrt(0.5)
+    r = np.array([[u, 0, 0], [-u, 0, 0], [0, v, 0], [0, -v, 0]])
+    for j, ps in enumerate(psi):
+        for i, ph in enumerate(phi):
+            rho_c = np.array([np.sin(ps), np.cos(ps), 0.0])
+            f_c = np.array([np.sin(ph), np.cos(ph), 0.0])
+            p = r + rho_c
+            direct = lsv(p, external_forces(p, f_c))
+            assert grid.values[j, i] == pytest.approx(direct.S, abs=1e-12)
+
+
+def test_fig_3_zero_lines():
+    """S = 0 on φ − ψ = kπ and on tan ψ = z² tan φ — not on tan φ = z² tan ψ as the OCR reads."""
+    z = 2.0
+    phi = np.array([0.3, 0.7, 1.1])
+    on_ours = np.arctan(z**2 * np.tan(phi))
+    g = region_gravity_S(z, phi=phi, psi=np.sort(on_ours))
+    np.testing.assert_allclose(np.diag(g.values[np.argsort(np.argsort(on_ours))]), 0.0, atol=1e-12)
+    phi_paper = np.arctan(z**2 * np.tan(0.3))  # the OCR'd relation with ψ = 0.3
+    g = region_gravity_S(z, phi=[phi_paper - 1e-3, phi_paper], psi=[0.3, 0.3 + 1e-3])
+    assert abs(g.values[0, 1]) > 1e-3  # S is not zero there
+    g = region_gravity_S(z, phi=[0.2, 0.9], psi=[0.2, 0.9])
+    np.testing.assert_allclose(np.diag(g.values), 0.0, atol=1e-14)
+    # z = 1: S ≤ 0 everywhere (the areas shrink to the lines φ − ψ = kπ)
+    assert region_gravity_S(1.0).values.max() <= 1e-15
+
+
+# -- writing ---------------------------------------------------------------------------------------
+
+
+def test_write_figures_png_and_svg(tmp_path):
+    paths = write_figures(tmp_path / "out", formats=("png", "svg"))
+    assert len(paths) == 2 * len(FIGURES)
+    assert [p.stem for p in paths[::2]] == list(FIGURES)
+    for p in paths:
+        assert p.exists()
+        assert p.stat().st_size > 1000
+        head = p.read_bytes()[:200]
+        if p.suffix == ".png":
+            assert head.startswith(b"\x89PNG\r\n\x1a\n")
+        else:
+            assert b"<svg" in p.read_bytes()[:2000]
+
+
+def test_write_figures_svg_is_reproducible(tmp_path):
+    a = write_figures(tmp_path / "a", formats="svg", names=["fig03_gravity_S"])
+    b = write_figures(tmp_path / "b", formats="svg", names=["fig03_gravity_S"])
+    assert a[0].read_bytes() == b[0].read_bytes()
+
+
+def test_register_figure_hook(tmp_path, monkeypatch):
+    from matplotlib.figure import Figure
+
+    monkeypatch.setattr("handctrl.figures.FIGURES", dict(FIGURES))
+    from handctrl import figures
+
+    def window():
+        fig = Figure(figsize=(2, 2))
+        fig.add_subplot().plot([0, 1], [1, 0])
+        return fig
+
+    register_figure("fig99_kp_window", window)
+    assert "fig99_kp_window" in figures.FIGURES
+    with pytest.raises(GraspError) as err:
+        register_figure("fig99_kp_window", window)
+    assert err.value.argument == "name"
+    register_figure("fig99_kp_window", window, replace=True)
+    paths = figures.write_figures(tmp_path, names=["fig99_kp_window"])
+    assert [p.name for p in paths] == ["fig99_kp_window.png"]
+    assert "fig99_kp_window" not in FIGURES  # the module's registry was patched, not this copy
+
+
+@pytest.mark.parametrize(
+    ("kwargs", "name"),
+    [
+        ({"formats": ("gif",)}, "formats"),
+        ({"formats": ()}, "formats"),
+        ({"names": ["fig42"]}, "names"),
+    ],
+)
+def test_write_figures_bad_input(tmp_path, kwargs, name):
+    with pytest.raises(GraspError) as err:
+        write_figures(tmp_path, **kwargs)
+    assert err.value.argument == name
+
+
+@pytest.mark.parametrize(
+    ("call", "name"),
+    [
+        (lambda: region_L_positive(1, 1, 2, psi=[0.0, 2.0]), "psi"),
+        (lambda: region_L_positive(1, 1, 2, ratio=[1.0, 0.0]), "ratio"),
+        (lambda: region_L_positive(1, 1, 2, ratio=[[1.0, 2.0]]), "ratio"),
+        (lambda: region_L_positive(-1, 1, 2), "a"),
+        (lambda: minimal_gain_surface(1, 1, 2, fn=0.0), "fn"),
+        (lambda: region_gravity_S(0.0), "z"),
+        (lambda: register_figure("a/b", lambda: None), "name"),
+    ],
+)
+def test_data_functions_bad_input(call, name):
+    with pytest.raises(GraspError) as err:
+        call()
+    assert err.value.argument == name

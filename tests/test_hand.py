@@ -1,0 +1,237 @@
+"""Hands: the registry, the Allegro and three-finger models, fingertip kinematics and gravity."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import pinocchio as pin
+import pytest
+
+from handctrl.errors import GraspError
+from handctrl.hand import Hand, example_robot_data_share, known_hands, robots_dir
+
+TRIFINGER_TIPS = ["finger0_tip_link", "finger120_tip_link", "finger240_tip_link"]
+
+
+@pytest.fixture(scope="module")
+def allegro() -> Hand:
+    return Hand.allegro()
+
+
+@pytest.fixture(scope="module")
+def trifinger() -> Hand:
+    return Hand.trifinger()
+
+
+def random_q(hand: Hand, rng: np.random.Generator, shrink: float = 0.9) -> np.ndarray:
+    mid, half = 0.5 * (hand.lower + hand.upper), 0.5 * (hand.upper - hand.lower)
+    return mid + shrink * half * rng.uniform(-1.0, 1.0, hand.nq)
+
+
+def fd_positions(hand: Hand, q: np.ndarray, eps: float = 1e-7) -> np.ndarray:
+    """Central differences of the fingertip positions: (n, 3, nv)."""
+    cols = []
+    for k in range(hand.nv):
+        dq = np.zeros(hand.nv)
+        dq[k] = eps
+        cols.append((hand.fingertip_positions(q + dq) - hand.fingertip_positions(q - dq)) / (2 * eps))
+    return np.stack(cols, axis=-1)
+
+
+# -- registry ------------------------------------------------------------------------------------
+def test_registry_lists_the_shipped_hands() -> None:
+    assert {"allegro_right", "allegro_left", "trifinger"} <= set(known_hands())
+    assert (robots_dir() / "trifinger.urdf").is_file()
+
+
+def test_unknown_hand_name_lists_the_known_ones() -> None:
+    with pytest.raises(GraspError) as err:
+        Hand.from_registry("shadow_hand")
+    assert err.value.argument == "name"
+    for name in known_hands():
+        assert name in str(err.value)
+
+
+def test_allegro_side_is_checked() -> None:
+    with pytest.raises(GraspError) as err:
+        Hand.allegro(side="middle")
+    assert err.value.argument == "side"
+
+
+def test_example_robot_data_share_holds_the_allegro() -> None:
+    urdf = (example_robot_data_share() / "example-robot-data" / "robots" /
+            "allegro_hand_description" / "urdf" / "allegro_right_hand.urdf")
+    assert urdf.is_file()
+
+
+@pytest.mark.parametrize("name", ["allegro_right", "allegro_left", "trifinger"])
+def test_meshes_resolve_and_poses_are_inside_the_limits(name: str) -> None:
+    hand = Hand.from_registry(name)
+    assert hand.visual_model is not None and hand.collision_model is not None
+    meshes = [g.meshPath for g in hand.visual_model.geometryObjects if g.meshPath]
+    assert meshes and all(Path(p).is_file() for p in meshes)
+    for q in (hand.q_default, hand.q_pregrasp):
+        assert np.all(q >= hand.lower) and np.all(q <= hand.upper)
+
+
+# -- the Allegro ---------------------------------------------------------------------------------
+def test_allegro_fingers_are_index_middle_ring_thumb_with_four_joints(allegro: Hand) -> None:
+    assert allegro.fingers == ("index", "middle", "ring", "thumb")
+    groups = [list(g) for g in allegro.finger_joints]
+    # Pinocchio orders the joints index (0-3), thumb (12-15), middle (4-7), ring (8-11)
+    assert groups == [[0, 1, 2, 3], [8, 9, 10, 11], [12, 13, 14, 15], [4, 5, 6, 7]]
+    names = allegro.joint_names
+    expected = {"index": (0, 1, 2, 3), "middle": (4, 5, 6, 7), "ring": (8, 9, 10, 11),
+                "thumb": (12, 13, 14, 15)}
+    for finger, group in zip(allegro.fingers, groups, strict=True):
+        assert [names[k] for k in group] == [f"joint_{j}.0" for j in expected[finger]]
+    assert allegro.common_joints == ()
+    assert np.allclose(allegro.torque_limits, 0.7)
+
+
+def test_allegro_tip_frames_are_the_pad_sphere_centres(allegro: Hand) -> None:
+    """The 12 mm collision spheres sit exactly at the fingertip frames."""
+    model, geoms = allegro.model, allegro.collision_model
+    for fid, r in zip(allegro.tip_frame_ids, allegro.pad_radius, strict=True):
+        frame = model.frames[fid]
+        spheres = [g for g in geoms.geometryObjects
+                   if g.parentJoint == frame.parentJoint and hasattr(g.geometry, "radius")]
+        assert len(spheres) == 1
+        assert np.allclose(spheres[0].placement.translation, frame.placement.translation)
+        assert spheres[0].geometry.radius == pytest.approx(r) == pytest.approx(0.012)
+
+
+def test_left_hand_mirrors_the_right(allegro: Hand) -> None:
+    left = Hand.allegro(side="left")
+    q = allegro.q_pregrasp
+    right_x, left_x = allegro.fingertip_positions(q), left.fingertip_positions(q)
+    assert np.allclose(left_x, right_x * [1.0, -1.0, 1.0], atol=1e-12)
+
+
+def test_allegro_fingers_close_towards_the_palm_side(allegro: Hand) -> None:
+    """Flexing a finger moves its tip to +x (the palm faces +x, fingers extend along +z)."""
+    open_x = allegro.fingertip_positions(allegro.q_default)
+    q = np.array(allegro.q_default)
+    for cols in allegro.finger_joints[:3]:
+        q[cols[1:]] += 0.5
+    closed_x = allegro.fingertip_positions(q)
+    assert np.all(closed_x[:3, 0] > open_x[:3, 0] + 0.01)
+    assert np.all(open_x[:3, 2] > 0.05)
+
+
+# -- kinematics ----------------------------------------------------------------------------------
+@pytest.mark.parametrize("name", ["allegro_right", "trifinger"])
+def test_fingertip_jacobians_match_finite_differences(name: str) -> None:
+    hand = Hand.from_registry(name)
+    rng = np.random.default_rng(3)
+    for _ in range(3):
+        q = random_q(hand, rng)
+        J = hand.fingertip_jacobians(q)
+        assert J.shape == (hand.n, 3, hand.nv)
+        assert np.allclose(J, fd_positions(hand, q), atol=1e-7)
+
+
+def test_jacobian_blocks_live_on_the_fingers_own_joints(allegro: Hand) -> None:
+    J = allegro.fingertip_jacobians(allegro.q_pregrasp)
+    for i, cols in enumerate(allegro.finger_joints):
+        other = np.setdiff1d(np.arange(allegro.nv), cols)
+        assert np.all(J[i][:, other] == 0.0)
+        assert np.allclose(allegro.finger_jacobian(allegro.q_pregrasp, i), J[i][:, cols])
+    assert np.allclose(allegro.finger_jacobian(allegro.q_pregrasp, "thumb"), J[3][:, 4:8])
+
+
+@pytest.mark.parametrize("name", ["allegro_right", "trifinger"])
+def test_gravity_torques_are_the_gradient_of_the_potential_energy(name: str) -> None:
+    hand = Hand.from_registry(name)
+    q = random_q(hand, np.random.default_rng(5))
+    model = hand.model
+    data = model.createData()
+
+    def potential(qq: np.ndarray) -> float:
+        return float(pin.computePotentialEnergy(model, data, qq))
+
+    eps = 1e-6
+    grad = np.array([(potential(q + eps * e) - potential(q - eps * e)) / (2 * eps)
+                     for e in np.eye(hand.nv)])
+    assert np.allclose(hand.gravity_torques(q), grad, atol=1e-7)
+
+
+def test_gravity_is_settable_in_the_palm_frame() -> None:
+    hand = Hand.allegro()
+    q = hand.q_pregrasp
+    g0 = hand.gravity_torques(q)
+    hand.gravity = (0.0, 0.0, 0.0)
+    assert np.allclose(hand.gravity_torques(q), 0.0)
+    hand.gravity = (0.0, 0.0, 9.81)  # palm upside down: torques flip sign
+    assert np.allclose(hand.gravity_torques(q), -g0)
+    assert np.allclose(hand.gravity, [0.0, 0.0, 9.81])
+    with pytest.raises(GraspError):
+        hand.gravity = (0.0, 9.81)
+
+
+def test_contact_points_are_the_tips_moved_by_the_pad_radius(allegro: Hand) -> None:
+    q = allegro.q_pregrasp
+    normals = np.tile([1.0, 0.0, 0.0], (4, 1))
+    c = allegro.contact_points(q, normals)
+    assert np.allclose(c - allegro.fingertip_positions(q), 0.012 * normals)
+
+
+# -- the three-finger hand -----------------------------------------------------------------------
+def test_trifinger_has_three_fingers_of_three_joints_at_120_degrees(trifinger: Hand) -> None:
+    assert trifinger.n == 3 and [len(g) for g in trifinger.finger_joints] == [3, 3, 3]
+    q = np.tile([0.1, -0.4, 1.0], 3)
+    x = trifinger.fingertip_positions(q)
+    rot = pin.rpy.rpyToMatrix(0.0, 0.0, 2.0 * np.pi / 3.0)
+    assert np.allclose(x[1], rot @ x[0], atol=1e-12)
+    assert np.allclose(x[2], rot @ x[1], atol=1e-12)
+    assert trifinger.pad_radius[0] == pytest.approx(0.0095)
+
+
+def test_from_urdf_with_defaults() -> None:
+    hand = Hand.from_urdf(robots_dir() / "trifinger.urdf", TRIFINGER_TIPS)
+    assert hand.fingers == ("finger0", "finger1", "finger2")
+    assert np.allclose(hand.torque_limits, 0.36)  # the URDF's efforts
+    assert np.allclose(hand.q_default, 0.5 * (hand.lower + hand.upper))
+
+
+# -- bad input -----------------------------------------------------------------------------------
+def test_unknown_fingertip_frame_is_named() -> None:
+    with pytest.raises(GraspError) as err:
+        Hand.from_urdf(robots_dir() / "trifinger.urdf", ["finger0_tip_link", "no_such_tip"])
+    assert err.value.argument == "fingertips" and "no_such_tip" in str(err.value)
+
+
+def test_missing_urdf_is_named() -> None:
+    with pytest.raises(GraspError) as err:
+        Hand.from_urdf("/nonexistent/hand.urdf", ["tip"])
+    assert err.value.argument == "path"
+
+
+@pytest.mark.parametrize("q", [np.zeros(15), np.zeros((16, 1)), [0.0] * 17])
+def test_wrong_q_shape_is_named(allegro: Hand, q: object) -> None:
+    with pytest.raises(GraspError) as err:
+        allegro.fingertip_positions(q)
+    assert err.value.argument == "q" and "(16,)" in str(err.value)
+
+
+def test_non_finite_q_is_refused(allegro: Hand) -> None:
+    q = np.array(allegro.q_default)
+    q[2] = np.nan
+    with pytest.raises(GraspError) as err:
+        allegro.fingertip_jacobians(q)
+    assert err.value.argument == "q"
+
+
+def test_pose_outside_the_limits_is_refused(allegro: Hand) -> None:
+    q = np.array(allegro.q_default)
+    q[4] = 0.0  # the thumb's first joint starts at 0.263 rad
+    with pytest.raises(GraspError) as err:
+        Hand(allegro.model, allegro.fingertips, q_default=q)
+    assert err.value.argument == "q_default" and "joint_12.0" in str(err.value)
+
+
+def test_unknown_finger_is_named(allegro: Hand) -> None:
+    with pytest.raises(GraspError) as err:
+        allegro.finger_jacobian(allegro.q_default, "pinky")
+    assert err.value.argument == "finger"

@@ -1,0 +1,696 @@
+"""Shapes: the paper's superellipse placement (§5, eqs. 47–60); geometry, mass, inertia of solids.
+
+The closed forms of the paper are written out here independently of handctrl and held against
+``handctrl.lsv`` of the placement; the solids are checked against numerical integration of their
+own meshes, quadrature and Monte Carlo.
+"""
+
+from __future__ import annotations
+
+import itertools
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+from scipy import integrate
+
+from handctrl import GraspError, analyze_stability, lsv
+from handctrl.shapes import (
+    Box,
+    Cylinder,
+    Sphere,
+    SuperEllipse,
+    SuperEllipseContacts,
+    _gauge,  # the cross-section's gauge, to predict edges and cusps
+    superellipse_area,
+    superellipse_second_moments,
+)
+
+HALF_PI = 0.5 * np.pi
+
+# -- the paper's closed forms (§5), written independently of the library ----------------------
+
+
+def cs(psi):
+    return np.cos(psi), np.sin(psi)
+
+
+def lam50(a, b, m, psi):
+    c, s = cs(psi)
+    return np.sqrt(a**2 * c ** (4 / m) * s**4 + b**2 * s ** (4 / m) * c**4)
+
+
+def D56(a, b, m, psi):
+    c, s = cs(psi)
+    return a**2 * c ** (4 / m) * s**2 - b**2 * s ** (4 / m) * c**2
+
+
+def N56(a, b, m, psi):
+    c, s = cs(psi)
+    return a * b * c ** (2 / m) * s ** (2 / m)
+
+
+def L54(a, b, m, psi, fn, ft):
+    return 4.0 / lam50(a, b, m, psi) * (ft * D56(a, b, m, psi) - fn * N56(a, b, m, psi))
+
+
+def S59(a, b, m, psi, fn, ft):
+    c, s = cs(psi)
+    lam = lam50(a, b, m, psi)
+    P = a**2 * c ** (4 / m) * s**4 - b**2 * s ** (4 / m) * c**4
+    Q = a * b * c ** ((2 * m + 2) / m) * s ** ((2 * m + 2) / m)
+    return -16 * a * b * c ** (2 / m) * s ** (2 / m) / lam**2 * (fn * ft * P + (ft**2 - fn**2) * Q)
+
+
+def stable56(a, b, m, psi, ratio):
+    """DESIGN.md's reading of eq. 56 (f_n > 0): L > 0 ⇔ ratio > N/D if D > 0, < N/D if D < 0."""
+    D = D56(a, b, m, psi)
+    if abs(D) < 1e-12:  # e.g. ψ = π/4 with a = b: L = −4 f_n N/λ < 0 whatever f_t
+        return False
+    t = N56(a, b, m, psi) / D
+    return ratio > t if D > 0 else ratio < t
+
+
+def paper_tangents(a, b, m, psi):
+    """τ_1..4 as verified in DESIGN.md (the OCR'd formulas after eq. 51 are garbled)."""
+    c, s = cs(psi)
+    lam = lam50(a, b, m, psi)
+    t1 = np.array([a * c ** (2 / m) * s**2, -b * s ** (2 / m) * c**2, 0.0]) / lam
+    t2 = np.array([-a * c ** (2 / m) * s**2, -b * s ** (2 / m) * c**2, 0.0]) / lam
+    return np.array([t1, t2, -t1, -t2])
+
+
+def paper_normals(a, b, m, psi):
+    c, s = cs(psi)
+    lam = lam50(a, b, m, psi)
+    n1 = np.array([-b * s ** (2 / m) * c**2, -a * c ** (2 / m) * s**2, 0.0]) / lam
+    n2 = np.array([b * s ** (2 / m) * c**2, -a * c ** (2 / m) * s**2, 0.0]) / lam
+    return np.array([n1, n2, -n1, -n2])
+
+
+def paper_points(a, b, m, psi):
+    c, s = cs(psi)
+    r1 = np.array([a * c ** (2 / m), b * s ** (2 / m), 0.0])
+    r2 = np.array([-a * c ** (2 / m), b * s ** (2 / m), 0.0])
+    return np.array([r1, r2, -r1, -r2])
+
+
+sizes = st.floats(0.2, 5.0)
+exponents = st.floats(0.3, 8.0)
+angles = st.floats(0.02, HALF_PI - 0.02)
+magnitudes = st.floats(-3.0, 3.0)
+
+
+# -- placement (eqs. 48–52) ---------------------------------------------------------------------
+
+
+@settings(max_examples=150, deadline=None)
+@given(a=sizes, b=sizes, m=exponents, psi=angles)
+def test_placement_matches_eqs_48_to_51(a, b, m, psi):
+    c = SuperEllipse(a, b, m).contacts(psi)
+    assert isinstance(c, SuperEllipseContacts)
+    np.testing.assert_allclose(c.points, paper_points(a, b, m, psi), atol=1e-12)
+    np.testing.assert_allclose(c.normals, paper_normals(a, b, m, psi), atol=1e-9)
+    np.testing.assert_allclose(c.tangents, paper_tangents(a, b, m, psi), atol=1e-9)
+    assert c.lam == pytest.approx(lam50(a, b, m, psi), rel=1e-12)
+    # on the curve (47), unit normals and tangents, tangent ⟂ normal
+    x, y = np.abs(c.points[:, 0]) / a, np.abs(c.points[:, 1]) / b
+    np.testing.assert_allclose(x**m + y**m, 1.0, rtol=1e-12)
+    np.testing.assert_allclose(np.linalg.norm(c.normals, axis=1), 1.0, rtol=1e-12)
+    np.testing.assert_allclose(np.einsum("ij,ij->i", c.normals, c.tangents), 0.0, atol=1e-12)
+    assert c.forces is None
+
+
+@settings(max_examples=60, deadline=None)
+@given(a=sizes, b=sizes, m=exponents, psi=angles)
+def test_placement_normals_are_the_surface_normals(a, b, m, psi):
+    """The §5 normals (eqs. 49–50) agree with the general rim normal and −∇ of the level set."""
+    shape = SuperEllipse(a, b, m)
+    c = shape.contacts(psi)
+    np.testing.assert_allclose(shape.normal(c.points), c.normals, atol=1e-9)
+    for p, n in zip(c.points, c.normals, strict=True):
+        h = 1e-4 * min(a, b, abs(p[0]), abs(p[1]))  # the concave curve bends sharply near its cusps
+        grad = np.array(
+            [
+                (shape.signed_distance([p + h * e])[0] - shape.signed_distance([p - h * e])[0])
+                / (2 * h)
+                for e in np.eye(3)[:2]
+            ]
+            + [0.0]
+        )
+        np.testing.assert_allclose(-grad / np.linalg.norm(grad), n, atol=1e-5)
+
+
+def test_tangent_orientation_clockwise_at_1_and_3():
+    """τ_1 points clockwise (decreasing polar angle) at point 1; τ_2 is its mirror image."""
+    c = SuperEllipse(1.0, 0.6, 3.0).contacts(0.7)
+    z = np.array([0.0, 0.0, 1.0])
+    for i, sign in ((0, -1), (1, +1), (2, -1), (3, +1)):  # clockwise at 1, 3; counter-cw at 2, 4
+        assert sign * np.cross(c.points[i], c.tangents[i]) @ z > 0
+    mirror = np.array([-1.0, 1.0, 1.0])
+    np.testing.assert_allclose(c.tangents[1], mirror * c.tangents[0])
+    np.testing.assert_allclose(c.tangents[2], -c.tangents[0])
+    np.testing.assert_allclose(c.tangents[3], -c.tangents[1])
+
+
+@settings(max_examples=60, deadline=None)
+@given(a=sizes, b=sizes, m=exponents, psi=angles, fn=magnitudes, ft=magnitudes)
+def test_forces_eq_52_are_in_equilibrium(a, b, m, psi, fn, ft):
+    c = SuperEllipse(a, b, m).contacts(psi, fn=fn, ft=ft)
+    np.testing.assert_allclose(c.forces, fn * c.normals + ft * c.tangents, atol=1e-12)
+    scale = 1.0 + abs(fn) + abs(ft)
+    np.testing.assert_allclose(c.forces.sum(axis=0), 0.0, atol=1e-12 * scale)
+    np.testing.assert_allclose(np.cross(c.points, c.forces).sum(axis=0), 0.0, atol=1e-12 * scale)
+
+
+def test_forces_with_only_one_magnitude():
+    shape = SuperEllipse(1.0, 2.0, 1.5)
+    c = shape.contacts(0.4, ft=2.0)
+    np.testing.assert_allclose(c.forces, 2.0 * c.tangents)
+    assert c.fn == 0.0
+    c = shape.contacts(0.4, fn=3.0)
+    np.testing.assert_allclose(c.forces, 3.0 * c.normals)
+
+
+@pytest.mark.parametrize("m", [0.5, 2.0 / 3.0, 1.0, 1.5, 2.0, 4.0])
+@pytest.mark.parametrize("psi", [0.0, HALF_PI])
+def test_end_points_are_one_sided_limits(m, psi):
+    shape = SuperEllipse(1.3, 0.7, m)
+    c = shape.contacts(psi, fn=1.0, ft=0.3)
+    eps = 1e-12
+    near = shape.contacts(eps if psi == 0.0 else HALF_PI - eps, fn=1.0, ft=0.3)
+    assert c.lam == 0.0
+    assert np.all(np.isfinite(c.normals))
+    np.testing.assert_allclose(np.linalg.norm(c.normals, axis=1), 1.0)
+    # the points converge like ψ^min(2/m, 2), the normals like ψ^|2 − 2/m| (exact for m = 1)
+    np.testing.assert_allclose(c.points, near.points, atol=10 * eps ** min(2 / m, 2))
+    rate = abs(2 - 2 / m)
+    np.testing.assert_allclose(c.normals, near.normals, atol=10 * eps**rate if rate else 1e-15)
+    assert np.isfinite(lsv(c.points, c.forces).L)
+
+
+def test_end_point_normals_by_convexity():
+    """At ψ = 0 the convex curve has the normal −e_x; the concave one the cusp's limit −e_y."""
+    np.testing.assert_allclose(SuperEllipse(1, 1, 3).contacts(0.0).normals[0], [-1, 0, 0])
+    np.testing.assert_allclose(SuperEllipse(1, 1, 0.5).contacts(0.0).normals[0], [0, -1, 0])
+    np.testing.assert_allclose(SuperEllipse(1, 1, 3).contacts(HALF_PI).normals[0], [0, -1, 0])
+    np.testing.assert_allclose(SuperEllipse(1, 1, 0.5).contacts(HALF_PI).normals[0], [-1, 0, 0])
+
+
+@pytest.mark.parametrize("psi", [-0.1, HALF_PI + 1e-6, np.nan, np.inf, "x", None])
+def test_bad_psi(psi):
+    with pytest.raises(GraspError) as err:
+        SuperEllipse(1, 1, 2).contacts(psi)
+    assert err.value.argument == "psi"
+
+
+@pytest.mark.parametrize(
+    ("kwargs", "name"),
+    [({"fn": np.nan}, "fn"), ({"ft": "a"}, "ft"), ({"fn": [1, 2]}, "fn")],
+)
+def test_bad_force_magnitudes(kwargs, name):
+    with pytest.raises(GraspError) as err:
+        SuperEllipse(1, 1, 2).contacts(0.3, **kwargs)
+    assert err.value.argument == name
+
+
+def test_contacts_are_read_only_and_make_a_grasp():
+    c = SuperEllipse(1, 1, 2).contacts(0.3, fn=1.0)
+    with pytest.raises(ValueError, match="read-only"):
+        c.points[0, 0] = 1.0
+    g = c.grasp(0.5, f_min=0.0)
+    assert g.n == 4
+    np.testing.assert_allclose(g.equilibrium_residual(c.forces), 0.0, atol=1e-12)
+
+
+# -- L (eq. 54), critical angle (eq. 55), stability region (eq. 56) -------------------------------
+
+
+GRID_A = [0.5, 1.0, 3.0]
+GRID_B = [0.4, 1.0, 2.0]
+GRID_M = [0.4, 2.0 / 3.0, 1.0, 1.5, 2.0, 3.0, 6.0]
+GRID_PSI = np.linspace(0.05, HALF_PI - 0.05, 9)
+GRID_F = [(1.0, 0.0), (1.0, 0.7), (2.0, -1.3), (-0.5, 2.0), (0.0, 1.0)]
+
+
+def _grid():
+    return itertools.product(GRID_A, GRID_B, GRID_M, GRID_PSI)
+
+
+def test_eq_54_on_a_grid():
+    """L of handctrl.lsv equals the closed form (54) over a grid of a, b, m, ψ, f_n, f_t."""
+    count = 0
+    for a, b, m, psi in _grid():
+        shape = SuperEllipse(a, b, m)
+        for fn, ft in GRID_F:
+            c = shape.contacts(psi, fn=fn, ft=ft)
+            got = lsv(c.points, c.forces)
+            want = L54(a, b, m, psi, fn, ft)
+            scale = (abs(fn) + abs(ft)) * max(a, b)
+            assert pytest.approx(want, abs=1e-11 * scale) == got.L, (a, b, m, psi, fn, ft)
+            assert pytest.approx(0.0, abs=1e-12 * scale**3) == got.V
+            count += 1
+    assert count == len(GRID_A) * len(GRID_B) * len(GRID_M) * len(GRID_PSI) * len(GRID_F)
+
+
+@settings(max_examples=200, deadline=None)
+@given(a=sizes, b=sizes, m=exponents, psi=angles, fn=magnitudes, ft=magnitudes)
+def test_eq_54_and_59_property(a, b, m, psi, fn, ft):
+    c = SuperEllipse(a, b, m).contacts(psi, fn=fn, ft=ft)
+    got = lsv(c.points, c.forces)
+    scale = (abs(fn) + abs(ft) + 1e-3) * max(a, b)
+    assert pytest.approx(L54(a, b, m, psi, fn, ft), abs=1e-10 * scale) == got.L
+    assert pytest.approx(S59(a, b, m, psi, fn, ft), abs=1e-9 * scale**2) == got.S
+
+
+@pytest.mark.parametrize(
+    ("a", "b", "m"),
+    [(1, 1, 0.5), (1, 1, 2 / 3), (2, 1, 0.8), (1, 3, 1.5), (1, 1, 4.0), (2.5, 1, 6.0), (1, 1, 1.0)],
+)
+def test_eq_55_critical_angle(a, b, m):
+    shape = SuperEllipse(a, b, m)
+    psi = shape.critical_angle
+    assert psi is not None
+    assert np.tan(psi) ** (-1 + 2 / m) == pytest.approx(a / b, rel=1e-12)
+    c = shape.contacts(psi)
+    # ρ_i ⟂ τ_i there
+    np.testing.assert_allclose(np.einsum("ij,ij->i", c.points, c.tangents), 0.0, atol=1e-12)
+    Ls = [lsv(c.points, shape.contacts(psi, fn=1.0, ft=ft).forces).L for ft in (-5, 0, 0.3, 5)]
+    np.testing.assert_allclose(Ls, Ls[1], atol=1e-12)  # independent of f_t
+    assert Ls[1] < 0.0  # and negative
+
+
+def test_no_critical_angle_for_m_2():
+    assert SuperEllipse(2.0, 1.0, 2.0).critical_angle is None
+
+
+def test_eq_56_stability_region():
+    """L > 0 ⇔ eq. 56 read as in DESIGN.md (sign of D picks the branch), f_n > 0."""
+    ratios = np.linspace(-4, 4, 33)
+    checked = 0
+    for a, b, m, psi in _grid():
+        if m == 2.0 and a == b:
+            continue  # D = 0: the circle, L does not depend on f_t
+        shape = SuperEllipse(a, b, m)
+        for ratio in ratios:
+            c = shape.contacts(psi, fn=1.0, ft=ratio)
+            L = lsv(c.points, c.forces).L
+            if abs(L) < 1e-9 * max(a, b):
+                continue
+            assert (L > 0) == bool(stable56(a, b, m, psi, ratio)), (a, b, m, psi, ratio)
+            checked += 1
+    assert checked > 10000
+
+
+def test_eq_56_literal_reading_fails():
+    """The OCR'd '≥ ±' with the minus sign for D < 0 would call unstable points stable."""
+    a = b = 1.0
+    m, psi = 0.5, 1.2  # D < 0 here (a/b < tan^{-1+2/m} ψ)
+    assert D56(a, b, m, psi) < 0
+    t = N56(a, b, m, psi) / abs(D56(a, b, m, psi))
+    ratio = -t + 0.5  # satisfies the literal 'f_t/f_n ≥ −t'
+    c = SuperEllipse(a, b, m).contacts(psi, fn=1.0, ft=ratio)
+    assert lsv(c.points, c.forces).L < 0
+
+
+# -- the ellipse m = 2, a > b (eqs. 57–58), the circle, frictionless grasps ----------------------
+
+
+@pytest.mark.parametrize("z", [1.2, 2.0, 5.0, 10.0])
+def test_eq_57_ellipse(z):
+    shape = SuperEllipse(z, 1.0, 2.0)
+    for psi in np.linspace(0.05, HALF_PI - 0.05, 15):
+        bound = z / (z**2 - 1) * 2 / np.sin(2 * psi)
+        for ratio in (bound * 0.99, bound * 1.01, -bound, 0.0):
+            c = shape.contacts(psi, fn=1.0, ft=ratio)
+            assert (lsv(c.points, c.forces).L > 0) == (ratio > bound)
+    # the zero-L line attains its minimum 2z/(z²−1) at ψ = π/4
+    bounds = [z / (z**2 - 1) * 2 / np.sin(2 * p) for p in np.linspace(0.1, 1.4, 101)]
+    assert min(bounds) >= 2 * z / (z**2 - 1)
+    c = shape.contacts(np.pi / 4, fn=1.0, ft=2 * z / (z**2 - 1))
+    assert pytest.approx(0.0, abs=1e-12) == lsv(c.points, c.forces).L
+
+
+def _stable_inside_cone(z: float, mu: float) -> bool:
+    """Whether some ψ makes L > 0 at the edge of the cone f_t/f_n = μ (computed by the library)."""
+    shape = SuperEllipse(z, 1.0, 2.0)
+    for psi in np.linspace(0.1, HALF_PI - 0.1, 201):  # contains π/4
+        c = shape.contacts(psi, fn=1.0, ft=mu)
+        if lsv(c.points, c.forces).L > 0:
+            return True
+    return False
+
+
+def test_eq_58_threshold_mu_0_2():
+    mu = 0.2
+    z_star = (1 + np.sqrt(1 + mu**2)) / mu
+    assert 10.09 < z_star < 10.1  # the paper's "roughly a > 10 b"; the brief's 10.1 b
+    assert not _stable_inside_cone(10.05, mu)
+    assert not _stable_inside_cone(z_star - 1e-3, mu)
+    assert _stable_inside_cone(z_star + 1e-3, mu)
+    assert _stable_inside_cone(10.15, mu)
+    assert 2 * z_star / (z_star**2 - 1) == pytest.approx(mu, rel=1e-12)
+
+
+@settings(max_examples=100, deadline=None)
+@given(a=sizes, psi=st.floats(0.0, HALF_PI), fn=st.floats(0.01, 5.0), ft=magnitudes)
+def test_sphere_always_unstable(a, psi, fn, ft):
+    """m = 2, a = b: L = −4 a f_n whatever ψ and f_t (the circle is singular, §5)."""
+    c = SuperEllipse(a, a, 2.0).contacts(psi, fn=fn, ft=ft)
+    report = analyze_stability(c.points, c.forces, planar=True)
+    assert pytest.approx(-4 * a * fn, rel=1e-9) == report.L
+    assert not report.stable
+
+
+@settings(max_examples=100, deadline=None)
+@given(
+    a=sizes, b=sizes, m=st.floats(1.0, 8.0), psi=st.floats(0.0, HALF_PI), fn=st.floats(0.01, 5.0)
+)
+def test_frictionless_convex_placement_is_unstable(a, b, m, psi, fn):
+    c = SuperEllipse(a, b, m).contacts(psi, fn=fn, ft=0.0)
+    assert lsv(c.points, c.forces).L < 0
+
+
+@settings(max_examples=60, deadline=None)
+@given(
+    shape=st.sampled_from(
+        [
+            Sphere(0.3),
+            Box((0.2, 0.5, 0.3)),
+            Cylinder(0.2, 0.4, 1.0, 0.3),
+            Cylinder(0.3, 0.3, 2.0, 0.5),
+            Cylinder(0.5, 0.2, 4.0, 0.1),
+        ]
+    ),
+    dirs=st.lists(
+        st.tuples(st.floats(-1, 1), st.floats(-1, 1), st.floats(-1, 1)), min_size=1, max_size=8
+    ),
+    fn=st.floats(0.01, 10.0),
+)
+def test_frictionless_grasp_of_any_convex_body_has_L_negative(shape, dirs, fn):
+    """§3: along an inward normal of a convex body containing O, ρ·n < 0, so L = Σ f_n ρ·n < 0."""
+    pts, nrm = [], []
+    for d in dirs:
+        if np.linalg.norm(d) < 1e-3:
+            continue
+        p, n = shape.surface_point(d)
+        pts.append(p)
+        nrm.append(n)
+    if not pts:
+        return
+    assert lsv(np.array(pts), fn * np.array(nrm)).L < 0
+
+
+def test_eq_60_S_positive_region():
+    ratios = np.linspace(-4, 4, 41)
+    for a, b, m, psi in _grid():
+        shape = SuperEllipse(a, b, m)
+        lo = -a / b * np.tan(psi) ** (2 - 2 / m)
+        hi = b / a * np.tan(psi) ** (-2 + 2 / m)
+        for ratio in ratios:
+            c = shape.contacts(psi, fn=1.0, ft=ratio)
+            S = lsv(c.points, c.forces).S
+            if abs(S) < 1e-9 * max(a, b) ** 2:
+                continue
+            assert (S > 0) == (lo < ratio < hi), (a, b, m, psi, ratio)
+
+
+# -- superellipse area and moments -----------------------------------------------------------------
+
+
+@pytest.mark.parametrize("m", [0.3, 0.5, 2.0 / 3.0, 1.0, 1.5, 2.0, 3.0, 7.0])
+def test_area_and_moments_by_quadrature(m):
+    a, b = 1.3, 0.6
+
+    def half_height(x):
+        return b * max(1.0 - abs(x / a) ** m, 0.0) ** (1.0 / m)
+
+    area = 2 * integrate.quad(half_height, -a, a, limit=200)[0]
+    ixx = 2 * integrate.quad(lambda x: x**2 * half_height(x), -a, a, limit=200)[0]
+    iyy = 2 / 3 * integrate.quad(lambda x: half_height(x) ** 3, -a, a, limit=200)[0]
+    assert superellipse_area(a, b, m) == pytest.approx(area, rel=1e-7)
+    got = superellipse_second_moments(a, b, m)
+    assert got[0] == pytest.approx(ixx, rel=1e-7)
+    assert got[1] == pytest.approx(iyy, rel=1e-7)
+
+
+def test_area_special_cases():
+    assert superellipse_area(2, 3, 2) == pytest.approx(np.pi * 6)
+    assert superellipse_area(2, 3, 1) == pytest.approx(2 * 6)
+    assert superellipse_area(2, 3, 200) == pytest.approx(4 * 6, rel=1e-2)  # → the rectangle
+    assert superellipse_second_moments(1, 1, 2)[0] == pytest.approx(np.pi / 4)
+
+
+# -- meshes, volumes, inertia ----------------------------------------------------------------------
+
+
+SOLIDS = [
+    Box((0.2, 0.5, 0.3)),
+    Box.with_mass((1.0, 1.0, 2.0), 3.0),
+    Cylinder(0.3, 0.3, 2.0, 0.5),
+    Cylinder(0.4, 0.2, 4.0, 0.3, density=500.0),
+    Cylinder(0.3, 0.5, 2.0 / 3.0, 0.2),
+    Cylinder(0.3, 0.3, 1.0, 0.4),
+    SuperEllipse(0.4, 0.25, 0.5),
+    SuperEllipse.with_mass(0.4, 0.25, 3.0, mass=0.7, thickness=0.05),
+    Sphere(0.2),
+]
+
+
+def _mesh_integrals(verts, faces):
+    """Volume and Σ x xᵀ dV of a closed mesh by signed tetrahedra from the origin."""
+    a, b, c = verts[faces[:, 0]], verts[faces[:, 1]], verts[faces[:, 2]]
+    vol = np.einsum("ij,ij->i", a, np.cross(b, c)) / 6.0
+    s = a + b + c
+    second = (
+        np.einsum("t,ti,tj->ij", vol, a, a)
+        + np.einsum("t,ti,tj->ij", vol, b, b)
+        + np.einsum("t,ti,tj->ij", vol, c, c)
+        + np.einsum("t,ti,tj->ij", vol, s, s)
+    ) / 20.0
+    return vol.sum(), second
+
+
+@pytest.mark.parametrize("shape", SOLIDS, ids=lambda s: type(s).__name__)
+def test_mesh_is_closed_and_outward(shape):
+    verts, faces = shape.mesh(256)
+    assert faces.dtype.kind == "i"
+    assert faces.min() >= 0
+    assert faces.max() < len(verts)
+    edges = np.concatenate([faces[:, [0, 1]], faces[:, [1, 2]], faces[:, [2, 0]]])
+    directed = {tuple(e) for e in edges.tolist()}
+    assert len(directed) == len(edges)  # no directed edge twice: consistently oriented
+    assert all((j, i) in directed for i, j in directed)  # every edge has its twin: closed
+    vol, _ = _mesh_integrals(verts, faces)
+    assert vol > 0  # outward
+    assert vol == pytest.approx(shape.volume, rel=2e-3)
+    np.testing.assert_allclose(shape.signed_distance(verts), 0.0, atol=1e-9)
+
+
+@pytest.mark.parametrize("shape", SOLIDS, ids=lambda s: type(s).__name__)
+def test_inertia_by_mesh_integration(shape):
+    verts, faces = shape.mesh(512)
+    _, C = _mesh_integrals(verts, faces)
+    J = shape.density * (np.trace(C) * np.eye(3) - C)
+    np.testing.assert_allclose(shape.inertia, J, rtol=3e-3, atol=1e-6 * np.abs(J).max())
+    assert shape.mass == pytest.approx(shape.density * shape.volume)
+
+
+def test_inertia_by_monte_carlo_concave():
+    """Independent of the mesh: uniform samples in a box; inside ⇔ signed_distance < 0."""
+    shape = Cylinder(0.5, 0.3, 0.6, 0.4, density=2.0)
+    rng = np.random.default_rng(7)
+    half = np.array([0.5, 0.3, 0.2])
+    pts = rng.uniform(-half, half, size=(400_000, 3))
+    inside = pts[shape.signed_distance(pts) < 0]
+    box_volume = np.prod(2 * half)
+    vol = box_volume * len(inside) / len(pts)
+    assert vol == pytest.approx(shape.volume, rel=0.02)
+    C = inside.T @ inside * box_volume / len(pts)
+    J = shape.density * (np.trace(C) * np.eye(3) - C)
+    np.testing.assert_allclose(np.diag(shape.inertia), np.diag(J), rtol=0.03)
+
+
+def test_circular_cylinder_closed_forms():
+    r, h, mass = 0.2, 0.7, 1.5
+    cyl = Cylinder.with_mass(r, r, 2.0, h, mass)
+    assert cyl.volume == pytest.approx(np.pi * r**2 * h)
+    assert cyl.mass == pytest.approx(mass)
+    side = mass * (3 * r**2 + h**2) / 12
+    np.testing.assert_allclose(cyl.inertia, np.diag([side, side, mass * r**2 / 2]))
+
+
+def test_box_closed_forms():
+    box = Box.with_mass((1.0, 2.0, 3.0), 6.0)
+    assert box.size == (1.0, 2.0, 3.0)
+    assert box.mass == pytest.approx(6.0)
+    np.testing.assert_allclose(box.inertia, 0.5 * np.diag([13.0, 10.0, 5.0]))
+
+
+def test_superellipse_default_thickness_and_with_mass():
+    se = SuperEllipse(0.4, 0.2, 2.0)
+    assert se.thickness == pytest.approx(0.02)
+    assert se.volume == pytest.approx(np.pi * 0.08 * 0.02)
+    heavy = SuperEllipse.with_mass(0.4, 0.2, 2.0, 5.0)
+    assert heavy.mass == pytest.approx(5.0)
+    assert heavy.thickness == se.thickness
+
+
+# -- surface points and normals --------------------------------------------------------------------
+
+directions = st.tuples(st.floats(-1, 1), st.floats(-1, 1), st.floats(-1, 1)).filter(
+    lambda d: np.linalg.norm(d) > 1e-2
+)
+SURFACE_SHAPES = [
+    Box((0.2, 0.5, 0.3)),
+    Cylinder(0.3, 0.3, 2.0, 0.5),
+    Cylinder(0.4, 0.2, 4.0, 0.3),
+    Cylinder(0.3, 0.5, 0.6, 0.2),
+    Sphere(0.25),
+]
+
+
+def _fd_normal(shape, p, h):
+    g = np.array(
+        [
+            (shape.signed_distance([p + h * e])[0] - shape.signed_distance([p - h * e])[0])
+            / (2 * h)
+            for e in np.eye(3)
+        ]
+    )
+    return -g / np.linalg.norm(g)
+
+
+@settings(max_examples=150, deadline=None)
+@given(shape=st.sampled_from(SURFACE_SHAPES), d=directions)
+def test_surface_point_on_ray_with_normal(shape, d):
+    d = np.array(d)
+    at_cusp = (
+        isinstance(shape, Cylinder)
+        and shape.m < 1
+        and min(abs(d[0]), abs(d[1])) == 0.0
+        and _gauge(d[0], d[1], shape.a, shape.b, shape.m) >= abs(d[2]) / (0.5 * shape.height)
+    )
+    if at_cusp:  # only the cusps of the concave cylinder have no normal
+        with pytest.raises(GraspError) as err:
+            shape.surface_point(d)
+        assert err.value.argument == "direction"
+        return
+    p, n = shape.surface_point(d)
+    u = d / np.linalg.norm(d)
+    assert np.linalg.norm(p) > 0
+    np.testing.assert_allclose(p / np.linalg.norm(p), u, atol=1e-12)
+    assert abs(shape.signed_distance([p])[0]) < 1e-12
+    assert np.linalg.norm(n) == pytest.approx(1.0)
+    np.testing.assert_allclose(shape.normal([p])[0], n, atol=1e-12)
+    # away from edges and corners the normal is −∇ of the level set
+    h = 1e-7
+    fd = _fd_normal(shape, p, h)
+    if isinstance(shape, Box):
+        q = np.sort(np.abs(p) / shape.half)
+        smooth = q[1] < 1 - 1e-4
+    elif isinstance(shape, Cylinder):
+        smooth = abs(_gauge(p[0], p[1], shape.a, shape.b, shape.m) - 2 * abs(p[2]) / shape.height)
+        smooth = smooth > 1e-4 and min(abs(p[0]), abs(p[1])) > 1e-4
+    else:
+        smooth = True
+    if smooth:
+        np.testing.assert_allclose(fd, n, atol=1e-4)
+    if not (isinstance(shape, Cylinder) and shape.m < 1):
+        assert p @ n < 0  # convex: the inward normal faces O
+
+
+def test_box_normals_at_edges_and_corners():
+    box = Box((2.0, 4.0, 6.0))
+    # edge x/y: both normalised coordinates are 1; the lower axis (x) wins
+    np.testing.assert_allclose(box.normal([[1.0, 2.0, 0.0]])[0], [-1, 0, 0])
+    np.testing.assert_allclose(box.normal([[-1.0, -2.0, -3.0]])[0], [1, 0, 0])
+    np.testing.assert_allclose(box.normal([[0.5, 2.0, 3.0]])[0], [0, -1, 0])
+    # the largest normalised coordinate decides, not the largest coordinate
+    np.testing.assert_allclose(box.normal([[0.9, 1.0, 2.0]])[0], [-1, 0, 0])
+    p, n = box.surface_point([1.0, 2.0, 3.0])
+    np.testing.assert_allclose(p, [1, 2, 3])
+    np.testing.assert_allclose(n, [-1, 0, 0])
+
+
+def test_box_signed_distance_is_euclidean():
+    box = Box((2.0, 2.0, 2.0))
+    pts = np.array([[0, 0, 0], [0.5, 0, 0], [3, 0, 0], [2, 2, 0], [2, 2, 2], [1, 1, 1]])
+    want = [-1.0, -0.5, 2.0, np.sqrt(2), np.sqrt(3), 0.0]
+    np.testing.assert_allclose(box.signed_distance(pts), want)
+
+
+def test_cylinder_caps_and_side():
+    cyl = Cylinder(0.3, 0.3, 2.0, 1.0)
+    p, n = cyl.surface_point([0, 0, 1])
+    np.testing.assert_allclose(p, [0, 0, 0.5])
+    np.testing.assert_allclose(n, [0, 0, -1])
+    p, n = cyl.surface_point([0, 0, -2])
+    np.testing.assert_allclose(n, [0, 0, 1])
+    p, n = cyl.surface_point([1, 1, 0])
+    np.testing.assert_allclose(p, [0.3 / np.sqrt(2), 0.3 / np.sqrt(2), 0], atol=1e-15)
+    np.testing.assert_allclose(n, [-1 / np.sqrt(2), -1 / np.sqrt(2), 0])
+    # the rim edge: the side wall wins a tie
+    p, n = cyl.surface_point([0.3, 0.0, 0.5])
+    np.testing.assert_allclose(n, [-1, 0, 0])
+    assert cyl.signed_distance([[0, 0, 0]])[0] == pytest.approx(-0.3)
+    assert cyl.signed_distance([[0.6, 0, 0]])[0] == pytest.approx(0.3)
+
+
+def test_superellipse_rim():
+    se = SuperEllipse(1.0, 0.5, 4.0)
+    p, n = se.surface_point([1.0, 1.0, 0.0])
+    assert p[2] == 0.0
+    assert n[2] == 0.0
+    assert (p[0] / 1.0) ** 4 + (p[1] / 0.5) ** 4 == pytest.approx(1.0)
+    with pytest.raises(GraspError, match="in-plane") as err:
+        se.surface_point([1.0, 0.0, 0.1])
+    assert err.value.argument == "direction"
+    np.testing.assert_allclose(se.normal([[1.0, 0.0, 0.3]]), [[-1.0, 0.0, 0.0]])
+
+
+def test_concave_cusps_have_no_normal():
+    astroid = SuperEllipse(1.0, 1.0, 2.0 / 3.0)
+    with pytest.raises(GraspError, match="cusp") as err:
+        astroid.surface_point([1.0, 0.0, 0.0])
+    assert err.value.argument == "direction"
+    with pytest.raises(GraspError, match="cusp") as err:
+        astroid.normal([[0.0, 1.0, 0.0]])
+    assert err.value.argument == "points"
+    assert not astroid.convex
+    p, n = astroid.surface_point([1.0, 1.0, 0.0])  # the diagonal: x = y = 2^{-3/2}
+    np.testing.assert_allclose(p[:2], [2**-1.5, 2**-1.5])
+    np.testing.assert_allclose(n[:2], [-(2**-0.5), -(2**-0.5)])
+
+
+@pytest.mark.parametrize(
+    ("make", "name"),
+    [
+        (lambda: Box((1.0, 0.0, 1.0)), "size"),
+        (lambda: Box((1.0, 2.0)), "size"),
+        (lambda: Box.with_mass((1, 1, 1), -1.0), "mass"),
+        (lambda: Cylinder(-1.0, 1.0, 2.0, 1.0), "a"),
+        (lambda: Cylinder(1.0, 1.0, 0.0, 1.0), "m"),
+        (lambda: Cylinder(1.0, 1.0, 2.0, np.nan), "height"),
+        (lambda: SuperEllipse(1.0, "b", 2.0), "b"),
+        (lambda: SuperEllipse(1.0, 1.0, 2.0, thickness=0.0), "thickness"),
+        (lambda: SuperEllipse(1.0, 1.0, 2.0, density=-3.0), "density"),
+        (lambda: Box((1, 1, 1)).normal([[0.0, 0.0, 0.0]]), "points"),
+        (lambda: Cylinder(1, 1, 2, 1).normal([[0.0, 0.0, 0.0]]), "points"),
+        (lambda: Cylinder(1, 1, 2, 1).surface_point([0.0, 0.0, 0.0]), "direction"),
+        (lambda: Box((1, 1, 1)).signed_distance([1.0, 2.0]), "points"),
+    ],
+)
+def test_bad_input(make, name):
+    with pytest.raises(GraspError) as err:
+        make()
+    assert err.value.argument == name
+
+
+def test_sphere_interface_unchanged():
+    s = Sphere.with_mass(0.1, 2.0)
+    p, n = s.surface_point([0, 0, 2])
+    np.testing.assert_allclose(p, [0, 0, 0.1])
+    np.testing.assert_allclose(n, [0, 0, -1])
+    np.testing.assert_allclose(s.inertia, 0.4 * 2.0 * 0.01 * np.eye(3))

@@ -1,0 +1,233 @@
+"""Joint ↔ Cartesian finger stiffness and the geometric stiffness of loaded fingers."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from handctrl.errors import GraspError
+from handctrl.hand import Hand
+from handctrl.stiffness import (
+    as_finger_stiffness,
+    cartesian_stiffness,
+    geometric_stiffness,
+    joint_stiffness,
+    null_projectors,
+)
+
+
+@pytest.fixture(scope="module")
+def allegro() -> Hand:
+    return Hand.allegro()
+
+
+@pytest.fixture(scope="module")
+def trifinger() -> Hand:
+    return Hand.trifinger()
+
+
+def random_q(hand: Hand, rng: np.random.Generator) -> np.ndarray:
+    mid, half = 0.5 * (hand.lower + hand.upper), 0.5 * (hand.upper - hand.lower)
+    return mid + 0.7 * half * rng.uniform(-1.0, 1.0, hand.nq)
+
+
+def trifinger_q(rng: np.random.Generator) -> np.ndarray:
+    """Bent fingers, away from the stretched (singular) posture."""
+    return np.tile([0.0, -0.6, 1.3], 3) + 0.3 * rng.uniform(-1.0, 1.0, 9)
+
+
+def random_spd(rng: np.random.Generator, n: int, scale: float = 1.0) -> np.ndarray:
+    A = rng.normal(size=(n, n))
+    return scale * (A @ A.T + n * np.eye(n))
+
+
+def fingertip_law_torque(hand: Hand, q: np.ndarray, f: np.ndarray, Kx: np.ndarray,
+                         x_d: np.ndarray) -> np.ndarray:
+    """τ(q) = Σ J_iᵀ (f_i + K_i (x_d,i − x_i(q))): the Cartesian law through the joints."""
+    J, x = hand.fingertip_jacobians(q), hand.fingertip_positions(q)
+    F = f + np.einsum("nab,nb->na", Kx, x_d - x)
+    return np.einsum("nav,na->v", J, F)
+
+
+def fd_jacobian(fun, q: np.ndarray, eps: float = 1e-6) -> np.ndarray:
+    cols = [(fun(q + eps * e) - fun(q - eps * e)) / (2 * eps) for e in np.eye(q.size)]
+    return np.stack(cols, axis=1)
+
+
+# -- the geometric stiffness ---------------------------------------------------------------------
+@pytest.mark.parametrize("name", ["allegro_right", "trifinger"])
+def test_geometric_stiffness_matches_finite_differences_of_jt_f(name: str) -> None:
+    hand = Hand.from_registry(name)
+    rng = np.random.default_rng(11)
+    for _ in range(3):
+        q, f = random_q(hand, rng), rng.normal(size=(hand.n, 3))
+        Kg = geometric_stiffness(hand, q, f)
+
+        def jt_f(qq: np.ndarray, f: np.ndarray = f) -> np.ndarray:
+            return np.einsum("nav,na->v", hand.fingertip_jacobians(qq), f)
+
+        fd = fd_jacobian(jt_f, q)
+        assert np.abs(fd).max() > 1e-3  # a real load, not a trivially zero matrix
+        assert np.allclose(Kg, -fd, atol=1e-8)
+        assert np.allclose(Kg, Kg.T, atol=1e-12)
+
+
+def test_geometric_stiffness_of_a_pushing_finger_has_the_column_sign(trifinger: Hand) -> None:
+    """A stretched finger pushing along its own axis (compression) needs positive K_g = l f."""
+    q = np.zeros(9)
+    x = trifinger.fingertip_positions(q)
+    base = np.array([0.1, 0.0, 0.29])  # finger0's upper joint (robots/trifinger.urdf)
+    f = np.zeros((3, 3))
+    f[0] = [0.0, 0.0, -2.0]  # pushes straight down, along the hanging finger
+    Kg = geometric_stiffness(trifinger, q, f)
+    # The upper joint turns the lever r = x − base about the world x axis by φ: the tip height
+    # is z(φ) = base_z + r_y sin φ + r_z cos φ, so K_g = −∂²(x·f)/∂φ² = |f_z| (−r_z) at φ = 0.
+    lever = x[0] - base
+    assert lever[2] == pytest.approx(-0.32)
+    assert Kg[0, 0] == pytest.approx(2.0 * -lever[2], rel=1e-9)
+    assert Kg[0, 0] > 0.0
+
+
+# -- the maps and their inverses ------------------------------------------------------------------
+def test_joint_stiffness_is_the_torque_jacobian_of_the_fingertip_law(allegro: Hand) -> None:
+    rng = np.random.default_rng(2)
+    q = random_q(allegro, rng)
+    f = rng.normal(size=(4, 3))
+    Kx = np.array([random_spd(rng, 3, 100.0) for _ in range(4)])
+    x_d = allegro.fingertip_positions(q)  # the springs are relaxed at q: the load is f
+    Kq = joint_stiffness(allegro, q, Kx, f)
+    fd = fd_jacobian(lambda qq: fingertip_law_torque(allegro, qq, f, Kx, x_d), q)
+    assert np.allclose(Kq, -fd, atol=1e-6 * np.abs(Kq).max())
+
+
+def test_unloaded_maps_are_inverse_for_three_joint_fingers(trifinger: Hand) -> None:
+    rng = np.random.default_rng(4)
+    for _ in range(3):
+        q = trifinger_q(rng)
+        Kx = np.array([random_spd(rng, 3, 200.0) for _ in range(3)])
+        Kq = joint_stiffness(trifinger, q, Kx)
+        back = cartesian_stiffness(trifinger, q, Kq)
+        assert back.full_rank
+        assert np.allclose(back.K, Kx, rtol=1e-8, atol=1e-8)
+        blocks = np.zeros((9, 9))
+        for cols in trifinger.finger_joints:
+            blocks[np.ix_(cols, cols)] = random_spd(rng, 3, 0.5)
+        Kx2 = cartesian_stiffness(trifinger, q, blocks).K
+        assert np.allclose(joint_stiffness(trifinger, q, Kx2), blocks, atol=1e-9)
+
+
+def test_square_finger_stiffness_is_the_inverse_congruence(trifinger: Hand) -> None:
+    """Independent form for square J: K_x = J⁻ᵀ K_q J⁻¹."""
+    rng = np.random.default_rng(6)
+    q = trifinger_q(rng)
+    kq = rng.uniform(0.5, 2.0, 9)
+    K = cartesian_stiffness(trifinger, q, kq).K
+    J = trifinger.fingertip_jacobians(q)
+    for i, cols in enumerate(trifinger.finger_joints):
+        Jinv = np.linalg.inv(J[i][:, cols])
+        assert np.allclose(K[i], Jinv.T @ np.diag(kq[cols]) @ Jinv, rtol=1e-9)
+
+
+def test_four_joint_fingers_round_trip_with_null_stiffness(allegro: Hand) -> None:
+    rng = np.random.default_rng(8)
+    q = random_q(allegro, rng)
+    Kx = np.array([random_spd(rng, 3, 300.0) for _ in range(4)])
+    Kq = joint_stiffness(allegro, q, Kx, null_stiffness=0.2)
+    assert np.linalg.eigvalsh(Kq).min() > 0.0
+    back = cartesian_stiffness(allegro, q, Kq)
+    assert np.allclose(back.K, Kx, rtol=1e-7)
+    # without the null-space term the 4×4 finger blocks are singular: refused with a reason
+    with pytest.raises(GraspError) as err:
+        cartesian_stiffness(allegro, q, joint_stiffness(allegro, q, Kx))
+    assert err.value.argument == "joint_stiffness"
+
+
+def test_loaded_maps_are_inverse(allegro: Hand, trifinger: Hand) -> None:
+    rng = np.random.default_rng(9)
+    q, f = trifinger_q(rng), rng.normal(size=(3, 3))
+    Kx = np.array([random_spd(rng, 3, 300.0) for _ in range(3)])
+    Kq = joint_stiffness(trifinger, q, Kx, f)
+    assert not np.allclose(Kq, joint_stiffness(trifinger, q, Kx))  # the load matters
+    assert np.allclose(cartesian_stiffness(trifinger, q, Kq, forces=f).K, Kx, rtol=1e-7)
+    q4, f4 = random_q(allegro, rng), rng.normal(size=(4, 3))
+    Kx4 = np.array([random_spd(rng, 3, 300.0) for _ in range(4)])
+    Kq4 = joint_stiffness(allegro, q4, Kx4, f4, null_stiffness=0.3)
+    assert np.allclose(cartesian_stiffness(allegro, q4, Kq4, forces=f4).K, Kx4, rtol=1e-7)
+
+
+def test_null_projector_annihilates_the_task(allegro: Hand) -> None:
+    J = allegro.finger_jacobian(allegro.q_pregrasp, 0)
+    N = null_projectors(J)
+    assert np.allclose(J @ N, 0.0, atol=1e-12)
+    assert np.allclose(N @ N, N, atol=1e-12)
+    assert np.linalg.matrix_rank(N) == 1
+
+
+# -- rank reports --------------------------------------------------------------------------------
+def test_three_joint_fingers_are_full_rank_away_from_singularities(trifinger: Hand) -> None:
+    rng = np.random.default_rng(12)
+    for _ in range(5):
+        report = cartesian_stiffness(trifinger, trifinger_q(rng), 1.0)
+        assert report.full_rank and np.all(np.isfinite(report.condition))
+        assert all(u.shape == (0, 3) for u in report.singular_directions)
+        assert np.all(np.linalg.eigvalsh(report.K) > 0.0)
+        assert "full-rank" in report.message
+
+
+def test_stretched_finger_reports_the_direction_it_cannot_stiffen(trifinger: Hand) -> None:
+    """Straight down (q = 0) the knee is extended: the tip cannot move along the finger (nearly
+    vertical; the finger's links are offset sideways by 59.45 mm)."""
+    report = cartesian_stiffness(trifinger, np.zeros(9), 1.0)
+    assert not report.full_rank
+    assert list(report.rank) == [2, 2, 2]
+    J = trifinger.fingertip_jacobians(np.zeros(9))
+    for i, u in enumerate(report.singular_directions):
+        assert u.shape == (1, 3)
+        assert np.allclose(u[0] @ J[i], 0.0, atol=1e-12)  # no joint moves the tip along u
+        assert abs(u[0, 2]) == pytest.approx(0.32 / np.hypot(0.32, 0.05945), abs=1e-9)
+    assert np.all(np.isinf(report.condition))
+    assert "rank 2" in report.message
+    # the pseudo-inverse stiffness acts only where the finger can move
+    for K, u in zip(report.K, report.singular_directions, strict=True):
+        assert np.allclose(K @ u[0], 0.0, atol=1e-9)
+
+
+# -- bad input -----------------------------------------------------------------------------------
+def test_bad_stiffness_inputs_are_named(allegro: Hand) -> None:
+    q = allegro.q_pregrasp
+    with pytest.raises(GraspError) as err:
+        joint_stiffness(allegro, q, np.ones((4, 2, 2)))
+    assert err.value.argument == "cartesian_stiffness"
+    with pytest.raises(GraspError) as err:
+        joint_stiffness(allegro, q, np.array([[1.0, 2.0, 0], [0, 1, 0], [0, 0, 1]]))
+    assert err.value.argument == "cartesian_stiffness"  # not symmetric
+    with pytest.raises(GraspError) as err:
+        joint_stiffness(allegro, q, -np.eye(3))
+    assert err.value.argument == "cartesian_stiffness"  # not PSD
+    with pytest.raises(GraspError) as err:
+        joint_stiffness(allegro, q, 100.0, np.zeros((3, 3)))
+    assert err.value.argument == "forces"
+    with pytest.raises(GraspError) as err:
+        cartesian_stiffness(allegro, q, np.ones((16, 16)))
+    assert err.value.argument == "joint_stiffness"  # couples the fingers
+    with pytest.raises(GraspError) as err:
+        cartesian_stiffness(allegro, q, np.ones(15))
+    assert err.value.argument == "joint_stiffness"
+    with pytest.raises(GraspError) as err:
+        cartesian_stiffness(allegro, np.zeros(3), 1.0)
+    assert err.value.argument == "q"
+
+
+def test_finger_stiffness_shapes() -> None:
+    assert np.allclose(as_finger_stiffness("kp", 5.0, 2), 5.0 * np.eye(3))
+    assert np.allclose(as_finger_stiffness("kp", [1.0, 2.0], 2)[1], 2.0 * np.eye(3))
+    K = np.diag([1.0, 2.0, 3.0])
+    assert np.allclose(as_finger_stiffness("kp", K, 2), [K, K])
+
+
+def test_hand_methods_delegate(allegro: Hand) -> None:
+    q = allegro.q_pregrasp
+    assert np.allclose(allegro.joint_stiffness(q, 100.0, null_stiffness=0.1),
+                       joint_stiffness(allegro, q, 100.0, null_stiffness=0.1))
+    assert np.allclose(allegro.cartesian_stiffness(q, 2.0).K,
+                       cartesian_stiffness(allegro, q, 2.0).K)

@@ -1,0 +1,194 @@
+"""The viewer page in a real browser: headless Chromium with SwiftShader WebGL.
+
+An Allegro hand holds a 4 cm sphere. The page must load without JavaScript errors, and the
+screenshot must show the hand and the object where the camera model puts them: pixels are compared
+between the full scene, the scene without the hand and the scene with nothing drawn, and the
+expected places come from projecting the kinematics through meshcat's camera (fov 75°, z up).
+
+If Chromium is missing these tests fail (CI installs Debian's ``chromium``); they never skip.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import pinocchio as pin
+import pytest
+from scipy.ndimage import binary_dilation
+
+from handctrl.geometry import grasp_matrix
+from handctrl.hand import Hand
+from handctrl.shapes import Sphere
+from handctrl.viewer import GraspViewer
+
+from .browser import BrowserError, PageResult, chromium_path, render_screenshot
+
+pytestmark = pytest.mark.browser
+
+SIZE = (800, 600)  # [px] viewport
+# A curled Allegro pose whose four pads (12 mm spheres) touch a 4 cm sphere (least squares).
+Q_GRASP = np.array(
+    [
+        -0.069,
+        0.674,
+        0.644,
+        0.617,
+        1.132,
+        0.52,
+        0.62,
+        0.545,
+        -0.002,
+        0.556,
+        0.573,
+        0.589,
+        0.091,
+        0.69,
+        0.653,
+        0.619,
+    ]
+)
+SPHERE_CENTER = np.array([0.1, 0.0019, 0.0246])  # [m] palm frame
+RADIUS = 0.04  # [m]
+MU = 0.5
+KP = 100.0  # [N/m] stabilises the squeeze below
+STATUS = "document.getElementById('handctrl-status').textContent"
+
+
+@pytest.fixture(scope="module")
+def chromium() -> str:
+    try:
+        return chromium_path()
+    except BrowserError as exc:
+        pytest.fail(str(exc), pytrace=False)
+
+
+@pytest.fixture(scope="module")
+def hand() -> Hand:
+    return Hand.allegro()
+
+
+def allegro_sphere_scene(hand: Hand) -> dict[str, Any]:
+    """Contacts where the pads touch the sphere; squeezing forces that balance its weight."""
+    tips = hand.fingertip_positions(Q_GRASP)
+    normals = SPHERE_CENTER - tips  # inward normals of the sphere at the contacts
+    normals /= np.linalg.norm(normals, axis=1, keepdims=True)
+    points = hand.contact_points(Q_GRASP, normals)
+    assert np.allclose(np.linalg.norm(points - SPHERE_CENTER, axis=1), RADIUS, atol=1e-3)
+    G = grasp_matrix(points - SPHERE_CENTER)
+    weight = np.r_[0.0, 0.0, -9.81 * 0.1, 0.0, 0.0, 0.0]  # 100 g
+    squeeze = (2.0 * normals).ravel()  # 2 N per finger, then the least change to balance
+    forces = (squeeze + np.linalg.pinv(G) @ (-weight - G @ squeeze)).reshape(-1, 3)
+    return {"points": points, "normals": normals, "forces": forces}
+
+
+def build(hand: Hand, *, hide: tuple[str, ...] = ()) -> GraspViewer:
+    scene = allegro_sphere_scene(hand)
+    T = np.eye(4)
+    T[:3, 3] = SPHERE_CENTER
+    viewer = GraspViewer(hand)
+    viewer.show_grasp(
+        scene["points"],
+        scene["normals"],
+        MU,
+        scene["forces"],
+        shape=Sphere(RADIUS),
+        transform_object_to_world=T,
+        q=Q_GRASP,
+        kp=KP,
+    )
+    for name in hide:
+        viewer.set_visible(name, False)
+    return viewer
+
+
+def project(points: np.ndarray, position: np.ndarray, target: np.ndarray) -> np.ndarray:
+    """Pixel coordinates (column, row) and depth of world points for meshcat's default camera."""
+    width, height = SIZE
+    forward = (target - position) / np.linalg.norm(target - position)
+    right = np.cross(forward, [0.0, 0.0, 1.0])
+    right /= np.linalg.norm(right)
+    up = np.cross(right, forward)
+    rel = points - position
+    depth = rel @ forward
+    t = np.tan(np.deg2rad(75.0) / 2)
+    x = (rel @ right) / depth / (t * width / height)
+    y = (rel @ up) / depth / t
+    return np.stack([(x + 1) / 2 * width, (1 - y) / 2 * height, depth], axis=1)
+
+
+def changed(a: PageResult, b: PageResult, threshold: int) -> np.ndarray:
+    """Pixels whose colour differs by more than ``threshold`` in some channel."""
+    diff = np.abs(a.image()[..., :3].astype(int) - b.image()[..., :3].astype(int))
+    mask: np.ndarray = diff.max(axis=2) > threshold
+    return mask
+
+
+def test_allegro_holding_a_sphere_renders_in_chromium(
+    chromium: str, hand: Hand, tmp_path: Path
+) -> None:
+    variants = {"full": (), "no_hand": ("hand",), "empty": ("hand", "body")}
+    results: dict[str, PageResult] = {}
+    for name, hide in variants.items():
+        viewer = build(hand, hide=hide)
+        page = viewer.save_html(tmp_path / f"{name}.html")
+        results[name] = render_screenshot(
+            page, tmp_path / f"{name}.png", size=SIZE, expressions={"status": STATUS}
+        )
+    position, target = viewer.camera()  # the same automatic camera for all three pages
+
+    for name, result in results.items():
+        assert result.errors == [], f"{name}: JavaScript errors {result.errors}"
+        assert result.image().shape == (SIZE[1], SIZE[0], 4)
+    assert results["full"].extra["status"] == f"stabilised by k_p = {KP:.4g} N/m"
+
+    # The hand: where the full page differs from the page without it, at its links.
+    hand_mask = changed(results["full"], results["no_hand"], threshold=24)
+    assert hand_mask.mean() > 0.05, "the hand is (almost) invisible"
+    data = hand.visual_model.createData()
+    model_data = hand.model.createData()
+    pin.forwardKinematics(hand.model, model_data, Q_GRASP)
+    pin.updateGeometryPlacements(hand.model, model_data, hand.visual_model, data)
+    links = project(np.array([M.translation for M in data.oMg]), position, target)
+    near_hand = binary_dilation(hand_mask, iterations=6)
+    cols, rows = links[:, 0].astype(int), links[:, 1].astype(int)
+    inside = (cols >= 0) & (cols < SIZE[0]) & (rows >= 0) & (rows < SIZE[1])
+    assert inside.all(), "a hand link is outside the picture"
+    assert near_hand[rows, cols].mean() >= 0.9, "the hand is not where its links are"
+
+    # The object (and its contacts, cones, arrows, axes): where the page without the hand differs
+    # from the empty page, a disc around the projected sphere.
+    object_mask = changed(results["no_hand"], results["empty"], threshold=10)
+    ((cx, cy, depth),) = project(SPHERE_CENTER[None, :], position, target)
+    r_px = RADIUS / depth / np.tan(np.deg2rad(75.0) / 2) * SIZE[1] / 2
+    yy, xx = np.mgrid[0 : SIZE[1], 0 : SIZE[0]]
+    dist = np.hypot(xx - cx, yy - cy)
+    assert object_mask[dist < 0.8 * r_px].mean() > 0.95, "the sphere is not where expected"
+    assert object_mask[dist > 1.4 * r_px].mean() < 0.01, "something is drawn far from the sphere"
+    # The hand is clearly more than the object: most hand pixels lie outside the sphere's disc.
+    assert hand_mask[dist > 1.2 * r_px].sum() > 0.5 * hand_mask.sum()
+
+
+def test_animation_page_plays_in_chromium(chromium: str, tmp_path: Path) -> None:
+    viewer = GraspViewer()
+    viewer.show_object(Sphere(RADIUS))
+    d = np.array([[1, 1, 1], [1, -1, -1], [-1, 1, -1], [-1, -1, 1]]) / np.sqrt(3.0)
+    viewer.show_contacts(RADIUS * d, -d, MU, -2.0 * d)
+    times = np.linspace(0.0, 0.5, 11)
+    poses = np.repeat(np.eye(4)[None], 11, axis=0)
+    poses[:, 2, 3] = -0.02 * times
+    viewer.animate(times, poses, np.array([-2.0 * d * (1 + t) for t in times]))
+    page = viewer.save_html(tmp_path / "animation.html")
+    result = render_screenshot(
+        page,
+        tmp_path / "animation.png",
+        size=(400, 300),
+        expressions={
+            "actions": "viewer.animator.actions.length",
+            "duration": "viewer.animator.duration",
+        },
+    )
+    assert result.errors == []
+    assert result.extra["actions"] == 1 + 3 * 4  # the body, then node, shaft, head per arrow
+    assert result.extra["duration"] == pytest.approx(0.5)
