@@ -51,31 +51,38 @@ def _rotations(theta: float, planar: bool) -> FloatArray:
 
 def matrix_contact_limits(forces: FloatArray, points: FloatArray, normals: FloatArray,
                           mu: FloatArray, W: FloatArray, disturbance: float, rotation: float,
-                          planar: bool, k_scale: float) -> tuple[FloatArray, FloatArray]:
-    """Per-contact limits (n,) [N/m] and the worst value at zero gain (n,) [N]."""
+                          planar: bool) -> tuple[FloatArray, FloatArray]:
+    """Per-contact intervals [lower, upper] (n,), (n,) of contact-stable gains [N/m].
+
+    Each sample gives an affine condition base + k·slope >= 0; their intersection over the
+    samples is the interval (empty: (inf, 0)).
+    """
     R = _rotations(rotation, planar)
     t1, t2 = _tangents_unchecked(normals)
     phi = 2 * np.pi * np.arange(_PHI) / _PHI
     n_c = len(forces)
-    limits = np.zeros(n_c)
-    at_zero = np.zeros(n_c)
+    lo = np.zeros(n_c)
+    hi = np.full(n_c, np.inf)
     for i in range(n_c):
         c = mu[i] * normals[i] + np.cos(phi)[:, None] * t1[i] + np.sin(phi)[:, None] * t2[i]
         Rc = np.einsum("rab,pb->rpa", R, c)  # (R, P, 3)
-        base = np.einsum("rpa,a->rp", Rc, forces[i])
+        base = np.einsum("rpa,a->rp", Rc, forces[i]).ravel()
         moved = np.einsum("ab,rbc,c->ra", W[i], R - np.eye(3), points[i])  # W (R − I) ρ
         slope = -np.einsum("rpa,ra->rp", Rc, moved)
         if planar:
             slope = slope - disturbance * np.linalg.norm((Rc @ W[i])[..., :2], axis=-1)
         else:
             slope = slope - disturbance * np.linalg.norm(Rc @ W[i], axis=-1)
-        at_zero[i] = base.min() / np.sqrt(1 + mu[i] ** 2)
-        if at_zero[i] < 0:
+        slope = slope.ravel()
+        if np.any((base < 0) & (slope <= 0)):
+            lo[i], hi[i] = np.inf, 0.0
             continue
-        # psi(k) = min(base + k slope) >= 0: the first root of a concave piecewise-linear function
-        neg = slope < 0
-        if not np.any(neg):
-            limits[i] = np.inf
-            continue
-        limits[i] = float(np.min(base[neg] / -slope[neg]))
-    return limits, at_zero
+        dec = slope < 0
+        if np.any(dec):
+            hi[i] = float(np.min(base[dec] / -slope[dec]))
+        inc = (slope > 0) & (base < 0)
+        if np.any(inc):
+            lo[i] = float(np.max(-base[inc] / slope[inc]))
+        if lo[i] > hi[i]:
+            lo[i], hi[i] = np.inf, 0.0
+    return lo, hi

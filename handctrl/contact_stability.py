@@ -44,13 +44,14 @@ import numpy as np
 from ._validation import FloatArray
 from .geometry import _tangents_unchecked
 
-__all__ = ["concave_root", "contact_limits", "disturbance_limits", "translational_limits"]
+__all__ = ["concave_interval", "contact_limits", "max_disturbance", "translational_limits"]
 
-_ESTIMATE = 128  # φ samples of the fast estimate
-_ZOOMS = 3  # local re-gridding rounds of the estimate
+_ESTIMATE = 64  # φ samples of the fast estimate
+_ZOOMS = 2  # local re-gridding rounds of the estimate
 _ZOOM_POINTS = 17
 _LEVEL1 = 256  # cells of the certificate's first level
-_LEVEL2 = 32  # sub-cells of each cell that may hold the minimum
+_SPLIT = 8  # sub-cells of each cell that may hold the minimum
+_LEVELS = 5  # refinement levels
 _SLACK = 1e-4  # cells within this fraction of |f| of the best sample are not refined
 
 
@@ -75,51 +76,61 @@ class _Contacts:
 
     def bracket(self, rows: np.ndarray, k: FloatArray, phi: FloatArray,
                 d: FloatArray | None = None) -> tuple[FloatArray, FloatArray]:
-        """Bracket value and Lipschitz constant [N/rad] at pairs (contact rows[j], k[j], phi[j]);
-        ``d`` per pair overrides the translation radius."""
-        dist = self.d if d is None else d
-        kw = (k * self.w[rows])[:, None]
-        p = self.p[rows]
-        a = self.f[rows] + kw * p
-        b = kw * p
+        """Bracket value (M, P) and Lipschitz constant (M,) [N/rad] of contact ``rows`` (M,) at
+        gains ``k`` (M,) and angles ``phi`` (M, P) (or (M,)); ``d`` (M,) overrides the radius.
+
+        Everything that depends on the row only is computed once per row; the φ dependence
+        enters through c(φ) = μ n + cos φ t1 + sin φ t2 as three dot products per row.
+        """
+        flat = phi.ndim == 1
+        phi2 = phi[:, None] if flat else phi
+        dist = np.full(rows.size, self.d) if d is None else d
+        kw = k * self.w[rows]
+        p, n, t1, t2 = self.p[rows], self.n[rows], self.t1[rows], self.t2[rows]
+        a = self.f[rows] + kw[:, None] * p
         mu = self.mu[rows]
-        c = (mu[:, None] * self.n[rows] + np.cos(phi)[:, None] * self.t1[rows]
-             + np.sin(phi)[:, None] * self.t2[rows])  # |c| = √(1+μ²)
         root = np.sqrt(1.0 + mu * mu)
-        cb = np.einsum("ij,ij->i", c, b)
+        cos, sin = np.cos(phi2), np.sin(phi2)
+
+        def dot(u: FloatArray, v: FloatArray) -> FloatArray:
+            return (u * v).sum(axis=1)
+
+        pn, pt1, pt2 = dot(p, n), dot(p, t1), dot(p, t2)
+        cb = kw[:, None] * (mu * pn)[:, None] + kw[:, None] * (pt1[:, None] * cos
+                                                              + pt2[:, None] * sin)
+        norm_a = np.sqrt(dot(a, a))
+        a_n = dot(a, n)
         if self.planar:  # rotation about z: the in-plane angle of a grows by up to θ
-            axy = np.sqrt(a[:, 0] ** 2 + a[:, 1] ** 2)
-            cxy = np.sqrt(c[:, 0] ** 2 + c[:, 1] ** 2)
-            cos_g = (c[:, 0] * a[:, 0] + c[:, 1] * a[:, 1]) / np.maximum(axy * cxy, 1e-300)
+            cx = mu[:, None] * n[:, 0:1] + cos * t1[:, 0:1] + sin * t2[:, 0:1]
+            cy = mu[:, None] * n[:, 1:2] + cos * t1[:, 1:2] + sin * t2[:, 1:2]
+            cz = mu[:, None] * n[:, 2:3] + cos * t1[:, 2:3] + sin * t2[:, 2:3]
+            axy = np.sqrt(a[:, 0] ** 2 + a[:, 1] ** 2)[:, None]
+            cxy = np.sqrt(cx * cx + cy * cy)
+            cos_g = (cx * a[:, 0:1] + cy * a[:, 1:2]) / np.maximum(axy * cxy, 1e-300)
             gamma = np.arccos(np.clip(cos_g, -1.0, 1.0))
-            worst = c[:, 2] * a[:, 2] + axy * cxy * np.cos(np.minimum(np.pi, gamma + self.theta))
-            ball = dist * cxy  # translations in the plane: support of a disc
+            worst = cz * a[:, 2:3] + axy * cxy * np.cos(np.minimum(np.pi, gamma + self.theta))
+            ball = dist[:, None] * cxy  # translations in the plane: support of a disc
         else:
-            an = np.sqrt(np.einsum("ij,ij->i", a, a))
-            cos_b = np.einsum("ij,ij->i", c, a) / np.maximum(an * root, 1e-300)
+            ca = (mu * a_n)[:, None] + dot(a, t1)[:, None] * cos + dot(a, t2)[:, None] * sin
+            cos_b = ca / np.maximum(norm_a * root, 1e-300)[:, None]
             beta = np.arccos(np.clip(cos_b, -1.0, 1.0))
-            worst = an * root * np.cos(np.minimum(np.pi, beta + self.theta))
-            ball = dist * root
-        kw1 = kw[:, 0]
-        value = (worst - cb - kw1 * ball) / root
+            worst = (norm_a * root)[:, None] * np.cos(np.minimum(np.pi, beta + self.theta))
+            ball = (dist * root)[:, None]
+        value = (worst - cb - kw[:, None] * ball) / root[:, None]
         # Lipschitz constant in φ: c moves in the tangent plane of n (|dc/dφ| = 1), every v of
         # the cap/arc is within θ of a, so |v_t| <= |a| sin(min(π/2, ∠(a, n) + θ)); −c·b varies
         # by |b_t|; the planar disc term by k w d.
-        n = self.n[rows]
-        norm_a = np.sqrt(np.einsum("ij,ij->i", a, a))
-        a_n = np.einsum("ij,ij->i", a, n)
         angle_a = np.arctan2(np.sqrt(np.maximum(norm_a**2 - a_n**2, 0.0)), a_n)
-        b_n = np.einsum("ij,ij->i", b, n)
-        b_t = np.sqrt(np.maximum(np.einsum("ij,ij->i", b, b) - b_n**2, 0.0))
+        b_t = np.abs(kw) * np.sqrt(pt1**2 + pt2**2)
         lip = (norm_a * np.sin(np.minimum(np.pi / 2, angle_a + self.theta)) + b_t
-               + (kw1 * dist if self.planar else 0.0)) / root
+               + (kw * dist if self.planar else 0.0)) / root
         if not self.planar:
             # also |d/dφ of |a| cos(β + θ)| <= |a_t| / sin β with β >= |∠(c, n) − ∠(a, n)| > 0
             gap = np.abs(np.arctan2(1.0, mu) - angle_a)
             a_t = norm_a * np.sin(angle_a)
             sharp = (a_t / np.maximum(np.sin(np.minimum(gap, np.pi / 2)), 1e-300) + b_t) / root
             lip = np.where(gap > 1e-6, np.minimum(lip, sharp), lip)
-        return value, lip
+        return (value[:, 0] if flat else value), lip
 
     def estimate(self, idx: np.ndarray, k: FloatArray, d: FloatArray | None = None) -> FloatArray:
         """min over φ of the bracket: a grid, then two zooms around the best sample (an upper
@@ -131,9 +142,7 @@ class _Contacts:
         best = np.full(m, np.inf)
         for _ in range(1 + _ZOOMS):
             phi = centre[:, None] + offsets[None, :]
-            val, _ = self.bracket(np.repeat(idx, offsets.size), np.repeat(k, offsets.size),
-                                  phi.ravel(), None if d is None else np.repeat(d, offsets.size))
-            val = val.reshape(m, offsets.size)
+            val, _ = self.bracket(idx, k, phi, d)
             j = np.argmin(val, axis=1)
             best = np.minimum(best, val[np.arange(m), j])
             centre = phi[np.arange(m), j]
@@ -142,126 +151,204 @@ class _Contacts:
         return best
 
     def certified(self, idx: np.ndarray, k: FloatArray, d: FloatArray | None = None) -> FloatArray:
-        """A lower bound of min over φ of the bracket (two-level Lipschitz grid)."""
+        """A lower bound of min over φ of the bracket (branch and bound on a Lipschitz grid).
+
+        Cells whose bound (value − Lipschitz × half-width) is below the best sample by more than
+        :data:`_SLACK` × |f|/√(1+μ²) are split into :data:`_SPLIT` and re-evaluated, for up to
+        :data:`_LEVELS` levels; every other cell keeps its bound.
+        """
         m = idx.size
-        hw1 = np.pi / _LEVEL1
-        centres = (np.arange(_LEVEL1) + 0.5) * 2.0 * hw1
-        rows = np.repeat(np.arange(m), _LEVEL1)
-        val, lip = self.bracket(idx[rows], k[rows], np.tile(centres, m),
-                                None if d is None else d[rows])
-        best = val.reshape(m, _LEVEL1).min(axis=1)
-        lb1 = val - lip * hw1
-        # refine only the cells whose bound is worse than the best sample by more than `slack`
+        hw = np.pi / _LEVEL1
+        rows = np.arange(m)  # one entry per cell group; cells of a group share a row
+        phi = np.broadcast_to((np.arange(_LEVEL1) + 0.5) * 2.0 * hw, (m, _LEVEL1))
         scale = np.sqrt(np.einsum("ij,ij->i", self.f[idx], self.f[idx])) / np.sqrt(
             1.0 + self.mu[idx] ** 2)
-        keep = lb1 < (best - _SLACK * scale)[rows]
+        best = np.full(m, np.inf)
         bound = np.full(m, np.inf)
-        np.minimum.at(bound, rows[~keep], lb1[~keep])
-        if np.any(keep):
-            hw2 = hw1 / _LEVEL2
-            sub = (np.arange(_LEVEL2) + 0.5) * 2.0 * hw2 - hw1
-            r2 = np.repeat(rows[keep], _LEVEL2)
-            phi2 = (np.tile(centres, m)[keep][:, None] + sub[None, :]).ravel()
-            v2, l2 = self.bracket(idx[r2], k[r2], phi2, None if d is None else d[r2])
-            np.minimum.at(bound, r2, v2 - l2 * hw2)
+        for level in range(_LEVELS + 1):
+            val, lip = self.bracket(idx[rows], k[rows], phi, None if d is None else d[rows])
+            np.minimum.at(best, rows, val.min(axis=1))
+            lb = val - (lip * hw)[:, None]  # (groups, cells)
+            keep = lb < (best - _SLACK * scale)[rows][:, None]
+            if level == _LEVELS:
+                keep[:] = False
+            np.minimum.at(bound, rows, np.where(keep, np.inf, lb).min(axis=1))
+            if not np.any(keep):
+                break
+            g, c = np.nonzero(keep)
+            sub = (np.arange(_SPLIT) + 0.5) * (2.0 * hw / _SPLIT) - hw
+            rows = rows[g]
+            phi = phi[g, c][:, None] + sub[None, :]
+            hw = hw / _SPLIT
         return bound
 
 
 Evaluator = Callable[[np.ndarray, FloatArray], FloatArray]
+_STEPS = (1.0, 1 - 1e-4, 1 - 1e-3, 1 - 3e-3, 1 - 1e-2, 1 - 3e-2, 0.9, 0.7, 0.5, 0.25, 0.1, 0.0)
 
 
-def concave_root(estimate: Evaluator, certified: Evaluator, hi0: FloatArray
-                 ) -> tuple[FloatArray, np.ndarray]:
-    r"""Largest x >= 0 per row with ψ(x) >= 0, for ψ concave in x with ψ(0) >= 0.
-
-    ``estimate(rows, x)`` is a fast estimate of ψ, ``certified(rows, x)`` a lower bound. The root of
-    the estimate is bracketed by expansion from ``hi0`` and found by the Illinois method, then
-    stepped down until the certified bound is non-negative, so the answer never exceeds the true
-    root. Returns (roots, unbounded) — unbounded rows never turned negative (root = inf).
-    """
-    m = hi0.size
-    rows = np.arange(m)
-    lo = np.zeros(m)
-    hi = np.maximum(hi0, 1e-12)
-    active = np.ones(m, dtype=bool)
-    for _ in range(60):  # expand until ψ < 0 (ψ concave: the root is then bracketed)
-        if not active.any():
+def _root(estimate: Evaluator, rows: np.ndarray, good: FloatArray, bad: FloatArray,
+          f_good: FloatArray, f_bad: FloatArray) -> FloatArray:
+    """Illinois (modified regula falsi) per row between ``good`` (ψ >= 0) and ``bad`` (ψ < 0);
+    returns the good end, within 1e-7 (relative) of the root of the estimate."""
+    side = np.zeros(rows.size)
+    for _ in range(80):
+        denom = np.where(f_good - f_bad > 0, f_good - f_bad, 1.0)
+        x = bad + f_bad * (bad - good) / denom
+        x = np.clip(x, np.minimum(good, bad) + 1e-3 * np.abs(bad - good),
+                    np.maximum(good, bad) - 1e-3 * np.abs(bad - good))
+        fx = estimate(rows, x)
+        ok = fx >= 0.0
+        good, f_good = np.where(ok, x, good), np.where(ok, fx, f_good)
+        bad, f_bad = np.where(ok, bad, x), np.where(ok, f_bad, fx)
+        f_bad = np.where(ok & (side > 0), 0.5 * f_bad, f_bad)
+        f_good = np.where(~ok & (side < 0), 0.5 * f_good, f_good)
+        side = np.where(ok, 1.0, -1.0)
+        if np.all(np.abs(bad - good) <= 1e-7 * np.maximum(np.abs(bad), np.abs(good))):
             break
-        sel = rows[active]
-        neg = estimate(sel, hi[sel]) < 0.0
-        lo[sel[~neg]] = hi[sel[~neg]]
-        hi[sel[~neg]] *= 4.0
-        active[sel[neg]] = False
-    unbounded = active
-    f_lo = estimate(rows, lo)
-    f_hi = estimate(rows, np.where(unbounded, lo, hi))
-    side = np.zeros(m)
-    for _ in range(60):  # Illinois (modified regula falsi): ψ(lo) >= 0 > ψ(hi)
-        denom = np.where(f_lo - f_hi > 0, f_lo - f_hi, 1.0)
-        mid = np.where(unbounded, lo, hi + f_hi * (hi - lo) / denom)
-        mid = np.clip(mid, lo + 1e-3 * (hi - lo), hi - 1e-3 * (hi - lo))
-        fm = estimate(rows, mid)
-        good = fm >= 0.0
-        lo, f_lo = np.where(good, mid, lo), np.where(good, fm, f_lo)
-        hi, f_hi = np.where(good, hi, mid), np.where(good, f_hi, fm)
-        f_hi = np.where(good & (side > 0), 0.5 * f_hi, f_hi)
-        f_lo = np.where(~good & (side < 0), 0.5 * f_lo, f_lo)
-        side = np.where(good, 1.0, -1.0)
-        if np.all(unbounded | (hi - lo <= 1e-9 * hi)):
-            break
-    x = lo.copy()
-    pending = ~unbounded
-    for factor in (1.0, 1 - 1e-4, 1 - 1e-3, 1 - 3e-3, 1 - 1e-2, 1 - 3e-2, 0.9, 0.7, 0.5, 0.25,
-                   0.1, 0.0):
+    return good
+
+
+def _certify(certified: Evaluator, rows: np.ndarray, root: FloatArray, anchor: FloatArray
+             ) -> tuple[FloatArray, np.ndarray]:
+    """Move each root toward its anchor until the certified ψ is >= 0 (False where none is)."""
+    out = root.copy()
+    pending = np.ones(rows.size, dtype=bool)
+    for factor in _STEPS:
         if not pending.any():
             break
-        sel = rows[pending]
-        trial = lo[sel] * factor
-        ok = certified(sel, trial) >= 0.0
-        x[sel[ok]] = trial[ok]
+        sel = np.flatnonzero(pending)
+        trial = anchor[sel] + factor * (root[sel] - anchor[sel])
+        ok = certified(rows[sel], trial) >= 0.0
+        out[sel[ok]] = trial[ok]
         pending[sel[ok]] = False
-    x[pending] = 0.0
-    return np.where(unbounded, np.inf, x), unbounded
+    return out, ~pending
+
+
+def concave_interval(estimate: Evaluator, certified: Evaluator, scale: FloatArray,
+                     at_zero: FloatArray) -> tuple[FloatArray, FloatArray]:
+    r"""The interval {x >= 0 : ψ(x) >= 0} per row, for ψ concave in x.
+
+    ``estimate(rows, x)`` is a fast estimate of ψ and ``certified(rows, x)`` a lower bound;
+    ``at_zero`` is the certified ψ(0) and ``scale`` a typical x. Roots of the estimate are
+    bracketed by expansion, found by the Illinois method, and then moved inward until the
+    certified bound is non-negative, so the returned interval lies inside the true one.
+    Returns (lo, hi); an empty interval is (inf, 0) and an unbounded one has hi = inf.
+    """
+    m = scale.size
+    rows = np.arange(m)
+    lo = np.zeros(m)
+    peak = np.zeros(m)  # a point with ψ >= 0 (the anchor of both roots)
+    inside = at_zero >= 0.0
+    # rows with ψ(0) < 0: find the peak of the concave ψ (expand, then golden section)
+    neg = np.flatnonzero(~inside)
+    if neg.size:
+        x = np.maximum(scale[neg], 1e-12)
+        fx = estimate(neg, x)
+        grow = np.ones(neg.size, dtype=bool)
+        for _ in range(60):
+            if not grow.any():
+                break
+            sel = np.flatnonzero(grow)
+            f4 = estimate(neg[sel], 4.0 * x[sel])
+            up = f4 > fx[sel]
+            x[sel[up]] *= 4.0
+            fx[sel[up]] = f4[up]
+            grow[sel[~up]] = False
+        a, b = np.zeros(neg.size), 4.0 * x
+        for _ in range(4):  # grids zooming on the best point (ψ concave: unimodal)
+            grid = a[:, None] + (b - a)[:, None] * np.linspace(0.0, 1.0, 17)[None, :]
+            vals = estimate(np.repeat(neg, 17), grid.ravel()).reshape(neg.size, 17)
+            j = np.argmax(vals, axis=1)
+            r = np.arange(neg.size)
+            a, b = grid[r, np.maximum(j - 1, 0)], grid[r, np.minimum(j + 1, 16)]
+        top = 0.5 * (a + b)
+        f_top = estimate(neg, top)
+        has = f_top >= 0.0
+        peak[neg] = top
+        found = neg[has]
+        left_root = _root(estimate, found, top[has], np.zeros(found.size), f_top[has],
+                          np.minimum(estimate(found, np.zeros(found.size)), at_zero[found]))
+        left_root, ok = _certify(certified, found, left_root, top[has])
+        lo[neg] = np.inf
+        lo[found[ok]] = left_root[ok]
+    alive = np.flatnonzero(np.isfinite(lo))
+    hi = np.zeros(m)
+    if alive.size == 0:
+        return lo, hi
+    start = peak[alive]
+    x = np.maximum(start, 0.0) + np.maximum(scale[alive], 1e-12)
+    good = start.copy()
+    bounded = np.zeros(alive.size, dtype=bool)
+    for _ in range(60):  # expand until ψ < 0
+        sel = np.flatnonzero(~bounded)
+        if sel.size == 0:
+            break
+        fx = estimate(alive[sel], x[sel])
+        neg_now = fx < 0.0
+        bounded[sel[neg_now]] = True
+        good[sel[~neg_now]] = x[sel[~neg_now]]
+        x[sel[~neg_now]] = 4.0 * x[sel[~neg_now]] + 1e-12
+    hi[alive] = np.inf
+    b_rows = alive[bounded]
+    if b_rows.size:
+        g0, b0 = good[bounded], x[bounded]
+        right = _root(estimate, b_rows, g0, b0, estimate(b_rows, g0), estimate(b_rows, b0))
+        right, ok = _certify(certified, b_rows, right, start[bounded])
+        hi[b_rows] = np.where(ok, right, 0.0)
+        lo[b_rows[~ok]] = np.inf
+    return lo, hi
 
 
 def contact_limits(forces: FloatArray, points: FloatArray, normals: FloatArray, mu: FloatArray,
                    w: FloatArray, disturbance: float, rotation: float, planar: bool,
                    k_scale: float) -> tuple[FloatArray, FloatArray]:
-    r"""Per-contact gain limits :math:`\bar k_i` for one simultaneous disturbance (module doc).
+    r"""Per-contact intervals of contact-stable gains :math:`[\underline k_i, \bar k_i]` for one
+    simultaneous disturbance (module doc).
 
-    Returns the certified limits (n,) [N/m] (0 when the rotation alone breaks the contact, inf
-    when no finite gain breaks it) and the certified ψ_i(0) (n,) [N], the margin at zero gain.
+    Without rotation the lower end is 0; with rotation a contact may need a least stiffness, since
+    at zero gain the force stays put while its cone turns away. Returns (lower (n,), upper (n,))
+    [N/m], certified inside the true intervals; an empty interval is (inf, 0).
     """
     data = _Contacts(forces, points, normals, mu, w, disturbance, rotation, planar)
     n_c = forces.shape[0]
     at_zero = data.certified(np.arange(n_c), np.zeros(n_c))
-    limits = np.zeros(n_c)
-    idx = np.flatnonzero(at_zero >= 0.0)
-    if idx.size:
-        limits[idx], _ = concave_root(lambda r, k: data.estimate(idx[r], k),
-                                      lambda r, k: data.certified(idx[r], k),
-                                      np.full(idx.size, k_scale))
-    return limits, at_zero
+    return concave_interval(data.estimate, data.certified, np.full(n_c, k_scale), at_zero)
 
 
-def disturbance_limits(forces: FloatArray, points: FloatArray, normals: FloatArray,
-                       mu: FloatArray, w: FloatArray, rotation: float, planar: bool,
-                       kp: float) -> FloatArray:
-    r"""Largest translation radius per contact [m] that keeps it stable at gain ``kp`` under the
-    rotation (0 where the rotation alone breaks it). ψ is concave in d as well (the translation
-    enters as −k_pi d times a support function); spatially the radius is exactly ψ(d = 0)/(k_pi).
+def max_disturbance(forces: FloatArray, points: FloatArray, normals: FloatArray,
+                    mu: FloatArray, w: FloatArray, rotation: float, planar: bool,
+                    k_min: float, k_scale: float) -> tuple[float, float]:
+    r"""The largest translation radius d [m] for which some gain k >= ``k_min`` keeps every
+    contact stable under the rotation, and that gain.
+
+    The translation enters each bracket as :math:`-k_{pi} d` (times a support function
+    <= √(1+μ²) in the plane, which is used as a sound bound), so contact i tolerates
+    :math:`d_i(k) = \psi_i(k; d=0)/(k w_i)`; min_i d_i(k) is quasi-concave in k and is
+    maximised by golden-section search on log k (estimates), then certified at the optimum.
     """
     data = _Contacts(forces, points, normals, mu, w, 0.0, rotation, planar)
     n_c = forces.shape[0]
-    k = np.full(n_c, kp)
-    at_zero = data.certified(np.arange(n_c), k)
-    out = np.zeros(n_c)
-    idx = np.flatnonzero(at_zero >= 0.0)
-    if not planar:
-        out[idx] = at_zero[idx] / (kp * w[idx])
-        return out
-    if idx.size:
-        out[idx], _ = concave_root(lambda r, d: data.estimate(idx[r], k[idx[r]], d),
-                                   lambda r, d: data.certified(idx[r], k[idx[r]], d),
-                                   at_zero[idx] / (kp * w[idx]))
-    return out
+    every = np.arange(n_c)
+
+    def radius(ks: FloatArray, cert: bool = False) -> FloatArray:
+        """min over contacts of ψ_i(k; 0)/(k w_i) for each gain in ``ks`` (one vectorised call)."""
+        rows = np.tile(every, ks.size)
+        kk = np.repeat(ks, n_c)
+        psi = data.certified(rows, kk) if cert else data.estimate(rows, kk)
+        return (psi / (kk * w[rows])).reshape(ks.size, n_c).min(axis=1)
+
+    if k_min <= 0.0:
+        zero = data.certified(every, np.zeros(n_c))
+        if np.all(zero >= 0.0):
+            return np.inf, 0.0
+        k_min = 1e-6 * k_scale
+    lo, hi = np.log(k_min), np.log(max(k_min, k_scale) * 1e4)
+    for _ in range(3):  # log-grids, each zooming on the best point (quasi-concave: unimodal)
+        grid = np.linspace(lo, hi, 25)
+        j = int(np.argmax(radius(np.exp(grid))))
+        lo, hi = grid[max(j - 1, 0)], grid[min(j + 1, grid.size - 1)]
+    k_best = float(np.exp(0.5 * (lo + hi)))
+    cert = radius(np.array([k_best, k_min]), cert=True)
+    j = int(np.argmax(cert))
+    return max(float(cert[j]), 0.0), (k_best, k_min)[j]

@@ -21,7 +21,12 @@ Safety: the torque is saturated to the hand's limits (counted), and a non-finite
 out-of-range sample (q beyond the joint limits by ``q_margin``, |dq| above ``dq_max``) never raises:
 the tick returns the last safe command (gravity compensation at the planned configuration before
 the first good tick) and records the reason (:attr:`HandController.status`). The tick allocates
-only its result and a few small temporaries, and never logs.
+only its result and a few small temporaries (Pinocchio's gravity vector, one solve), and never
+logs. A controller is not thread-safe: one per control loop.
+
+The fingertip Jacobians are assembled from Pinocchio's world-frame joint Jacobian (``Data.J``)
+and the fingertip positions, :math:`J_i = [I, -\Omega(x_i)]\, J_{world}` on finger i's joints,
+which costs one product instead of one ``getFrameJacobian`` call per finger.
 """
 
 from __future__ import annotations
@@ -45,6 +50,7 @@ _LWA = pin.LOCAL_WORLD_ALIGNED
 #: Samples are clamped to ±_HUGE on the way in (then rejected by the range check), so that the
 #: tick's products never overflow or meet an inf (no floating-point warning on a bad sample).
 _HUGE = 1e10
+_max = np.maximum.reduce
 
 
 @dataclass(frozen=True)
@@ -64,7 +70,7 @@ def _block_diag(blocks: FloatArray) -> FloatArray:
     n = blocks.shape[0]
     out = np.zeros((3 * n, 3 * n))
     for i in range(n):
-        out[3 * i:3 * i + 3, 3 * i:3 * i + 3] = blocks[i]
+        out[3 * i : 3 * i + 3, 3 * i : 3 * i + 3] = blocks[i]
     return out
 
 
@@ -99,56 +105,103 @@ class HandController:
         λ [m] of the damped pseudo-inverse in N.
     """
 
-    def __init__(self, hand: Hand, targets: Any, forces: Any, *, kp: Any, kv: Any = 0.0,
-                 q_posture: Any = None, null_kp: Any = 0.0, null_kv: Any = 0.0,
-                 mode: str = "cartesian", q_target: Any = None, torque_limits: Any = None,
-                 q_margin: float = 0.1, dq_max: Any = None, null_damping: float = 1e-3) -> None:
+    def __init__(
+        self,
+        hand: Hand,
+        targets: Any,
+        forces: Any,
+        *,
+        kp: Any,
+        kv: Any = 0.0,
+        q_posture: Any = None,
+        null_kp: Any = 0.0,
+        null_kv: Any = 0.0,
+        mode: str = "cartesian",
+        q_target: Any = None,
+        torque_limits: Any = None,
+        q_margin: float = 0.1,
+        dq_max: Any = None,
+        null_damping: float = 1e-3,
+    ) -> None:
         if mode not in ("cartesian", "joint"):
-            raise GraspError(f"mode: expected 'cartesian' or 'joint', got {mode!r}",
-                             argument="mode", expected="'cartesian' or 'joint'",
-                             received=repr(mode))
+            raise GraspError(
+                f"mode: expected 'cartesian' or 'joint', got {mode!r}",
+                argument="mode",
+                expected="'cartesian' or 'joint'",
+                received=repr(mode),
+            )
         self._hand, self._mode = hand, mode
         n, nv = hand.n, hand.nv
         self._model = hand.model
         self._data = hand.model.createData()
         self._fids = hand.tip_frame_ids
         if mode == "joint" and q_target is None:
-            raise GraspError("q_target: joint mode needs the planned configuration",
-                             argument="q_target", expected=f"({nv},) configuration",
-                             received="None")
+            raise GraspError(
+                "q_target: joint mode needs the planned configuration",
+                argument="q_target",
+                expected=f"({nv},) configuration",
+                received="None",
+            )
         self._q_target = None if q_target is None else hand.check_q(q_target, "q_target").copy()
         lim = hand.torque_limits if torque_limits is None else torque_limits
-        self._limits = as_per_contact("torque_limits", lim, nv, minimum=0.0, strict=True,
-                                      allow_inf=True)
+        self._limits = as_per_contact(
+            "torque_limits", lim, nv, minimum=0.0, strict=True, allow_inf=True
+        )
         margin = as_scalar("q_margin", q_margin, minimum=0.0)
-        vmax = 2.0 * hand.velocity_limits if dq_max is None else as_per_contact(
-            "dq_max", dq_max, nv, minimum=0.0, strict=True, allow_inf=True)
+        vmax = (
+            2.0 * hand.velocity_limits
+            if dq_max is None
+            else as_per_contact("dq_max", dq_max, nv, minimum=0.0, strict=True, allow_inf=True)
+        )
         self._lambda = as_scalar("null_damping", null_damping, minimum=0.0)
         # -- buffers (constant 1 entries fold the affine terms into the matrix products) -----
-        # z = [q; dq; 1];  big = [F (3n) | y (nv) | s (2nv) | τ/τ_max (nv)];  w = [e; ẋ; 1]
+        # z = [q; dq; 1];  w = [1; x (3n); ẋ (3n)];
+        # big = [F (3n) | y (nv) | s (2nv) | −s (2nv) | τ/τ_max (nv) | −τ/τ_max (nv)]
         self._z = np.zeros(2 * nv + 1)
         self._z[-1] = 1.0
-        self._zq, self._zdq = self._z[:nv], self._z[nv:2 * nv]
+        self._zq, self._zdq = self._z[:nv], self._z[nv : 2 * nv]
         self._huge, self._minus_huge = np.full(nv, _HUGE), np.full(2 * nv + 1, -_HUGE)
         m3 = 3 * n
-        self._big = np.zeros(m3 + 4 * nv)
-        self._F, self._y = self._big[:m3], self._big[m3:m3 + nv]
-        self._ys = self._big[m3:m3 + 3 * nv]
-        self._chk, self._chk_tau = self._big[m3 + nv:], self._big[m3 + 3 * nv:]
+        self._big = np.zeros(m3 + 7 * nv)
+        self._F, self._y = self._big[:m3], self._big[m3 : m3 + nv]
+        self._ys = self._big[m3 : m3 + 5 * nv]
+        self._chk, self._chk_tau = self._big[m3 + nv :], self._big[m3 + 5 * nv :]
         lo = np.concatenate([hand.lower - margin, -vmax])
         hi = np.concatenate([hand.upper + margin, vmax])
         bounded = np.isfinite(lo) & np.isfinite(hi)
         half = np.where(bounded, 0.5 * (hi - lo), 1.0)
         self._range_a = np.where(bounded, 1.0 / half, 0.0)  # s = a z + b, |s| <= 1 in range
         self._range_b = np.where(bounded, -0.5 * (hi + lo) / half, 0.0)
-        self._inv_limits = np.where(np.isfinite(self._limits), 1.0 / self._limits, 0.0)
+        inv_limits = np.where(np.isfinite(self._limits), 1.0 / self._limits, 0.0)
+        self._limit_rows = np.vstack([np.diag(inv_limits), -np.diag(inv_limits)])
         self._J = np.zeros((m3, nv))  # stacked translational fingertip Jacobians
         self._JT = self._J.T
-        self._X = np.zeros(m3)  # stacked fingertip positions
         self._w = np.zeros(6 * n + 1)
-        self._w[-1] = 1.0
-        self._xdot = self._w[m3:2 * m3]
-        self._xd = np.zeros(m3)
+        self._w[0] = 1.0
+        self._X, self._xdot = self._w[1 : m3 + 1], self._w[m3 + 1 :]
+        # J = Mask ∘ (A(x) J_world): fingertip i's rows [I, −Ω(x_i)] applied to the world-frame
+        # joint Jacobian (Pinocchio's Data.J), masked to finger i's own joints; A = P [1; x].
+        self._A = np.zeros((m3, 6))
+        self._A_flat = self._A.reshape(-1)  # a view
+        self._KD = np.zeros((m3, 6 * n + 1))
+        self._P = np.zeros((6 * m3, m3 + 1))
+        for i in range(n):
+            for a in range(3):
+                self._P[(3 * i + a) * 6 + a, 0] = 1.0
+            c = 1 + 3 * i  # w index of x_i
+            for row, col, src, sign in (
+                (0, 4, 2, 1),
+                (0, 5, 1, -1),
+                (1, 3, 2, -1),
+                (1, 5, 0, 1),
+                (2, 3, 1, 1),
+                (2, 4, 0, -1),
+            ):
+                self._P[(3 * i + row) * 6 + col, c + src] = sign
+        self._T = np.zeros((m3, nv))
+        self._mask = np.zeros((m3, nv))
+        for i, cols in enumerate(hand.finger_joints):
+            self._mask[3 * i : 3 * i + 3, cols] = 1.0
         self._r = np.zeros(m3)
         self._S = np.zeros((m3, m3))
         self._damp = self._lambda**2 * np.eye(m3)
@@ -160,16 +213,20 @@ class HandController:
         self._forces = as_vectors("forces", forces)
         for name, arr in (("targets", self._targets), ("forces", self._forces)):
             if arr.shape != (n, 3):
-                raise GraspError(f"{name}: expected shape ({n}, 3), one row per finger, got "
-                                 f"{arr.shape}", argument=name, expected=f"({n}, 3)",
-                                 received=f"shape {arr.shape}")
+                raise GraspError(
+                    f"{name}: expected shape ({n}, 3), one row per finger, got {arr.shape}",
+                    argument=name,
+                    expected=f"({n}, 3)",
+                    received=f"shape {arr.shape}",
+                )
         self._Kp = as_finger_stiffness("kp", kp, n)
         self._Kv = as_finger_stiffness("kv", kv, n)
         self._null_kp = as_per_contact("null_kp", null_kp, n, minimum=0.0)
         self._null_kv = as_per_contact("null_kv", null_kv, n, minimum=0.0)
         default_posture = hand.q_default if self._q_target is None else self._q_target
-        self._q_posture = hand.check_q(default_posture if q_posture is None else q_posture,
-                                       "q_posture").copy()
+        self._q_posture = hand.check_q(
+            default_posture if q_posture is None else q_posture, "q_posture"
+        ).copy()
         self._rebuild()
         # -- counters ---------------------------------------------------------------------
         self.ticks = 0
@@ -183,17 +240,25 @@ class HandController:
         self._tau_safe[:] = np.clip(g0, -self._limits, self._limits)
 
     def _bind_tips(self) -> None:
-        """Views of the fingertip translations inside Data (eigenpy returns references into it);
-        checked to follow the kinematics, else every tick reads the placements instead."""
+        """Views into Data of the fingertip translations and of the world-frame joint Jacobian
+        (eigenpy returns references); checked to follow the kinematics, else every tick asks
+        Pinocchio for copies."""
         m, d = self._model, self._data
         self._x_views = [d.oMf[f].translation for f in self._fids]
-        live = True
-        for q in (self._hand.q_default, np.clip(self._hand.q_pregrasp + 0.05, self._hand.lower,
-                                                self._hand.upper)):
-            pin.framesForwardKinematics(m, d, np.array(q))
-            live &= all(np.array_equal(v, d.oMf[f].translation)
-                        for v, f in zip(self._x_views, self._fids, strict=True))
-        self._tips_are_views = bool(live)
+        self._J_world = d.J
+        live = self._J_world.shape == (6, m.nv)
+        for q in (
+            self._hand.q_default,
+            np.clip(self._hand.q_pregrasp + 0.05, self._hand.lower, self._hand.upper),
+        ):
+            pin.computeJointJacobians(m, d, np.array(q))
+            pin.updateFramePlacements(m, d)
+            live &= all(
+                np.array_equal(v, d.oMf[f].translation)
+                for v, f in zip(self._x_views, self._fids, strict=True)
+            )
+            live &= bool(np.array_equal(self._J_world, d.J))
+        self._views_are_live = bool(live)
 
     # -- (re)building the per-tick matrices ---------------------------------------------------
     def _joint_null_gain(self, per_finger: FloatArray) -> FloatArray:
@@ -206,15 +271,18 @@ class HandController:
         hand, nv = self._hand, self._hand.nv
         kn, dn = self._joint_null_gain(self._null_kp), self._joint_null_gain(self._null_kv)
         self._use_null = bool(np.any(kn > 0.0) or np.any(dn > 0.0))
-        self._xd[:] = self._targets.ravel()
-        # rows of B z: y = c − [K_n, D_n] [q; dq] (posture, or the joint law), s = a z + b
-        B = np.zeros((3 * nv, 2 * nv + 1))
-        B[nv:, :2 * nv] = np.diag(self._range_a)
-        B[nv:, -1] = self._range_b
+        # rows of B z: y = c − [K_n, D_n] [q; dq] (posture, or the joint law), then ±s with
+        # s = a z + b (|s| <= 1: the sample is in range)
+        B = np.zeros((5 * nv, 2 * nv + 1))
+        B[nv : 3 * nv, : 2 * nv] = np.diag(self._range_a)
+        B[nv : 3 * nv, -1] = self._range_b
+        B[3 * nv :] = -B[nv : 3 * nv]
         if self._mode == "cartesian":
-            self._KD = np.hstack([_block_diag(self._Kp), -_block_diag(self._Kv),
-                                  self._forces.reshape(-1, 1)])  # F = [K, −D, f_d] [e; ẋ; 1]
-            B[:nv, :nv], B[:nv, nv:2 * nv] = -np.diag(kn), -np.diag(dn)
+            K = _block_diag(self._Kp)
+            bias = K @ self._targets.ravel() + self._forces.ravel()
+            # F = f_d + K (x_d − x) − D ẋ = [K x_d + f_d, −K, −D] [1; x; ẋ]
+            self._KD = np.hstack([bias.reshape(-1, 1), -K, -_block_diag(self._Kv)])
+            B[:nv, :nv], B[:nv, nv : 2 * nv] = -np.diag(kn), -np.diag(dn)
             B[:nv, -1] = kn * self._q_posture
         else:
             qd = cast(FloatArray, self._q_target)  # not None in joint mode (__init__)
@@ -226,21 +294,34 @@ class HandController:
             for i, cols in enumerate(hand.finger_joints):
                 Ji = J[i][:, cols]
                 Dq[np.ix_(cols, cols)] = Ji.T @ self._Kv[i] @ Ji + self._null_kv[i] * (
-                    null_projectors(Ji) if Ji.shape[1] > 3 else 0.0)
-            B[:nv, :nv], B[:nv, nv:2 * nv] = -Kq, -Dq
+                    null_projectors(Ji) if Ji.shape[1] > 3 else 0.0
+                )
+            B[:nv, :nv], B[:nv, nv : 2 * nv] = -Kq, -Dq
             B[:nv, -1] = np.einsum("nav,na->v", J, Fd) + Kq @ qd
         self._B = B
         cartesian = self._mode == "cartesian"
+        # the tick's operands, unpacked at once (one attribute lookup per tick)
+        # fmt: off
         self._hot = (self._model, self._data, B, self._z, self._ys, cartesian, self._fids,
-                     self._x_views if self._tips_are_views else None, self._X, self._xd,
-                     self._w[:3 * hand.n], self._J, self._JT, self._xdot,
-                     self._KD if cartesian else None, self._w, self._F,
+                     self._x_views if self._views_are_live else None, self._X, self._P,
+                     self._w[:3 * hand.n + 1], self._A, self._A_flat, self._J_world, self._T,
+                     self._mask, self._J, self._JT, self._xdot, self._KD, self._w, self._F,
                      self._use_null and cartesian, self._S, self._damp, self._llt, self._y,
                      self._r)
+        # fmt: on
 
-    def update(self, *, forces: Any = None, targets: Any = None, kp: Any = None,
-               kv: Any = None, gains: Any = None, q_posture: Any = None, null_kp: Any = None,
-               null_kv: Any = None) -> None:
+    def update(
+        self,
+        *,
+        forces: Any = None,
+        targets: Any = None,
+        kp: Any = None,
+        kv: Any = None,
+        gains: Any = None,
+        q_posture: Any = None,
+        null_kp: Any = None,
+        null_kv: Any = None,
+    ) -> None:
         """Change the plan or the gains between ticks (re-planning hook); ``gains=(kp, kv)`` is
         shorthand. Validated like the constructor; nothing is rebuilt that did not change."""
         n = self._hand.n
@@ -249,16 +330,22 @@ class HandController:
         if forces is not None:
             f = as_vectors("forces", forces)
             if f.shape != (n, 3):
-                raise GraspError(f"forces: expected shape ({n}, 3), got {f.shape}",
-                                 argument="forces", expected=f"({n}, 3)",
-                                 received=f"shape {f.shape}")
+                raise GraspError(
+                    f"forces: expected shape ({n}, 3), got {f.shape}",
+                    argument="forces",
+                    expected=f"({n}, 3)",
+                    received=f"shape {f.shape}",
+                )
             self._forces = f
         if targets is not None:
             x = as_vectors("targets", targets)
             if x.shape != (n, 3):
-                raise GraspError(f"targets: expected shape ({n}, 3), got {x.shape}",
-                                 argument="targets", expected=f"({n}, 3)",
-                                 received=f"shape {x.shape}")
+                raise GraspError(
+                    f"targets: expected shape ({n}, 3), got {x.shape}",
+                    argument="targets",
+                    expected=f"({n}, 3)",
+                    received=f"shape {x.shape}",
+                )
             self._targets = x
         if kp is not None:
             self._Kp = as_finger_stiffness("kp", kp, n)
@@ -270,10 +357,15 @@ class HandController:
             self._null_kv = as_per_contact("null_kv", null_kv, n, minimum=0.0)
         if q_posture is not None:
             self._q_posture = self._hand.check_q(q_posture, "q_posture").copy()
-        if self._mode == "cartesian" and kp is None and kv is None and null_kp is None and (
-                null_kv is None and q_posture is None):
-            self._xd[:] = self._targets.ravel()  # forces/targets only: two copies
-            self._KD[:, -1] = self._forces.ravel()
+        if (
+            self._mode == "cartesian"
+            and kp is None
+            and kv is None
+            and null_kp is None
+            and (null_kv is None and q_posture is None)
+        ):
+            K = _block_diag(self._Kp)  # forces/targets only: the affine column
+            self._KD[:, 0] = K @ self._targets.ravel() + self._forces.ravel()
             return
         self._rebuild()
 
@@ -293,22 +385,28 @@ class HandController:
         except (AttributeError, ValueError, TypeError):
             reason = self._load_slow(q, dq)
             if reason is not None:
+                self.ticks += 1
                 return self._reject(reason, out)
         np.maximum(z, self._minus_huge, out=z)  # NaN passes through, quietly, and is caught below
         tau = self._tau_work
-        (m, d, B, z, ys, cartesian, fids, x_views, X, xd, e, J, JT, xdot, KD, w, F, null, S,
-         damp, llt, y, r) = self._hot
+        # fmt: off
+        (m, d, B, z, ys, cartesian, fids, x_views, X, P, w1x, A, A_flat, J_world, T, mask, J, JT,
+         xdot, KD, w, F, null, S, damp, llt, y, r) = self._hot
+        # fmt: on
         np.dot(B, z, out=ys)  # posture/joint law y and range check s
         if cartesian:
             pin.computeJointJacobians(m, d, zq)
             pin.updateFramePlacements(m, d)
             g = pin.computeGeneralizedGravity(m, d, zq)
-            jac = pin.getFrameJacobian
-            np.concatenate([jac(m, d, f, _LWA)[:3] for f in fids], out=J)
-            if x_views is None:
-                x_views = [d.oMf[f].translation for f in fids]
-            np.concatenate(x_views, out=X)
-            np.subtract(xd, X, out=e)
+            if x_views is not None:  # J from Data.J: J_i = [I, −Ω(x_i)] J_world on finger i
+                np.concatenate(x_views, out=X)
+                np.dot(P, w1x, out=A_flat)
+                np.dot(A, J_world, out=T)
+                np.multiply(T, mask, out=J)
+            else:  # the bindings copy: ask for each fingertip
+                np.concatenate([d.oMf[f].translation for f in fids], out=X)
+                jac = pin.getFrameJacobian
+                np.concatenate([jac(m, d, f, _LWA)[:3] for f in fids], out=J)
             np.dot(J, zdq, out=xdot)
             np.dot(KD, w, out=F)  # f_d + K e − D ẋ
             if null:
@@ -324,17 +422,16 @@ class HandController:
             g = pin.computeGeneralizedGravity(m, d, zq)
             np.add(g, y, out=tau)
         chk = self._chk
-        np.multiply(tau, self._inv_limits, out=self._chk_tau)
-        np.abs(chk, out=chk)
+        np.dot(self._limit_rows, tau, out=self._chk_tau)
         self.ticks += 1
-        if not chk.max() <= 1.0:  # also catches NaN
+        if not _max(chk) <= 1.0:  # also catches NaN
             reason = self._diagnose(q, dq)
             if reason is not None:
                 return self._reject(reason, out)
         else:
             self.saturated = 0
-        self.fault = False
-        self.fault_reason = None
+        if self.fault:
+            self.fault, self.fault_reason = False, None
         self._tau_work, self._tau_safe = self._tau_safe, tau
         if out is None:
             return tau.copy()
@@ -357,7 +454,7 @@ class HandController:
     def _diagnose(self, q: Any, dq: Any) -> str | None:
         """After a check failure: the rejection reason, or None after saturating τ in place."""
         nv = self._hand.nv
-        s = self._chk[: 2 * nv]
+        s = np.maximum(self._chk[: 2 * nv], self._chk[2 * nv : 4 * nv])  # |s|
         for name, value in (("q", q), ("dq", dq)):
             raw = np.asarray(value, dtype=np.float64)
             if not np.all(np.isfinite(raw)):
@@ -365,8 +462,7 @@ class HandController:
         if not np.all(s <= 1.0):
             k = int(np.argmax(s))
             if k < nv:
-                return (f"q[{k}] = {self._z[k]:.4g} rad is outside the joint limits "
-                        f"(+ margin)")
+                return f"q[{k}] = {self._z[k]:.4g} rad is outside the joint limits (+ margin)"
             return f"dq[{k - nv}] = {self._z[k]:.4g} rad/s exceeds dq_max"
         tau = self._tau_work
         if not np.all(np.isfinite(tau)):
@@ -392,8 +488,15 @@ class HandController:
     @property
     def status(self) -> StepInfo:
         """The counters and the last tick's verdict."""
-        return StepInfo(self.ticks, self.fault, self.fault_reason, self.fault_count,
-                        self.saturated, self.saturation_count, self._mode)
+        return StepInfo(
+            self.ticks,
+            self.fault,
+            self.fault_reason,
+            self.fault_count,
+            self.saturated,
+            self.saturation_count,
+            self._mode,
+        )
 
     @property
     def mode(self) -> str:
@@ -423,8 +526,10 @@ class HandController:
         return self._tau_safe.copy()
 
     def __repr__(self) -> str:
-        return (f"HandController({self._hand.name!r}, mode={self._mode!r}, ticks={self.ticks}, "
-                f"faults={self.fault_count})")
+        return (
+            f"HandController({self._hand.name!r}, mode={self._mode!r}, ticks={self.ticks}, "
+            f"faults={self.fault_count})"
+        )
 
 
 def _LLT(S: FloatArray) -> Any:

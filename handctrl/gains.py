@@ -27,13 +27,15 @@ grasp's natural gain Σ|f_i| / (n R) (the paper's f_n/a) when both are unconstra
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from functools import cached_property
 from typing import Any
 
 import numpy as np
 
 from ._validation import FloatArray, as_float_array, as_scalar, as_vectors, same_shape
-from .contact_stability import contact_limits, disturbance_limits, translational_limits
+from .contact_stability import contact_limits, max_disturbance, translational_limits
 from .damping import suggest_damping
 from .errors import GraspError
 from .geometry import _cone_margin, skew
@@ -57,7 +59,7 @@ class GainBounds:
     upper
         Largest contact-stable k_p [N/m] for the disturbance (§7); inf if none is given.
     feasible
-        Whether a compatible gain exists: lower < upper.
+        Whether a compatible gain exists: max(lower, contact_lower) < upper.
     kp
         The selected gain [N/m] (module policy), strictly inside the window; ``nan`` if empty.
     kv
@@ -68,8 +70,12 @@ class GainBounds:
     max_disturbance
         Largest translation radius [m] for which a compatible gain exists (at k_p = lower, with
         the given rotation); inf if any size is tolerated.
-    upper_per_contact
-        Contact-stability limit of each contact (n,) [N/m].
+    contact_lower
+        Least contact-stable k_p [N/m]: 0 without rotation; with a rotation a contact may need
+        stiffness, since at zero gain its cone turns away from the constant force (inf if no gain
+        holds some contact). The window is (max(lower, contact_lower), upper).
+    lower_per_contact, upper_per_contact
+        Contact-stable interval of each contact (n,), (n,) [N/m].
     limiting_contact
         Index of the contact that sets ``upper`` (None if upper is inf).
     upper_translation, upper_79, upper_80
@@ -89,7 +95,8 @@ class GainBounds:
     kp: float
     kv: float
     damping_ratio: float
-    max_disturbance: float
+    contact_lower: float
+    lower_per_contact: FloatArray
     upper_per_contact: FloatArray
     limiting_contact: int | None
     upper_translation: float
@@ -104,11 +111,18 @@ class GainBounds:
     policy: str
     message: str
     in_equilibrium: bool
+    _max_disturbance: Callable[[], float] = field(repr=False, compare=False, default=float)
+
+    @cached_property
+    def max_disturbance(self) -> float:
+        """Largest translation radius [m] for which a gain k_p >= lower holds every contact
+        (with the given rotation); inf if any size is tolerated. Computed on first access."""
+        return float(self._max_disturbance())
 
     @property
     def window(self) -> tuple[float, float]:
-        """(lower, upper) [N/m]."""
-        return (self.lower, self.upper)
+        """(max(lower, contact_lower), upper) [N/m]: the compatible gains."""
+        return (max(self.lower, self.contact_lower), self.upper)
 
     @property
     def kp_per_contact(self) -> FloatArray:
@@ -254,19 +268,19 @@ def gain_bounds(grasp: Grasp, forces: Any, *, disturbance: float = 0.0, rotation
         check = report
     k_nat = _natural_gain(p, f)
     w_scalar = w if w.ndim == 1 else np.linalg.eigvalsh(w)[:, -1]
-    if w.ndim == 1 and theta == 0.0:  # translations only: the exact closed form
-        per_contact = translational_limits(f, nrm, mu, w, d)
-        at_zero = np.where(margins >= 0.0, margins, margins)
+    if d == 0.0 and theta == 0.0:
+        c_lo, c_hi = np.zeros(grasp.n), np.full(grasp.n, np.inf)
+    elif w.ndim == 1 and theta == 0.0:  # translations only: the exact closed form
+        c_lo, c_hi = np.zeros(grasp.n), translational_limits(f, nrm, mu, w, d)
     elif w.ndim == 1:
-        per_contact, at_zero = contact_limits(f, p, nrm, mu, w, d, theta, planar, k_nat)
+        c_lo, c_hi = contact_limits(f, p, nrm, mu, w, d, theta, planar, k_nat)
     else:
         from ._matrix_limits import matrix_contact_limits
 
-        per_contact, at_zero = matrix_contact_limits(f, p, nrm, mu, w, d, theta, planar, k_nat)
-    if d == 0.0 and theta == 0.0:
-        per_contact = np.full(grasp.n, np.inf)
-    upper = float(per_contact.min())
-    limiting = None if not np.isfinite(upper) else int(np.argmin(per_contact))
+        c_lo, c_hi = matrix_contact_limits(f, p, nrm, mu, w, d, theta, planar)
+    upper = float(c_hi.min())
+    contact_lower = float(c_lo.max())
+    limiting = None if not np.isfinite(upper) else int(np.argmin(c_hi))
     trans = translational_limits(f, nrm, mu, w_scalar, d)
     fn = np.einsum("ij,ij->i", f, nrm)
     ft = np.linalg.norm(f - fn[:, None] * nrm, axis=1)
@@ -274,45 +288,53 @@ def gain_bounds(grasp: Grasp, forces: Any, *, disturbance: float = 0.0, rotation
         b79 = np.where(d > 0, (mu * fn - ft) / ((1 + mu) * w_scalar * max(d, 1e-300)), np.inf)
         b80 = np.where((d > 0) & (mu < 1), (mu * fn + ft) / ((1 - np.minimum(mu, 0.999999))
                                                             * w_scalar * max(d, 1e-300)), np.inf)
-    # the largest translation radius compatible with k_p = lower under the given rotation
-    if lower <= 0.0:
-        max_dist = np.inf if np.all(at_zero >= 0) else 0.0
-    elif theta == 0.0:  # closed form: k_pi d <= margin_i
-        max_dist = float(np.min(np.maximum(margins, 0.0) / (w_scalar * lower)))
+    # the largest translation radius for which a gain k >= lower holds every contact (computed
+    # on first access when a rotation is given: it is a search over gains)
+    if theta == 0.0:
+        value = np.inf if lower <= 0.0 else float(
+            np.min(np.maximum(margins, 0.0) / (w_scalar * lower)))
+        max_dist: Callable[[], float] = lambda: value  # noqa: E731
     else:
-        max_dist = float(disturbance_limits(f, p, nrm, mu, w_scalar, theta, planar, lower).min())
-    feasible = bool(lower < upper)
+        def max_dist() -> float:
+            return max_disturbance(f, p, nrm, mu, w_scalar, theta, planar, lower, k_nat)[0]
+    floor = max(lower, contact_lower)
+    feasible = bool(floor < upper)
     if not feasible:
         kp, policy = float("nan"), "empty window: no gain is both Liapunov and contact stable"
-    elif lower > 0 and np.isfinite(upper):
-        kp, policy = float(np.sqrt(lower * upper)), "geometric mean of the window"
-    elif lower > 0:
-        kp, policy = SAFETY * lower, f"{SAFETY:g} × lower (no upper bound)"
+    elif floor > 0 and np.isfinite(upper):
+        kp, policy = float(np.sqrt(floor * upper)), "geometric mean of the window"
+    elif floor > 0:
+        kp, policy = SAFETY * floor, f"{SAFETY:g} × lower (no upper bound)"
     elif np.isfinite(upper):
         kp, policy = upper / SAFETY, f"upper / {SAFETY:g} (forces already stable)"
     else:
         kp, policy = k_nat, "natural gain Σ|f|/(nR) (forces stable, no disturbance given)"
     kv, zeta = suggest_damping(grasp, p, sym_k, w, kp) if feasible else (float("nan"), float("nan"))
-    message = _message(lower, upper, feasible, kp, limiting, grasp, max_dist, report)
+    message = _message(floor, upper, feasible, kp, limiting, grasp, report)
+    if contact_lower > lower and np.isfinite(contact_lower):
+        message += (f"; under this rotation the contacts also need k_p ≥ {contact_lower:.4g} N/m "
+                    "(at zero stiffness the cones turn away from the forces)")
     return GainBounds(
         lower=lower, upper=upper, feasible=feasible, kp=kp, kv=kv, damping_ratio=zeta,
-        max_disturbance=float(max_dist), upper_per_contact=per_contact, limiting_contact=limiting,
+        contact_lower=contact_lower,
+        lower_per_contact=c_lo, upper_per_contact=c_hi, limiting_contact=limiting,
         upper_translation=float(trans.min()), upper_79=float(b79.min()), upper_80=float(b80.min()),
         stiffness_center=rho_s, lower_check=check, weights=w, disturbance=d, rotation=theta,
         planar=planar, policy=policy, message=message, in_equilibrium=report.in_equilibrium,
+        _max_disturbance=max_dist,
     )
 
 
 def _message(lower: float, upper: float, feasible: bool, kp: float, limiting: int | None,
-             grasp: Grasp, max_dist: float, report: StabilityReport) -> str:
+             grasp: Grasp, report: StabilityReport) -> str:
     name = "" if limiting is None else (
         f" (contact {limiting}{'' if grasp.labels is None else ' ' + grasp.labels[limiting]})")
     if feasible:
         text = f"k_p in ({lower:.4g}, {upper:.4g}) N/m{name}: selected {kp:.4g} N/m"
     else:
         text = (f"no compatible gain: stability needs k_p > {lower:.4g} N/m but the contacts slip "
-                f"above {upper:.4g} N/m{name}; the largest disturbance a compatible gain survives "
-                f"is {max_dist:.4g} m")
+                f"above {upper:.4g} N/m{name} (see max_disturbance for the largest disturbance a "
+                "compatible gain survives)")
     if not report.in_equilibrium:
         text += "; WARNING: the forces are not in moment equilibrium (the bounds assume it)"
     return text

@@ -56,9 +56,10 @@ class GraspHint:
     r"""A hand's suggested grasp (from its registry entry), used by the default placement.
 
     ``position`` (3,) [m] and ``rotation`` (3, 3) give the object frame in the palm frame;
-    ``directions`` (n, 3) are unit rays from the object's centre, one per finger, along which the
-    contacts are taken (``shape.surface_point``); ``shape`` and ``size`` name the object it was
-    tuned for (e.g. ``"sphere"``, radius 0.04 m).
+    ``directions`` (n, 3) are rays from the object's centre (normalised when the registry is
+    read), one per finger, along which the contacts are taken (``shape.surface_point``);
+    ``shape`` and ``size`` name the object it was tuned for (``"sphere"``: radius, ``"cube"``:
+    edge length [m]).
     """
 
     position: FloatArray
@@ -85,9 +86,13 @@ def example_robot_data_share() -> Path:
                 path = path.parent
             if (path / "robots").is_dir():
                 return path.parent
-    raise GraspError("example-robot-data: its robots folder was not found; install the "
-                     "'example-robot-data' package", argument="package_dirs",
-                     expected="example-robot-data installed", received="not found")
+    raise GraspError(
+        "example-robot-data: its robots folder was not found; install the "
+        "'example-robot-data' package",
+        argument="package_dirs",
+        expected="example-robot-data installed",
+        received="not found",
+    )
 
 
 @functools.lru_cache(maxsize=1)
@@ -105,9 +110,13 @@ def robots_dir() -> Path:
     for path in candidates:
         if any(path.glob("*.yaml")):
             return path
-    raise GraspError("the hand registry (robots/*.yaml) was not found next to handctrl nor as "
-                     "package data 'handctrl.robots'", argument="name",
-                     expected="an installed registry", received=str(candidates))
+    raise GraspError(
+        "the hand registry (robots/*.yaml) was not found next to handctrl nor as "
+        "package data 'handctrl.robots'",
+        argument="name",
+        expected="an installed registry",
+        received=str(candidates),
+    )
 
 
 def known_hands() -> tuple[str, ...]:
@@ -124,11 +133,13 @@ class _FingerSpec:
     q_pregrasp: tuple[float, ...]
 
 
-def _field(entry: dict[str, Any], key: str, file: str, default: Any = ...) -> Any:
+def _field(entry: Any, key: str, file: str) -> Any:
+    if not isinstance(entry, dict):
+        raise ConfigError(
+            f"expected a mapping with {key!r}, got {type(entry).__name__}", file=file, field=key
+        )
     if key not in entry:
-        if default is ...:
-            raise ConfigError("missing field", file=file, field=key)
-        return default
+        raise ConfigError("missing field", file=file, field=key)
     return entry[key]
 
 
@@ -140,8 +151,11 @@ def _urdf_path(entry: dict[str, Any], file: str) -> Path:
     elif source == "robots":
         path = robots_dir() / rel
     else:
-        raise ConfigError(f"expected 'example-robot-data' or 'robots', got {source!r}",
-                          file=file, field="urdf.source")
+        raise ConfigError(
+            f"expected 'example-robot-data' or 'robots', got {source!r}",
+            file=file,
+            field="urdf.source",
+        )
     if not path.is_file():
         raise ConfigError(f"no such file {path}", file=file, field="urdf.path")
     return path
@@ -150,8 +164,12 @@ def _urdf_path(entry: dict[str, Any], file: str) -> Path:
 def _load_spec(name: str) -> dict[str, Any]:
     names = known_hands()
     if not isinstance(name, str) or name not in names:
-        raise GraspError(f"name: unknown hand {name!r}; known hands: {', '.join(names)}",
-                         argument="name", expected=f"one of {names}", received=repr(name))
+        raise GraspError(
+            f"name: unknown hand {name!r}; known hands: {', '.join(names)}",
+            argument="name",
+            expected=f"one of {names}",
+            received=repr(name),
+        )
     file = str(robots_dir() / f"{name}.yaml")
     with open(file, encoding="utf-8") as fh:
         entry = yaml.safe_load(fh)
@@ -165,24 +183,40 @@ def _load_spec(name: str) -> dict[str, Any]:
         for key in ("q_default", "q_pregrasp"):
             pose = tuple(float(x) for x in _field(f, key, file))
             if len(pose) != len(joints):
-                raise ConfigError(f"expected {len(joints)} values", file=file,
-                                  field=f"{where}.{key}")
+                raise ConfigError(
+                    f"expected {len(joints)} values", file=file, field=f"{where}.{key}"
+                )
             poses.append(pose)
-        fingers.append(_FingerSpec(str(_field(f, "name", file)), str(_field(f, "tip", file)),
-                                   joints, poses[0], poses[1]))
+        fingers.append(
+            _FingerSpec(
+                str(_field(f, "name", file)),
+                str(_field(f, "tip", file)),
+                joints,
+                poses[0],
+                poses[1],
+            )
+        )
     grasp = entry.get("grasp")
     if grasp is not None:
         rotation = pin.rpy.rpyToMatrix(*as_vector3("grasp.rpy", grasp.get("rpy", (0, 0, 0))))
         directions = as_vectors("grasp.directions", _field(grasp, "directions", file))
         directions = directions / np.linalg.norm(directions, axis=1, keepdims=True)
-        grasp = GraspHint(_frozen(as_vector3("grasp.position", _field(grasp, "position", file))),
-                          _frozen(rotation), _frozen(directions), str(grasp.get("shape", "")),
-                          float(grasp.get("size", 0.0)))
-    return {"name": str(entry.get("name", name)), "urdf": _urdf_path(_field(entry, "urdf", file),
-                                                                    file),
-            "pad_radius": _field(entry, "pad_radius", file), "fingers": fingers,
-            "torque_limit": entry.get("torque_limit"), "grasp": grasp, "file": file}
-
+        grasp = GraspHint(
+            _frozen(as_vector3("grasp.position", _field(grasp, "position", file))),
+            _frozen(rotation),
+            _frozen(directions),
+            str(grasp.get("shape", "")),
+            float(grasp.get("size", 0.0)),
+        )
+    return {
+        "name": str(entry.get("name", name)),
+        "urdf": _urdf_path(_field(entry, "urdf", file), file),
+        "pad_radius": _field(entry, "pad_radius", file),
+        "fingers": fingers,
+        "torque_limit": entry.get("torque_limit"),
+        "grasp": grasp,
+        "file": file,
+    }
 
 
 class Hand:
@@ -211,30 +245,56 @@ class Hand:
         An optional :class:`GraspHint`.
     """
 
-    def __init__(self, model: pin.Model, fingertips: Any, *, fingers: Any = None,
-                 pad_radius: Any = 0.0, visual_model: pin.GeometryModel | None = None,
-                 collision_model: pin.GeometryModel | None = None, q_default: Any = None,
-                 q_pregrasp: Any = None, torque_limits: Any = None, name: str = "hand",
-                 grasp_hint: GraspHint | None = None) -> None:
+    def __init__(
+        self,
+        model: pin.Model,
+        fingertips: Any,
+        *,
+        fingers: Any = None,
+        pad_radius: Any = 0.0,
+        visual_model: pin.GeometryModel | None = None,
+        collision_model: pin.GeometryModel | None = None,
+        q_default: Any = None,
+        q_pregrasp: Any = None,
+        torque_limits: Any = None,
+        name: str = "hand",
+        grasp_hint: GraspHint | None = None,
+    ) -> None:
         if model.nq != model.nv:
-            raise GraspError("model: only hands with 1-DoF joints (nq == nv) are supported, got "
-                             f"nq = {model.nq}, nv = {model.nv}", argument="model",
-                             expected="nq == nv", received=f"nq={model.nq}, nv={model.nv}")
+            raise GraspError(
+                "model: only hands with 1-DoF joints (nq == nv) are supported, got "
+                f"nq = {model.nq}, nv = {model.nv}",
+                argument="model",
+                expected="nq == nv",
+                received=f"nq={model.nq}, nv={model.nv}",
+            )
         tips = (fingertips,) if isinstance(fingertips, str) else tuple(fingertips)
         if not tips or not all(isinstance(t, str) for t in tips):
-            raise GraspError("fingertips: expected a non-empty list of frame names",
-                             argument="fingertips", expected="frame names", received=repr(tips))
+            raise GraspError(
+                "fingertips: expected a non-empty list of frame names",
+                argument="fingertips",
+                expected="frame names",
+                received=repr(tips),
+            )
         for t in tips:
             if not model.existFrame(t):
                 near = [f.name for f in model.frames if "tip" in f.name.lower()][:8]
-                raise GraspError(f"fingertips: no frame named {t!r} in the model (frames with "
-                                 f"'tip' in the name: {near})", argument="fingertips",
-                                 expected="existing frame names", received=repr(t))
+                raise GraspError(
+                    f"fingertips: no frame named {t!r} in the model (frames with "
+                    f"'tip' in the name: {near})",
+                    argument="fingertips",
+                    expected="existing frame names",
+                    received=repr(t),
+                )
         n = len(tips)
         names = tuple(f"finger{i}" for i in range(n)) if fingers is None else tuple(fingers)
         if len(names) != n:
-            raise GraspError(f"fingers: expected {n} names, got {len(names)}", argument="fingers",
-                             expected=f"{n} names", received=str(len(names)))
+            raise GraspError(
+                f"fingers: expected {n} names, got {len(names)}",
+                argument="fingers",
+                expected=f"{n} names",
+                received=str(len(names)),
+            )
         self._model = model
         self._data = model.createData()
         self._visual_model = visual_model
@@ -258,50 +318,71 @@ class Hand:
         for i, chain in enumerate(chains):
             own = [int(model.idx_vs[j]) for j in chain if counts[j] == 1]
             if not own:
-                raise GraspError(f"fingertips: fingertip {tips[i]!r} has no joint of its own",
-                                 argument="fingertips", expected="one frame per finger",
-                                 received=repr(tips[i]))
+                raise GraspError(
+                    f"fingertips: fingertip {tips[i]!r} has no joint of its own",
+                    argument="fingertips",
+                    expected="one frame per finger",
+                    received=repr(tips[i]),
+                )
             group = np.asarray(own, dtype=np.int64)
             group.setflags(write=False)
             groups.append(group)
         self._finger_joints = tuple(groups)
-        self._common_joints = tuple(sorted(int(model.idx_vs[j]) for j, c in counts.items()
-                                           if c > 1))
+        self._common_joints = tuple(
+            sorted(int(model.idx_vs[j]) for j, c in counts.items() if c > 1)
+        )
         self._pad_radius = _frozen(as_per_contact("pad_radius", pad_radius, n, minimum=0.0))
         self._lower = _frozen(model.lowerPositionLimit)
         self._upper = _frozen(model.upperPositionLimit)
-        mid = np.where(np.isfinite(self._lower + self._upper), 0.5 * (self._lower + self._upper),
-                       0.0)
-        self._q_default = _frozen(mid if q_default is None else self.check_q(q_default,
-                                                                              "q_default"))
-        self._q_pregrasp = _frozen(self._q_default if q_pregrasp is None else
-                                   self.check_q(q_pregrasp, "q_pregrasp"))
+        mid = np.where(
+            np.isfinite(self._lower + self._upper), 0.5 * (self._lower + self._upper), 0.0
+        )
+        self._q_default = _frozen(
+            mid if q_default is None else self.check_q(q_default, "q_default")
+        )
+        self._q_pregrasp = _frozen(
+            self._q_default if q_pregrasp is None else self.check_q(q_pregrasp, "q_pregrasp")
+        )
         for label, q in (("q_default", self._q_default), ("q_pregrasp", self._q_pregrasp)):
             if np.any(q < self._lower - 1e-9) or np.any(q > self._upper + 1e-9):
                 k = int(np.flatnonzero((q < self._lower - 1e-9) | (q > self._upper + 1e-9))[0])
-                raise GraspError(f"{label}: joint {self.joint_names[k]!r} = {q[k]:g} rad is "
-                                 f"outside [{self._lower[k]:g}, {self._upper[k]:g}]",
-                                 argument=label, expected="within the joint limits",
-                                 received=f"{q[k]:g}")
+                raise GraspError(
+                    f"{label}: joint {self.joint_names[k]!r} = {q[k]:g} rad is "
+                    f"outside [{self._lower[k]:g}, {self._upper[k]:g}]",
+                    argument=label,
+                    expected="within the joint limits",
+                    received=f"{q[k]:g}",
+                )
         limits = model.effortLimit if torque_limits is None else torque_limits
-        tl = as_per_contact("torque_limits", limits, model.nv, minimum=0.0, strict=True,
-                            allow_inf=True)
+        tl = as_per_contact(
+            "torque_limits", limits, model.nv, minimum=0.0, strict=True, allow_inf=True
+        )
         self._torque_limits = _frozen(tl)
         self.grasp_hint = grasp_hint
 
     # -- construction -----------------------------------------------------------------------
     @classmethod
-    def from_urdf(cls, path: Any, fingertips: Any, *, package_dirs: Any = None,
-                  **kwargs: Any) -> Hand:
+    def from_urdf(
+        cls, path: Any, fingertips: Any, *, package_dirs: Any = None, **kwargs: Any
+    ) -> Hand:
         """A hand from a URDF file; meshes resolve through ``package_dirs`` (default: the
         ``share`` folder of example-robot-data, so ``package://example-robot-data/...`` works)."""
-        dirs = [str(example_robot_data_share())] if package_dirs is None else [
-            str(p) for p in ([package_dirs] if isinstance(package_dirs, str) else package_dirs)]
+        dirs = (
+            [str(example_robot_data_share())]
+            if package_dirs is None
+            else [
+                str(p) for p in ([package_dirs] if isinstance(package_dirs, str) else package_dirs)
+            ]
+        )
         try:
             model, collision, visual = pin.buildModelsFromUrdf(str(path), package_dirs=dirs)
         except (ValueError, RuntimeError, OSError) as exc:
-            raise GraspError(f"path: cannot load the URDF {str(path)!r}: {exc}", argument="path",
-                             expected="a loadable URDF file", received=str(path)) from None
+            raise GraspError(
+                f"path: cannot load the URDF {str(path)!r}: {exc}",
+                argument="path",
+                expected="a loadable URDF file",
+                received=str(path),
+            ) from None
         return cls(model, fingertips, visual_model=visual, collision_model=collision, **kwargs)
 
     @classmethod
@@ -310,30 +391,50 @@ class Hand:
         a GraspError listing the known ones."""
         spec = _load_spec(name)
         fingers: list[_FingerSpec] = spec["fingers"]
-        base = cls.from_urdf(spec["urdf"], [f.tip for f in fingers], name=spec["name"],
-                             fingers=[f.name for f in fingers], pad_radius=spec["pad_radius"])
+        base = cls.from_urdf(
+            spec["urdf"],
+            [f.tip for f in fingers],
+            name=spec["name"],
+            fingers=[f.name for f in fingers],
+            pad_radius=spec["pad_radius"],
+        )
         q_default, q_pregrasp = np.array(base.q_default), np.array(base.q_default)
         for i, finger in enumerate(fingers):
             got = [base.joint_names[k] for k in base.finger_joints[i]]
             if got != list(finger.joints):
-                raise ConfigError(f"finger {finger.name!r} lists joints {list(finger.joints)}, "
-                                  f"the kinematic tree has {got}", file=spec["file"],
-                                  field=f"fingers[{i}].joints")
+                raise ConfigError(
+                    f"finger {finger.name!r} lists joints {list(finger.joints)}, "
+                    f"the kinematic tree has {got}",
+                    file=spec["file"],
+                    field=f"fingers[{i}].joints",
+                )
             q_default[base.finger_joints[i]] = finger.q_default
             q_pregrasp[base.finger_joints[i]] = finger.q_pregrasp
-        return cls(base.model, base.fingertips, fingers=base.fingers,
-                   pad_radius=spec["pad_radius"], visual_model=base.visual_model,
-                   collision_model=base.collision_model, q_default=q_default,
-                   q_pregrasp=q_pregrasp, torque_limits=spec["torque_limit"], name=spec["name"],
-                   grasp_hint=spec["grasp"])
+        return cls(
+            base.model,
+            base.fingertips,
+            fingers=base.fingers,
+            pad_radius=spec["pad_radius"],
+            visual_model=base.visual_model,
+            collision_model=base.collision_model,
+            q_default=q_default,
+            q_pregrasp=q_pregrasp,
+            torque_limits=spec["torque_limit"],
+            name=spec["name"],
+            grasp_hint=spec["grasp"],
+        )
 
     @classmethod
     def allegro(cls, side: str = "right") -> Hand:
         """The Wonik Allegro hand (example-robot-data), fingers index, thumb, middle, ring in
         Pinocchio's joint order; torque limits ±0.7 N·m (the URDF says 15)."""
         if side not in ("right", "left"):
-            raise GraspError(f"side: expected 'right' or 'left', got {side!r}", argument="side",
-                             expected="'right' or 'left'", received=repr(side))
+            raise GraspError(
+                f"side: expected 'right' or 'left', got {side!r}",
+                argument="side",
+                expected="'right' or 'left'",
+                received=repr(side),
+            )
         return cls.from_registry(f"allegro_{side}")
 
     @classmethod
@@ -345,16 +446,21 @@ class Hand:
     model = property(lambda self: self._model, doc="The Pinocchio model.")
     data = property(lambda self: self._data, doc="The one Pinocchio Data every call reuses.")
     visual_model = property(lambda self: self._visual_model, doc="Visual GeometryModel or None.")
-    collision_model = property(lambda self: self._collision_model,
-                               doc="Collision GeometryModel or None.")
+    collision_model = property(
+        lambda self: self._collision_model, doc="Collision GeometryModel or None."
+    )
     name = property(lambda self: self._name, doc="The hand's name.")
     fingertips = property(lambda self: self._fingertips, doc="Fingertip frame names (n,).")
     fingers = property(lambda self: self._fingers, doc="Finger names (n,).")
     tip_frame_ids = property(lambda self: self._tip_ids, doc="Fingertip frame ids (n,).")
-    finger_joints = property(lambda self: self._finger_joints,
-                             doc="Per finger, the indices of its own joints in q and v.")
-    common_joints = property(lambda self: self._common_joints,
-                             doc="Joints shared by several fingers (e.g. a wrist), usually ().")
+    finger_joints = property(
+        lambda self: self._finger_joints,
+        doc="Per finger, the indices of its own joints in q and v.",
+    )
+    common_joints = property(
+        lambda self: self._common_joints,
+        doc="Joints shared by several fingers (e.g. a wrist), usually ().",
+    )
     pad_radius = property(lambda self: self._pad_radius, doc="Pad radius per finger (n,) [m].")
     q_default = property(lambda self: self._q_default, doc="Default configuration (nq,) [rad].")
     q_pregrasp = property(lambda self: self._q_pregrasp, doc="Pre-grasp configuration (nq,).")
@@ -401,17 +507,24 @@ class Hand:
         """``q`` as a finite (nq,) array, or a GraspError naming ``name``."""
         arr = as_float_array(name, q)
         if arr.shape != (self.nq,):
-            raise GraspError(f"{name}: expected shape ({self.nq},) for {self._name}, got shape "
-                             f"{arr.shape}", argument=name, expected=f"({self.nq},)",
-                             received=f"shape {arr.shape}")
+            raise GraspError(
+                f"{name}: expected shape ({self.nq},) for {self._name}, got shape {arr.shape}",
+                argument=name,
+                expected=f"({self.nq},)",
+                received=f"shape {arr.shape}",
+            )
         return arr
 
     def fingertip_positions(self, q: Any) -> FloatArray:
         """Fingertip (pad centre) positions x_i in the palm frame, (n, 3) [m]."""
         qq = self.check_q(q)
         pin.forwardKinematics(self._model, self._data, qq)
-        return np.array([pin.updateFramePlacement(self._model, self._data, f).translation
-                         for f in self._tip_ids])
+        return np.array(
+            [
+                pin.updateFramePlacement(self._model, self._data, f).translation
+                for f in self._tip_ids
+            ]
+        )
 
     def fingertip_jacobians(self, q: Any) -> FloatArray:
         r"""Translational fingertip Jacobians :math:`\dot x_i = J_i \dot q` (LOCAL_WORLD_ALIGNED),
@@ -419,11 +532,14 @@ class Hand:
         qq = self.check_q(q)
         pin.computeJointJacobians(self._model, self._data, qq)
         pin.updateFramePlacements(self._model, self._data)
-        return np.array([pin.getFrameJacobian(self._model, self._data, f,
-                                              pin.LOCAL_WORLD_ALIGNED)[:3]
-                         for f in self._tip_ids])
+        return np.array(
+            [
+                pin.getFrameJacobian(self._model, self._data, f, pin.LOCAL_WORLD_ALIGNED)[:3]
+                for f in self._tip_ids
+            ]
+        )
 
-    def finger_jacobian(self, q: Any, finger: int) -> FloatArray:
+    def finger_jacobian(self, q: Any, finger: int | str) -> FloatArray:
         """Finger ``finger`` 's Jacobian over its own joints only, (3, n_i)."""
         i = self._finger_index(finger)
         return self.fingertip_jacobians(q)[i][:, self._finger_joints[i]]
@@ -437,9 +553,12 @@ class Hand:
         r"""Contact points :math:`c_i = x_i + r_i n_i` for inward object normals n_i (n, 3)."""
         nrm = as_unit_vectors("normals", normals)
         if nrm.shape != (self.n, 3):
-            raise GraspError(f"normals: expected shape ({self.n}, 3), got {nrm.shape}",
-                             argument="normals", expected=f"({self.n}, 3)",
-                             received=f"shape {nrm.shape}")
+            raise GraspError(
+                f"normals: expected shape ({self.n}, 3), got {nrm.shape}",
+                argument="normals",
+                expected=f"({self.n}, 3)",
+                received=f"shape {nrm.shape}",
+            )
         return self.fingertip_positions(q) + self._pad_radius[:, None] * nrm
 
     def clip(self, q: Any) -> FloatArray:
@@ -449,14 +568,20 @@ class Hand:
     def _finger_index(self, finger: Any) -> int:
         if isinstance(finger, str):
             if finger not in self._fingers:
-                raise GraspError(f"finger: unknown finger {finger!r}; fingers: {self._fingers}",
-                                 argument="finger", expected=str(self._fingers),
-                                 received=repr(finger))
+                raise GraspError(
+                    f"finger: unknown finger {finger!r}; fingers: {self._fingers}",
+                    argument="finger",
+                    expected=str(self._fingers),
+                    received=repr(finger),
+                )
             return self._fingers.index(finger)
         if not isinstance(finger, (int, np.integer)) or not 0 <= int(finger) < self.n:
-            raise GraspError(f"finger: expected an index in [0, {self.n}) or a name, got "
-                             f"{finger!r}", argument="finger", expected=f"0..{self.n - 1}",
-                             received=repr(finger))
+            raise GraspError(
+                f"finger: expected an index in [0, {self.n}) or a name, got {finger!r}",
+                argument="finger",
+                expected=f"0..{self.n - 1}",
+                received=repr(finger),
+            )
         return int(finger)
 
     # -- stiffness (delegates to handctrl.stiffness) -----------------------------------------
@@ -466,14 +591,16 @@ class Hand:
 
         return cartesian_stiffness(self, q, joint_stiffness, **kwargs)
 
-    def joint_stiffness(self, q: Any, cartesian_stiffness: Any, forces: Any = None,
-                        **kwargs: Any) -> FloatArray:
+    def joint_stiffness(
+        self, q: Any, cartesian_stiffness: Any, forces: Any = None, **kwargs: Any
+    ) -> FloatArray:
         """See :func:`handctrl.stiffness.joint_stiffness`."""
         from .stiffness import joint_stiffness
 
         return joint_stiffness(self, q, cartesian_stiffness, forces, **kwargs)
 
     def __repr__(self) -> str:
-        groups = ", ".join(f"{f}:{len(g)}" for f, g in zip(self._fingers, self._finger_joints,
-                                                            strict=True))
+        groups = ", ".join(
+            f"{f}:{len(g)}" for f, g in zip(self._fingers, self._finger_joints, strict=True)
+        )
         return f"Hand({self._name!r}, nq={self.nq}, fingers=[{groups}])"

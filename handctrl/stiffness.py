@@ -69,15 +69,20 @@ def _hessian_is_column_major() -> bool:
         return True
     if np.allclose(as_c[:, 0, :], 0.0) and not np.allclose(as_c[3:, 1, 0], 0.0):
         return False
-    raise GraspError("pinocchio: unrecognised kinematic Hessian layout", argument="pinocchio",
-                     expected="a (6, nv, nv) tensor", received=str(raw.shape))
+    raise GraspError(
+        "pinocchio: unrecognised kinematic Hessian layout",
+        argument="pinocchio",
+        expected="a (6, nv, nv) tensor",
+        received=str(raw.shape),
+    )
 
 
 def _frame_hessian(hand: Hand, frame_id: int) -> FloatArray:
     """H[a, j, k] = ∂J[a, j]/∂q_k of a frame (LOCAL_WORLD_ALIGNED), (6, nv, nv); requires
     ``computeJointKinematicHessians`` on ``hand.data``."""
-    raw = np.asarray(pin.getFrameKinematicHessian(hand.model, hand.data, frame_id,
-                                                  pin.LOCAL_WORLD_ALIGNED))
+    raw = np.asarray(
+        pin.getFrameKinematicHessian(hand.model, hand.data, frame_id, pin.LOCAL_WORLD_ALIGNED)
+    )
     nv = hand.nv
     if _hessian_is_column_major():
         return raw.ravel().reshape((6, nv, nv), order="F")
@@ -87,9 +92,12 @@ def _frame_hessian(hand: Hand, frame_id: int) -> FloatArray:
 def _loads(hand: Hand, forces: Any) -> FloatArray:
     f = as_vectors("forces", forces)
     if f.shape != (hand.n, 3):
-        raise GraspError(f"forces: expected shape ({hand.n}, 3) (one force per finger), got "
-                         f"{f.shape}", argument="forces", expected=f"({hand.n}, 3)",
-                         received=f"shape {f.shape}")
+        raise GraspError(
+            f"forces: expected shape ({hand.n}, 3) (one force per finger), got {f.shape}",
+            argument="forces",
+            expected=f"({hand.n}, 3)",
+            received=f"shape {f.shape}",
+        )
     return f
 
 
@@ -117,16 +125,27 @@ def as_finger_stiffness(name: str, value: Any, n: int) -> FloatArray:
     if arr.shape == (3, 3):
         arr = np.broadcast_to(arr, (n, 3, 3))
     if arr.shape != (n, 3, 3):
-        raise GraspError(f"{name}: expected a scalar, ({n},), (3, 3) or ({n}, 3, 3), got shape "
-                         f"{arr.shape}", argument=name, expected=f"({n}, 3, 3)",
-                         received=f"shape {arr.shape}")
+        raise GraspError(
+            f"{name}: expected a scalar, ({n},), (3, 3) or ({n}, 3, 3), got shape {arr.shape}",
+            argument=name,
+            expected=f"({n}, 3, 3)",
+            received=f"shape {arr.shape}",
+        )
     scale = 1.0 + np.abs(arr).max()
     if not np.allclose(arr, np.swapaxes(arr, 1, 2), atol=1e-9 * scale):
-        raise GraspError(f"{name}: expected symmetric 3×3 stiffness matrices", argument=name,
-                         expected="symmetric", received="non-symmetric")
+        raise GraspError(
+            f"{name}: expected symmetric 3×3 stiffness matrices",
+            argument=name,
+            expected="symmetric",
+            received="non-symmetric",
+        )
     if np.linalg.eigvalsh(arr).min() < -1e-9 * scale:
-        raise GraspError(f"{name}: expected positive semi-definite stiffness matrices",
-                         argument=name, expected="PSD", received="an indefinite matrix")
+        raise GraspError(
+            f"{name}: expected positive semi-definite stiffness matrices",
+            argument=name,
+            expected="PSD",
+            received="an indefinite matrix",
+        )
     return np.array(arr)
 
 
@@ -136,13 +155,19 @@ def _joint_matrix(hand: Hand, value: Any) -> FloatArray:
     if arr.ndim <= 1:
         return np.diag(as_per_contact("joint_stiffness", arr, nv, minimum=0.0))
     if arr.shape != (nv, nv):
-        raise GraspError(f"joint_stiffness: expected a scalar, ({nv},) or ({nv}, {nv}), got "
-                         f"shape {arr.shape}", argument="joint_stiffness",
-                         expected=f"({nv}, {nv})", received=f"shape {arr.shape}")
+        raise GraspError(
+            f"joint_stiffness: expected a scalar, ({nv},) or ({nv}, {nv}), got shape {arr.shape}",
+            argument="joint_stiffness",
+            expected=f"({nv}, {nv})",
+            received=f"shape {arr.shape}",
+        )
     if not np.allclose(arr, arr.T, atol=1e-9 * (1.0 + np.abs(arr).max())):
-        raise GraspError("joint_stiffness: expected a symmetric matrix",
-                         argument="joint_stiffness", expected="symmetric",
-                         received="non-symmetric")
+        raise GraspError(
+            "joint_stiffness: expected a symmetric matrix",
+            argument="joint_stiffness",
+            expected="symmetric",
+            received="non-symmetric",
+        )
     return arr
 
 
@@ -154,8 +179,9 @@ def null_projectors(J: FloatArray, damping: float = 0.0) -> FloatArray:
     return np.eye(J.shape[-1]) - pinv_J @ J
 
 
-def joint_stiffness(hand: Hand, q: Any, cartesian_stiffness: Any, forces: Any = None, *,
-                    null_stiffness: Any = 0.0) -> FloatArray:
+def joint_stiffness(
+    hand: Hand, q: Any, cartesian_stiffness: Any, forces: Any = None, *, null_stiffness: Any = 0.0
+) -> FloatArray:
     r"""The joint stiffness realising fingertip stiffnesses K_x under a load (module docstring):
 
     .. math:: K_q = \operatorname{blockdiag}_i\big(J_i^T K_{x,i} J_i + k_{n,i}(I - J_i^+ J_i)\big)
@@ -231,9 +257,11 @@ class CartesianStiffness:
 
     @property
     def message(self) -> str:
-        bad = [f"{name} (rank {r}, cannot act along {np.round(u, 3).tolist()})"
-               for name, r, u in zip(self.fingers, self.rank, self.singular_directions,
-                                     strict=True) if r < 3]
+        bad = [
+            f"{name} (rank {r}, cannot act along {np.round(u, 3).tolist()})"
+            for name, r, u in zip(self.fingers, self.rank, self.singular_directions, strict=True)
+            if r < 3
+        ]
         if not bad:
             return "every fingertip has a full-rank stiffness"
         return "singular fingertip stiffness: " + "; ".join(bad)
@@ -242,8 +270,9 @@ class CartesianStiffness:
         return self.message
 
 
-def cartesian_stiffness(hand: Hand, q: Any, joint_stiffness: Any, *, forces: Any = None,
-                        rcond: float = 1e-8) -> CartesianStiffness:
+def cartesian_stiffness(
+    hand: Hand, q: Any, joint_stiffness: Any, *, forces: Any = None, rcond: float = 1e-8
+) -> CartesianStiffness:
     r"""Fingertip stiffnesses :math:`K_{x,i} = (J_i (K_{q,i} - K_{g,i})^{-1} J_i^T)^{-1}`.
 
     Parameters
@@ -262,23 +291,29 @@ def cartesian_stiffness(hand: Hand, q: Any, joint_stiffness: Any, *, forces: Any
     J = hand.fingertip_jacobians(q)
     cross = np.zeros((hand.nv, hand.nv), dtype=bool)  # pairs of joints of different fingers
     for i, a in enumerate(hand.finger_joints):
-        for b in hand.finger_joints[i + 1:]:
+        for b in hand.finger_joints[i + 1 :]:
             cross[np.ix_(a, b)] = cross[np.ix_(b, a)] = True
     coupling = float(np.abs(Kq[cross]).max(initial=0.0))
     if coupling > 1e-9 * (1.0 + np.abs(Kq).max()):
-        raise GraspError("joint_stiffness: couples the joints of different fingers; give one "
-                         "block per finger", argument="joint_stiffness",
-                         expected="block-diagonal by finger", received=f"coupling {coupling:g}")
+        raise GraspError(
+            "joint_stiffness: couples the joints of different fingers; give one block per finger",
+            argument="joint_stiffness",
+            expected="block-diagonal by finger",
+            received=f"coupling {coupling:g}",
+        )
     K, C, rank, dirs, cond = [], [], [], [], []
     for i, cols in enumerate(hand.finger_joints):
         Ji, block = J[i][:, cols], Kq[np.ix_(cols, cols)]
         lam = np.linalg.eigvalsh(0.5 * (block + block.T))
         if lam[0] <= 1e-12 * max(lam[-1], 1e-300):
             what = "K_q − K_g" if forces is not None else "K_q"
-            raise GraspError(f"joint_stiffness: {what} of finger {hand.fingers[i]!r} is not "
-                             f"positive definite (least eigenvalue {lam[0]:.3g} N·m/rad)",
-                             argument="joint_stiffness", expected="positive definite blocks",
-                             received=f"least eigenvalue {lam[0]:.3g}")
+            raise GraspError(
+                f"joint_stiffness: {what} of finger {hand.fingers[i]!r} is not "
+                f"positive definite (least eigenvalue {lam[0]:.3g} N·m/rad)",
+                argument="joint_stiffness",
+                expected="positive definite blocks",
+                received=f"least eigenvalue {lam[0]:.3g}",
+            )
         Ci = Ji @ np.linalg.solve(block, Ji.T)
         Ci = 0.5 * (Ci + Ci.T)
         w, V = np.linalg.eigh(Ci)
@@ -288,5 +323,6 @@ def cartesian_stiffness(hand: Hand, q: Any, joint_stiffness: Any, *, forces: Any
         rank.append(int(keep.sum()))
         dirs.append(np.ascontiguousarray(V[:, ~keep].T))
         cond.append(w[-1] / w[0] if keep.all() else np.inf)
-    return CartesianStiffness(np.array(K), np.array(C), np.array(rank), tuple(dirs),
-                              np.array(cond), hand.fingers)
+    return CartesianStiffness(
+        np.array(K), np.array(C), np.array(rank), tuple(dirs), np.array(cond), hand.fingers
+    )

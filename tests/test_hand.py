@@ -35,7 +35,8 @@ def fd_positions(hand: Hand, q: np.ndarray, eps: float = 1e-7) -> np.ndarray:
     for k in range(hand.nv):
         dq = np.zeros(hand.nv)
         dq[k] = eps
-        cols.append((hand.fingertip_positions(q + dq) - hand.fingertip_positions(q - dq)) / (2 * eps))
+        plus, minus = hand.fingertip_positions(q + dq), hand.fingertip_positions(q - dq)
+        cols.append((plus - minus) / (2 * eps))
     return np.stack(cols, axis=-1)
 
 
@@ -60,19 +61,28 @@ def test_allegro_side_is_checked() -> None:
 
 
 def test_example_robot_data_share_holds_the_allegro() -> None:
-    urdf = (example_robot_data_share() / "example-robot-data" / "robots" /
-            "allegro_hand_description" / "urdf" / "allegro_right_hand.urdf")
+    urdf = (
+        example_robot_data_share()
+        / "example-robot-data"
+        / "robots"
+        / "allegro_hand_description"
+        / "urdf"
+        / "allegro_right_hand.urdf"
+    )
     assert urdf.is_file()
 
 
 @pytest.mark.parametrize("name", ["allegro_right", "allegro_left", "trifinger"])
 def test_meshes_resolve_and_poses_are_inside_the_limits(name: str) -> None:
     hand = Hand.from_registry(name)
-    assert hand.visual_model is not None and hand.collision_model is not None
+    assert hand.visual_model is not None
+    assert hand.collision_model is not None
     meshes = [g.meshPath for g in hand.visual_model.geometryObjects if g.meshPath]
-    assert meshes and all(Path(p).is_file() for p in meshes)
+    assert meshes
+    assert all(Path(p).is_file() for p in meshes)
     for q in (hand.q_default, hand.q_pregrasp):
-        assert np.all(q >= hand.lower) and np.all(q <= hand.upper)
+        assert np.all(q >= hand.lower)
+        assert np.all(q <= hand.upper)
 
 
 # -- the Allegro ---------------------------------------------------------------------------------
@@ -82,8 +92,12 @@ def test_allegro_fingers_are_index_middle_ring_thumb_with_four_joints(allegro: H
     # Pinocchio orders the joints index (0-3), thumb (12-15), middle (4-7), ring (8-11)
     assert groups == [[0, 1, 2, 3], [8, 9, 10, 11], [12, 13, 14, 15], [4, 5, 6, 7]]
     names = allegro.joint_names
-    expected = {"index": (0, 1, 2, 3), "middle": (4, 5, 6, 7), "ring": (8, 9, 10, 11),
-                "thumb": (12, 13, 14, 15)}
+    expected = {
+        "index": (0, 1, 2, 3),
+        "middle": (4, 5, 6, 7),
+        "ring": (8, 9, 10, 11),
+        "thumb": (12, 13, 14, 15),
+    }
     for finger, group in zip(allegro.fingers, groups, strict=True):
         assert [names[k] for k in group] == [f"joint_{j}.0" for j in expected[finger]]
     assert allegro.common_joints == ()
@@ -95,18 +109,25 @@ def test_allegro_tip_frames_are_the_pad_sphere_centres(allegro: Hand) -> None:
     model, geoms = allegro.model, allegro.collision_model
     for fid, r in zip(allegro.tip_frame_ids, allegro.pad_radius, strict=True):
         frame = model.frames[fid]
-        spheres = [g for g in geoms.geometryObjects
-                   if g.parentJoint == frame.parentJoint and hasattr(g.geometry, "radius")]
+        spheres = [
+            g
+            for g in geoms.geometryObjects
+            if g.parentJoint == frame.parentJoint and hasattr(g.geometry, "radius")
+        ]
         assert len(spheres) == 1
         assert np.allclose(spheres[0].placement.translation, frame.placement.translation)
         assert spheres[0].geometry.radius == pytest.approx(r) == pytest.approx(0.012)
 
 
 def test_left_hand_mirrors_the_right(allegro: Hand) -> None:
+    """Mirrored in y, with the abduction joints (joint_0.0, joint_4.0, joint_8.0) negated."""
     left = Hand.allegro(side="left")
     q = allegro.q_pregrasp
-    right_x, left_x = allegro.fingertip_positions(q), left.fingertip_positions(q)
+    q_left = np.array(q)
+    q_left[[0, 8, 12]] *= -1.0
+    right_x, left_x = allegro.fingertip_positions(q), left.fingertip_positions(q_left)
     assert np.allclose(left_x, right_x * [1.0, -1.0, 1.0], atol=1e-12)
+    assert np.allclose(left.q_pregrasp, q_left)
 
 
 def test_allegro_fingers_close_towards_the_palm_side(allegro: Hand) -> None:
@@ -152,8 +173,9 @@ def test_gravity_torques_are_the_gradient_of_the_potential_energy(name: str) -> 
         return float(pin.computePotentialEnergy(model, data, qq))
 
     eps = 1e-6
-    grad = np.array([(potential(q + eps * e) - potential(q - eps * e)) / (2 * eps)
-                     for e in np.eye(hand.nv)])
+    grad = np.array(
+        [(potential(q + eps * e) - potential(q - eps * e)) / (2 * eps) for e in np.eye(hand.nv)]
+    )
     assert np.allclose(hand.gravity_torques(q), grad, atol=1e-7)
 
 
@@ -179,7 +201,8 @@ def test_contact_points_are_the_tips_moved_by_the_pad_radius(allegro: Hand) -> N
 
 # -- the three-finger hand -----------------------------------------------------------------------
 def test_trifinger_has_three_fingers_of_three_joints_at_120_degrees(trifinger: Hand) -> None:
-    assert trifinger.n == 3 and [len(g) for g in trifinger.finger_joints] == [3, 3, 3]
+    assert trifinger.n == 3
+    assert [len(g) for g in trifinger.finger_joints] == [3, 3, 3]
     q = np.tile([0.1, -0.4, 1.0], 3)
     x = trifinger.fingertip_positions(q)
     rot = pin.rpy.rpyToMatrix(0.0, 0.0, 2.0 * np.pi / 3.0)
@@ -199,7 +222,8 @@ def test_from_urdf_with_defaults() -> None:
 def test_unknown_fingertip_frame_is_named() -> None:
     with pytest.raises(GraspError) as err:
         Hand.from_urdf(robots_dir() / "trifinger.urdf", ["finger0_tip_link", "no_such_tip"])
-    assert err.value.argument == "fingertips" and "no_such_tip" in str(err.value)
+    assert err.value.argument == "fingertips"
+    assert "no_such_tip" in str(err.value)
 
 
 def test_missing_urdf_is_named() -> None:
@@ -212,7 +236,8 @@ def test_missing_urdf_is_named() -> None:
 def test_wrong_q_shape_is_named(allegro: Hand, q: object) -> None:
     with pytest.raises(GraspError) as err:
         allegro.fingertip_positions(q)
-    assert err.value.argument == "q" and "(16,)" in str(err.value)
+    assert err.value.argument == "q"
+    assert "(16,)" in str(err.value)
 
 
 def test_non_finite_q_is_refused(allegro: Hand) -> None:
@@ -228,7 +253,8 @@ def test_pose_outside_the_limits_is_refused(allegro: Hand) -> None:
     q[4] = 0.0  # the thumb's first joint starts at 0.263 rad
     with pytest.raises(GraspError) as err:
         Hand(allegro.model, allegro.fingertips, q_default=q)
-    assert err.value.argument == "q_default" and "joint_12.0" in str(err.value)
+    assert err.value.argument == "q_default"
+    assert "joint_12.0" in str(err.value)
 
 
 def test_unknown_finger_is_named(allegro: Hand) -> None:

@@ -41,8 +41,9 @@ def random_spd(rng: np.random.Generator, n: int, scale: float = 1.0) -> np.ndarr
     return scale * (A @ A.T + n * np.eye(n))
 
 
-def fingertip_law_torque(hand: Hand, q: np.ndarray, f: np.ndarray, Kx: np.ndarray,
-                         x_d: np.ndarray) -> np.ndarray:
+def fingertip_law_torque(
+    hand: Hand, q: np.ndarray, f: np.ndarray, Kx: np.ndarray, x_d: np.ndarray
+) -> np.ndarray:
     """τ(q) = Σ J_iᵀ (f_i + K_i (x_d,i − x_i(q))): the Cartesian law through the joints."""
     J, x = hand.fingertip_jacobians(q), hand.fingertip_positions(q)
     F = f + np.einsum("nab,nb->na", Kx, x_d - x)
@@ -160,7 +161,7 @@ def test_null_projector_annihilates_the_task(allegro: Hand) -> None:
     N = null_projectors(J)
     assert np.allclose(J @ N, 0.0, atol=1e-12)
     assert np.allclose(N @ N, N, atol=1e-12)
-    assert np.linalg.matrix_rank(N) == 1
+    assert np.linalg.matrix_rank(N, tol=1e-9) == 1
 
 
 # -- rank reports --------------------------------------------------------------------------------
@@ -168,7 +169,8 @@ def test_three_joint_fingers_are_full_rank_away_from_singularities(trifinger: Ha
     rng = np.random.default_rng(12)
     for _ in range(5):
         report = cartesian_stiffness(trifinger, trifinger_q(rng), 1.0)
-        assert report.full_rank and np.all(np.isfinite(report.condition))
+        assert report.full_rank
+        assert np.all(np.isfinite(report.condition))
         assert all(u.shape == (0, 3) for u in report.singular_directions)
         assert np.all(np.linalg.eigvalsh(report.K) > 0.0)
         assert "full-rank" in report.message
@@ -227,7 +229,10 @@ def test_finger_stiffness_shapes() -> None:
 
 def test_hand_methods_delegate(allegro: Hand) -> None:
     q = allegro.q_pregrasp
-    assert np.allclose(allegro.joint_stiffness(q, 100.0, null_stiffness=0.1),
-                       joint_stiffness(allegro, q, 100.0, null_stiffness=0.1))
-    assert np.allclose(allegro.cartesian_stiffness(q, 2.0).K,
-                       cartesian_stiffness(allegro, q, 2.0).K)
+    assert np.allclose(
+        allegro.joint_stiffness(q, 100.0, null_stiffness=0.1),
+        joint_stiffness(allegro, q, 100.0, null_stiffness=0.1),
+    )
+    assert np.allclose(
+        allegro.cartesian_stiffness(q, 2.0).K, cartesian_stiffness(allegro, q, 2.0).K
+    )

@@ -1,0 +1,175 @@
+"""Grasp placement: the hand IK puts the fingertip pads on the contacts, or refuses."""
+
+from __future__ import annotations
+
+import numpy as np
+import pinocchio as pin
+import pytest
+
+from handctrl.errors import GraspError, ReachError
+from handctrl.hand import Hand, robots_dir
+from handctrl.placement import _finger_points, default_placement, default_shape, place_grasp
+from handctrl.shapes import Box, Sphere
+
+
+@pytest.fixture(scope="module")
+def allegro() -> Hand:
+    return Hand.allegro()
+
+
+@pytest.fixture(scope="module")
+def trifinger() -> Hand:
+    return Hand.trifinger()
+
+
+def hint_directions(hand: Hand) -> np.ndarray:
+    assert hand.grasp_hint is not None
+    return np.array(hand.grasp_hint.directions)
+
+
+def pose(position, rpy=(0.0, 0.0, 0.0)) -> np.ndarray:
+    T = np.eye(4)
+    T[:3, :3] = pin.rpy.rpyToMatrix(*rpy)
+    T[:3, 3] = position
+    return T
+
+
+@pytest.mark.parametrize("radius", [0.03, 0.035, 0.04])
+def test_allegro_pads_touch_a_sphere_to_well_under_a_millimetre(
+    allegro: Hand, radius: float
+) -> None:
+    centre = np.array([0.09, 0.0, 0.02])
+    placement = place_grasp(allegro, Sphere(radius), centre)
+    # independent check: every pad centre is at radius + pad radius from the ball's centre
+    tips = allegro.fingertip_positions(placement.q)
+    gap = np.linalg.norm(tips - centre, axis=1) - (radius + allegro.pad_radius)
+    assert np.abs(gap).max() < 1e-3
+    assert np.abs(gap).max() < 1e-9  # in fact it converges
+    assert placement.max_residual < 1e-9
+    assert np.allclose(placement.fingertip_positions, tips)
+    # the contact is the pad centre moved by the pad radius along the inward normal
+    n_palm = (centre - tips) / np.linalg.norm(centre - tips, axis=1, keepdims=True)
+    assert np.allclose(placement.contact_normals, n_palm, atol=1e-9)
+    assert np.allclose(placement.contact_points, tips + 0.012 * n_palm, atol=1e-9)
+    assert np.all(placement.q >= allegro.lower)
+    assert np.all(placement.q <= allegro.upper)
+
+
+def test_the_thumb_opposes_the_fingers(allegro: Hand) -> None:
+    placement = default_placement(allegro)
+    n = placement.contact_normals
+    assert placement.fingers[3] == "thumb"
+    assert n[3] @ n[:3].mean(axis=0) < -0.5
+    # no common component of all the normals towards the palm (−x): internal forces can balance
+    assert not np.all(n[:, 0] < 0.0)
+
+
+def test_no_finger_point_is_inside_the_ball(allegro: Hand) -> None:
+    ball = Sphere(0.04)
+    placement = place_grasp(allegro, ball, np.array([0.09, 0.0, 0.02]))
+    pin.framesForwardKinematics(allegro.model, allegro.data, placement.q)
+    for i in range(allegro.n):
+        pts = _finger_points(allegro, i)
+        assert np.all(np.linalg.norm(pts - [0.09, 0.0, 0.02], axis=1) > 0.04)
+
+
+def test_grasp_is_in_the_object_frame_with_the_weight(allegro: Hand) -> None:
+    ball = Sphere.with_mass(0.04, 0.2)
+    rpy = (0.3, -0.2, 0.5)
+    T = pose([0.09, 0.0, 0.02], rpy)
+    R = T[:3, :3]
+    hint_palm = hint_directions(allegro)  # give the same rays, expressed in the object frame
+    placement = place_grasp(allegro, ball, T, hint_palm @ R, mu=0.8)
+    grasp = placement.grasp
+    assert np.allclose(grasp.points, 0.04 * hint_palm @ R)
+    assert np.allclose(grasp.normals, -hint_palm @ R)
+    assert np.allclose(placement.contact_points, grasp.points @ R.T + T[:3, 3])
+    assert grasp.labels == allegro.fingers
+    assert np.allclose(grasp.mu, 0.8)
+    assert grasp.mass == pytest.approx(0.2)
+    assert np.allclose(grasp.wrench[:3], 0.2 * R.T @ allegro.gravity)  # weight, object frame
+    assert np.allclose(grasp.wrench[3:], 0.0)
+    no_weight = place_grasp(allegro, ball, T, hint_palm @ R, with_gravity=False)
+    assert np.allclose(no_weight.grasp.wrench, 0.0)
+
+
+def test_points_and_directions_give_the_same_placement(allegro: Hand) -> None:
+    ball, centre = Sphere(0.04), np.array([0.09, 0.0, 0.02])
+    by_rays = place_grasp(allegro, ball, centre, hint_directions(allegro))
+    by_points = place_grasp(allegro, ball, centre, points=0.04 * hint_directions(allegro))
+    assert np.allclose(by_rays.q, by_points.q)
+    assert np.allclose(by_rays.normals, by_points.normals)
+
+
+def test_restarts_recover_from_a_poor_start(allegro: Hand) -> None:
+    q0 = np.array(allegro.lower)  # every joint at its lower limit: LM stalls for 3 fingers
+    placement = place_grasp(allegro, Sphere(0.04), np.array([0.09, 0.0, 0.02]), q0=q0, restarts=30)
+    assert sum(placement.restarts) > 0
+    assert placement.max_residual < 1e-9
+
+
+def test_trifinger_pads_touch_the_cube_faces(trifinger: Hand) -> None:
+    cube = default_shape(trifinger)
+    assert isinstance(cube, Box)
+    assert cube.size == (0.06, 0.06, 0.06)
+    placement = default_placement(trifinger)
+    assert placement.max_residual < 1e-9
+    tips = placement.fingertip_positions
+    centre = placement.transform_object_to_palm[:3, 3]
+    # finger0 is on the +x face, the others on the ±y faces, 9.5 mm off the surface
+    assert tips[0, 0] - centre[0] == pytest.approx(0.03 + 0.0095)
+    assert tips[1, 1] - centre[1] == pytest.approx(0.03 + 0.0095)
+    assert tips[2, 1] - centre[1] == pytest.approx(-0.03 - 0.0095)
+    assert np.allclose(placement.normals, [[-1, 0, 0], [0, -1, 0], [0, 1, 0]])
+
+
+# -- refusals and bad input ----------------------------------------------------------------------
+def test_an_object_out_of_reach_is_refused(allegro: Hand) -> None:
+    with pytest.raises(ReachError) as err:
+        place_grasp(allegro, Sphere(0.04), np.array([0.5, 0.0, 0.0]), restarts=2)
+    assert isinstance(err.value, GraspError)
+    assert err.value.argument == "directions"
+    assert "index" in str(err.value)
+
+
+def test_bad_placement_input_is_named(allegro: Hand) -> None:
+    ball, centre = Sphere(0.04), np.array([0.09, 0.0, 0.02])
+    with pytest.raises(GraspError) as err:
+        place_grasp(allegro, ball, centre, np.ones((3, 3)))
+    assert err.value.argument == "directions"
+    with pytest.raises(GraspError) as err:
+        place_grasp(allegro, ball, centre, np.ones((4, 3)), points=np.ones((4, 3)))
+    assert err.value.argument == "directions"
+    with pytest.raises(GraspError) as err:
+        place_grasp(allegro, ball, centre, points=np.full((4, 3), 0.01))
+    assert err.value.argument == "points"
+    with pytest.raises(GraspError) as err:
+        place_grasp(allegro, ball, np.eye(3))
+    assert err.value.argument == "transform_object_to_palm"
+    bad = np.eye(4)
+    bad[0, 0] = 2.0
+    with pytest.raises(GraspError) as err:
+        place_grasp(allegro, ball, bad)
+    assert err.value.argument == "transform_object_to_palm"
+    with pytest.raises(GraspError) as err:
+        place_grasp(allegro, ball, centre, q0=np.zeros(3))
+    assert err.value.argument == "q0"
+
+
+def test_a_hand_without_hint_needs_a_pose() -> None:
+    tips = ["finger0_tip_link", "finger120_tip_link", "finger240_tip_link"]
+    hand = Hand.from_urdf(robots_dir() / "trifinger.urdf", tips)
+    with pytest.raises(GraspError) as err:
+        place_grasp(hand, Box((0.06,) * 3))
+    assert err.value.argument == "transform_object_to_palm"
+    with pytest.raises(GraspError) as err:
+        default_shape(hand)
+    assert err.value.argument == "hand"
+    placed = place_grasp(
+        hand,
+        Box((0.06,) * 3),
+        pin.SE3(np.eye(3), np.array([0, 0, 0.05])),
+        [[1.0, 0, 0], [-0.5, 0.866, 0], [-0.5, -0.866, 0]],
+        q0=np.tile([-0.2, -0.8, 1.2], 3),
+    )
+    assert placed.max_residual < 1e-9
