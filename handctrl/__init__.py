@@ -27,6 +27,7 @@ from .geometry import (
     skew,
     tangent_basis,
 )
+from .batch import plan_many
 from .decomposition import (
     ForceDecomposition,
     VirtualSprings,
@@ -90,6 +91,7 @@ __all__ = [
     "modified_forces",
     "normal_tangential",
     "plan_forces",
+    "plan_many",
     "plan_grasp",
     "PlanCheck",
     "ReachError",

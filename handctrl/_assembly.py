@@ -24,10 +24,12 @@ from .errors import GraspError
 from .geometry import _tangents_unchecked, grasp_matrix
 from .grasp import Grasp
 
-__all__ = ["Layout", "assemble", "reference_forces"]
+__all__ = ["INF", "Layout", "assemble", "reference_forces"]
 
 #: Relative singular-value threshold for independent rows of the grasp matrix.
 RANK_TOL = 1e-9
+#: "No bound": the bounds are kept finite so backends need no conversion on the hot path.
+INF = 1e30
 
 
 class Layout:
@@ -44,8 +46,12 @@ class Layout:
         U, s, Vt = np.linalg.svd(G, full_matrices=False)
         r = int(np.sum(s > RANK_TOL * s[0]))
         self._U_r, self._s_r, self._U_null = U[:, :r], s[:r], U[:, r:]
+        self._rhs_map = -(U[:, :r] / s[:r]).T  # (r, 6)
         self.r = r
         self.G = G  # (6, 3n)
+        self.point_norms = np.sqrt((p * p).sum(axis=1))  # (n,) [m]
+        self.reach = max(float(self.point_norms.max()), 1e-12)  # [m]
+        self.cone_root = np.sqrt(1.0 + grasp.mu**2)  # (n,)
         # inner pyramid rows (unit norm: |t_k − μ' n| = √(1 + μ'²) with t_k ⟂ n)
         t1, t2 = _tangents_unchecked(nrm)
         ang = 2.0 * np.pi * np.arange(facets) / facets
@@ -70,8 +76,8 @@ class Layout:
         if self._L_norm > 0.0:
             A[self.row_L] = p.ravel() / self._L_norm
         self.A = A
-        self.lower = np.full(m, -np.inf)
-        self.upper = np.full(m, np.inf)
+        self.lower = np.full(m, -INF)
+        self.upper = np.full(m, INF)
         self.upper[self.off_pyr:self.off_nrm] = 0.0
         self.eq = np.zeros(m, dtype=bool)
         self.eq[:r] = True
@@ -88,14 +94,21 @@ class Layout:
     def set_bounds(self, grasp: Grasp) -> None:
         """Equilibrium rows from the wrench, normal-force bounds from f_min/f_max."""
         w = grasp.wrench
-        rhs = -(self._U_r.T @ w) / self._s_r
+        rhs = self._rhs_map @ w  # −S_r⁻¹ U_rᵀ w
         self.lower[: self.r] = rhs
         self.upper[: self.r] = rhs
-        lost = self._U_null.T @ w
-        self.wrench_residual = float(np.linalg.norm(lost))
-        self.wrench_ok = self.wrench_residual <= 1e-9 * max(1.0, float(np.linalg.norm(w)))
+        wl = w.tolist()
+        wf = (wl[0] ** 2 + wl[1] ** 2 + wl[2] ** 2) ** 0.5
+        wm = (wl[3] ** 2 + wl[4] ** 2 + wl[5] ** 2) ** 0.5
+        if self.r < 6:  # the part of w that no contact force can balance
+            self.wrench_residual = float(np.sqrt(((self._U_null.T @ w) ** 2).sum()))
+        else:
+            self.wrench_residual = 0.0
+        self.wrench_ok = self.wrench_residual <= 1e-9 * max(1.0, (wf * wf + wm * wm) ** 0.5)
+        # |w_f| + |w_m| / R: the wrench's share of the scale of equilibrium residuals
+        self.wrench_scale = wf + wm / self.reach
         self.lower[self.off_nrm:self.row_L] = grasp.f_min
-        self.upper[self.off_nrm:self.row_L] = grasp.f_max
+        self.upper[self.off_nrm:self.row_L] = np.minimum(grasp.f_max, INF)
 
     def objective(self, f_ref: FloatArray | None) -> FloatArray:
         """Linear term q = −f_ref of ½|f − f_ref|² (zero for the minimum-norm forces)."""
@@ -110,12 +123,17 @@ class Layout:
         """Switch the L row and the cuts on (target ``margin``) or off (``None``)."""
         self._margin = margin
         if margin is None or self._L_norm == 0.0:
-            self.lower[self.row_L:] = -np.inf
+            self.lower[self.row_L:] = -INF
             return
         self.lower[self.row_L] = self._L_coeff * margin / self._L_norm
         k = self.n_cuts
         idx = self.off_cut + np.arange(k)
         self.lower[idx] = (margin + self.cut_aim[:k]) / self.cut_norm[:k]
+
+    def cut_scale(self, v: FloatArray) -> float:
+        """|c| of the cut for direction v: a unit row violated by ε misses vᵀKv by ε|c|."""
+        c = self.points - np.outer(self.points @ v, v)
+        return float(np.sqrt((c * c).sum()))
 
     def add_cut(self, v: FloatArray, margin: float, aim: float) -> bool:
         r"""Add the cut :math:`v^T K(f) v \ge \epsilon + \text{aim}`; False if it is void (c = 0)."""
@@ -147,7 +165,7 @@ class Layout:
     def clear_cuts(self) -> None:
         """Drop every cut (rows zeroed and switched off)."""
         self.A[self.off_cut:] = 0.0
-        self.lower[self.off_cut:] = -np.inf
+        self.lower[self.off_cut:] = -INF
         self.n_cuts = 0
         self._next = 0
 

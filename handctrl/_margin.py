@@ -18,7 +18,7 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from ._assembly import Layout, reference_forces
+from ._assembly import INF, Layout, reference_forces
 from ._diagnosis import diagnose
 from .errors import GraspError, InfeasibleGraspError, SolverError
 from .forceplan import ForcePlan
@@ -50,8 +50,8 @@ def solve_max_margin(planner: ForcePlanner, *, t0: float, reference: Any,
     m = rows + 1 + (0 if planner.planar else cap)
     A = np.zeros((m, nx))
     A[:rows, :-1] = base.A[:rows]
-    lower = np.full(m, -np.inf)
-    upper = np.full(m, np.inf)
+    lower = np.full(m, -INF)
+    upper = np.full(m, INF)
     lower[:rows], upper[:rows] = base.lower[:rows], base.upper[:rows]
     eq = np.zeros(m, dtype=bool)
     eq[: base.r] = True
@@ -89,7 +89,7 @@ def solve_max_margin(planner: ForcePlanner, *, t0: float, reference: Any,
         Fc = x[:-1].reshape(n, 3)
         M, sym_k, sigma = _sym_stiffness(p, Fc)
         w, U = np.linalg.eigh(sym_k)
-        known = (x, M, (w, U))
+        known = (x, M, (w, U), sigma)
         if w[0] >= x[-1] - planner.tol * sigma:
             break
         if cuts >= cap:
@@ -118,7 +118,7 @@ def solve_max_margin(planner: ForcePlanner, *, t0: float, reference: Any,
         forces = x[:-1].reshape(n, 3).copy()
         if known is not None and known[0] is x:
             report = single_report(p, forces, planar=planner.planar, tol=planner.tol,
-                                   M=known[1], eig=known[2])
+                                   M=known[1], eig=known[2], scale=known[3])
         else:
             report = single_report(p, forces, planar=planner.planar, tol=planner.tol)
         if report.stable:

@@ -19,10 +19,11 @@ evaluation costs the same for any number of contacts (ρ_i in body coordinates, 
    \tau_b = \operatorname{ax}(A R) - s_k\times R^Tp - s_c\times R^Tv - J_c w + R^T w_m,
 
 with :math:`s_k = \sum k_i\rho_i`, :math:`s_c = \sum c_i\rho_i`,
-:math:`A = \sum_i \rho_i (f_i + k_i a_i)^T`, :math:`J_c = \sum c_i \Omega(\rho_i)^T\Omega(\rho_i)` and
+:math:`A = \sum_i \rho_i (f_i + k_i a_i)^T`,
+:math:`J_c = \sum c_i \Omega(\rho_i)^T\Omega(\rho_i)` and
 :math:`\operatorname{ax}(P) = (P_{yz}-P_{zy}, P_{zx}-P_{xz}, P_{xy}-P_{yx})`
-(:math:`\sum a\times b = \operatorname{ax}(\sum a b^T)`). Matrix gains (K_i, D_i 3×3, world) use a loop
-over the contacts.
+(:math:`\sum a\times b = \operatorname{ax}(\sum a b^T)`). Matrix gains (K_i, D_i 3×3, world) use a
+loop over the contacts.
 
 Integrator: Runge–Kutta–Munthe-Kaas of order 4 on SO(3) × R⁹. The rotation of a step is
 :math:`R_0\exp(\Omega(\sigma))` where σ solves
@@ -41,14 +42,33 @@ from math import cos, sin, sqrt
 import numpy as np
 from numpy.typing import NDArray
 
-__all__ = ["Rhs", "expmul", "integrate", "make_rhs_matrix", "make_rhs_scalar", "quat_to_matrix",
-           "matrix_to_quat"]
+__all__ = [
+    "Rhs",
+    "expmul",
+    "integrate",
+    "make_rhs_matrix",
+    "make_rhs_scalar",
+    "matrix_to_quat",
+    "quat_to_matrix",
+]
 
 Rhs = Callable[..., tuple[float, float, float, float, float, float]]
 
 
-def expmul(r0: float, r1: float, r2: float, r3: float, r4: float, r5: float, r6: float,
-           r7: float, r8: float, sx: float, sy: float, sz: float) -> tuple[float, ...]:
+def expmul(
+    r0: float,
+    r1: float,
+    r2: float,
+    r3: float,
+    r4: float,
+    r5: float,
+    r6: float,
+    r7: float,
+    r8: float,
+    sx: float,
+    sy: float,
+    sz: float,
+) -> tuple[float, ...]:
     r"""R · exp(Ω(σ)) for R row-major (9 floats): Rodrigues' formula, coefficients without
     cancellation (b = 2 sin²(t/2)/t²)."""
     t2 = sx * sx + sy * sy + sz * sz
@@ -68,14 +88,31 @@ def expmul(r0: float, r1: float, r2: float, r3: float, r4: float, r5: float, r6:
     e1, e3 = bxy - az, bxy + az
     e2, e6 = bxz + ay, bxz - ay
     e5, e7 = byz - ax, byz + ax
-    return (r0 * e0 + r1 * e3 + r2 * e6, r0 * e1 + r1 * e4 + r2 * e7, r0 * e2 + r1 * e5 + r2 * e8,
-            r3 * e0 + r4 * e3 + r5 * e6, r3 * e1 + r4 * e4 + r5 * e7, r3 * e2 + r4 * e5 + r5 * e8,
-            r6 * e0 + r7 * e3 + r8 * e6, r6 * e1 + r7 * e4 + r8 * e7, r6 * e2 + r7 * e5 + r8 * e8)
+    return (
+        r0 * e0 + r1 * e3 + r2 * e6,
+        r0 * e1 + r1 * e4 + r2 * e7,
+        r0 * e2 + r1 * e5 + r2 * e8,
+        r3 * e0 + r4 * e3 + r5 * e6,
+        r3 * e1 + r4 * e4 + r5 * e7,
+        r3 * e2 + r4 * e5 + r5 * e8,
+        r6 * e0 + r7 * e3 + r8 * e6,
+        r6 * e1 + r7 * e4 + r8 * e7,
+        r6 * e2 + r7 * e5 + r8 * e8,
+    )
 
 
-def make_rhs_scalar(F0: list[float], A: list[list[float]], sk: list[float], sc: list[float],
-                    Jc: list[list[float]], ktot: float, ctot: float, inv_m: float,
-                    J: list[float], wm: list[float]) -> Rhs:
+def make_rhs_scalar(
+    F0: list[float],
+    A: list[list[float]],
+    sk: list[float],
+    sc: list[float],
+    Jc: list[list[float]],
+    ktot: float,
+    ctot: float,
+    inv_m: float,
+    J: list[float],
+    wm: list[float],
+) -> Rhs:
     """The accelerations (world linear, body angular) for scalar gains, from the aggregates.
 
     ``F0`` is the constant world force F_0 + Σ k_i a_i; ``J`` the principal moments of inertia.
@@ -91,10 +128,26 @@ def make_rhs_scalar(F0: list[float], A: list[list[float]], sk: list[float], sc: 
     mx, my, mz = wm
     moment = mx != 0.0 or my != 0.0 or mz != 0.0
 
-    def rhs(px: float, py: float, pz: float, r0: float, r1: float, r2: float, r3: float,
-            r4: float, r5: float, r6: float, r7: float, r8: float, vx: float, vy: float,
-            vz: float, wx: float, wy: float, wz: float
-            ) -> tuple[float, float, float, float, float, float]:
+    def rhs(
+        px: float,
+        py: float,
+        pz: float,
+        r0: float,
+        r1: float,
+        r2: float,
+        r3: float,
+        r4: float,
+        r5: float,
+        r6: float,
+        r7: float,
+        r8: float,
+        vx: float,
+        vy: float,
+        vz: float,
+        wx: float,
+        wy: float,
+        wz: float,
+    ) -> tuple[float, float, float, float, float, float]:
         ux = skx + wy * scz - wz * scy
         uy = sky + wz * scx - wx * scz
         uz = skz + wx * scy - wy * scx
@@ -107,45 +160,128 @@ def make_rhs_scalar(F0: list[float], A: list[list[float]], sk: list[float], sc: 
         bx = r0 * vx + r3 * vy + r6 * vz  # Rᵀ v
         by = r1 * vx + r4 * vy + r7 * vz
         bz = r2 * vx + r5 * vy + r8 * vz
-        tx = (a10 * r2 + a11 * r5 + a12 * r8 - a20 * r1 - a21 * r4 - a22 * r7
-              - (sky * qz - skz * qy) - (scy * bz - scz * by)
-              - (c00 * wx + c01 * wy + c02 * wz))
-        ty = (a20 * r0 + a21 * r3 + a22 * r6 - a00 * r2 - a01 * r5 - a02 * r8
-              - (skz * qx - skx * qz) - (scz * bx - scx * bz)
-              - (c10 * wx + c11 * wy + c12 * wz))
-        tz = (a00 * r1 + a01 * r4 + a02 * r7 - a10 * r0 - a11 * r3 - a12 * r6
-              - (skx * qy - sky * qx) - (scx * by - scy * bx)
-              - (c20 * wx + c21 * wy + c22 * wz))
+        tx = (
+            a10 * r2
+            + a11 * r5
+            + a12 * r8
+            - a20 * r1
+            - a21 * r4
+            - a22 * r7
+            - (sky * qz - skz * qy)
+            - (scy * bz - scz * by)
+            - (c00 * wx + c01 * wy + c02 * wz)
+        )
+        ty = (
+            a20 * r0
+            + a21 * r3
+            + a22 * r6
+            - a00 * r2
+            - a01 * r5
+            - a02 * r8
+            - (skz * qx - skx * qz)
+            - (scz * bx - scx * bz)
+            - (c10 * wx + c11 * wy + c12 * wz)
+        )
+        tz = (
+            a00 * r1
+            + a01 * r4
+            + a02 * r7
+            - a10 * r0
+            - a11 * r3
+            - a12 * r6
+            - (skx * qy - sky * qx)
+            - (scx * by - scy * bx)
+            - (c20 * wx + c21 * wy + c22 * wz)
+        )
         if moment:
             tx += r0 * mx + r3 * my + r6 * mz
             ty += r1 * mx + r4 * my + r7 * mz
             tz += r2 * mx + r5 * my + r8 * mz
-        return (fx * inv_m, fy * inv_m, fz * inv_m, (tx - d1 * wy * wz) * i1,
-                (ty - d2 * wz * wx) * i2, (tz - d3 * wx * wy) * i3)
+        return (
+            fx * inv_m,
+            fy * inv_m,
+            fz * inv_m,
+            (tx - d1 * wy * wz) * i1,
+            (ty - d2 * wz * wx) * i2,
+            (tz - d3 * wx * wy) * i3,
+        )
 
     return rhs
 
 
-def make_rhs_matrix(f: list[list[float]], rho: list[list[float]], anchors: list[list[float]],
-                    K: list[list[list[float]]], D: list[list[list[float]]], Fext: list[float],
-                    inv_m: float, J: list[float], wm: list[float]) -> Rhs:
+def make_rhs_matrix(
+    f: list[list[float]],
+    rho: list[list[float]],
+    anchors: list[list[float]],
+    K: list[list[list[float]]],
+    D: list[list[list[float]]],
+    Fext: list[float],
+    inv_m: float,
+    J: list[float],
+    wm: list[float],
+) -> Rhs:
     """The accelerations for per-contact stiffness and damping matrices (world frame), by a loop."""
-    contacts = [(*fi, *pi, *ai, *(x for row in Ki for x in row), *(x for row in Di for x in row))
-                for fi, pi, ai, Ki, Di in zip(f, rho, anchors, K, D, strict=True)]
+    contacts = [
+        (*fi, *pi, *ai, *(x for row in Ki for x in row), *(x for row in Di for x in row))
+        for fi, pi, ai, Ki, Di in zip(f, rho, anchors, K, D, strict=True)
+    ]
     e0, e1, e2 = Fext
     j1, j2, j3 = J
     i1, i2, i3 = 1.0 / j1, 1.0 / j2, 1.0 / j3
     d1, d2, d3 = j3 - j2, j1 - j3, j2 - j1
     mx, my, mz = wm
 
-    def rhs(px: float, py: float, pz: float, r0: float, r1: float, r2: float, r3: float,
-            r4: float, r5: float, r6: float, r7: float, r8: float, vx: float, vy: float,
-            vz: float, wx: float, wy: float, wz: float
-            ) -> tuple[float, float, float, float, float, float]:
+    def rhs(
+        px: float,
+        py: float,
+        pz: float,
+        r0: float,
+        r1: float,
+        r2: float,
+        r3: float,
+        r4: float,
+        r5: float,
+        r6: float,
+        r7: float,
+        r8: float,
+        vx: float,
+        vy: float,
+        vz: float,
+        wx: float,
+        wy: float,
+        wz: float,
+    ) -> tuple[float, float, float, float, float, float]:
         Fx, Fy, Fz = e0, e1, e2
         Tx, Ty, Tz = mx, my, mz
-        for (f0, f1, f2, q0, q1, q2, a0, a1, a2, k00, k01, k02, k10, k11, k12, k20, k21, k22,
-             c00, c01, c02, c10, c11, c12, c20, c21, c22) in contacts:
+        for (
+            f0,
+            f1,
+            f2,
+            q0,
+            q1,
+            q2,
+            a0,
+            a1,
+            a2,
+            k00,
+            k01,
+            k02,
+            k10,
+            k11,
+            k12,
+            k20,
+            k21,
+            k22,
+            c00,
+            c01,
+            c02,
+            c10,
+            c11,
+            c12,
+            c20,
+            c21,
+            c22,
+        ) in contacts:
             lx = r0 * q0 + r1 * q1 + r2 * q2  # R ρ_i (lever arm, world)
             ly = r3 * q0 + r4 * q1 + r5 * q2
             lz = r6 * q0 + r7 * q1 + r8 * q2
@@ -166,14 +302,21 @@ def make_rhs_matrix(f: list[list[float]], rho: list[list[float]], anchors: list[
         tx = r0 * Tx + r3 * Ty + r6 * Tz  # body torque Rᵀ τ
         ty = r1 * Tx + r4 * Ty + r7 * Tz
         tz = r2 * Tx + r5 * Ty + r8 * Tz
-        return (Fx * inv_m, Fy * inv_m, Fz * inv_m, (tx - d1 * wy * wz) * i1,
-                (ty - d2 * wz * wx) * i2, (tz - d3 * wx * wy) * i3)
+        return (
+            Fx * inv_m,
+            Fy * inv_m,
+            Fz * inv_m,
+            (tx - d1 * wy * wz) * i1,
+            (ty - d2 * wz * wx) * i2,
+            (tz - d3 * wx * wy) * i3,
+        )
 
     return rhs
 
 
-def _qexp_mul(qw: float, qx: float, qy: float, qz: float, sx: float, sy: float, sz: float
-              ) -> tuple[float, float, float, float]:
+def _qexp_mul(
+    qw: float, qx: float, qy: float, qz: float, sx: float, sy: float, sz: float
+) -> tuple[float, float, float, float]:
     """q ⊗ exp(σ/2): the unit quaternion of R_q · exp(Ω(σ)) (Hamilton convention)."""
     t2 = sx * sx + sy * sy + sz * sz
     if t2 < 1e-10:
@@ -184,8 +327,12 @@ def _qexp_mul(qw: float, qx: float, qy: float, qz: float, sx: float, sy: float, 
         c = cos(0.5 * t)
         s = sin(0.5 * t) / t
     ex, ey, ez = s * sx, s * sy, s * sz
-    return (qw * c - qx * ex - qy * ey - qz * ez, qw * ex + qx * c + qy * ez - qz * ey,
-            qw * ey - qx * ez + qy * c + qz * ex, qw * ez + qx * ey - qy * ex + qz * c)
+    return (
+        qw * c - qx * ex - qy * ey - qz * ez,
+        qw * ex + qx * c + qy * ez - qz * ey,
+        qw * ey - qx * ez + qy * c + qz * ex,
+        qw * ez + qx * ey - qy * ex + qz * c,
+    )
 
 
 def _qmat(qw: float, qx: float, qy: float, qz: float) -> tuple[float, ...]:
@@ -194,13 +341,20 @@ def _qmat(qw: float, qx: float, qy: float, qz: float) -> tuple[float, ...]:
     xx, yy, zz = qx * x2, qy * y2, qz * z2
     xy, xz, yz = qx * y2, qx * z2, qy * z2
     wx, wy, wz = qw * x2, qw * y2, qw * z2
-    return (1.0 - (yy + zz), xy - wz, xz + wy,
-            xy + wz, 1.0 - (xx + zz), yz - wx,
-            xz - wy, yz + wx, 1.0 - (xx + yy))
+    return (
+        1.0 - (yy + zz),
+        xy - wz,
+        xz + wy,
+        xy + wz,
+        1.0 - (xx + zz),
+        yz - wx,
+        xz - wy,
+        yz + wx,
+        1.0 - (xx + yy),
+    )
 
 
-def integrate(rhs: Rhs, state: list[float], h: float, steps: int, out: list[float]
-              ) -> list[float]:
+def integrate(rhs: Rhs, state: list[float], h: float, steps: int, out: list[float]) -> list[float]:
     """``steps`` RKMK4 steps of size h from ``state`` = (p, q, v, w), 13 floats (q the unit
     quaternion of R); each new state is appended to ``out`` (flat). Returns the last state.
 
@@ -221,8 +375,9 @@ def integrate(rhs: Rhs, state: list[float], h: float, steps: int, out: list[floa
         R = qmat(*qexp(qw, qx, qy, qz, sx, sy, sz))
         v2x, v2y, v2z = vx + hh * a1x, vy + hh * a1y, vz + hh * a1z
         w2x, w2y, w2z = wx + hh * b1x, wy + hh * b1y, wz + hh * b1z
-        a2x, a2y, a2z, b2x, b2y, b2z = rhs(px + hh * vx, py + hh * vy, pz + hh * vz, *R,
-                                           v2x, v2y, v2z, w2x, w2y, w2z)
+        a2x, a2y, a2z, b2x, b2y, b2z = rhs(
+            px + hh * vx, py + hh * vy, pz + hh * vz, *R, v2x, v2y, v2z, w2x, w2y, w2z
+        )
         cx, cy, cz = sy * w2z - sz * w2y, sz * w2x - sx * w2z, sx * w2y - sy * w2x
         k2x = w2x + 0.5 * cx + (sy * cz - sz * cy) / 12.0
         k2y = w2y + 0.5 * cy + (sz * cx - sx * cz) / 12.0
@@ -232,8 +387,9 @@ def integrate(rhs: Rhs, state: list[float], h: float, steps: int, out: list[floa
         R = qmat(*qexp(qw, qx, qy, qz, sx, sy, sz))
         v3x, v3y, v3z = vx + hh * a2x, vy + hh * a2y, vz + hh * a2z
         w3x, w3y, w3z = wx + hh * b2x, wy + hh * b2y, wz + hh * b2z
-        a3x, a3y, a3z, b3x, b3y, b3z = rhs(px + hh * v2x, py + hh * v2y, pz + hh * v2z, *R,
-                                           v3x, v3y, v3z, w3x, w3y, w3z)
+        a3x, a3y, a3z, b3x, b3y, b3z = rhs(
+            px + hh * v2x, py + hh * v2y, pz + hh * v2z, *R, v3x, v3y, v3z, w3x, w3y, w3z
+        )
         cx, cy, cz = sy * w3z - sz * w3y, sz * w3x - sx * w3z, sx * w3y - sy * w3x
         k3x = w3x + 0.5 * cx + (sy * cz - sz * cy) / 12.0
         k3y = w3y + 0.5 * cy + (sz * cx - sx * cz) / 12.0
@@ -243,16 +399,23 @@ def integrate(rhs: Rhs, state: list[float], h: float, steps: int, out: list[floa
         R = qmat(*qexp(qw, qx, qy, qz, sx, sy, sz))
         v4x, v4y, v4z = vx + h * a3x, vy + h * a3y, vz + h * a3z
         w4x, w4y, w4z = wx + h * b3x, wy + h * b3y, wz + h * b3z
-        a4x, a4y, a4z, b4x, b4y, b4z = rhs(px + h * v3x, py + h * v3y, pz + h * v3z, *R,
-                                           v4x, v4y, v4z, w4x, w4y, w4z)
+        a4x, a4y, a4z, b4x, b4y, b4z = rhs(
+            px + h * v3x, py + h * v3y, pz + h * v3z, *R, v4x, v4y, v4z, w4x, w4y, w4z
+        )
         cx, cy, cz = sy * w4z - sz * w4y, sz * w4x - sx * w4z, sx * w4y - sy * w4x
         k4x = w4x + 0.5 * cx + (sy * cz - sz * cy) / 12.0
         k4y = w4y + 0.5 * cy + (sz * cx - sx * cz) / 12.0
         k4z = w4z + 0.5 * cz + (sx * cy - sy * cx) / 12.0
         # combine
-        qw, qx, qy, qz = qexp(qw, qx, qy, qz, h6 * (wx + 2.0 * (k2x + k3x) + k4x),
-                              h6 * (wy + 2.0 * (k2y + k3y) + k4y),
-                              h6 * (wz + 2.0 * (k2z + k3z) + k4z))
+        qw, qx, qy, qz = qexp(
+            qw,
+            qx,
+            qy,
+            qz,
+            h6 * (wx + 2.0 * (k2x + k3x) + k4x),
+            h6 * (wy + 2.0 * (k2y + k3y) + k4y),
+            h6 * (wz + 2.0 * (k2z + k3z) + k4z),
+        )
         s = 1.0 / sqrt(qw * qw + qx * qx + qy * qy + qz * qz)
         qw, qx, qy, qz = qw * s, qx * s, qy * s, qz * s
         R = qmat(qw, qx, qy, qz)

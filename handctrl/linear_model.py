@@ -1,4 +1,4 @@
-r"""The linearised closed loop of eq. 62 and its verdict; the inputs shared with :mod:`handctrl.sim`.
+r"""The linearised closed loop of eq. 62 and its verdict; inputs shared with :mod:`handctrl.sim`.
 
 Under the control law (61), :math:`\Delta f_i = -k_{pi}\Delta x_i - k_{vi}\Delta\dot x_i` with
 :math:`\Delta x_i = \Delta x + \theta\times\rho_i`, the object obeys (eq. 62)
@@ -7,12 +7,13 @@ Under the control law (61), :math:`\Delta f_i = -k_{pi}\Delta x_i - k_{vi}\Delta
    M = \operatorname{diag}(mI, J),\quad D = \sum_i G_i^T D_i G_i,\quad
    K = \operatorname{diag}(0, K_f) + \sum_i G_i^T K_i G_i,
 
-with :math:`G_i = [I, -\Omega(\rho_i)]`, the finger stiffness/damping :math:`K_i = k_{pi}` (or a 3×3
-matrix) and :math:`D_i = k_{vi}`, and :math:`K_f` the stiffness tensor of the forces (eq. 3; symmetric
-at moment equilibrium). The matrices are :func:`handctrl.damping.object_matrices`. The verdict reads
-the eigenvalues λ of the first-order system :math:`\dot z = \begin{bmatrix}0 & I\\ -M^{-1}K &
--M^{-1}D\end{bmatrix} z`: ``"stable"`` when every Re λ < −tol·max|λ|, ``"unstable"`` when one
-Re λ > tol·max|λ|, ``"marginal"`` otherwise (undamped modes, or a zero stiffness eigenvalue as at
+with :math:`G_i = [I, -\Omega(\rho_i)]`, the finger stiffness/damping :math:`K_i = k_{pi}` (or a
+3×3 matrix) and :math:`D_i = k_{vi}`, and :math:`K_f` the stiffness tensor of the forces (eq. 3;
+symmetric at moment equilibrium). The matrices are :func:`handctrl.damping.object_matrices`. The
+verdict reads the eigenvalues λ of the first-order system
+:math:`\dot z = \begin{bmatrix}0 & I\\ -M^{-1}K & -M^{-1}D\end{bmatrix} z`:
+``"stable"`` when every Re λ < −tol·max|λ|, ``"unstable"`` when one Re λ > tol·max|λ|,
+``"marginal"`` otherwise (undamped modes, or a zero stiffness eigenvalue as at
 the lower gain bound exactly). It is the linearisation of the rigid-body model of
 :func:`handctrl.sim.simulate` about the nominal pose (checked by finite differences in the tests).
 """
@@ -61,25 +62,47 @@ def _gains(name: str, value: Any, n: int) -> FloatArray:
         g = np.full(n, float(g))
     if g.shape == (n,):
         if np.any(g < 0.0):
-            raise GraspError(f"{name}: expected gains >= 0, got {g.min():g}", argument=name,
-                             expected=">= 0", received=f"{g.min():g}")
+            raise GraspError(
+                f"{name}: expected gains >= 0, got {g.min():g}",
+                argument=name,
+                expected=">= 0",
+                received=f"{g.min():g}",
+            )
         return g
     if g.shape == (n, 3, 3):
         scale = max(float(np.abs(g).max()), 1e-300)
         if not np.allclose(g, np.swapaxes(g, 1, 2), atol=1e-9 * scale):
-            raise GraspError(f"{name}: expected symmetric (3, 3) gain matrices", argument=name,
-                             expected="symmetric", received="asymmetric")
+            raise GraspError(
+                f"{name}: expected symmetric (3, 3) gain matrices",
+                argument=name,
+                expected="symmetric",
+                received="asymmetric",
+            )
         if np.linalg.eigvalsh(0.5 * (g + np.swapaxes(g, 1, 2))).min() < -1e-9 * scale:
-            raise GraspError(f"{name}: expected positive semi-definite gain matrices",
-                             argument=name, expected="PSD", received="indefinite")
+            raise GraspError(
+                f"{name}: expected positive semi-definite gain matrices",
+                argument=name,
+                expected="PSD",
+                received="indefinite",
+            )
         return g
-    raise GraspError(f"{name}: expected a scalar, ({n},) or ({n}, 3, 3), got shape {g.shape}",
-                     argument=name, expected=f"scalar, ({n},) or ({n}, 3, 3)",
-                     received=f"shape {g.shape}")
+    raise GraspError(
+        f"{name}: expected a scalar, ({n},) or ({n}, 3, 3), got shape {g.shape}",
+        argument=name,
+        expected=f"scalar, ({n},) or ({n}, 3, 3)",
+        received=f"shape {g.shape}",
+    )
 
 
-def resolve_inputs(plan_or_grasp: Any, *, forces: Any = None, kp: Any = None, kv: Any = None,
-                   mass: Any = None, inertia: Any = None) -> SimInputs:
+def resolve_inputs(
+    plan_or_grasp: Any,
+    *,
+    forces: Any = None,
+    kp: Any = None,
+    kv: Any = None,
+    mass: Any = None,
+    inertia: Any = None,
+) -> SimInputs:
     r"""The grasp, forces and gains from a plan or from explicit arguments.
 
     ``plan_or_grasp`` is a :class:`~handctrl.Grasp` (then ``forces`` and ``kp`` are required) or
@@ -97,16 +120,27 @@ def resolve_inputs(plan_or_grasp: Any, *, forces: Any = None, kp: Any = None, kv
             forces = plan_or_grasp.forces
         gains = getattr(plan_or_grasp, "gains", None)
     else:
-        raise GraspError(f"plan_or_grasp: expected a Grasp or a plan with .grasp and .forces, got "
-                         f"{type(plan_or_grasp).__name__}", argument="plan_or_grasp",
-                         expected="Grasp, ForcePlan or GraspPlan",
-                         received=type(plan_or_grasp).__name__)
+        raise GraspError(
+            f"plan_or_grasp: expected a Grasp or a plan with .grasp and .forces, got "
+            f"{type(plan_or_grasp).__name__}",
+            argument="plan_or_grasp",
+            expected="Grasp, ForcePlan or GraspPlan",
+            received=type(plan_or_grasp).__name__,
+        )
     if not isinstance(grasp, Grasp):
-        raise GraspError("plan_or_grasp: its .grasp is not a handctrl.Grasp",
-                         argument="plan_or_grasp", expected="Grasp", received=type(grasp).__name__)
+        raise GraspError(
+            "plan_or_grasp: its .grasp is not a handctrl.Grasp",
+            argument="plan_or_grasp",
+            expected="Grasp",
+            received=type(grasp).__name__,
+        )
     if forces is None:
-        raise GraspError("forces: expected the planned forces (n, 3) with a bare Grasp",
-                         argument="forces", expected="(n, 3)", received="None")
+        raise GraspError(
+            "forces: expected the planned forces (n, 3) with a bare Grasp",
+            argument="forces",
+            expected="(n, 3)",
+            received="None",
+        )
     if hasattr(forces, "forces") and hasattr(forces, "status"):
         forces = forces.forces
     f = as_vectors("forces", forces)
@@ -115,12 +149,24 @@ def resolve_inputs(plan_or_grasp: Any, *, forces: Any = None, kp: Any = None, kv
     if gains is not None:
         w = np.asarray(gains.weights, dtype=np.float64)
         if kp is None:
+            if not np.isfinite(gains.kp):
+                raise GraspError(
+                    "kp: the plan has no selected gain (no compatible gain, see its message); "
+                    "pass kp= (and kv=) explicitly",
+                    argument="kp",
+                    expected="a plan with finite gains, or kp=",
+                    received=f"gains.kp = {gains.kp}",
+                )
             kp = float(gains.kp) * w
         if kv is None:
-            kv = float(gains.kv) * w
+            kv = float(gains.kv) * w if np.isfinite(gains.kv) else 0.0
     if kp is None:
-        raise GraspError("kp: expected the finger stiffness (scalar, (n,) or (n, 3, 3)) [N/m]",
-                         argument="kp", expected="finger stiffness", received="None")
+        raise GraspError(
+            "kp: expected the finger stiffness (scalar, (n,) or (n, 3, 3)) [N/m]",
+            argument="kp",
+            expected="finger stiffness",
+            received="None",
+        )
     kp_a = _gains("kp", kp, n)
     kv_a = _gains("kv", 0.0 if kv is None else kv, n)
     if kp_a.ndim != kv_a.ndim:  # one scalar, one matrix: both matrices
@@ -129,15 +175,26 @@ def resolve_inputs(plan_or_grasp: Any, *, forces: Any = None, kp: Any = None, kv
     m = grasp.mass if mass is None else mass
     J = grasp.inertia if inertia is None else inertia
     if m is None or J is None:
-        raise GraspError("mass: the simulation needs the object's mass and inertia (Grasp(mass=, "
-                         "inertia=) or mass=, inertia=)", argument="mass",
-                         expected="mass [kg] and inertia (3, 3) [kg·m²]", received="None")
+        raise GraspError(
+            "mass: the simulation needs the object's mass and inertia (Grasp(mass=, "
+            "inertia=) or mass=, inertia=)",
+            argument="mass",
+            expected="mass [kg] and inertia (3, 3) [kg·m²]",
+            received="None",
+        )
     m = as_scalar("mass", m, minimum=0.0, strict=True)
     J = as_float_array("inertia", J)
-    if J.shape != (3, 3) or not np.allclose(J, J.T, atol=1e-12 * (1 + np.abs(J).max())) or \
-            np.linalg.eigvalsh(J)[0] <= 0:
-        raise GraspError("inertia: expected a symmetric positive definite (3, 3) matrix",
-                         argument="inertia", expected="SPD (3, 3)", received=f"shape {J.shape}")
+    if (
+        J.shape != (3, 3)
+        or not np.allclose(J, J.T, atol=1e-12 * (1 + np.abs(J).max()))
+        or np.linalg.eigvalsh(J)[0] <= 0
+    ):
+        raise GraspError(
+            "inertia: expected a symmetric positive definite (3, 3) matrix",
+            argument="inertia",
+            expected="SPD (3, 3)",
+            received=f"shape {J.shape}",
+        )
     return SimInputs(grasp, f, kp_a, kv_a, m, J)
 
 
@@ -193,8 +250,16 @@ class LinearModel:
         return v
 
 
-def linear_model(plan_or_grasp: Any, *, forces: Any = None, kp: Any = None, kv: Any = None,
-                 mass: Any = None, inertia: Any = None, tol: float = 1e-9) -> LinearModel:
+def linear_model(
+    plan_or_grasp: Any,
+    *,
+    forces: Any = None,
+    kp: Any = None,
+    kv: Any = None,
+    mass: Any = None,
+    inertia: Any = None,
+    tol: float = 1e-9,
+) -> LinearModel:
     r"""The linear model of eq. 62 for a plan (or a grasp, forces and gains) and its verdict.
 
     Parameters are those of :func:`resolve_inputs` (gains: scalar, (n,) or (n, 3, 3)); ``tol`` is
@@ -203,15 +268,16 @@ def linear_model(plan_or_grasp: Any, *, forces: Any = None, kp: Any = None, kv: 
     tol = as_scalar("tol", tol, minimum=0.0)
     if isinstance(plan_or_grasp, SimInputs):
         return _linear_model(plan_or_grasp, tol)
-    return _linear_model(resolve_inputs(plan_or_grasp, forces=forces, kp=kp, kv=kv, mass=mass,
-                                        inertia=inertia), tol)
+    return _linear_model(
+        resolve_inputs(plan_or_grasp, forces=forces, kp=kp, kv=kv, mass=mass, inertia=inertia), tol
+    )
 
 
 def _linear_model(inp: SimInputs, tol: float) -> LinearModel:
     p = inp.grasp.points
     Kf = stiffness_tensor(p, inp.forces)
     g = inp.grasp.replace(mass=inp.mass, inertia=inp.inertia)
-    M, C_kp, K = object_matrices(g, p, Kf, inp.kp, 1.0)
+    M, _, K = object_matrices(g, p, Kf, inp.kp, 1.0)
     _, D, _ = object_matrices(g, p, np.zeros((3, 3)), inp.kv, 1.0)
     Minv = np.linalg.inv(M)
     A = np.block([[np.zeros((6, 6)), np.eye(6)], [-Minv @ K, -Minv @ D]])
@@ -226,6 +292,14 @@ def _linear_model(inp: SimInputs, tol: float) -> LinearModel:
         verdict = "stable"
     else:
         verdict = "marginal"
-    return LinearModel(M=M, D=D, K=K, eigenvalues=lam, verdict=verdict, growth_rate=growth,
-                       stiffness_eigenvalues=np.linalg.eigvalsh(0.5 * (K + K.T)),
-                       damping_ratio=damping_ratio(M, D, K), tol=tol)
+    return LinearModel(
+        M=M,
+        D=D,
+        K=K,
+        eigenvalues=lam,
+        verdict=verdict,
+        growth_rate=growth,
+        stiffness_eigenvalues=np.asarray(np.linalg.eigvalsh(0.5 * (K + K.T)), dtype=np.float64),
+        damping_ratio=damping_ratio(M, D, K),
+        tol=tol,
+    )

@@ -29,7 +29,7 @@ from ._assembly import Layout, assemble, reference_forces
 from ._diagnosis import diagnose
 from ._validation import FloatArray, as_per_contact, as_scalar
 from .errors import GraspError, InfeasibleGraspError, SolverError
-from .forceplan import ForcePlan, PlanStatus, relative_residual
+from .forceplan import ForcePlan, PlanStatus
 from .geometry import _cone_margin
 from .grasp import Grasp
 from .qp import QPBackend, make_backend
@@ -59,14 +59,18 @@ class ForcePlanner:
     cut_capacity
         How many cuts are kept between calls (oldest replaced first).
     cut_aim
-        Cuts aim at margin + cut_aim·σ (σ = Σ|ρ_i||f_i|) so the certificate holds exactly.
+        Cuts aim at margin + cut_aim·σ (σ = Σ|ρ_i||f_i|), and at least 100× the solver's primal
+        tolerance above it, so the certificate λ_min >= margin holds exactly. The price is a
+        slightly conservative answer: on a plate pinch the objective exceeds the exact LMI
+        optimum by ~2e-5 (relative) at the default 1e-5, with one QP solve per warm re-plan;
+        1e-7 gives ~2e-7 but ~6 solves (benchmarks/bench_planner.py).
     tol
         Relative tolerance of the stability verdict (as in :func:`~handctrl.analyze_stability`).
     """
 
     def __init__(self, grasp: Grasp, *, facets: int = 8, solver: str = "daqp",
-                 planar: bool = False, max_cuts: int = 60, cut_capacity: int = 32,
-                 cut_aim: float = 1e-7, tol: float = 1e-9) -> None:
+                 planar: bool = False, max_cuts: int = 60, cut_capacity: int = 64,
+                 cut_aim: float = 1e-5, tol: float = 1e-9) -> None:
         if not isinstance(facets, (int, np.integer)) or facets < 3:
             raise GraspError(f"facets: expected an integer >= 3, got {facets!r}",
                              argument="facets", expected="integer >= 3", received=repr(facets))
@@ -183,7 +187,7 @@ class ForcePlanner:
         status: PlanStatus = "stable"
         converged = True
         x: FloatArray | None = None
-        known: tuple[Any, Any, Any] | None = None  # (x, M, eigh) of the last analysed iterate
+        known: tuple[Any, Any, Any, float] | None = None  # (x, M, eigh, σ) of the last iterate
         if not layout.wrench_ok:
             qp_status, x = "infeasible", None
         else:
@@ -192,19 +196,21 @@ class ForcePlanner:
         if qp_status == "optimal" and stability and not self.planar and x is not None:
             while True:
                 F = x.reshape(-1, 3)
-                M, sym_k, sigma = _sym_stiffness(layout.points, F)
+                M, sym_k, sigma = _sym_stiffness(layout.points, F, layout.point_norms)
                 w, U = np.linalg.eigh(sym_k)
-                known = (x, M, (w, U))
+                known = (x, M, (w, U), sigma)
                 if w[0] >= margin - self.tol * sigma:
                     break
                 if iterations > self.max_cuts:
                     converged = False
                     break
-                if not layout.add_cut(U[:, 0], margin, self.cut_aim * sigma):
+                aim = max(self.cut_aim * sigma,
+                          100.0 * backend.primal_tol * layout.cut_scale(U[:, 0]))
+                if not layout.add_cut(U[:, 0], margin, aim):
                     qp_status = "infeasible"  # rotation about the contact line: K v = 0 always
                     break
-                backend.update(A=layout.A, lower=layout.lower)
                 cuts += 1
+                backend.update(A=layout.A, lower=layout.lower)
                 qp_status, x_new = backend.solve()
                 iterations += 1
                 if qp_status != "optimal" or x_new is None:
@@ -236,7 +242,7 @@ class ForcePlanner:
         forces = x.reshape(-1, 3).copy()
         if known is not None and known[0] is x:
             report = single_report(g.points, forces, planar=self.planar, tol=self.tol,
-                                   M=known[1], eig=known[2])
+                                   M=known[1], eig=known[2], scale=known[3])
         else:
             report = single_report(g.points, forces, planar=self.planar, tol=self.tol)
         if status == "stable":
@@ -273,16 +279,18 @@ class ForcePlanner:
             self._backend.update(lower=layout.lower)
 
 
-def _sym_stiffness(points: FloatArray, forces: FloatArray
+def _sym_stiffness(points: FloatArray, forces: FloatArray, point_norms: FloatArray | None = None
                    ) -> tuple[FloatArray, FloatArray, float]:
+    """(M = ρᵀf, sym K, σ = Σ|ρ_i||f_i|) of one distribution (the cut loop's inner step)."""
     M = points.T @ forces
     L = M[0, 0] + M[1, 1] + M[2, 2]
     sym_k = -0.5 * (M + M.T)
     sym_k[0, 0] += L
     sym_k[1, 1] += L
     sym_k[2, 2] += L
-    sigma = float(np.sqrt(np.einsum("ij,ij->i", points, points))
-                  @ np.sqrt(np.einsum("ij,ij->i", forces, forces)))
+    if point_norms is None:
+        point_norms = np.sqrt((points * points).sum(axis=1))
+    sigma = float(point_norms @ np.sqrt((forces * forces).sum(axis=1)))
     return M, sym_k, sigma
 
 
@@ -291,18 +299,21 @@ def _make_plan(g: Grasp, layout: Layout, forces: FloatArray, status: PlanStatus,
                margin: float, binding: tuple[str, ...], converged: bool,
                planar: bool) -> ForcePlan:
     residual = layout.G @ forces.ravel() + g.wrench
-    nrm = g.normals
-    fn = np.einsum("ij,ij->i", forces, nrm)
-    ft_vec = forces - fn[:, None] * nrm
-    ft = np.sqrt(np.einsum("ij,ij->i", ft_vec, ft_vec))
-    root = np.sqrt(1.0 + g.mu * g.mu)
-    margins = np.where(g.mu * ft + fn >= 0.0, (g.mu * fn - ft) / root, -np.sqrt(fn * fn + ft * ft))
+    nrm, mu = g.normals, g.mu
+    ff = (forces * forces).sum(axis=1)
+    fn = (forces * nrm).sum(axis=1)
+    ft = np.sqrt(np.maximum(ff - fn * fn, 0.0))
+    margins = np.where(mu * ft + fn >= 0.0, (mu * fn - ft) / layout.cone_root, -np.sqrt(ff))
+    r = residual.tolist()
+    reach = layout.reach
+    scale = float(np.sqrt(ff).sum()) + layout.wrench_scale
+    res_norm = (r[0] ** 2 + r[1] ** 2 + r[2] ** 2
+                + (r[3] ** 2 + r[4] ** 2 + r[5] ** 2) / reach**2) ** 0.5 / max(scale, 1e-12)
     return ForcePlan(
         forces=forces, status=status, message=message, report=report, residual=residual,
-        residual_norm=relative_residual(g, forces, residual), cone_margins=margins,
-        normal_forces=fn, tangential_forces=ft, iterations=iterations, cuts=cuts,
-        solve_time=elapsed, solver=solver, margin_target=margin, binding=binding,
-        converged=converged, grasp=g, planar=planar,
+        residual_norm=res_norm, cone_margins=margins, normal_forces=fn, tangential_forces=ft,
+        iterations=iterations, cuts=cuts, solve_time=elapsed, solver=solver,
+        margin_target=margin, binding=binding, converged=converged, grasp=g, planar=planar,
     )
 
 

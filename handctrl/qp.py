@@ -39,6 +39,8 @@ class QPBackend(ABC):
     name: str
     #: Solver iterations of the last solve (active-set changes or ADMM iterations).
     iterations: int = 0
+    #: Constraint violation the solver may leave, in the units of a unit-norm row.
+    primal_tol: float = 1e-7
 
     @abstractmethod
     def setup(self, H: FloatArray, q: FloatArray, A: FloatArray, lower: FloatArray,
@@ -48,7 +50,8 @@ class QPBackend(ABC):
     @abstractmethod
     def update(self, *, q: FloatArray | None = None, A: FloatArray | None = None,
                lower: FloatArray | None = None, upper: FloatArray | None = None) -> None:
-        """Replace some data; dimensions stay the same. Arrays are read, not kept."""
+        """Replace some data; dimensions stay the same. Arrays are read, not kept. Bounds are
+        finite, with ±1e30 meaning "no bound"."""
 
     @abstractmethod
     def solve(self) -> tuple[Status, FloatArray | None]:
@@ -59,6 +62,7 @@ class DaqpBackend(QPBackend):
     """daqp's ``Model`` (dual active set; keeps its active set between solves)."""
 
     name = "daqp"
+    primal_tol = 1e-10
 
     def __init__(self, primal_tol: float = 1e-10) -> None:
         import daqp
@@ -83,11 +87,8 @@ class DaqpBackend(QPBackend):
 
     def update(self, *, q: FloatArray | None = None, A: FloatArray | None = None,
                lower: FloatArray | None = None, upper: FloatArray | None = None) -> None:
-        self._model.update(
-            f=q, A=A,
-            bupper=None if upper is None else np.clip(upper, -_DAQP_INF, _DAQP_INF),
-            blower=None if lower is None else np.clip(lower, -_DAQP_INF, _DAQP_INF),
-        )
+        # the planner's bounds are already within ±1e30 (its "no bound"): pass them as they are
+        self._model.update(f=q, A=A, bupper=upper, blower=lower)
 
     def solve(self) -> tuple[Status, FloatArray | None]:
         x, _, flag, info = self._model.solve()
@@ -103,6 +104,7 @@ class ProxqpBackend(QPBackend):
     """proxsuite's dense ProxQP with explicit warm starts (copied x, y, z)."""
 
     name = "proxqp"
+    primal_tol = 1e-6  # measured accuracy of x at eps_abs = 1e-9 on this problem class
 
     def setup(self, H: FloatArray, q: FloatArray, A: FloatArray, lower: FloatArray,
               upper: FloatArray, eq: np.ndarray) -> None:
@@ -152,6 +154,11 @@ class ProxqpBackend(QPBackend):
         self.iterations = int(res.info.iter)
         status = res.info.status
         out = self._proxqp.QPSolverOutput
+        if status == out.PROXQP_MAX_ITER_REACHED:  # a poor warm start: retry from cold once
+            self._qp.solve(np.zeros_like(self._x), np.zeros_like(self._y), np.zeros_like(self._z))
+            res = self._qp.results
+            self.iterations += int(res.info.iter)
+            status = res.info.status
         if status == out.PROXQP_SOLVED:
             # Copy: the next solve overwrites the results' storage.
             self._x = np.array(res.x)
@@ -195,8 +202,8 @@ class QpsolversBackend(QPBackend):
         eq = self._eq
         ineq = ~eq
         Ai, lo, up = self._A[ineq], self._lower[ineq], self._upper[ineq]
-        has_up = np.isfinite(up)
-        has_lo = np.isfinite(lo)
+        has_up = np.abs(up) < 1e29  # ±1e30 (or inf) means "no bound"
+        has_lo = np.abs(lo) < 1e29
         G = np.vstack([Ai[has_up], -Ai[has_lo]])
         h = np.concatenate([up[has_up], -lo[has_lo]])
         problem = qpsolvers.Problem(self._H, self._q, G, h, self._A[eq], self._upper[eq])

@@ -5,15 +5,18 @@ The object (mass m, inertia J about its centre of mass O, body frame) moves on S
 - the planned forces f_i, constant in the world (the fingers hold their force set-points), applied
   at the material contact points :math:`x_i = p + R\rho_i` (they turn with the object);
 - the finger springs and dampers of eq. 61, anchored at the nominal contact positions
-  :math:`x_{i0} = \rho_i`: :math:`\Delta f_i = -k_{pi}(x_i - x_{i0}) - k_{vi}\dot x_i` (scalar, (n,) or
-  (n, 3, 3) gains, world frame). The fingers are controlled locally: no object pose is measured;
+  :math:`x_{i0} = \rho_i`: :math:`\Delta f_i = -k_{pi}(x_i - x_{i0}) - k_{vi}\dot x_i` (scalar,
+  (n,) or (n, 3, 3) gains, world frame). The fingers are controlled locally: no object pose is
+  measured;
 - the external wrench of the grasp (``grasp.wrench``, e.g. gravity from
   :meth:`~handctrl.Grasp.with_gravity`): its force acts at O and its moment, both constant in the
   world.
 
 The world frame is the object frame at rest (the nominal pose is p = 0, R = I). Newton–Euler
 with finite rotations is integrated by a Runge–Kutta–Munthe-Kaas scheme of order 4 (rotations by
-exact exponentials: R stays orthonormal to rounding), see :mod:`handctrl._sim_kernel`. At every
+exact exponentials on unit quaternions: R stays orthonormal to rounding), see
+:mod:`handctrl._sim_kernel`; about 10 µs per 1 ms step (≈ 90× real time) for any number of
+contacts with scalar gains. At every
 step each contact force :math:`g_i = f_i + \Delta f_i` is checked against its rotated Coulomb cone,
 normal :math:`R n_i` (eq. 75), by the signed distance of :func:`handctrl.geometry.cone_margin`;
 the first slip of each contact is recorded. Contacts never actually slip or open in the model:
@@ -51,10 +54,7 @@ __all__ = [
 ]
 
 _CHUNK = 4096  # steps integrated between two vectorised cone checks
-
-
-def _vec(value: Any) -> FloatArray:
-    return np.zeros(3) if value is None else as_vector3("disturbance", value)
+_OVERFLOW = 1e100  # a state entry beyond this counts as overflowed (its square stays finite)
 
 
 @dataclass(frozen=True, eq=False)
@@ -125,9 +125,13 @@ class _Model:
         else:
             wrench = as_float_array("gravity", gravity)
             if wrench.shape != (6,):
-                raise GraspError("gravity: expected True (the grasp's wrench), False or a (6,) "
-                                 "wrench [force, moment]", argument="gravity",
-                                 expected="bool or (6,)", received=f"shape {wrench.shape}")
+                raise GraspError(
+                    "gravity: expected True (the grasp's wrench), False or a (6,) "
+                    "wrench [force, moment]",
+                    argument="gravity",
+                    expected="bool or (6,)",
+                    received=f"shape {wrench.shape}",
+                )
         self.wrench = wrench
         lam, Q = np.linalg.eigh(inp.inertia)
         if np.linalg.det(Q) < 0:
@@ -142,9 +146,16 @@ class _Model:
         self.force_scale = max(float(np.abs(self.f).max()), 1e-300)
         if inp.matrix_gains:
             self.rhs = kernel.make_rhs_matrix(
-                self.f.tolist(), self.rho.tolist(), self.anchors.tolist(), self.kp.tolist(),
-                self.kv.tolist(), wrench[:3].tolist(), 1.0 / inp.mass, lam.tolist(),
-                wrench[3:].tolist())
+                self.f.tolist(),
+                self.rho.tolist(),
+                self.anchors.tolist(),
+                self.kp.tolist(),
+                self.kv.tolist(),
+                wrench[:3].tolist(),
+                1.0 / inp.mass,
+                lam.tolist(),
+                wrench[3:].tolist(),
+            )
         else:
             k, c, r = self.kp, self.kv, self.rho
             F0 = self.f.sum(axis=0) + wrench[:3] + k @ self.anchors
@@ -152,27 +163,43 @@ class _Model:
             Om = skew(r)
             Jc = np.einsum("i,iab,iac->bc", c, Om, Om)
             self.rhs = kernel.make_rhs_scalar(
-                F0.tolist(), A.tolist(), (k @ r).tolist(), (c @ r).tolist(), Jc.tolist(),
-                float(k.sum()), float(c.sum()), 1.0 / inp.mass, lam.tolist(),
-                wrench[3:].tolist())
+                F0.tolist(),
+                A.tolist(),
+                (k @ r).tolist(),
+                (c @ r).tolist(),
+                Jc.tolist(),
+                float(k.sum()),
+                float(c.sum()),
+                1.0 / inp.mass,
+                lam.tolist(),
+                wrench[3:].tolist(),
+            )
 
     def initial_state(self, d: Disturbance) -> list[float]:
         Rb = rotation_matrix(d.rotation) @ self.Q  # body (principal) → world
         w_body = Rb.T @ d.angular_velocity
-        return [*d.translation.tolist(), *kernel.matrix_to_quat(Rb).tolist(),
-                *d.velocity.tolist(), *w_body.tolist()]
+        return [
+            *d.translation.tolist(),
+            *kernel.matrix_to_quat(Rb).tolist(),
+            *d.velocity.tolist(),
+            *w_body.tolist(),
+        ]
 
-    def contacts(self, S: FloatArray) -> tuple[FloatArray, FloatArray, FloatArray]:
-        """Contact forces (m, n, 3), cone margins (m, n) and displacements (m, n, 3) of states
-        S (m, 13) = (p, q, v, w)."""
-        p, Rb, v, w = S[:, 0:3], kernel.quat_to_matrix(S[:, 3:7]), S[:, 7:10], S[:, 10:13]
+    def contacts(
+        self, p: FloatArray, Rb: FloatArray, v: FloatArray, w: FloatArray
+    ) -> tuple[FloatArray, FloatArray, FloatArray]:
+        """Contact forces (m, n, 3), cone margins (m, n) and displacements (m, n, 3) at positions
+        p (m, 3), body rotations Rb (m, 3, 3), velocities v (m, 3), body angular velocities w."""
         lever = np.einsum("mab,ib->mia", Rb, self.rho)
         disp = p[:, None, :] + lever - self.anchors
         omega = np.einsum("mab,mb->ma", Rb, w)
         xdot = v[:, None, :] + np.cross(omega[:, None, :], lever)
         if self.inp.matrix_gains:
-            F = (self.f - np.einsum("iab,mib->mia", self.kp, disp)
-                 - np.einsum("iab,mib->mia", self.kv, xdot))
+            F = (
+                self.f
+                - np.einsum("iab,mib->mia", self.kp, disp)
+                - np.einsum("iab,mib->mia", self.kv, xdot)
+            )
         else:
             F = self.f - self.kp[:, None] * disp - self.kv[:, None] * xdot
         normals = np.einsum("mab,ib->mia", Rb, self.normals)
@@ -219,9 +246,10 @@ class Trajectory:
     points
         Contact points ρ_i (n, 3), object frame.
     dt, steps, record_every
-        Step [s], number of steps, recording interval.
+        Step [s], number of steps asked for, recording interval.
     finite
-        False if the state overflowed (the run stopped there).
+        False if the state overflowed (e.g. dt too large for the stiffness: RK4 is stable for
+        |λ| dt < 2.78); the run stopped at the last finite state.
     """
 
     time: FloatArray
@@ -251,8 +279,9 @@ class Trajectory:
     @property
     def contact_positions(self) -> FloatArray:
         """World positions of the material contact points (T, n, 3) [m]."""
-        out: FloatArray = self.positions[:, None, :] + np.einsum("tab,ib->tia", self.rotations,
-                                                                  self.points)
+        out: FloatArray = self.positions[:, None, :] + np.einsum(
+            "tab,ib->tia", self.rotations, self.points
+        )
         return out
 
     @property
@@ -305,10 +334,21 @@ class Trajectory:
         return float(np.abs(E).max())
 
 
-def simulate(plan_or_grasp: Any, disturbance: Disturbance | None = None, duration: float = 1.0,
-             dt: float = 1e-3, *, forces: Any = None, kp: Any = None, kv: Any = None,
-             gravity: Any = True, record_every: int = 1, mass: Any = None,
-             inertia: Any = None, slip_tol: float = 1e-9) -> Trajectory:
+def simulate(
+    plan_or_grasp: Any,
+    disturbance: Disturbance | None = None,
+    duration: float = 1.0,
+    dt: float = 1e-3,
+    *,
+    forces: Any = None,
+    kp: Any = None,
+    kv: Any = None,
+    gravity: Any = True,
+    record_every: int = 1,
+    mass: Any = None,
+    inertia: Any = None,
+    slip_tol: float = 1e-9,
+) -> Trajectory:
     r"""Simulate the grasped object after an initial disturbance (module doc).
 
     Parameters
@@ -335,26 +375,48 @@ def simulate(plan_or_grasp: Any, disturbance: Disturbance | None = None, duratio
     """
     inp = resolve_inputs(plan_or_grasp, forces=forces, kp=kp, kv=kv, mass=mass, inertia=inertia)
     model = _Model(inp, gravity)
-    return _run(model, Disturbance() if disturbance is None else disturbance, duration, dt,
-                record_every, slip_tol)
+    return _run(
+        model,
+        Disturbance() if disturbance is None else disturbance,
+        duration,
+        dt,
+        record_every,
+        slip_tol,
+    )
 
 
-def _run(model: _Model, disturbance: Disturbance, duration: float, dt: float,
-         record_every: int, slip_tol: float) -> Trajectory:
+def _run(
+    model: _Model,
+    disturbance: Disturbance,
+    duration: float,
+    dt: float,
+    record_every: int,
+    slip_tol: float,
+) -> Trajectory:
     if not isinstance(disturbance, Disturbance):
-        raise GraspError("disturbance: expected a handctrl.sim.Disturbance",
-                         argument="disturbance", expected="Disturbance",
-                         received=type(disturbance).__name__)
+        raise GraspError(
+            "disturbance: expected a handctrl.sim.Disturbance",
+            argument="disturbance",
+            expected="Disturbance",
+            received=type(disturbance).__name__,
+        )
     dt = as_scalar("dt", dt, minimum=0.0, strict=True)
     duration = as_scalar("duration", duration, minimum=0.0, strict=True)
     steps = round(duration / dt)
     if steps < 1:
-        raise GraspError(f"duration: expected at least one step of dt = {dt:g} s, got {duration:g}",
-                         argument="duration", expected=">= dt", received=f"{duration:g}")
+        raise GraspError(
+            f"duration: expected at least one step of dt = {dt:g} s, got {duration:g}",
+            argument="duration",
+            expected=">= dt",
+            received=f"{duration:g}",
+        )
     if not isinstance(record_every, (int, np.integer)) or record_every < 1:
-        raise GraspError(f"record_every: expected an integer >= 1, got {record_every!r}",
-                         argument="record_every", expected="integer >= 1",
-                         received=repr(record_every))
+        raise GraspError(
+            f"record_every: expected an integer >= 1, got {record_every!r}",
+            argument="record_every",
+            expected="integer >= 1",
+            received=repr(record_every),
+        )
     slip_tol = as_scalar("slip_tol", slip_tol, minimum=0.0)
     threshold = -slip_tol * model.force_scale
     state = model.initial_state(disturbance)
@@ -367,26 +429,36 @@ def _run(model: _Model, disturbance: Disturbance, duration: float, dt: float,
     start = 0  # step index of the first row of buf
     while True:
         m = min(_CHUNK, steps - done)
-        state = kernel.integrate(model.rhs, state, dt, m, buf)
+        try:
+            state = kernel.integrate(model.rhs, state, dt, m, buf)
+        except (ValueError, OverflowError):  # e.g. sin(inf): the state overflowed
+            finite = False
         done += m
         S = np.array(buf).reshape(-1, 13)
-        ok = np.isfinite(S).all(axis=1)
+        ok = (np.abs(S) < _OVERFLOW).all(axis=1)  # also False for nan
         if not ok.all():
             S = S[: int(np.argmin(ok))]
             finite = False
+        if len(S) == 0:
+            break
         idx = np.arange(start, start + len(S))
-        F, margins, disp = model.contacts(S)
-        min_margins = np.minimum(min_margins, margins.min(axis=0, initial=np.inf))
+        F, margins, disp = model.contacts(
+            S[:, 0:3], kernel.quat_to_matrix(S[:, 3:7]), S[:, 7:10], S[:, 10:13]
+        )
+        min_margins = np.minimum(min_margins, margins.min(axis=0))
         bad = margins < threshold
         for i in np.flatnonzero(bad.any(axis=0)):
             if int(i) not in slipped:
                 r = int(np.argmax(bad[:, i]))
-                slipped[int(i)] = SlipEvent(int(i), float(idx[r] * dt), int(idx[r]),
-                                            float(margins[r, i]))
-        keep = (idx % record_every == 0) | (idx == steps) | (idx == idx[-1]) & (not finite)
-        if keep.any():
-            kept.append((idx[keep] * dt, S[keep], F[keep], margins[keep],
-                         model.energy(S[keep], disp[keep])))
+                slipped[int(i)] = SlipEvent(
+                    int(i), float(idx[r] * dt), int(idx[r]), float(margins[r, i])
+                )
+        keep = (idx % record_every == 0) | (idx == steps)
+        if not finite:
+            keep[-1] = True  # the last finite state
+        kept.append(
+            (idx[keep] * dt, S[keep], F[keep], margins[keep], model.energy(S[keep], disp[keep]))
+        )
         if done >= steps or not finite:
             break
         start += len(S)
@@ -397,39 +469,61 @@ def _run(model: _Model, disturbance: Disturbance, duration: float, dt: float,
     R = Rb @ model.Q.T
     omega = np.einsum("tab,tb->ta", Rb, S[:, 10:13])
     return Trajectory(
-        time=t, positions=S[:, 0:3].copy(), rotations=R,
+        time=t,
+        positions=S[:, 0:3].copy(),
+        rotations=R,
         twists=np.concatenate([S[:, 7:10], omega], axis=1),
         contact_forces=np.concatenate([k[2] for k in kept]),
         cone_margins=np.concatenate([k[3] for k in kept]),
         energy=np.concatenate([k[4] for k in kept]),
         slips=tuple(sorted(slipped.values(), key=lambda e: (e.step, e.contact))),
-        min_margins=min_margins, points=np.array(model.inp.grasp.points), dt=dt, steps=steps,
-        record_every=int(record_every), finite=finite)
+        min_margins=min_margins,
+        points=np.array(model.inp.grasp.points),
+        dt=dt,
+        steps=steps,
+        record_every=int(record_every),
+        finite=finite,
+    )
 
 
-def contact_forces(plan_or_grasp: Any, positions: Any, rotations: Any, velocities: Any = None,
-                   angular_velocities: Any = None, *, forces: Any = None, kp: Any = None,
-                   kv: Any = None) -> tuple[FloatArray, FloatArray]:
-    r"""Contact forces :math:`f_i - K_i\Delta x_i - D_i\dot x_i` (T, n, 3) [N] and their rotated-cone
-    margins (T, n) [N] (eq. 75) for object poses p (T, 3) [m], R (T, 3, 3) and optional
-    velocities (T, 3) [m/s] and world angular velocities (T, 3) [rad/s] (vectorised)."""
-    inp = resolve_inputs(plan_or_grasp, forces=forces, kp=kp, kv=kv, mass=1.0,
-                         inertia=np.eye(3))
+def contact_forces(
+    plan_or_grasp: Any,
+    positions: Any,
+    rotations: Any,
+    velocities: Any = None,
+    angular_velocities: Any = None,
+    *,
+    forces: Any = None,
+    kp: Any = None,
+    kv: Any = None,
+) -> tuple[FloatArray, FloatArray]:
+    r"""Contact forces :math:`f_i - K_i\Delta x_i - D_i\dot x_i` (T, n, 3) [N] and their
+    rotated-cone margins (T, n) [N] (eq. 75) for object poses p (T, 3) [m], R (T, 3, 3) and
+    optional velocities (T, 3) [m/s] and world angular velocities (T, 3) [rad/s] (vectorised)."""
+    inp = resolve_inputs(plan_or_grasp, forces=forces, kp=kp, kv=kv, mass=1.0, inertia=np.eye(3))
     model = _Model(inp, False)
     p = as_float_array("positions", positions).reshape(-1, 3)
     R = as_float_array("rotations", rotations).reshape(-1, 3, 3)
     if len(p) != len(R):
-        raise GraspError("rotations: expected one rotation per position", argument="rotations",
-                         expected=f"({len(p)}, 3, 3)", received=f"{len(R)} rotations")
-    v = np.zeros_like(p) if velocities is None else as_float_array(
-        "velocities", velocities).reshape(len(p), 3)
-    om = np.zeros_like(p) if angular_velocities is None else as_float_array(
-        "angular_velocities", angular_velocities).reshape(len(p), 3)
+        raise GraspError(
+            "rotations: expected one rotation per position",
+            argument="rotations",
+            expected=f"({len(p)}, 3, 3)",
+            received=f"{len(R)} rotations",
+        )
+    v = (
+        np.zeros_like(p)
+        if velocities is None
+        else as_float_array("velocities", velocities).reshape(len(p), 3)
+    )
+    om = (
+        np.zeros_like(p)
+        if angular_velocities is None
+        else as_float_array("angular_velocities", angular_velocities).reshape(len(p), 3)
+    )
     Rb = R @ model.Q
     w = np.einsum("tba,tb->ta", Rb, om)
-    q = np.array([kernel.matrix_to_quat(r) for r in Rb]).reshape(-1, 4)
-    S = np.concatenate([p, q, v, w], axis=1)
-    F, margins, _ = model.contacts(S)
+    F, margins, _ = model.contacts(p, Rb, v, w)
     return F, margins
 
 
@@ -442,8 +536,9 @@ class WorstTranslation(NamedTuple):
     per_contact: FloatArray  #: (n,) size per contact along its own worst direction [m]
 
 
-def worst_translation(plan_or_grasp: Any, *, forces: Any = None, kp: Any = None
-                      ) -> WorstTranslation:
+def worst_translation(
+    plan_or_grasp: Any, *, forces: Any = None, kp: Any = None
+) -> WorstTranslation:
     r"""The translation of least size that brings a contact force to its cone surface at t = 0.
 
     The nearest point of the cone surface to :math:`f_i` lies along the outward normal of the
@@ -453,16 +548,16 @@ def worst_translation(plan_or_grasp: Any, *, forces: Any = None, kp: Any = None
     direction is :math:`u = -K_i\nu_i/|K_i\nu_i|` and the size :math:`d_i = m_i/|K_i\nu_i|`
     (scalar gains: :math:`m_i/k_{pi}`, the exact translational limit of §7).
     """
-    inp = resolve_inputs(plan_or_grasp, forces=forces, kp=kp, kv=0.0, mass=1.0,
-                         inertia=np.eye(3))
+    inp = resolve_inputs(plan_or_grasp, forces=forces, kp=kp, kv=0.0, mass=1.0, inertia=np.eye(3))
     g, f = inp.grasp, inp.forces
     nrm, mu = g.normals, g.mu
     fn = np.einsum("ij,ij->i", f, nrm)
     ft = f - fn[:, None] * nrm
     size_t = np.linalg.norm(ft, axis=1)
     t1, _ = _tangents_unchecked(nrm)
-    that = np.where(size_t[:, None] > 1e-12 * np.abs(f).max(), ft / np.maximum(
-        size_t, 1e-300)[:, None], t1)
+    that = np.where(
+        size_t[:, None] > 1e-12 * np.abs(f).max(), ft / np.maximum(size_t, 1e-300)[:, None], t1
+    )
     root = np.sqrt(1.0 + mu * mu)
     nu = (that - mu[:, None] * nrm) / root[:, None]
     margin = _cone_margin(f, nrm, mu)
@@ -504,9 +599,14 @@ class SimulationReport:
 
     def lines(self) -> list[str]:
         """Human-readable lines."""
-        slip = "none" if self.first_slip is None else (
-            f"contact {self.first_slip.contact} at t = {self.first_slip.time:.4g} s "
-            f"(margin {self.first_slip.margin:.3g} N)")
+        slip = (
+            "none"
+            if self.first_slip is None
+            else (
+                f"contact {self.first_slip.contact} at t = {self.first_slip.time:.4g} s "
+                f"(margin {self.first_slip.margin:.3g} N)"
+            )
+        )
         return [
             f"linear model (eq. 62): {self.verdict} (largest Re λ = {self.growth_rate:.4g} 1/s)",
             f"simulation: {self.outcome} over {self.duration:.3g} s (dt = {self.dt:g} s, "
@@ -532,23 +632,31 @@ def _default_disturbance(plan: Any, inp: SimInputs, lin: LinearModel) -> Disturb
     return Disturbance(translation=d * wt.direction, rotation=theta * axis)
 
 
-def run_simulation_report(plan_or_grasp: Any, disturbance: Disturbance | None = None,
-                          duration: float | None = None, dt: float = 1e-3, *, forces: Any = None,
-                          kp: Any = None, kv: Any = None, gravity: Any = True,
-                          record_every: int = 10) -> SimulationReport:
+def run_simulation_report(
+    plan_or_grasp: Any,
+    disturbance: Disturbance | None = None,
+    duration: float | None = None,
+    dt: float = 1e-3,
+    *,
+    forces: Any = None,
+    kp: Any = None,
+    kv: Any = None,
+    gravity: Any = True,
+    record_every: int = 10,
+) -> SimulationReport:
     r"""Simulate a plan and compare with its linear model (for ``handctrl simulate CONFIG``).
 
     Defaults: the disturbance is the plan's design disturbance (``gains.disturbance`` along the
     worst translation direction and ``gains.rotation`` about the weakest stiffness axis; 1 % of
-    the grasp's reach and 0.01 rad when the plan has none); the duration is six time constants
-    of the slowest mode of eq. 62, within [1, 20] s.
+    the grasp's reach and 0.01 rad when the plan has none); the duration is eight time
+    constants of the slowest mode of eq. 62, within [1, 60] s.
     """
     inp = resolve_inputs(plan_or_grasp, forces=forces, kp=kp, kv=kv)
     lin = _linear_model(inp, 1e-9)
     if disturbance is None:
         disturbance = _default_disturbance(plan_or_grasp, inp, lin)
     if duration is None:
-        duration = float(np.clip(6.0 * lin.time_constant, 1.0, 20.0))
+        duration = float(np.clip(8.0 * lin.time_constant, 1.0, 60.0))
     model = _Model(inp, gravity)
     t0 = _time.perf_counter()
     traj = _run(model, disturbance, duration, dt, record_every, 1e-9)
@@ -563,13 +671,27 @@ def run_simulation_report(plan_or_grasp: Any, disturbance: Disturbance | None = 
         outcome = "converged"
     else:
         outcome = "bounded"
-    agrees = {"stable": ("converged", "at rest"), "unstable": ("diverged",),
-              "marginal": ("bounded", "at rest")}[lin.verdict]
+    agrees = {
+        "stable": ("converged", "at rest"),
+        "unstable": ("diverged",),
+        "marginal": ("bounded", "at rest"),
+    }[lin.verdict]
     return SimulationReport(
-        outcome=outcome, growth=growth, initial_deviation=float(dev[0]),
-        max_deviation=float(dev.max()), final_deviation=float(dev[-1]),
-        first_slip=traj.first_slip, slipped_contacts=tuple(e.contact for e in traj.slips),
-        verdict=lin.verdict, growth_rate=lin.growth_rate, agrees=outcome in agrees,
-        duration=float(traj.time[-1]), dt=dt, realtime_factor=traj.time[-1] / max(wall, 1e-12),
-        orthonormality_error=traj.orthonormality_error, disturbance=disturbance,
-        trajectory=traj, linear=lin)
+        outcome=outcome,
+        growth=growth,
+        initial_deviation=float(dev[0]),
+        max_deviation=float(dev.max()),
+        final_deviation=float(dev[-1]),
+        first_slip=traj.first_slip,
+        slipped_contacts=tuple(e.contact for e in traj.slips),
+        verdict=lin.verdict,
+        growth_rate=lin.growth_rate,
+        agrees=outcome in agrees,
+        duration=float(traj.time[-1]),
+        dt=dt,
+        realtime_factor=traj.time[-1] / max(wall, 1e-12),
+        orthonormality_error=traj.orthonormality_error,
+        disturbance=disturbance,
+        trajectory=traj,
+        linear=lin,
+    )

@@ -284,16 +284,19 @@ def _invariants3(m: list[list[float]]) -> tuple[float, float, float]:
 
 def single_report(p: FloatArray, f: FloatArray, *, planar: bool = False, tol: float = 1e-9,
                   M: FloatArray | None = None,
-                  eig: tuple[FloatArray, FloatArray] | None = None) -> StabilityReport:
+                  eig: tuple[FloatArray, FloatArray] | None = None,
+                  scale: float | None = None) -> StabilityReport:
     """:func:`analyze_stability` of one (n, 3) pair without input checks (for the hot paths).
 
-    ``M`` (= pᵀf) and ``eig`` (= eigh of sym K) may be passed when the caller has them.
+    ``M`` (= pᵀf), ``eig`` (= eigh of sym K) and ``scale`` (= Σ|ρ_i||f_i|) may be passed when
+    the caller has them.
     """
     if M is None:
         M = p.T @ f
     m = M.tolist()
     L, S, V = _invariants3(m)
-    scale = float(np.sqrt(np.einsum("ij,ij->i", p, p)) @ np.sqrt(np.einsum("ij,ij->i", f, f)))
+    if scale is None:
+        scale = float(np.sqrt((p * p).sum(axis=1)) @ np.sqrt((f * f).sum(axis=1)))
     delta = tol * scale
     if eig is None:
         symK = -0.5 * (M + M.T)

@@ -270,3 +270,22 @@ def test_bad_planner_input(kwargs, argument):
 def test_unknown_grasp_type():
     with pytest.raises(hc.GraspError, match="grasp"):
         ForcePlanner("not a grasp")  # type: ignore[arg-type]
+
+
+def test_plan_many_in_order_and_equal_to_single_plans():
+    rng = np.random.default_rng(21)
+    grasps = [random_grasp(rng, n, gravity=True, mu=0.8, kind=kind)
+              for n, kind in ((4, "tripod"), (5, "concave"), (4, "sphere"), (3, "box"))
+              for _ in range(6)]
+    serial = hc.plan_many(grasps, workers=1)
+    parallel = hc.plan_many(grasps, workers=2, chunksize=5)
+    assert len(serial) == len(parallel) == len(grasps)
+    for g, a, b in zip(grasps, serial, parallel, strict=True):
+        single = plan_forces(g)
+        assert a.grasp is g and a.status == b.status == single.status
+        np.testing.assert_allclose(a.forces, single.forces, atol=2e-2)
+        np.testing.assert_allclose(b.forces, a.forces, atol=1e-12)
+    with pytest.raises(hc.GraspError, match="grasps"):
+        hc.plan_many([grasps[0], "nope"])
+    with pytest.raises(hc.GraspError, match="workers"):
+        hc.plan_many(grasps, workers=0)

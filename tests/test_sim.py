@@ -15,6 +15,7 @@ import numpy as np
 import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
+from scipy.integrate import cumulative_simpson
 from scipy.linalg import expm
 from scipy.spatial.transform import Rotation
 
@@ -119,7 +120,7 @@ def settle_time(g: hc.Grasp, f: np.ndarray, kp: float, kv: float) -> float:
 
 
 def test_at_rest_stays_at_rest_to_rounding() -> None:
-    g, f = tetra_sphere()
+    g, _ = tetra_sphere()
     plan = plan_grasp(g, disturbance=1e-3, reference=3.0)
     assert plan.status == "stabilized"
     traj = simulate(plan, Disturbance(), 5.0, 1e-3)
@@ -140,9 +141,17 @@ def test_rotation_stays_orthonormal_over_a_long_tumbling_run() -> None:
     g, _ = random_unstable(1)
     g = g.replace(inertia=box.inertia)
     omega0 = np.array([0.05, 8.0, 0.05])  # [rad/s] near the unstable intermediate axis (y)
-    traj = simulate(g, Disturbance(rotation=[0.2, -0.1, 0.3], angular_velocity=omega0), 100.0,
-                    1e-3, forces=np.zeros((4, 3)), kp=0.0, kv=0.0, gravity=False,
-                    record_every=500)
+    traj = simulate(
+        g,
+        Disturbance(rotation=[0.2, -0.1, 0.3], angular_velocity=omega0),
+        100.0,
+        1e-3,
+        forces=np.zeros((4, 3)),
+        kp=0.0,
+        kv=0.0,
+        gravity=False,
+        record_every=500,
+    )
     assert traj.steps == 100_000
     assert traj.rotation_angles.max() > 3.0  # it really tumbles
     assert traj.orthonormality_error < 1e-13
@@ -156,12 +165,15 @@ def test_rotation_stays_orthonormal_over_a_long_tumbling_run() -> None:
 def test_energy_is_conserved_without_damping() -> None:
     g, f = paper_sphere(np.pi / 6, 0.5)
     kp = 1.3 * gain_bounds(g, f).lower
-    d = Disturbance(translation=[0.002, -0.001, 0.003], rotation=[0.05, -0.1, 0.2],
-                    angular_velocity=[0.0, 0.5, -0.3])
+    d = Disturbance(
+        translation=[0.002, -0.001, 0.003],
+        rotation=[0.05, -0.1, 0.2],
+        angular_velocity=[0.0, 0.5, -0.3],
+    )
     traj = simulate(g, d, 5.0, 1e-3, forces=f, kp=kp, kv=0.0)
     E0 = traj.energy[0]
     assert E0 > 0
-    assert np.abs(traj.energy - E0).max() < 1e-9 * E0
+    assert np.abs(traj.energy - E0).max() < 1e-8 * E0  # RK4 is not symplectic: a slow drift
 
 
 def test_energy_balance_with_damping() -> None:
@@ -170,38 +182,40 @@ def test_energy_balance_with_damping() -> None:
     kp = 1.5 * gain_bounds(g, f, disturbance=1e-4).lower
     kv = np.array([1.0, 2.0, 0.5, 1.5]) * selector_damping(g, f, kp)
     d = Disturbance(translation=[1e-3, 0, -5e-4], rotation=[0.02, 0.01, -0.03])
-    traj = simulate(g, d, 2.0, 1e-3, forces=f, kp=kp, kv=kv)
+    traj = simulate(g, d, 2.0, 2.5e-4, forces=f, kp=kp, kv=kv)
     lever = np.einsum("tab,ib->tia", traj.rotations, g.points)
     xdot = traj.twists[:, None, :3] + np.cross(traj.twists[:, None, 3:], lever)
     power = np.einsum("tia,tia,i->t", xdot, xdot, kv)
-    dissipated = np.concatenate([[0.0], np.cumsum(0.5 * (power[1:] + power[:-1]) * traj.dt)])
+    dissipated = cumulative_simpson(power, dx=traj.dt, initial=0.0)
     E0 = traj.energy[0]
     assert traj.final_energy < 0.05 * E0  # it did dissipate most of it
-    assert np.abs(traj.energy + dissipated - E0).max() < 1e-5 * E0
+    error = np.abs(traj.energy + dissipated - E0) / E0  # quadrature error, O(dt⁴)
+    assert error.max() < 3e-5  # at the first sample (Simpson's first interval)
+    assert error[-1] < 5e-6
 
 
 def test_integrator_is_fourth_order() -> None:
     g, f = random_unstable(5)
     kp = 1.5 * gain_bounds(g, f, disturbance=1e-4).lower
     kv = selector_damping(g, f, kp)
-    d = Disturbance(rotation=[0.3, -0.4, 0.2], angular_velocity=[2.0, 1.0, -3.0],
-                    velocity=[0.01, 0.02, 0.0])
+    d = Disturbance(
+        rotation=[0.3, -0.4, 0.2], angular_velocity=[2.0, 1.0, -3.0], velocity=[0.01, 0.02, 0.0]
+    )
 
     def final(dt: float) -> np.ndarray:
         tr = simulate(g, d, 0.4, dt, forces=f, kp=kp, kv=kv, record_every=10**6)
         return np.concatenate([tr.positions[-1] / 0.05, tr.rotations[-1].ravel()])
 
-    ref = final(2.5e-4)
-    e1 = np.abs(final(4e-3) - ref).max()
-    e2 = np.abs(final(2e-3) - ref).max()
-    assert 11.0 < e1 / e2 < 21.0  # 2⁴ = 16
+    ref = final(1.25e-4)
+    e1 = np.abs(final(1e-3) - ref).max()
+    e2 = np.abs(final(5e-4) - ref).max()
+    assert 13.0 < e1 / e2 < 20.0  # 2⁴ = 16 (18.5 here: |λ| h = 0.28, not quite asymptotic)
 
 
 @settings(max_examples=50, deadline=None)
 @given(st.lists(st.floats(-3.0, 3.0), min_size=3, max_size=3))
 def test_rotation_matrix_is_rodrigues(v: list[float]) -> None:
-    np.testing.assert_allclose(rotation_matrix(v), Rotation.from_rotvec(v).as_matrix(),
-                               atol=1e-14)
+    np.testing.assert_allclose(rotation_matrix(v), Rotation.from_rotvec(v).as_matrix(), atol=1e-14)
 
 
 def test_contact_forces_against_a_per_contact_loop() -> None:
@@ -218,8 +232,9 @@ def test_contact_forces_against_a_per_contact_loop() -> None:
             xdot = v[t] + np.cross(om[t], R[t] @ g.points[i])
             want = f[i] - kp[i] * (x - g.points[i]) - kv[i] * xdot
             np.testing.assert_allclose(F[t, i], want, atol=1e-12)
-        np.testing.assert_allclose(margins[t], cone_margin(F[t], g.normals @ R[t].T, g.mu),
-                                   atol=1e-12)
+        np.testing.assert_allclose(
+            margins[t], cone_margin(F[t], g.normals @ R[t].T, g.mu), atol=1e-12
+        )
 
 
 def test_matrix_gains_reproduce_scalar_gains() -> None:
@@ -228,8 +243,15 @@ def test_matrix_gains_reproduce_scalar_gains() -> None:
     kv = np.array([2.0, 3.0, 1.0, 2.5])
     d = Disturbance(translation=[1e-3, 2e-3, 0], rotation=[0.05, 0, 0.1])
     a = simulate(g, d, 0.5, 1e-3, forces=f, kp=kp, kv=kv)
-    b = simulate(g, d, 0.5, 1e-3, forces=f, kp=kp[:, None, None] * np.eye(3),
-                 kv=kv[:, None, None] * np.eye(3))
+    b = simulate(
+        g,
+        d,
+        0.5,
+        1e-3,
+        forces=f,
+        kp=kp[:, None, None] * np.eye(3),
+        kv=kv[:, None, None] * np.eye(3),
+    )
     np.testing.assert_allclose(a.positions, b.positions, atol=1e-13)
     np.testing.assert_allclose(a.rotations, b.rotations, atol=1e-12)
     np.testing.assert_allclose(a.contact_forces, b.contact_forces, atol=1e-10)
@@ -247,12 +269,12 @@ def test_anisotropic_matrix_gains_match_their_linear_model() -> None:
     _check_small_motion(g, f, 1.3 * lo * W, 2.0 * W, lm)
 
 
-def _check_small_motion(g: hc.Grasp, f: np.ndarray, kp: object, kv: object,
-                        lm: LinearModel) -> None:
+def _check_small_motion(
+    g: hc.Grasp, f: np.ndarray, kp: object, kv: object, lm: LinearModel
+) -> None:
     eps = 1e-6
     z0 = eps * np.array([0.05, -0.02, 0.03, 0.4, -0.7, 0.5, 0.1, 0.2, -0.1, 1.0, 0.5, -2.0])
-    d = Disturbance(translation=z0[:3], rotation=z0[3:6], velocity=z0[6:9],
-                    angular_velocity=z0[9:])
+    d = Disturbance(translation=z0[:3], rotation=z0[3:6], velocity=z0[6:9], angular_velocity=z0[9:])
     traj = simulate(g, d, 0.5, 1e-3, forces=f, kp=kp, kv=kv, gravity=True, record_every=100)
     Minv = np.linalg.inv(lm.M)
     Amat = np.block([[np.zeros((6, 6)), np.eye(6)], [-Minv @ lm.K, -Minv @ lm.D]])
@@ -276,17 +298,29 @@ def test_unbalanced_load_gives_the_static_deflection_of_the_stiffness() -> None:
     kp = 2.0 * gain_bounds(g, f).lower
     kv = selector_damping(g, f, kp)
     delta = np.array([0.02, -0.01, 0.03, 1e-4, 2e-4, -1e-4])  # small extra wrench [N, N·m]
-    traj = simulate(g, Disturbance(), 20.0, 1e-3, forces=f, kp=kp, kv=kv,
-                    gravity=g.wrench + delta, record_every=1000)
+    traj = simulate(
+        g,
+        Disturbance(),
+        20.0,
+        1e-3,
+        forces=f,
+        kp=kp,
+        kv=kv,
+        gravity=g.wrench + delta,
+        record_every=1000,
+    )
     lm = linear_model(g, forces=f, kp=kp, kv=kv)
     q = np.linalg.solve(lm.K, delta)
     np.testing.assert_allclose(traj.positions[-1], q[:3], rtol=2e-3, atol=1e-9)
-    np.testing.assert_allclose(Rotation.from_matrix(traj.rotations[-1]).as_rotvec(), q[3:],
-                               rtol=2e-3, atol=1e-7)
-    # without gravity the object is lifted by its weight: initially accelerates at −g
-    up = simulate(g, Disturbance(), 0.002, 1e-3, forces=f, kp=kp, kv=kv, gravity=False)
-    acc = 2 * up.positions[1] / 1e-3**2
-    np.testing.assert_allclose(acc, [0, 0, 9.81], atol=1e-2)
+    np.testing.assert_allclose(
+        Rotation.from_matrix(traj.rotations[-1]).as_rotvec(), q[3:], rtol=2e-3, atol=1e-7
+    )
+    # without gravity the fingers lift the object with its weight: with Σρ_i = 0 (regular
+    # tetrahedron) p̈ = −g − (4 k_p/m) p exactly, so p(t) = −g (1 − cos ωt)/ω²
+    up = simulate(g, Disturbance(), 0.01, 1e-3, forces=f, kp=kp, kv=0.0, gravity=False)
+    omega = np.sqrt(4 * kp / g.mass)
+    want = np.outer(1 - np.cos(omega * up.time), [0, 0, 9.81]) / omega**2
+    np.testing.assert_allclose(up.positions, want, atol=1e-9 * want.max())
 
 
 # -- linear model verdicts -------------------------------------------------------------------
@@ -310,14 +344,16 @@ def test_sphere_at_the_lower_bound_is_neutral_for_every_finite_rotation() -> Non
     r"""At k_p = f_n/a the potential of the sphere, (k_p − f_n/a) Σ(a² − ρ_i·Rρ_i), is zero
     for every rotation: a finite rotation stays where it is (marginal, also nonlinearly)."""
     g, f = paper_sphere()
-    traj = simulate(g, Disturbance(rotation=[0.3, -0.5, 0.4]), 2.0, 1e-3, forces=f,
-                    kp=FN / A, kv=10.0)
-    np.testing.assert_allclose(traj.rotations, traj.rotations[0], atol=1e-12)
+    traj = simulate(
+        g, Disturbance(rotation=[0.3, -0.5, 0.4]), 2.0, 1e-3, forces=f, kp=FN / A, kv=10.0
+    )
+    np.testing.assert_allclose(
+        traj.rotations, np.broadcast_to(traj.rotations[0], (2001, 3, 3)), atol=1e-12
+    )
     assert np.abs(traj.energy).max() < 1e-12
 
 
-@pytest.mark.parametrize(("psi", "ft"), [(np.pi / 4, 0.0), (np.pi / 6, 0.5),
-                                         (np.pi / 3, -0.5)])
+@pytest.mark.parametrize(("psi", "ft"), [(np.pi / 4, 0.0), (np.pi / 6, 0.5), (np.pi / 3, -0.5)])
 def test_paper_sphere_diverges_below_and_converges_above_eq74(psi: float, ft: float) -> None:
     g, f = paper_sphere(psi, ft)
     lo = gain_bounds(g, f, disturbance=1e-4).lower
@@ -391,22 +427,37 @@ def test_translation_slips_where_the_bound_says(kind: str, seed: int) -> None:
     rng = np.random.default_rng(seed)
     dirs = [wt.direction] + [u / np.linalg.norm(u) for u in rng.normal(size=(4, 3))]
     for u in dirs:
-        traj = simulate(g, Disturbance(translation=d * u), T, 1e-3, forces=f, kp=kp, kv=kv,
-                        record_every=100)
+        traj = simulate(
+            g, Disturbance(translation=d * u), T, 1e-3, forces=f, kp=kp, kv=kv, record_every=100
+        )
         assert not traj.slipped, (u, traj.first_slip)
-    below = simulate(g, Disturbance(translation=0.98 * wt.size * wt.direction), T, 1e-3,
-                     forces=f, kp=kp, kv=kv, record_every=100)
+    below = simulate(
+        g,
+        Disturbance(translation=0.98 * wt.size * wt.direction),
+        T,
+        1e-3,
+        forces=f,
+        kp=kp,
+        kv=kv,
+        record_every=100,
+    )
     assert not below.slipped, below.first_slip
-    above = simulate(g, Disturbance(translation=1.02 * wt.size * wt.direction), 0.01, 1e-3,
-                     forces=f, kp=kp, kv=kv)
+    above = simulate(
+        g,
+        Disturbance(translation=1.02 * wt.size * wt.direction),
+        0.01,
+        1e-3,
+        forces=f,
+        kp=kp,
+        kv=kv,
+    )
     assert above.first_slip is not None
     assert above.first_slip.step == 0
     assert above.first_slip.contact == wt.contact
 
 
 @pytest.mark.parametrize("seed", SEEDS[:8])
-def test_any_direction_below_the_ball_bound_holds_and_above_its_ray_limit_slips(seed: int
-                                                                               ) -> None:
+def test_any_direction_below_the_ball_bound_holds_and_above_its_ray_limit_slips(seed: int) -> None:
     """Along a random direction u the static limit s(u) (found by bisection on the forces at
     rest) is >= the ball bound d*; 0.98 d* holds over the whole run, 1.01 s(u) slips at t = 0."""
     g, f = random_unstable(seed)
@@ -429,15 +480,26 @@ def test_any_direction_below_the_ball_bound_holds_and_above_its_ray_limit_slips(
             continue  # −u points into every cone: that ray never slips
         lo = 0.0
         for _ in range(50):
-            lo, hi = (lo, 0.5 * (lo + hi)) if slips_at_rest(0.5 * (lo + hi)) else (
-                0.5 * (lo + hi), hi)
+            lo, hi = (
+                (lo, 0.5 * (lo + hi)) if slips_at_rest(0.5 * (lo + hi)) else (0.5 * (lo + hi), hi)
+            )
         assert hi >= wt.size * (1 - 1e-9)
-        ok = simulate(g, Disturbance(translation=0.98 * wt.size * u), T, 1e-3, forces=f,
-                      kp=kp, kv=kv, record_every=100)
+        ok = simulate(
+            g,
+            Disturbance(translation=0.98 * wt.size * u),
+            T,
+            1e-3,
+            forces=f,
+            kp=kp,
+            kv=kv,
+            record_every=100,
+        )
         assert not ok.slipped
-        bad = simulate(g, Disturbance(translation=1.01 * hi * u), 0.01, 1e-3, forces=f,
-                       kp=kp, kv=kv)
-        assert bad.first_slip is not None and bad.first_slip.step == 0
+        bad = simulate(
+            g, Disturbance(translation=1.01 * hi * u), 0.01, 1e-3, forces=f, kp=kp, kv=kv
+        )
+        assert bad.first_slip is not None
+        assert bad.first_slip.step == 0
 
 
 def test_paper_sphere_translation_bounds_79_80_and_exact() -> None:
@@ -455,15 +517,26 @@ def test_paper_sphere_translation_bounds_79_80_and_exact() -> None:
     kv = 2.0 * np.sqrt(kp * 1.0)  # critical for the translation (4 springs, 1 kg)
     dirs = fibonacci_axes(60)
     for u in dirs:
-        traj = simulate(g, Disturbance(translation=0.99 * exact * u), 1.0, 1e-3, forces=f,
-                        kp=kp, kv=kv, record_every=100)
+        traj = simulate(
+            g,
+            Disturbance(translation=0.99 * exact * u),
+            1.0,
+            1e-3,
+            forces=f,
+            kp=kp,
+            kv=kv,
+            record_every=100,
+        )
         assert not traj.slipped
-    traj = simulate(g, Disturbance(translation=1.01 * exact * wt.direction), 0.01, 1e-3,
-                    forces=f, kp=kp, kv=kv)
-    assert traj.first_slip is not None and traj.first_slip.step == 0
+    traj = simulate(
+        g, Disturbance(translation=1.01 * exact * wt.direction), 0.01, 1e-3, forces=f, kp=kp, kv=kv
+    )
+    assert traj.first_slip is not None
+    assert traj.first_slip.step == 0
     b80 = MU * FN / (kp * (1 - MU))
-    _, m = contact_forces(g, 1.01 * b80 * dirs, np.broadcast_to(np.eye(3), (60, 3, 3)),
-                          forces=f, kp=kp)
+    _, m = contact_forces(
+        g, 1.01 * b80 * dirs, np.broadcast_to(np.eye(3), (60, 3, 3)), forces=f, kp=kp
+    )
     assert (m.min(axis=1) < 0).all()  # (80): no contact-stable translation of that size
 
 
@@ -472,8 +545,9 @@ def test_paper_sphere_rotation_about_z_matches_the_closed_form(theta: float) -> 
     r"""Rotation about the normal of the contact plane (§7, f_t = 0): contact stable iff
     k_p <= f_n (sin θ + μ cos θ) / (a (sin θ − μ(1 − cos θ))) (small θ: f_n(1 + μ/θ)/a)."""
     g, f = paper_sphere()
-    limit = FN * (np.sin(theta) + MU * np.cos(theta)) / (
-        A * (np.sin(theta) - MU * (1 - np.cos(theta))))
+    limit = (
+        FN * (np.sin(theta) + MU * np.cos(theta)) / (A * (np.sin(theta) - MU * (1 - np.cos(theta))))
+    )
     R = rotation_matrix([0.0, 0.0, theta])[None]
     _, m_in = contact_forces(g, np.zeros((1, 3)), R, forces=f, kp=0.999 * limit)
     _, m_out = contact_forces(g, np.zeros((1, 3)), R, forces=f, kp=1.001 * limit)
@@ -481,20 +555,29 @@ def test_paper_sphere_rotation_about_z_matches_the_closed_form(theta: float) -> 
     up = gain_bounds(g, f, rotation=theta).upper  # all axes: no larger than the z limit
     assert up <= limit * (1 + 1e-9)
     assert up > 0.99 * limit
-    traj = simulate(g, Disturbance(rotation=[0, 0, theta]), 2.0, 1e-3, forces=f,
-                    kp=0.99 * up, kv=5.0, record_every=100)
+    traj = simulate(
+        g,
+        Disturbance(rotation=[0, 0, theta]),
+        2.0,
+        1e-3,
+        forces=f,
+        kp=0.99 * up,
+        kv=5.0,
+        record_every=100,
+    )
     assert not traj.slipped
 
 
-@pytest.mark.parametrize("seed", [0, 1, 2, 4, 6, 7, 10, 11])
+@pytest.mark.parametrize("seed", SEEDS)
 def test_rotation_slips_where_the_certified_bound_says(seed: int) -> None:
     """gain_bounds(rotation=θ).upper is certified (no axis slips at t = 0 below it) and tight:
     at 1.05 × upper the worst of 2000 axes slips, and the simulation detects it at step 0; at
     the selected gain no rotation by θ slips during the run."""
     g, f = random_unstable(seed)
     lo = gain_bounds(g, f, disturbance=1e-4).lower
-    theta = next(t for t in (0.2, 0.1, 0.05, 0.02, 0.01, 0.005)
-                 if gain_bounds(g, f, rotation=t).upper > 1.3 * lo)
+    theta = next(
+        t for t in (0.2, 0.05, 0.01, 0.002, 0.001) if gain_bounds(g, f, rotation=t).upper > 1.3 * lo
+    )
     gb = gain_bounds(g, f, rotation=theta)
     axes = fibonacci_axes(2000)
     R = Rotation.from_rotvec(theta * axes).as_matrix()
@@ -504,26 +587,45 @@ def test_rotation_slips_where_the_certified_bound_says(seed: int) -> None:
     assert m_in.min() >= 0.0
     worst = int(np.argmin(m_out.min(axis=1)))
     assert m_out[worst].min() < 0.0
-    traj = simulate(g, Disturbance(rotation=theta * axes[worst]), 0.01, 1e-3, forces=f,
-                    kp=1.05 * gb.upper, kv=gb.kv)
-    assert traj.first_slip is not None and traj.first_slip.step == 0
+    traj = simulate(
+        g,
+        Disturbance(rotation=theta * axes[worst]),
+        0.01,
+        1e-3,
+        forces=f,
+        kp=1.05 * gb.upper,
+        kv=gb.kv,
+    )
+    assert traj.first_slip is not None
+    assert traj.first_slip.step == 0
     T = settle_time(g, f, gb.kp, gb.kv)
     for a in axes[::250]:
-        run = simulate(g, Disturbance(rotation=theta * a), T, 1e-3, forces=f, kp=gb.kp,
-                       kv=gb.kv, record_every=100)
+        run = simulate(
+            g,
+            Disturbance(rotation=theta * a),
+            T,
+            1e-3,
+            forces=f,
+            kp=gb.kp,
+            kv=gb.kv,
+            record_every=100,
+        )
         assert not run.slipped, run.first_slip
 
 
 def test_zero_margin_forces_slip_under_any_disturbance() -> None:
     """Forces on the true cone (a pyramid vertex of the planner, margin 0): max_disturbance is
     0 and the simulation sees the slip at once."""
-    g, f = paper_sphere()
+    g, _ = paper_sphere()
     c = SuperEllipse(A, A, 2).contacts(np.pi / 4, fn=FN, ft=MU * FN)  # |f_t| = μ f_n
     assert c.forces is not None
     assert np.allclose(cone_margin(c.forces, c.normals, MU), 0.0, atol=1e-12)
-    traj = simulate(g, Disturbance(translation=[1e-5, 2e-5, 0.0]), 0.01, 1e-3,
-                    forces=c.forces, kp=100.0, kv=1.0)
-    assert traj.slipped and traj.first_slip is not None and traj.first_slip.step == 0
+    traj = simulate(
+        g, Disturbance(translation=[1e-5, 2e-5, 0.0]), 0.01, 1e-3, forces=c.forces, kp=100.0, kv=1.0
+    )
+    assert traj.slipped
+    assert traj.first_slip is not None
+    assert traj.first_slip.step == 0
 
 
 # -- trajectory bookkeeping ------------------------------------------------------------------
@@ -543,8 +645,9 @@ def test_slip_events_record_the_first_step_even_between_samples() -> None:
     np.testing.assert_allclose(every.min_margins, every.cone_margins.min(axis=0))
     assert sparse.time[-1] == pytest.approx(0.5)
     assert np.all(np.isclose(sparse.time[:-1] / 1e-3 % 37, 0))
-    np.testing.assert_allclose(sparse.positions, every.positions[np.round(sparse.time / 1e-3)
-                                                                  .astype(int)], atol=1e-15)
+    np.testing.assert_allclose(
+        sparse.positions, every.positions[np.round(sparse.time / 1e-3).astype(int)], atol=1e-15
+    )
 
 
 def test_trajectory_helpers() -> None:
@@ -559,8 +662,8 @@ def test_trajectory_helpers() -> None:
     x = traj.contact_positions
     want = np.linalg.norm(x - g.points, axis=2).max(axis=1)
     np.testing.assert_allclose(traj.deviation, want)
-    assert traj.deviation[0] == pytest.approx(np.linalg.norm(
-        rotation_matrix([0, 0, 0.05]) @ g.points[0] + [0.001, 0, 0] - g.points[0]))
+    moved = g.points @ rotation_matrix([0, 0, 0.05]).T + [0.001, 0, 0]
+    assert traj.deviation[0] == pytest.approx(np.linalg.norm(moved - g.points, axis=1).max())
     assert traj.rotation_angles[0] == pytest.approx(0.05)
     assert traj.max_deviation == traj.deviation.max()
 
@@ -569,8 +672,9 @@ def test_animate_a_trajectory_in_the_viewer() -> None:
     from handctrl.viewer import GraspViewer
 
     g, f = paper_sphere()
-    traj = simulate(g, Disturbance(rotation=[0, 0, 0.1]), 1.0, 1e-3, forces=f, kp=60.0,
-                    kv=5.0, record_every=50)
+    traj = simulate(
+        g, Disturbance(rotation=[0, 0, 0.1]), 1.0, 1e-3, forces=f, kp=60.0, kv=5.0, record_every=50
+    )
     viewer = GraspViewer()
     viewer.show_object(Sphere(A))
     viewer.show_contacts(g.points, g.normals, g.mu, f)
@@ -592,15 +696,31 @@ def test_plans_are_accepted_by_duck_typing() -> None:
 
 
 def test_simulation_report_agrees_with_the_prediction() -> None:
-    g, f = tetra_sphere()
+    g, _ = tetra_sphere()
     plan = plan_grasp(g, disturbance=1e-3, reference=3.0)
     rep = run_simulation_report(plan)
-    assert rep.verdict == "stable" and rep.outcome == "converged" and rep.agrees
+    assert (rep.verdict, rep.outcome, rep.agrees) == ("stable", "converged", True)
     assert rep.first_slip is None
     assert "agree" in str(rep)
     lo = plan.gains.lower if plan.gains is not None else 0.0
     bad = run_simulation_report(plan, kp=0.9 * lo)
-    assert bad.verdict == "unstable" and bad.outcome == "diverged" and bad.agrees
+    assert (bad.verdict, bad.outcome, bad.agrees) == ("unstable", "diverged", True)
+
+
+def test_an_overflowing_run_stops_at_the_last_finite_state() -> None:
+    g, f = paper_sphere()
+    traj = simulate(
+        g, Disturbance(translation=[1e-3, 0, 0]), 10.0, 0.05, forces=f, kp=1e6, kv=0.0
+    )  # |λ| dt = 100: explicit RK4 explodes
+    assert not traj.finite
+    assert traj.time[-1] < 10.0
+    assert np.isfinite(traj.positions).all()
+    rep = run_simulation_report(
+        g, Disturbance(translation=[1e-3, 0, 0]), 10.0, 0.05, forces=f, kp=1e6, kv=0.0
+    )
+    assert rep.outcome == "diverged"
+    assert rep.verdict == "marginal"  # undamped: the linear model knows nothing of dt
+    assert not rep.agrees
 
 
 def test_bad_input_names_the_argument() -> None:
@@ -614,8 +734,10 @@ def test_bad_input_names_the_argument() -> None:
         ({"forces": f, "kp": 1.0, "dt": 0.0}, "dt"),
         ({"forces": f, "kp": 1.0, "record_every": 0}, "record_every"),
         ({"forces": f, "kp": 1.0, "gravity": np.zeros(3)}, "gravity"),
-        ({"forces": f, "kp": np.tile(np.array([[1.0, 2, 0], [0, 1, 0], [0, 0, 1]]),
-                                     (4, 1, 1))}, "kp"),
+        (
+            {"forces": f, "kp": np.tile(np.array([[1.0, 2, 0], [0, 1, 0], [0, 0, 1]]), (4, 1, 1))},
+            "kp",
+        ),
     ]
     for kwargs, argument in cases:
         with pytest.raises(GraspError) as err:

@@ -1,0 +1,351 @@
+"""Scenario builder: every shipped config builds and plans; frames, gravity and the paper's numbers."""
+
+from __future__ import annotations
+
+import copy
+import functools
+import json
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+from scipy.spatial.transform import Rotation
+
+from handctrl.config import configs_dir, load_config
+from handctrl.controller import HandController
+from handctrl.errors import ConfigError, GraspError, ReachError
+from handctrl.hand import Hand
+from handctrl.scenario import Scenario, ScenarioResult, build_scenario
+from handctrl.shapes import SuperEllipse
+from handctrl.viewer import GraspViewer
+
+SHIPPED = sorted(configs_dir().glob("*.yaml"))
+#: The verdict each shipped scenario is designed to have (reported to the lead).
+EXPECTED_STATUS = {
+    "allegro_box": "stabilized",
+    "allegro_sphere": "stabilized",
+    "paper_sphere_spatial": "stabilized",
+    "paper_superellipse_planar": "stable",
+    "trifinger_cube": "stabilized",
+}
+
+
+@functools.lru_cache(maxsize=None)
+def _shipped(name: str) -> Scenario:
+    return build_scenario(name)
+
+
+def _config(name: str, **changes: Any) -> dict[str, Any]:
+    """A shipped config as a mapping, with ``a__b=value`` changes (``...`` deletes)."""
+    data = copy.deepcopy(load_config(name).model_dump(exclude_none=True))
+    for key, value in changes.items():
+        *parents, leaf = key.split("__")
+        node = data
+        for p in parents:
+            node = node[p]
+        if value is ...:
+            del node[leaf]
+        else:
+            node[leaf] = value
+    return data
+
+
+@pytest.fixture(scope="module")
+def allegro() -> Hand:
+    return Hand.from_registry("allegro_right")
+
+
+# -- every shipped scenario ------------------------------------------------------------------
+@pytest.mark.parametrize("path", SHIPPED, ids=[p.stem for p in SHIPPED])
+def test_every_shipped_config_builds_plans_and_views(path: Path, tmp_path: Path) -> None:
+    s = _shipped(path.stem)
+    assert isinstance(s, Scenario) and s.source == str(path)
+    assert s.status == EXPECTED_STATUS.get(path.stem, s.status)
+    assert s.grasp_plan.ok, s.grasp_plan.message
+    check = s.grasp_plan.force_plan.check()
+    assert check.ok, check.problems
+    gains = s.grasp_plan.gains
+    assert gains is not None and gains.feasible
+    lo, hi = gains.window
+    assert lo <= s.grasp_plan.kp < hi
+    assert set(s.timings) == {"hand", "placement", "plan", "total"}
+    summary = s.summary()
+    text = json.dumps(summary, allow_nan=False)  # JSON-ready: no numpy, no inf/nan
+    assert json.loads(text)["status"] == s.status
+    viewer = s.show()
+    assert isinstance(viewer, GraspViewer)
+    page = viewer.save_html(tmp_path / "view.html").read_text(encoding="utf-8")
+    assert s.label in page
+    paths = viewer.scene_paths()
+    assert any(p.startswith("/handctrl/hand") for p in paths) == (s.hand is not None)
+    assert sum("/cones/" in p for p in paths) >= s.grasp.n
+
+
+@pytest.mark.parametrize("path", SHIPPED, ids=[p.stem for p in SHIPPED])
+def test_palm_frame_forces_balance_the_weight(path: Path) -> None:
+    s = _shipped(path.stem)
+    g = np.asarray(s.config.gravity)
+    T = s.transform_object_to_palm
+    # equilibrium in the palm frame, about the object's centre: Σ f + m g = 0, Σ (c − t) × f = 0
+    f, c = s.forces_in_palm, s.points_in_palm
+    assert np.allclose(f.sum(axis=0) + s.shape.mass * g, 0.0, atol=1e-7)
+    assert np.allclose(np.cross(c - T[:3, 3], f).sum(axis=0), 0.0, atol=1e-8)
+    assert np.allclose(np.linalg.norm(s.normals_in_palm, axis=1), 1.0)
+
+
+def test_hand_scenarios_put_the_pads_on_the_contacts() -> None:
+    for name in ("allegro_sphere", "allegro_box", "trifinger_cube"):
+        s = _shipped(name)
+        assert s.hand is not None and s.placement is not None
+        tips = s.hand.fingertip_positions(s.placement.q)
+        assert np.allclose(tips, s.placement.fingertip_positions)
+        pads = s.points_in_palm - s.hand.pad_radius[:, None] * s.normals_in_palm
+        assert np.abs(tips - pads).max() < 1e-4  # place_grasp's tolerance
+        assert s.grasp.labels == s.hand.fingers
+
+
+# -- gravity in the object frame -------------------------------------------------------------
+@settings(max_examples=6, deadline=None)
+@given(st.lists(st.floats(-0.4, 0.4), min_size=3, max_size=3))
+def test_the_wrench_is_the_weight_in_the_object_frame(rpy: list[float]) -> None:
+    gravity = [1.0, -2.0, -9.0]
+    R = Rotation.from_euler("xyz", rpy).as_matrix()  # independent of the config's rotation
+    hint = Hand.from_registry("allegro_right").grasp_hint
+    assert hint is not None
+    rays = (hint.directions @ R).tolist()  # the same contacts in the palm: R^T d per ray
+    data = _config("allegro_sphere", object__pose__rpy=rpy, gravity=gravity,
+                   contacts={"directions": rays})  # fmt: skip
+    s = build_scenario(data)
+    assert np.allclose(s.transform_object_to_palm[:3, :3], R, atol=1e-12)
+    weight = 0.2 * R.T @ np.asarray(gravity)
+    assert np.allclose(s.grasp.wrench, np.concatenate([weight, np.zeros(3)]), atol=1e-12)
+    assert np.allclose(s.hand.gravity, gravity)  # type: ignore[union-attr]
+    assert np.allclose(s.forces_in_palm.sum(axis=0), -0.2 * np.asarray(gravity), atol=1e-7)
+
+
+def test_a_bare_grasp_rotates_gravity_too() -> None:
+    rpy = [0.0, np.pi / 2, 0.0]  # the object's x axis points down (−z of the world)
+    data = _config("paper_sphere_spatial", gravity=[0.0, 0.0, -9.81],
+                   object__pose={"position": [0.0, 0.0, 0.0], "rpy": rpy})  # fmt: skip
+    s = build_scenario(data)
+    assert np.allclose(s.gravity_in_object, [9.81, 0.0, 0.0], atol=1e-12)
+    assert np.allclose(s.grasp.wrench[:3], 0.5 * np.array([9.81, 0.0, 0.0]), atol=1e-12)
+
+
+# -- the paper's numbers ---------------------------------------------------------------------
+def test_paper_sphere_window_is_the_closed_form() -> None:
+    s = _shipped("paper_sphere_spatial")
+    a, mu, d = 0.1, 0.2, 0.01
+    f = s.grasp_plan.forces
+    fn = np.einsum("ij,ij->i", f, s.grasp.normals)
+    assert np.allclose(fn, 1.0, atol=1e-6)  # the 1 N grip, no gravity: f_i = n_i
+    assert np.allclose(f, s.grasp.normals, atol=1e-6)
+    assert np.allclose(s.grasp.points, a * np.array([[1, 1, 0], [-1, 1, 0], [-1, -1, 0],
+                                                     [1, -1, 0]]) / np.sqrt(2))  # fmt: skip
+    gains = s.grasp_plan.gains
+    assert gains is not None
+    assert gains.lower == pytest.approx(1.0 / a, rel=1e-6)  # k_p > f_n/a (§6)
+    assert gains.upper == pytest.approx(mu * 1.0 / (d * np.sqrt(1 + mu**2)), rel=1e-6)
+    assert gains.max_disturbance == pytest.approx(a * mu / np.sqrt(1 + mu**2), rel=1e-6)
+    assert s.grasp_plan.force_plan.report.L == pytest.approx(-4 * a * 1.0, rel=1e-6)
+
+
+def _eq54(a: float, b: float, m: float, psi: float, fn: float, ft: float) -> float:
+    c, s = np.cos(psi), np.sin(psi)
+    lam = np.sqrt(a**2 * c ** (4 / m) * s**4 + b**2 * s ** (4 / m) * c**4)
+    return float(4 / lam * (ft * (a**2 * c ** (4 / m) * s**2 - b**2 * s ** (4 / m) * c**2)
+                            - fn * a * b * c ** (2 / m) * s ** (2 / m)))  # fmt: skip
+
+
+def test_paper_superellipse_forces_and_L_are_eqs_52_and_54() -> None:
+    s = _shipped("paper_superellipse_planar")
+    a, m, psi, fn, ft = 0.05, 2 / 3, np.pi / 12, 1.0, 0.5
+    assert s.forces_given and s.planar
+    placed = SuperEllipse(a, a, m).contacts(psi)
+    assert np.allclose(s.grasp.points, placed.points)
+    assert np.allclose(s.grasp_plan.forces, fn * placed.normals + ft * placed.tangents)
+    assert s.grasp_plan.force_plan.report.L == pytest.approx(_eq54(a, a, m, psi, fn, ft))
+    assert s.grasp_plan.force_plan.report.L > 0 and s.status == "stable"
+
+
+@settings(max_examples=15, deadline=None)
+@given(st.floats(-0.59, 0.59), st.floats(0.05, 1.45))
+def test_given_superellipse_forces_follow_eq_56(ratio: float, psi: float) -> None:
+    a, b, m, mu = 0.05, 0.04, 2 / 3, 0.6
+    L = _eq54(a, b, m, psi, 1.0, ratio)
+    if abs(L) < 1e-6:
+        return
+    data = _config("paper_superellipse_planar", object__b=b, contacts__psi=psi,
+                   contacts__ft=ratio, friction=mu)  # fmt: skip
+    s = build_scenario(data)
+    assert s.grasp_plan.force_plan.report.L == pytest.approx(L, rel=1e-9, abs=1e-12)
+    assert s.status == ("stable" if L > 0 else "stabilized")
+
+
+def test_given_forces_outside_the_cone_are_infeasible() -> None:
+    s = build_scenario(_config("paper_superellipse_planar", contacts__ft=0.7))  # μ = 0.6
+    assert s.status == "infeasible"
+    assert s.grasp_plan.force_plan.binding == ("friction",)
+    assert s.grasp_plan.gains is None
+    with pytest.raises(GraspError, match="nothing to control"):
+        s.controller_gains()
+
+
+def test_given_forces_must_balance_the_load() -> None:
+    with pytest.raises(ConfigError) as info:
+        build_scenario(_config("paper_superellipse_planar", gravity=[0.0, -9.81, 0.0]))
+    assert info.value.field == "contacts.fn" and "equilibrium" in str(info.value)
+
+
+def test_planned_superellipse_forces_on_a_cylinder() -> None:
+    data = _config("paper_superellipse_planar", planar=False, contacts__forces="planned",
+                   contacts__fn=..., contacts__ft=...,
+                   object={"shape": "cylinder", "a": 0.05, "m": 0.6666666666666666,
+                           "height": 0.05, "mass": 0.05},
+                   forces={"grip": 1.0, "f_max": 5.0})  # fmt: skip
+    s = build_scenario(data)
+    assert not s.forces_given
+    assert s.grasp_plan.force_plan.solver != "given"
+    assert s.grasp_plan.force_plan.check().ok
+    assert s.grasp.n == 4 and s.status in ("stable", "stabilized")
+
+
+# -- explicit contacts -----------------------------------------------------------------------
+def _explicit(points: Any, normals: Any, **extra: Any) -> dict[str, Any]:
+    return _config("paper_sphere_spatial", contacts={"points": points, "normals": normals, **extra})
+
+
+def test_explicit_contacts_with_given_forces() -> None:
+    p = [[0.1, 0, 0], [-0.1, 0, 0]]
+    n = [[-1, 0, 0], [1, 0, 0]]
+    s = build_scenario(_explicit(p, n, forces=[[-2.0, 0, 0], [2.0, 0, 0]]))
+    assert s.forces_given and np.allclose(s.grasp_plan.forces, [[-2, 0, 0], [2, 0, 0]])
+    assert s.grasp_plan.force_plan.report.L == pytest.approx(-0.4)
+    assert s.status == "stabilized"
+
+
+def test_explicit_contacts_are_checked_against_the_shape() -> None:
+    with pytest.raises(ConfigError) as info:
+        build_scenario(_explicit([[0.1, 0, 0], [-0.09, 0, 0]], [[-1, 0, 0], [1, 0, 0]]))
+    assert info.value.field == "contacts.points[1]" and "0.01 m off" in str(info.value)
+    with pytest.raises(ConfigError) as info:
+        build_scenario(_explicit([[0.1, 0, 0], [-0.1, 0, 0]], [[-1, 0, 0], [-1, 0, 0]]))
+    assert info.value.field == "contacts.normals[1]" and "outward" in str(info.value)
+
+
+def test_a_box_edge_accepts_either_face_normal() -> None:
+    box = {"shape": "box", "size": [0.1, 0.1, 0.1], "mass": 0.5}
+    edge = [[0.05, 0.05, 0.0], [-0.05, -0.05, 0.0]]
+    for normals in ([[-1, 0, 0], [1, 0, 0]], [[0, -1, 0], [0, 1, 0]]):
+        data = _explicit(edge, normals)
+        data["object"] = box
+        assert build_scenario(data).grasp.n == 2
+    data = _explicit(edge, [[0, 0, -1], [1, 0, 0]])
+    data["object"] = box
+    with pytest.raises(ConfigError, match="normals"):
+        build_scenario(data)
+
+
+def test_planar_needs_points_in_the_plane() -> None:
+    data = _explicit([[0, 0, 0.1], [0, 0, -0.1]], [[0, 0, -1], [0, 0, 1]])
+    data["planar"] = True
+    with pytest.raises(ConfigError) as info:
+        build_scenario(data)
+    assert info.value.field == "contacts.points[0]"
+    data = _config("allegro_sphere", planar=True)
+    with pytest.raises(ConfigError) as info:
+        build_scenario(data)
+    assert info.value.field == "planar"
+
+
+# -- hands -----------------------------------------------------------------------------------
+def test_one_contact_per_finger(allegro: Hand) -> None:
+    data = _config("allegro_box", contacts={"directions": [[0, 0, 1], [0, 0, -1]]})
+    with pytest.raises(ConfigError) as info:
+        build_scenario(data, hand=allegro)
+    assert info.value.field == "contacts.directions" and "4 contacts" in str(info.value)
+    assert "thumb" in str(info.value)
+
+
+def test_an_unreachable_object_names_the_contacts(allegro: Hand) -> None:
+    data = _config("allegro_sphere", object__pose__position=[0.5, 0.0, 0.3])
+    with pytest.raises(ConfigError) as info:
+        build_scenario(data, hand=allegro)
+    assert info.value.field == "contacts" and "cannot reach" in str(info.value)
+    assert isinstance(info.value.__cause__, ReachError)
+
+
+def test_a_given_hand_is_reused_and_must_match(allegro: Hand) -> None:
+    s = build_scenario("allegro_sphere", hand=allegro)
+    assert s.hand is allegro
+    with pytest.raises(GraspError, match="allegro_right"):
+        build_scenario("trifinger_cube", hand=allegro)
+
+
+def test_the_default_pose_is_the_hint(allegro: Hand) -> None:
+    s = build_scenario(_config("allegro_sphere", object__pose=...), hand=allegro)
+    hint = allegro.grasp_hint
+    assert hint is not None
+    assert np.allclose(s.transform_object_to_palm[:3, 3], hint.position)
+    assert np.allclose(s.transform_object_to_palm[:3, :3], hint.rotation)
+
+
+def test_the_controller_tracks_the_plan() -> None:
+    s = _shipped("allegro_sphere")
+    ctrl = s.controller()
+    assert isinstance(ctrl, HandController)
+    assert s.placement is not None
+    assert np.allclose(ctrl.targets, s.placement.fingertip_positions)
+    assert np.allclose(ctrl.forces, s.forces_in_palm)
+    kp, kv, _ = s.controller_gains()
+    assert kp == pytest.approx(s.grasp_plan.kp) and kv == pytest.approx(s.grasp_plan.kv)
+    # at the plan, at rest, the torque is gravity compensation plus Jᵀ f_d (no spring term)
+    hand = s.hand
+    assert hand is not None
+    q = s.placement.q
+    tau = ctrl.step(q, np.zeros(hand.nv))
+    J = hand.fingertip_jacobians(q)
+    expected = hand.gravity_torques(q) + np.einsum("nav,na->v", J, s.forces_in_palm)
+    assert np.allclose(tau, expected, atol=1e-9)
+    assert not ctrl.status.fault
+
+
+def test_controller_overrides_from_the_config() -> None:
+    s = build_scenario(_config("allegro_box", controller={"kp": 123.0, "kv": 4.5}))
+    assert s.controller_gains()[:2] == (123.0, 4.5)
+    s = build_scenario(_config("allegro_box", controller={"kp": 123.0}))
+    kp, kv, why = s.controller_gains()
+    assert kp == 123.0 and np.isfinite(kv) and kv > 0 and "config" in why
+
+
+def test_no_compatible_gain_keeps_liapunov_stability() -> None:
+    s = build_scenario(_config("allegro_sphere", friction=0.3, disturbance__translation=0.002))
+    assert s.status == "no compatible gain"
+    gains = s.grasp_plan.gains
+    assert gains is not None
+    kp, kv, why = s.controller_gains()
+    assert kp > gains.lower and np.isfinite(kv) and "no compatible gain" in why
+    assert s.show().html()  # drawn with its status
+
+
+def test_a_bare_grasp_has_no_controller() -> None:
+    s = _shipped("paper_sphere_spatial")
+    assert s.hand is None and s.placement is None
+    with pytest.raises(GraspError, match="needs a hand"):
+        s.controller()
+
+
+def test_result_name_and_loading_forms(tmp_path: Path) -> None:
+    assert ScenarioResult is Scenario
+    data = _config("paper_sphere_spatial")
+    s = build_scenario(data)
+    assert s.source is None and s.name == "paper_sphere_spatial"
+    path = tmp_path / "copy.yaml"
+    path.write_text((configs_dir() / "paper_sphere_spatial.yaml").read_text())
+    assert build_scenario(path).source == str(path)
+    assert build_scenario(load_config(path)).status == s.status
+    with pytest.raises(GraspError, match="config"):
+        build_scenario(42)
