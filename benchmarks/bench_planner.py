@@ -38,8 +38,16 @@ def sphere() -> hc.Grasp:
 
 
 def box() -> hc.Grasp:
-    p = np.array([[0.04, 0.01, 0.0], [-0.04, -0.01, 0.0], [0.01, 0.03, 0.005],
-                  [-0.01, -0.03, -0.005], [0.0, 0.005, 0.02], [0.005, 0.0, -0.02]])
+    p = np.array(
+        [
+            [0.04, 0.01, 0.0],
+            [-0.04, -0.01, 0.0],
+            [0.01, 0.03, 0.005],
+            [-0.01, -0.03, -0.005],
+            [0.0, 0.005, 0.02],
+            [0.005, 0.0, -0.02],
+        ]
+    )
     nrm = np.array([[-1.0, 0, 0], [1, 0, 0], [0, -1, 0], [0, 1, 0], [0, 0, -1], [0, 0, 1]])
     return hc.Grasp.with_gravity(p, nrm, 0.8, 0.3, f_max=20.0)
 
@@ -62,14 +70,24 @@ class Reference:
         self.f = cp.Variable((n, 3))
         self.w = cp.Parameter(6)
         f = self.f
-        moment = sum(cp.hstack([p[i, 1] * f[i, 2] - p[i, 2] * f[i, 1],
-                                p[i, 2] * f[i, 0] - p[i, 0] * f[i, 2],
-                                p[i, 0] * f[i, 1] - p[i, 1] * f[i, 0]]) for i in range(n))
+        moment = sum(
+            cp.hstack(
+                [
+                    p[i, 1] * f[i, 2] - p[i, 2] * f[i, 1],
+                    p[i, 2] * f[i, 0] - p[i, 0] * f[i, 2],
+                    p[i, 0] * f[i, 1] - p[i, 1] * f[i, 0],
+                ]
+            )
+            for i in range(n)
+        )
         cons = [cp.sum(f, axis=0) + self.w[:3] == 0, moment + self.w[3:] == 0]
         for i in range(n):
             fn = f[i] @ nrm[i]
-            cons += [cp.norm(f[i] - fn * nrm[i]) <= g.mu[i] * fn, fn >= g.f_min[i],
-                     fn <= g.f_max[i]]
+            cons += [
+                cp.norm(f[i] - fn * nrm[i]) <= g.mu[i] * fn,
+                fn >= g.f_min[i],
+                fn <= g.f_max[i],
+            ]
         L = sum(p[i] @ f[i] for i in range(n))
         K = L * np.eye(3) - p.T @ f
         cons.append((K + K.T) / 2 >> 0)
@@ -100,21 +118,30 @@ def main(argv: list[str] | None = None) -> int:
     ok = True
 
     print(f"warm re-plans with a varying wrench: medians over {args.calls} calls [µs]")
-    print(f"{'problem':<22} {'status':<9} {'daqp':>8} {'proxqp':>8} {'cvxpy+Clarabel':>15} "
-          f"{'ratio':>7} {'QP solves':>9}")
-    for name, g in (("plate pinch, 4 contacts", plate()), ("sphere, 4 contacts", sphere()),
-                    ("box, 6 contacts", box())):
+    print(
+        f"{'problem':<22} {'status':<9} {'daqp':>8} {'proxqp':>8} {'cvxpy+Clarabel':>15} "
+        f"{'ratio':>7} {'QP solves':>9}"
+    )
+    for name, g in (
+        ("plate pinch, 4 contacts", plate()),
+        ("sphere, 4 contacts", sphere()),
+        ("box, 6 contacts", box()),
+    ):
         ws = wrenches(g, args.calls)
         daqp = hc.ForcePlanner(g)
         prox = hc.ForcePlanner(g, solver="proxqp")
         ref = Reference(g)
         plans = []
-        t_daqp = time_calls(lambda w: plans.append(daqp.solve(wrench=w)), ws)
-        t_prox = time_calls(lambda w: prox.solve(wrench=w), ws)
+        t_daqp = time_calls(
+            lambda w, daqp=daqp, plans=plans: plans.append(daqp.solve(wrench=w)), ws
+        )
+        t_prox = time_calls(lambda w, prox=prox: prox.solve(wrench=w), ws)
         t_ref = time_calls(ref.solve, ws[: max(30, args.calls // 5)])
-        its = np.median([pl.iterations for pl in plans[-args.calls:]])
-        print(f"{name:<22} {plans[-1].status:<9} {t_daqp * 1e6:8.1f} {t_prox * 1e6:8.1f} "
-              f"{t_ref * 1e6:15.1f} {t_ref / t_daqp:6.1f}× {its:9.0f}")
+        its = np.median([pl.iterations for pl in plans[-args.calls :]])
+        print(
+            f"{name:<22} {plans[-1].status:<9} {t_daqp * 1e6:8.1f} {t_prox * 1e6:8.1f} "
+            f"{t_ref * 1e6:15.1f} {t_ref / t_daqp:6.1f}× {its:9.0f}"
+        )
         if name.startswith("plate"):
             ok &= t_daqp <= 80e-6 and t_ref / t_daqp >= 15.0
 
@@ -124,12 +151,15 @@ def main(argv: list[str] | None = None) -> int:
         g = plate(n)
         ws = wrenches(g, max(50, args.calls // 3))
         fresh = [hc.plan_forces(g)]
-        t_fresh = time_calls(lambda w, g=g: fresh.append(hc.plan_forces(g.replace(wrench=w))),
-                             ws[:30])
+        t_fresh = time_calls(
+            lambda w, g=g, fresh=fresh: fresh.append(hc.plan_forces(g.replace(wrench=w))), ws[:30]
+        )
         planner = hc.ForcePlanner(g)
         t_warm = time_calls(lambda w, planner=planner: planner.solve(wrench=w), ws)
-        print(f"{n:>4} {t_fresh * 1e6:11.1f} {t_warm * 1e6:13.1f} "
-              f"{np.median([p.cuts for p in fresh]):13.0f}")
+        print(
+            f"{n:>4} {t_fresh * 1e6:11.1f} {t_warm * 1e6:13.1f} "
+            f"{np.median([p.cuts for p in fresh]):13.0f}"
+        )
 
     rng = np.random.default_rng(0)
     grasps = []

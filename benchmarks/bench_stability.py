@@ -35,7 +35,7 @@ def brute_force_s(p: np.ndarray, f: np.ndarray) -> float:
     """Eq. 11 as a double sum, vectorised per row (O(n²)): the reference for the ratio."""
     total = 0.0
     for i in range(len(p) - 1):
-        total += float(np.einsum("ij,ij->", np.cross(p[i], p[i + 1:]), np.cross(f[i], f[i + 1:])))
+        total += float(np.einsum("ij,ij->", np.cross(p[i], p[i + 1 :]), np.cross(f[i], f[i + 1 :])))
     return total
 
 
@@ -53,7 +53,11 @@ def main(argv: list[str] | None = None) -> int:
         p, f = rng.normal(size=(n, 3)), rng.normal(size=(n, 3))
         t_lsv = median_time(lambda p=p, f=f: hc.lsv(p, f), args.repeat)
         t_an = median_time(lambda p=p, f=f: hc.analyze_stability(p, f), args.repeat)
-        brute = "" if n > 10_000 else f"{median_time(lambda p=p, f=f: brute_force_s(p, f), 1) * 1e3:24.1f}"
+        brute = (
+            ""
+            if n > 10_000
+            else f"{median_time(lambda p=p, f=f: brute_force_s(p, f), 1) * 1e3:24.1f}"
+        )
         print(f"{n:>8} {t_lsv * 1e3:10.2f} {t_an * 1e3:13.2f} {brute}")
         if n == 100_000:
             ok &= t_an < 0.050
@@ -62,35 +66,45 @@ def main(argv: list[str] | None = None) -> int:
     hc.analyze_stability(p, f)
     _, peak = tracemalloc.get_traced_memory()
     tracemalloc.stop()
-    print(f"analyze_stability n = 100 000: traced peak {peak / 2**20:.1f} MiB "
-          f"(inputs {2 * p.nbytes / 2**20:.1f} MiB; an n×n temporary would be 75 GiB)")
+    print(
+        f"analyze_stability n = 100 000: traced peak {peak / 2**20:.1f} MiB "
+        f"(inputs {2 * p.nbytes / 2**20:.1f} MiB; an n×n temporary would be 75 GiB)"
+    )
 
     B = args.batch
-    P = rng.normal(size=(B, 4, 3))
-    F = rng.normal(size=(B, 4, 3))
-    t_fast = median_time(lambda: hc.analyze_stability(P, F, eigenvalues=False), args.repeat)
-    t_full = median_time(lambda: hc.analyze_stability(P, F), max(3, args.repeat // 2))
+    batch = {"P": rng.normal(size=(B, 4, 3)), "F": rng.normal(size=(B, 4, 3))}
+    t_fast = median_time(
+        lambda: hc.analyze_stability(batch["P"], batch["F"], eigenvalues=False), args.repeat
+    )
+    t_full = median_time(
+        lambda: hc.analyze_stability(batch["P"], batch["F"]), max(3, args.repeat // 2)
+    )
     print(f"\nbatch of {B} four-contact grasps (one core):")
-    print(f"  L, S, V + verdict:          {B / t_fast / 1e6:6.2f} M grasps/s ({t_fast * 1e3:.0f} ms)")
-    print(f"  + eigenvalues and margins:  {B / t_full / 1e6:6.2f} M grasps/s ({t_full * 1e3:.0f} ms)")
+    print(
+        f"  L, S, V + verdict:          {B / t_fast / 1e6:6.2f} M grasps/s ({t_fast * 1e3:.0f} ms)"
+    )
+    print(
+        f"  + eigenvalues and margins:  {B / t_full / 1e6:6.2f} M grasps/s ({t_full * 1e3:.0f} ms)"
+    )
     ok &= B / t_fast >= 1e6
     # memory: a memory-mapped batch streams through in chunks
     with tempfile.TemporaryDirectory() as tmp:
         path = Path(tmp)
         mp = np.lib.format.open_memmap(path / "p.npy", mode="w+", shape=(B, 4, 3))
         mf = np.lib.format.open_memmap(path / "f.npy", mode="w+", shape=(B, 4, 3))
-        mp[:] = P
-        mf[:] = F
+        mp[:] = batch.pop("P")
+        mf[:] = batch.pop("F")
         mp.flush()
         mf.flush()
-        del P, F
         tracemalloc.start()
         rep = hc.analyze_stability(mp, mf, eigenvalues=False)
         _, peak = tracemalloc.get_traced_memory()
         tracemalloc.stop()
         out = sum(a.nbytes for a in (rep.L, rep.S, rep.V, rep.stable, rep.asymmetry, rep.scale))
-        print(f"  memmap input ({2 * B * 96 / 2**20:.0f} MiB on disk): traced peak "
-              f"{peak / 2**20:.0f} MiB, of which the (B,) outputs are {out / 2**20:.0f} MiB")
+        print(
+            f"  memmap input ({2 * B * 96 / 2**20:.0f} MiB on disk): traced peak "
+            f"{peak / 2**20:.0f} MiB, of which the (B,) outputs are {out / 2**20:.0f} MiB"
+        )
         ok &= peak - out < 2**30
         del rep, mp, mf
     print("\nall budgets met" if ok else "\nBUDGET MISSED")

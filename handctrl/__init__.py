@@ -9,24 +9,9 @@ hand model (:class:`HandController`).
 
 from __future__ import annotations
 
-from .errors import (
-    ConfigError,
-    GraspError,
-    HandctrlError,
-    InfeasibleGraspError,
-    ReachError,
-    SolverError,
-)
-from .geometry import (
-    cone_margin,
-    contact_frames,
-    friction_pyramid,
-    grasp_matrix,
-    in_cone,
-    normal_tangential,
-    skew,
-    tangent_basis,
-)
+import importlib
+from typing import TYPE_CHECKING, Any
+
 from .batch import plan_many
 from .decomposition import (
     ForceDecomposition,
@@ -39,8 +24,26 @@ from .decomposition import (
     internal_lsv,
     virtual_springs,
 )
+from .errors import (
+    ConfigError,
+    GraspError,
+    HandctrlError,
+    InfeasibleGraspError,
+    ReachError,
+    SolverError,
+)
 from .forceplan import ForcePlan, PlanCheck
 from .gains import GainBounds, gain_bounds
+from .geometry import (
+    cone_margin,
+    contact_frames,
+    friction_pyramid,
+    grasp_matrix,
+    in_cone,
+    normal_tangential,
+    skew,
+    tangent_basis,
+)
 from .grasp import Grasp
 from .grasp_plan import GraspPlan, plan_grasp
 from .planner import ForcePlanner, plan_forces
@@ -58,53 +61,147 @@ from .stability import (
 
 __version__ = "0.1.0"
 
+if TYPE_CHECKING:
+    from .config import ScenarioConfig, find_config, known_configs, load_config
+    from .controller import HandController, StepInfo
+    from .hand import Hand, known_hands
+    from .linear_model import LinearModel, linear_model
+    from .placement import Placement, default_placement, place_grasp
+    from .scenario import Scenario, build_scenario
+    from .sim import (
+        Disturbance,
+        SimulationReport,
+        SlipEvent,
+        Trajectory,
+        run_simulation_report,
+        simulate,
+    )
+    from .stiffness import (
+        CartesianStiffness,
+        cartesian_stiffness,
+        geometric_stiffness,
+        joint_stiffness,
+    )
+    from .viewer import GraspViewer
+
+#: Names loaded on first use: they pull in Pinocchio, meshcat or pydantic, which the analysis and
+#: planning API does not need (``import handctrl`` stays light).
+_LAZY = {
+    "Hand": "hand",
+    "known_hands": "hand",
+    "CartesianStiffness": "stiffness",
+    "cartesian_stiffness": "stiffness",
+    "geometric_stiffness": "stiffness",
+    "joint_stiffness": "stiffness",
+    "Placement": "placement",
+    "default_placement": "placement",
+    "place_grasp": "placement",
+    "HandController": "controller",
+    "StepInfo": "controller",
+    "Disturbance": "sim",
+    "SimulationReport": "sim",
+    "SlipEvent": "sim",
+    "Trajectory": "sim",
+    "run_simulation_report": "sim",
+    "simulate": "sim",
+    "LinearModel": "linear_model",
+    "linear_model": "linear_model",
+    "GraspViewer": "viewer",
+    "ScenarioConfig": "config",
+    "find_config": "config",
+    "known_configs": "config",
+    "load_config": "config",
+    "Scenario": "scenario",
+    "build_scenario": "scenario",
+}
+
+
+def __getattr__(name: str) -> Any:
+    module = _LAZY.get(name)
+    if module is None:
+        raise AttributeError(f"module 'handctrl' has no attribute {name!r}")
+    value = getattr(importlib.import_module(f".{module}", __name__), name)
+    globals()[name] = value
+    return value
+
+
+def __dir__() -> list[str]:
+    return sorted(__all__)
+
+
 __all__ = [
-    "__version__",
-    "analyze_stability",
+    "LSV",
     "BatchStabilityReport",
     "Box",
-    "cone_margin",
+    "CartesianStiffness",
     "ConfigError",
-    "contact_frames",
-    "contact_tensor",
     "Cylinder",
-    "decompose_forces",
-    "external_forces",
+    "Disturbance",
     "ForceDecomposition",
     "ForcePlan",
     "ForcePlanner",
-    "friction_pyramid",
-    "gain_bounds",
     "GainBounds",
-    "geometric_center",
     "Grasp",
-    "grasp_matrix",
     "GraspError",
     "GraspPlan",
-    "gravity_lsv",
+    "GraspViewer",
+    "Hand",
+    "HandController",
     "HandctrlError",
-    "in_cone",
     "InfeasibleGraspError",
-    "internal_lsv",
-    "LSV",
-    "lsv",
-    "modified_forces",
-    "normal_tangential",
-    "plan_forces",
-    "plan_many",
-    "plan_grasp",
+    "LinearModel",
+    "Placement",
     "PlanCheck",
     "ReachError",
+    "Scenario",
+    "ScenarioConfig",
     "Shape",
-    "skew",
+    "SimulationReport",
+    "SlipEvent",
     "SolverError",
     "Sphere",
     "StabilityReport",
-    "stiffness_center",
-    "stiffness_tensor",
+    "StepInfo",
     "SuperEllipse",
     "SuperEllipseContacts",
+    "Trajectory",
+    "VirtualSprings",
+    "__version__",
+    "analyze_stability",
+    "build_scenario",
+    "cartesian_stiffness",
+    "cone_margin",
+    "contact_frames",
+    "contact_tensor",
+    "decompose_forces",
+    "default_placement",
+    "external_forces",
+    "find_config",
+    "friction_pyramid",
+    "gain_bounds",
+    "geometric_center",
+    "geometric_stiffness",
+    "grasp_matrix",
+    "gravity_lsv",
+    "in_cone",
+    "internal_lsv",
+    "joint_stiffness",
+    "known_configs",
+    "known_hands",
+    "linear_model",
+    "load_config",
+    "lsv",
+    "modified_forces",
+    "normal_tangential",
+    "place_grasp",
+    "plan_forces",
+    "plan_grasp",
+    "plan_many",
+    "run_simulation_report",
+    "simulate",
+    "skew",
+    "stiffness_center",
+    "stiffness_tensor",
     "tangent_basis",
     "virtual_springs",
-    "VirtualSprings",
 ]

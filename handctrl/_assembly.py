@@ -56,8 +56,11 @@ class Layout:
         t1, t2 = _tangents_unchecked(nrm)
         ang = 2.0 * np.pi * np.arange(facets) / facets
         mu_in = grasp.mu * np.cos(np.pi / facets)
-        a = (np.cos(ang)[None, :, None] * t1[:, None, :] + np.sin(ang)[None, :, None] * t2[:, None, :]
-             - mu_in[:, None, None] * nrm[:, None, :]) / np.sqrt(1.0 + mu_in**2)[:, None, None]
+        a = (
+            np.cos(ang)[None, :, None] * t1[:, None, :]
+            + np.sin(ang)[None, :, None] * t2[:, None, :]
+            - mu_in[:, None, None] * nrm[:, None, :]
+        ) / np.sqrt(1.0 + mu_in**2)[:, None, None]
         self.off_pyr = r
         self.off_nrm = r + n * facets
         self.row_L = self.off_nrm + n
@@ -78,7 +81,7 @@ class Layout:
         self.A = A
         self.lower = np.full(m, -INF)
         self.upper = np.full(m, INF)
-        self.upper[self.off_pyr:self.off_nrm] = 0.0
+        self.upper[self.off_pyr : self.off_nrm] = 0.0
         self.eq = np.zeros(m, dtype=bool)
         self.eq[:r] = True
         self.H = np.eye(nx)
@@ -107,8 +110,8 @@ class Layout:
         self.wrench_ok = self.wrench_residual <= 1e-9 * max(1.0, (wf * wf + wm * wm) ** 0.5)
         # |w_f| + |w_m| / R: the wrench's share of the scale of equilibrium residuals
         self.wrench_scale = wf + wm / self.reach
-        self.lower[self.off_nrm:self.row_L] = grasp.f_min
-        self.upper[self.off_nrm:self.row_L] = np.minimum(grasp.f_max, INF)
+        self.lower[self.off_nrm : self.row_L] = grasp.f_min
+        self.upper[self.off_nrm : self.row_L] = np.minimum(grasp.f_max, INF)
 
     def objective(self, f_ref: FloatArray | None) -> FloatArray:
         """Linear term q = −f_ref of ½|f − f_ref|² (zero for the minimum-norm forces)."""
@@ -123,7 +126,7 @@ class Layout:
         """Switch the L row and the cuts on (target ``margin``) or off (``None``)."""
         self._margin = margin
         if margin is None or self._L_norm == 0.0:
-            self.lower[self.row_L:] = -INF
+            self.lower[self.row_L :] = -INF
             return
         self.lower[self.row_L] = self._L_coeff * margin / self._L_norm
         k = self.n_cuts
@@ -157,15 +160,15 @@ class Layout:
     def adopt_cuts(self, old: Layout) -> None:
         """Take over the cuts of a layout with the same points (they are still valid)."""
         k = min(old.n_cuts, self.capacity)
-        self.A[self.off_cut:self.off_cut + k] = old.A[old.off_cut:old.off_cut + k]
+        self.A[self.off_cut : self.off_cut + k] = old.A[old.off_cut : old.off_cut + k]
         self.cut_norm[:k] = old.cut_norm[:k]
         self.cut_aim[:k] = old.cut_aim[:k]
         self.n_cuts, self._next = k, old._next % max(self.capacity, 1)
 
     def clear_cuts(self) -> None:
         """Drop every cut (rows zeroed and switched off)."""
-        self.A[self.off_cut:] = 0.0
-        self.lower[self.off_cut:] = -INF
+        self.A[self.off_cut :] = 0.0
+        self.lower[self.off_cut :] = -INF
         self.n_cuts = 0
         self._next = 0
 
@@ -180,14 +183,21 @@ def reference_forces(reference: Any, grasp: Grasp) -> FloatArray | None:
     if reference is None:
         return None
     n = grasp.n
-    arr = np.asarray(reference, dtype=np.float64) if not isinstance(reference, np.ndarray) \
+    arr = (
+        np.asarray(reference, dtype=np.float64)
+        if not isinstance(reference, np.ndarray)
         else reference
+    )
     if arr.ndim <= 1:
         grip = as_per_contact("reference", reference, n, minimum=0.0)
         return (grip[:, None] * grasp.normals).ravel()
     f = as_float_array("reference", reference)
     if f.shape != (n, 3):
-        raise GraspError(f"reference: expected a grip (scalar or ({n},)) or forces ({n}, 3), got "
-                         f"shape {f.shape}", argument="reference",
-                         expected=f"scalar, ({n},) or ({n}, 3)", received=f"shape {f.shape}")
+        raise GraspError(
+            f"reference: expected a grip (scalar or ({n},)) or forces ({n}, 3), got "
+            f"shape {f.shape}",
+            argument="reference",
+            expected=f"scalar, ({n},) or ({n}, 3)",
+            received=f"shape {f.shape}",
+        )
     return f.ravel()

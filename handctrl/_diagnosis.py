@@ -39,16 +39,18 @@ class Diagnosis:
     required_f_max: float | None = None
 
 
-def _solve(layout: Layout, H: FloatArray, q: FloatArray, rows: slice | None = None
-           ) -> tuple[int, FloatArray]:
+def _solve(
+    layout: Layout, H: FloatArray, q: FloatArray, rows: slice | None = None
+) -> tuple[int, FloatArray]:
     import daqp
 
     A, lo, up, eq = layout.A, layout.lower, layout.upper, layout.eq
     if rows is not None:
         A, lo, up, eq = A[rows], lo[rows], up[rows], eq[rows]
     sense = np.where(eq, 5, 0).astype(np.int32)
-    x, _, flag, _ = daqp.solve(H, q, A, np.clip(up, -_INF, _INF), np.clip(lo, -_INF, _INF), sense,
-                               primal_tol=1e-10)
+    x, _, flag, _ = daqp.solve(
+        H, q, A, np.clip(up, -_INF, _INF), np.clip(lo, -_INF, _INF), sense, primal_tol=1e-10
+    )
     return int(flag), np.asarray(x)
 
 
@@ -90,12 +92,17 @@ def _least_violating(grasp: Grasp, facets: int) -> tuple[FloatArray, FloatArray]
 def diagnose(grasp: Grasp, facets: int) -> Diagnosis:
     """Explain an infeasible grasp (see the module docstring)."""
     forces, residual = _least_violating(grasp, facets)
-    miss = (f"the closest admissible forces miss equilibrium by {np.linalg.norm(residual[:3]):.3g} N"
-            f" and {np.linalg.norm(residual[3:]):.3g} N·m")
+    miss = (
+        f"the closest admissible forces miss equilibrium by {np.linalg.norm(residual[:3]):.3g} N"
+        f" and {np.linalg.norm(residual[3:]):.3g} N·m"
+    )
     if not Layout(grasp, facets, planar=False, capacity=0).wrench_ok:
-        return Diagnosis(("wrench",), "infeasible: these contacts cannot exert the required wrench "
-                         "at all (e.g. a moment about the line through collinear contacts); " + miss,
-                         forces)
+        return Diagnosis(
+            ("wrench",),
+            "infeasible: these contacts cannot exert the required wrench "
+            "at all (e.g. a moment about the line through collinear contacts); " + miss,
+            forces,
+        )
     mu = grasp.mu
     has_fmax = bool(np.any(np.isfinite(grasp.f_max)))
     has_fmin = bool(np.any(grasp.f_min > 0.0))
@@ -109,33 +116,56 @@ def diagnose(grasp: Grasp, facets: int) -> Diagnosis:
     required_mu = required_f_max = None
     if "friction" in binding:
         lo = max(float(mu.max()), 1e-6)
-        required_mu = _bisect(lambda m: _feasible(grasp.replace(mu=np.maximum(mu, m)), facets),
-                              lo, _BIG_MU)
-        parts.append(f"friction too low: equilibrium needs μ ≥ {required_mu:.3g} at every contact "
-                     f"(have {float(mu.max()):.3g})")
+        required_mu = _bisect(
+            lambda m: _feasible(grasp.replace(mu=np.maximum(mu, m)), facets), lo, _BIG_MU
+        )
+        parts.append(
+            f"friction too low: equilibrium needs μ ≥ {required_mu:.3g} at every contact "
+            f"(have {float(mu.max()):.3g})"
+        )
     if "f_max" in binding:
         fm = grasp.f_max
         finite = np.isfinite(fm)
-        s = _bisect(lambda s: _feasible(grasp.replace(f_max=np.where(finite, fm * s, np.inf)),
-                                        facets), 1.0, 1e9)
+        s = _bisect(
+            lambda s: _feasible(grasp.replace(f_max=np.where(finite, fm * s, np.inf)), facets),
+            1.0,
+            1e9,
+        )
         required_f_max = float(np.max(fm[finite]) * s)
-        parts.append(f"f_max too small: equilibrium needs f_max ≥ {required_f_max:.3g} N "
-                     f"(have {float(np.max(fm[finite])):.3g} N)")
+        parts.append(
+            f"f_max too small: equilibrium needs f_max ≥ {required_f_max:.3g} N "
+            f"(have {float(np.max(fm[finite])):.3g} N)"
+        )
     if "f_min" in binding:
-        parts.append(f"f_min = {float(grasp.f_min.max()):.3g} N cannot be balanced: the contacts "
-                     "cannot squeeze against each other")
+        parts.append(
+            f"f_min = {float(grasp.f_min.max()):.3g} N cannot be balanced: the contacts "
+            "cannot squeeze against each other"
+        )
     if not binding:
-        all_relaxed = grasp.replace(mu=relax["friction"].mu if relax["friction"] else mu,
-                                    f_max=np.inf, f_min=0.0)
+        all_relaxed = grasp.replace(
+            mu=relax["friction"].mu if relax["friction"] else mu, f_max=np.inf, f_min=0.0
+        )
         if _feasible(all_relaxed, facets):
-            binding = tuple(k for k in ("friction", "f_max", "f_min")
-                            if k == "friction" or (k == "f_max" and has_fmax)
-                            or (k == "f_min" and has_fmin))
-            parts.append("no single limit is to blame: only relaxing " + ", ".join(binding)
-                         + " together admits equilibrium")
+            binding = tuple(
+                k
+                for k in ("friction", "f_max", "f_min")
+                if k == "friction" or (k == "f_max" and has_fmax) or (k == "f_min" and has_fmin)
+            )
+            parts.append(
+                "no single limit is to blame: only relaxing "
+                + ", ".join(binding)
+                + " together admits equilibrium"
+            )
         else:
             binding = ("wrench",)
-            parts.append("the wrench is too large or points where these contacts cannot push: "
-                         "no equilibrium exists even without friction and force limits")
-    return Diagnosis(binding, "infeasible: " + "; ".join(parts) + "; " + miss, forces,
-                     required_mu, required_f_max)
+            parts.append(
+                "the wrench is too large or points where these contacts cannot push: "
+                "no equilibrium exists even without friction and force limits"
+            )
+    return Diagnosis(
+        binding,
+        "infeasible: " + "; ".join(parts) + "; " + miss,
+        forces,
+        required_mu,
+        required_f_max,
+    )

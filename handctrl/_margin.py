@@ -21,7 +21,7 @@ import numpy as np
 from ._assembly import INF, Layout, reference_forces
 from ._diagnosis import diagnose
 from .errors import GraspError, InfeasibleGraspError, SolverError
-from .forceplan import ForcePlan
+from .forceplan import ForcePlan, PlanStatus
 
 if TYPE_CHECKING:
     from .planner import ForcePlanner
@@ -29,8 +29,9 @@ if TYPE_CHECKING:
 _EPS = 1e-6
 
 
-def solve_max_margin(planner: ForcePlanner, *, t0: float, reference: Any,
-                     strict: bool) -> ForcePlan:
+def solve_max_margin(
+    planner: ForcePlanner, *, t0: float, reference: Any, strict: bool
+) -> ForcePlan:
     """Solve the max-margin problem for the planner's current grasp (fresh QP per call)."""
     from .planner import _make_plan, _sym_stiffness
     from .qp import make_backend
@@ -39,9 +40,13 @@ def solve_max_margin(planner: ForcePlanner, *, t0: float, reference: Any,
     g = planner.grasp
     finite = np.isfinite(g.f_max)
     if not np.all(finite):
-        raise GraspError("f_max: objective='margin' needs a finite f_max at every contact "
-                         "(otherwise the margin grows without bound)", argument="f_max",
-                         expected="finite values", received="inf")
+        raise GraspError(
+            "f_max: objective='margin' needs a finite f_max at every contact "
+            "(otherwise the margin grows without bound)",
+            argument="f_max",
+            expected="finite values",
+            received="inf",
+        )
     base = Layout(g, planner.facets, planner.planar, capacity=0)
     n = g.n
     nx = 3 * n + 1
@@ -58,8 +63,9 @@ def solve_max_margin(planner: ForcePlanner, *, t0: float, reference: Any,
     p = g.points
     F = float(np.max(g.f_max))
     R = max(float(np.linalg.norm(p, axis=1).max()), 1e-12)
-    trace_row = np.concatenate([p.ravel() * (1.0 if planner.planar else 2.0),
-                                [-1.0 if planner.planar else -3.0]])
+    trace_row = np.concatenate(
+        [p.ravel() * (1.0 if planner.planar else 2.0), [-1.0 if planner.planar else -3.0]]
+    )
     A[rows] = trace_row / np.linalg.norm(trace_row)
     lower[rows] = 0.0
     # Solve in scaled variables z = x / D, D = (F, ..., F, R F): all of order one.
@@ -109,31 +115,62 @@ def solve_max_margin(planner: ForcePlanner, *, t0: float, reference: Any,
     if status_qp == "failed":
         raise SolverError(f"{planner.solver} failed on the max-margin QP")
     binding: tuple[str, ...] = ()
+    status: PlanStatus
     if status_qp == "infeasible" or x is None:
         d = diagnose(g, planner.facets)
-        forces, status, message, binding = d.forces.reshape(n, 3), "infeasible", d.message, \
-            d.binding
+        forces, status, message, binding = (
+            d.forces.reshape(n, 3),
+            "infeasible",
+            d.message,
+            d.binding,
+        )
         report = single_report(p, forces, planar=planner.planar, tol=planner.tol)
     else:
         forces = x[:-1].reshape(n, 3).copy()
         if known is not None and known[0] is x:
-            report = single_report(p, forces, planar=planner.planar, tol=planner.tol,
-                                   M=known[1], eig=known[2], scale=known[3])
+            report = single_report(
+                p,
+                forces,
+                planar=planner.planar,
+                tol=planner.tol,
+                M=known[1],
+                eig=known[2],
+                scale=known[3],
+            )
         else:
             report = single_report(p, forces, planar=planner.planar, tol=planner.tol)
         if report.stable:
-            status, message = "stable", (f"most stable admissible forces: λ_min(sym K) = "
-                                         f"{report.margin:.4g} N·m/rad")
+            status, message = (
+                "stable",
+                (f"most stable admissible forces: λ_min(sym K) = {report.margin:.4g} N·m/rad"),
+            )
         else:
-            status, message = "unstable", (
-                f"no stable force distribution exists inside the friction cones and bounds: the "
-                f"best reachable λ_min is {report.margin:.4g} N·m/rad — stabilise with finger "
-                f"stiffness (handctrl.gain_bounds)")
+            status, message = (
+                "unstable",
+                (
+                    f"no stable force distribution exists inside the friction cones and bounds: the "
+                    f"best reachable λ_min is {report.margin:.4g} N·m/rad — stabilise with finger "
+                    f"stiffness (handctrl.gain_bounds)"
+                ),
+            )
         if not converged:
             message += f" (cut loop stopped after {cap} cuts)"
-    plan = _make_plan(g, base, forces, status, message, report, iterations, cuts,
-                      time.perf_counter() - t0, planner.solver, 0.0, binding, converged,
-                      planner.planar)
+    plan = _make_plan(
+        g,
+        base,
+        forces,
+        status,
+        message,
+        report,
+        iterations,
+        cuts,
+        time.perf_counter() - t0,
+        planner.solver,
+        0.0,
+        binding,
+        converged,
+        planner.planar,
+    )
     if strict and status == "infeasible":
         raise InfeasibleGraspError(message, problem=g, plan=plan, binding=binding)
     return plan

@@ -49,9 +49,16 @@ def _rotations(theta: float, planar: bool) -> FloatArray:
     return np.asarray(mats)
 
 
-def matrix_contact_limits(forces: FloatArray, points: FloatArray, normals: FloatArray,
-                          mu: FloatArray, W: FloatArray, disturbance: float, rotation: float,
-                          planar: bool) -> tuple[FloatArray, FloatArray]:
+def matrix_contact_limits(
+    forces: FloatArray,
+    points: FloatArray,
+    normals: FloatArray,
+    mu: FloatArray,
+    W: FloatArray,
+    disturbance: float,
+    rotation: float,
+    planar: bool,
+) -> tuple[FloatArray, FloatArray]:
     """Per-contact intervals [lower, upper] (n,), (n,) of contact-stable gains [N/m].
 
     Each sample gives an affine condition base + k·slope >= 0; their intersection over the

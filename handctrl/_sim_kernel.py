@@ -221,8 +221,13 @@ def make_rhs_matrix(
     wm: list[float],
 ) -> Rhs:
     """The accelerations for per-contact stiffness and damping matrices (world frame), by a loop."""
-    contacts = [
-        (*fi, *pi, *ai, *(x for row in Ki for x in row), *(x for row in Di for x in row))
+    contacts = [  # f_i + K_i a_i (constant), ρ_i (body), K_i, D_i (row-major)
+        (
+            *(np.asarray(fi) + np.asarray(Ki) @ np.asarray(ai)).tolist(),
+            *pi,
+            *(x for row in Ki for x in row),
+            *(x for row in Di for x in row),
+        )
         for fi, pi, ai, Ki, Di in zip(f, rho, anchors, K, D, strict=True)
     ]
     e0, e1, e2 = Fext
@@ -253,46 +258,24 @@ def make_rhs_matrix(
     ) -> tuple[float, float, float, float, float, float]:
         Fx, Fy, Fz = e0, e1, e2
         Tx, Ty, Tz = mx, my, mz
+        ox = r0 * wx + r1 * wy + r2 * wz  # world angular velocity R w
+        oy = r3 * wx + r4 * wy + r5 * wz
+        oz = r6 * wx + r7 * wy + r8 * wz
         for (
-            f0,
-            f1,
-            f2,
-            q0,
-            q1,
-            q2,
-            a0,
-            a1,
-            a2,
-            k00,
-            k01,
-            k02,
-            k10,
-            k11,
-            k12,
-            k20,
-            k21,
-            k22,
-            c00,
-            c01,
-            c02,
-            c10,
-            c11,
-            c12,
-            c20,
-            c21,
-            c22,
-        ) in contacts:
+            b0, b1, b2, q0, q1, q2,
+            k00, k01, k02, k10, k11, k12, k20, k21, k22,
+            c00, c01, c02, c10, c11, c12, c20, c21, c22,
+        ) in contacts:  # fmt: skip
             lx = r0 * q0 + r1 * q1 + r2 * q2  # R ρ_i (lever arm, world)
             ly = r3 * q0 + r4 * q1 + r5 * q2
             lz = r6 * q0 + r7 * q1 + r8 * q2
-            dx, dy, dz = px + lx - a0, py + ly - a1, pz + lz - a2
-            ox, oy, oz = wy * q2 - wz * q1, wz * q0 - wx * q2, wx * q1 - wy * q0
-            sx = vx + r0 * ox + r1 * oy + r2 * oz
-            sy = vy + r3 * ox + r4 * oy + r5 * oz
-            sz = vz + r6 * ox + r7 * oy + r8 * oz
-            gx = f0 - (k00 * dx + k01 * dy + k02 * dz) - (c00 * sx + c01 * sy + c02 * sz)
-            gy = f1 - (k10 * dx + k11 * dy + k12 * dz) - (c10 * sx + c11 * sy + c12 * sz)
-            gz = f2 - (k20 * dx + k21 * dy + k22 * dz) - (c20 * sx + c21 * sy + c22 * sz)
+            dx, dy, dz = px + lx, py + ly, pz + lz  # x_i (the anchor is folded into b)
+            sx = vx + oy * lz - oz * ly  # ẋ_i = v + ω × Rρ_i
+            sy = vy + oz * lx - ox * lz
+            sz = vz + ox * ly - oy * lx
+            gx = b0 - (k00 * dx + k01 * dy + k02 * dz) - (c00 * sx + c01 * sy + c02 * sz)
+            gy = b1 - (k10 * dx + k11 * dy + k12 * dz) - (c10 * sx + c11 * sy + c12 * sz)
+            gz = b2 - (k20 * dx + k21 * dy + k22 * dz) - (c20 * sx + c21 * sy + c22 * sz)
             Fx += gx
             Fy += gy
             Fz += gz
@@ -335,6 +318,32 @@ def _qexp_mul(
     )
 
 
+def _qexp_mat(
+    qw: float, qx: float, qy: float, qz: float, sx: float, sy: float, sz: float
+) -> tuple[float, ...]:
+    """The rotation matrix (row-major) of q ⊗ exp(σ/2): the stage rotations, in one call."""
+    t2 = sx * sx + sy * sy + sz * sz
+    if t2 < 1e-10:
+        c = 1.0 - t2 / 8.0
+        s = 0.5 - t2 / 48.0
+    else:
+        t = sqrt(t2)
+        c = cos(0.5 * t)
+        s = sin(0.5 * t) / t
+    ex, ey, ez = s * sx, s * sy, s * sz
+    w = qw * c - qx * ex - qy * ey - qz * ez
+    x = qw * ex + qx * c + qy * ez - qz * ey
+    y = qw * ey - qx * ez + qy * c + qz * ex
+    z = qw * ez + qx * ey - qy * ex + qz * c
+    x2, y2, z2 = x + x, y + y, z + z
+    xx, yy, zz = x * x2, y * y2, z * z2
+    xy, xz, yz = x * y2, x * z2, y * z2
+    wx, wy, wz = w * x2, w * y2, w * z2
+    return (1.0 - (yy + zz), xy - wz, xz + wy,
+            xy + wz, 1.0 - (xx + zz), yz - wx,
+            xz - wy, yz + wx, 1.0 - (xx + yy))  # fmt: skip
+
+
 def _qmat(qw: float, qx: float, qy: float, qz: float) -> tuple[float, ...]:
     """The rotation matrix (row-major) of a unit quaternion."""
     x2, y2, z2 = qx + qx, qy + qy, qz + qz
@@ -365,14 +374,14 @@ def integrate(rhs: Rhs, state: list[float], h: float, steps: int, out: list[floa
     (px, py, pz, qw, qx, qy, qz, vx, vy, vz, wx, wy, wz) = state
     hh, h6 = 0.5 * h, h / 6.0
     append = out.extend
-    qexp, qmat = _qexp_mul, _qmat
+    qexp, qmat, qexp_mat = _qexp_mul, _qmat, _qexp_mat
     R = qmat(qw, qx, qy, qz)
     for _ in range(steps):
         # stage 1 (σ = 0)
         a1x, a1y, a1z, b1x, b1y, b1z = rhs(px, py, pz, *R, vx, vy, vz, wx, wy, wz)
         # stage 2: σ = h/2 · w
         sx, sy, sz = hh * wx, hh * wy, hh * wz
-        R = qmat(*qexp(qw, qx, qy, qz, sx, sy, sz))
+        R = qexp_mat(qw, qx, qy, qz, sx, sy, sz)
         v2x, v2y, v2z = vx + hh * a1x, vy + hh * a1y, vz + hh * a1z
         w2x, w2y, w2z = wx + hh * b1x, wy + hh * b1y, wz + hh * b1z
         a2x, a2y, a2z, b2x, b2y, b2z = rhs(
@@ -384,7 +393,7 @@ def integrate(rhs: Rhs, state: list[float], h: float, steps: int, out: list[floa
         k2z = w2z + 0.5 * cz + (sx * cy - sy * cx) / 12.0
         # stage 3: σ = h/2 · k2
         sx, sy, sz = hh * k2x, hh * k2y, hh * k2z
-        R = qmat(*qexp(qw, qx, qy, qz, sx, sy, sz))
+        R = qexp_mat(qw, qx, qy, qz, sx, sy, sz)
         v3x, v3y, v3z = vx + hh * a2x, vy + hh * a2y, vz + hh * a2z
         w3x, w3y, w3z = wx + hh * b2x, wy + hh * b2y, wz + hh * b2z
         a3x, a3y, a3z, b3x, b3y, b3z = rhs(
@@ -396,7 +405,7 @@ def integrate(rhs: Rhs, state: list[float], h: float, steps: int, out: list[floa
         k3z = w3z + 0.5 * cz + (sx * cy - sy * cx) / 12.0
         # stage 4: σ = h · k3
         sx, sy, sz = h * k3x, h * k3y, h * k3z
-        R = qmat(*qexp(qw, qx, qy, qz, sx, sy, sz))
+        R = qexp_mat(qw, qx, qy, qz, sx, sy, sz)
         v4x, v4y, v4z = vx + h * a3x, vy + h * a3y, vz + h * a3z
         w4x, w4y, w4z = wx + h * b3x, wy + h * b3y, wz + h * b3z
         a4x, a4y, a4z, b4x, b4y, b4z = rhs(

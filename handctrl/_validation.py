@@ -33,18 +33,24 @@ def as_float_array(name: str, value: Any, *, ndim: int | None = None) -> FloatAr
     except (TypeError, ValueError) as exc:
         raise GraspError(
             f"{name}: expected an array of numbers, got {_describe(value)} ({exc})",
-            argument=name, expected="array of numbers", received=_describe(value),
+            argument=name,
+            expected="array of numbers",
+            received=_describe(value),
         ) from None
     if ndim is not None and arr.ndim != ndim:
         raise GraspError(
             f"{name}: expected a {ndim}-D array, got shape {arr.shape}",
-            argument=name, expected=f"{ndim}-D array", received=f"shape {arr.shape}",
+            argument=name,
+            expected=f"{ndim}-D array",
+            received=f"shape {arr.shape}",
         )
     if not np.all(np.isfinite(arr)):
         bad = np.argwhere(~np.isfinite(arr))[0]
         raise GraspError(
             f"{name}: expected finite values, found {arr[tuple(bad)]} at index {tuple(int(i) for i in bad)}",
-            argument=name, expected="finite values", received="NaN or inf",
+            argument=name,
+            expected="finite values",
+            received="NaN or inf",
         )
     return arr
 
@@ -57,7 +63,9 @@ def as_vectors(name: str, value: Any, *, batch: bool = False, min_rows: int = 1)
         expected = "(B, n, 3)" if batch else "(n, 3)"
         raise GraspError(
             f"{name}: expected shape {expected} with n >= {min_rows}, got shape {arr.shape}",
-            argument=name, expected=expected, received=f"shape {arr.shape}",
+            argument=name,
+            expected=expected,
+            received=f"shape {arr.shape}",
         )
     return arr
 
@@ -68,7 +76,9 @@ def as_vector3(name: str, value: Any) -> FloatArray:
     if arr.shape != (3,):
         raise GraspError(
             f"{name}: expected shape (3,), got shape {arr.shape}",
-            argument=name, expected="(3,)", received=f"shape {arr.shape}",
+            argument=name,
+            expected="(3,)",
+            received=f"shape {arr.shape}",
         )
     return arr
 
@@ -78,7 +88,9 @@ def same_shape(name_a: str, a: FloatArray, name_b: str, b: FloatArray) -> None:
     if a.shape != b.shape:
         raise GraspError(
             f"{name_b}: expected the shape of {name_a} {a.shape}, got shape {b.shape}",
-            argument=name_b, expected=f"shape {a.shape}", received=f"shape {b.shape}",
+            argument=name_b,
+            expected=f"shape {a.shape}",
+            received=f"shape {b.shape}",
         )
 
 
@@ -91,33 +103,48 @@ def as_unit_vectors(name: str, value: Any, *, tol: float = UNIT_TOL) -> FloatArr
         i = int(bad[0])
         raise GraspError(
             f"{name}: expected unit vectors (| |n| - 1 | <= {tol:g}), row {i} has norm {norms[i]:.6g}",
-            argument=name, expected="unit vectors", received=f"norm {norms[i]:.6g} at row {i}",
+            argument=name,
+            expected="unit vectors",
+            received=f"norm {norms[i]:.6g} at row {i}",
         )
     return arr
 
 
-def as_per_contact(name: str, value: Any, n: int, *, minimum: float | None = 0.0,
-                   strict: bool = False, allow_inf: bool = False) -> FloatArray:
+def as_per_contact(
+    name: str,
+    value: Any,
+    n: int,
+    *,
+    minimum: float | None = 0.0,
+    strict: bool = False,
+    allow_inf: bool = False,
+) -> FloatArray:
     """A scalar or ``(n,)`` array broadcast to ``(n,)``; values ``>= minimum`` (``>`` if strict)."""
     try:
         arr = np.asarray(value, dtype=np.float64)
     except (TypeError, ValueError):
         raise GraspError(
             f"{name}: expected a number or {n} numbers, got {_describe(value)}",
-            argument=name, expected=f"scalar or ({n},)", received=_describe(value),
+            argument=name,
+            expected=f"scalar or ({n},)",
+            received=_describe(value),
         ) from None
     if arr.ndim == 0:
         arr = np.full(n, float(arr))
     if arr.shape != (n,):
         raise GraspError(
             f"{name}: expected a scalar or shape ({n},), got shape {arr.shape}",
-            argument=name, expected=f"scalar or ({n},)", received=f"shape {arr.shape}",
+            argument=name,
+            expected=f"scalar or ({n},)",
+            received=f"shape {arr.shape}",
         )
     finite = np.isfinite(arr) | (allow_inf & (arr == np.inf))
     if not np.all(finite):
         raise GraspError(
             f"{name}: expected finite values, got {arr[~finite][0]}",
-            argument=name, expected="finite values", received="NaN or inf",
+            argument=name,
+            expected="finite values",
+            received="NaN or inf",
         )
     if minimum is not None:
         bad = arr <= minimum if strict else arr < minimum
@@ -125,26 +152,44 @@ def as_per_contact(name: str, value: Any, n: int, *, minimum: float | None = 0.0
             op = ">" if strict else ">="
             raise GraspError(
                 f"{name}: expected values {op} {minimum:g}, got {arr[bad][0]:g}",
-                argument=name, expected=f"{op} {minimum:g}", received=f"{arr[bad][0]:g}",
+                argument=name,
+                expected=f"{op} {minimum:g}",
+                received=f"{arr[bad][0]:g}",
             )
     return arr
 
 
-def as_scalar(name: str, value: Any, *, minimum: float | None = None, strict: bool = False,
-              allow_inf: bool = False) -> float:
+def as_scalar(
+    name: str,
+    value: Any,
+    *,
+    minimum: float | None = None,
+    strict: bool = False,
+    allow_inf: bool = False,
+) -> float:
     """A finite real number (``>= minimum``, or ``>`` if strict)."""
     try:
         x = float(value)
     except (TypeError, ValueError):
         raise GraspError(
             f"{name}: expected a number, got {_describe(value)}",
-            argument=name, expected="a number", received=_describe(value),
+            argument=name,
+            expected="a number",
+            received=_describe(value),
         ) from None
     if not (np.isfinite(x) or (allow_inf and x == np.inf)):
-        raise GraspError(f"{name}: expected a finite number, got {x}", argument=name,
-                         expected="finite number", received=str(x))
+        raise GraspError(
+            f"{name}: expected a finite number, got {x}",
+            argument=name,
+            expected="finite number",
+            received=str(x),
+        )
     if minimum is not None and (x <= minimum if strict else x < minimum):
         op = ">" if strict else ">="
-        raise GraspError(f"{name}: expected a number {op} {minimum:g}, got {x:g}",
-                         argument=name, expected=f"{op} {minimum:g}", received=f"{x:g}")
+        raise GraspError(
+            f"{name}: expected a number {op} {minimum:g}, got {x:g}",
+            argument=name,
+            expected=f"{op} {minimum:g}",
+            received=f"{x:g}",
+        )
     return x

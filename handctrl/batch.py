@@ -42,9 +42,14 @@ def _cpu_count() -> int:
         return os.cpu_count() or 1
 
 
-def plan_many(grasps: Iterable[Grasp], *, workers: int | None = None,
-              progress: bool | None = None, chunksize: int | None = None,
-              **options: Any) -> list[ForcePlan]:
+def plan_many(
+    grasps: Iterable[Grasp],
+    *,
+    workers: int | None = None,
+    progress: bool | None = None,
+    chunksize: int | None = None,
+    **options: Any,
+) -> list[ForcePlan]:
     r"""Plan the forces of many grasps; the plans come back in the order of ``grasps``.
 
     Parameters
@@ -70,19 +75,26 @@ def plan_many(grasps: Iterable[Grasp], *, workers: int | None = None,
     items = list(grasps)
     for i, g in enumerate(items):
         if not isinstance(g, Grasp):
-            raise GraspError(f"grasps: item {i} is a {type(g).__name__}, expected a Grasp",
-                             argument="grasps", expected="Grasp objects",
-                             received=type(g).__name__)
+            raise GraspError(
+                f"grasps: item {i} is a {type(g).__name__}, expected a Grasp",
+                argument="grasps",
+                expected="Grasp objects",
+                received=type(g).__name__,
+            )
     if workers is None:
         workers = _cpu_count()
     if not isinstance(workers, int) or workers < 1:
-        raise GraspError(f"workers: expected an integer >= 1, got {workers!r}", argument="workers",
-                         expected="integer >= 1", received=repr(workers))
+        raise GraspError(
+            f"workers: expected an integer >= 1, got {workers!r}",
+            argument="workers",
+            expected="integer >= 1",
+            received=repr(workers),
+        )
     if progress is None:
         progress = len(items) >= PROGRESS_MIN and sys.stderr.isatty()
     workers = min(workers, max(len(items), 1))
     size = chunksize or max(1, -(-len(items) // (8 * workers)))
-    chunks = [items[i:i + size] for i in range(0, len(items), size)]
+    chunks = [items[i : i + size] for i in range(0, len(items), size)]
     bar = None
     if progress:
         from tqdm import tqdm

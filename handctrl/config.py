@@ -94,25 +94,24 @@ Flag = Annotated[bool, Strict()]
 Vec3 = Annotated[list[Number], Field(min_length=3, max_length=3)]
 Vec4 = Annotated[list[Number], Field(min_length=4, max_length=4)]
 Rows = Annotated[list[Vec3], Field(min_length=1)]
+_Path = tuple[str | int, ...]  # a key path in the file, e.g. ("contacts", "points", 1)
 
 
 def _is_list(value: Any) -> str:
     return "~list" if isinstance(value, (list, tuple)) else "~number"
 
 
-def _number_or_list(item: Any) -> Any:
-    """A number, or one number per contact (a non-empty list)."""
-    return Annotated[
-        Union[
-            Annotated[item, Tag("~number")],
-            Annotated[list[item], Field(min_length=1), Tag("~list")],
-        ],
-        Discriminator(_is_list),
-    ]
-
-
-PerContactNonNegative = _number_or_list(NonNegative)
-PerContactPositive = _number_or_list(Positive)
+# a number, or one number per contact (a non-empty list)
+PerContactNonNegative = Annotated[
+    Annotated[NonNegative, Tag("~number")]
+    | Annotated[list[NonNegative], Field(min_length=1), Tag("~list")],
+    Discriminator(_is_list),
+]
+PerContactPositive = Annotated[
+    Annotated[Positive, Tag("~number")]
+    | Annotated[list[Positive], Field(min_length=1), Tag("~list")],
+    Discriminator(_is_list),
+]
 
 
 class _Model(BaseModel):
@@ -162,8 +161,13 @@ class Pose(_Model):
             )
         r, p, yaw = self.rpy if self.rpy is not None else (0.0, 0.0, 0.0)
         cr, sr, cp, sp, cy, sy = (
-            math.cos(r), math.sin(r), math.cos(p), math.sin(p), math.cos(yaw), math.sin(yaw)
-        )  # fmt: skip
+            math.cos(r),
+            math.sin(r),
+            math.cos(p),
+            math.sin(p),
+            math.cos(yaw),
+            math.sin(yaw),
+        )
         Rz = np.array([[cy, -sy, 0.0], [sy, cy, 0.0], [0.0, 0.0, 1.0]])
         Ry = np.array([[cp, 0.0, sp], [0.0, 1.0, 0.0], [-sp, 0.0, cp]])
         Rx = np.array([[1.0, 0.0, 0.0], [0.0, cr, -sr], [0.0, sr, cr]])
@@ -222,8 +226,12 @@ class SuperEllipseObject(_Object):
     thickness: Positive | None = Field(None, description="plate thickness [m] (default a/10)")
 
 
-_OBJECTS = {"sphere": SphereObject, "box": BoxObject, "cylinder": CylinderObject,
-            "superellipse": SuperEllipseObject}  # fmt: skip
+_OBJECTS: dict[str, type[_Object]] = {
+    "sphere": SphereObject,
+    "box": BoxObject,
+    "cylinder": CylinderObject,
+    "superellipse": SuperEllipseObject,
+}
 
 
 def _object_tag(value: Any) -> str | None:
@@ -235,12 +243,10 @@ def _object_tag(value: Any) -> str | None:
 
 
 ObjectConfig = Annotated[
-    Union[
-        Annotated[SphereObject, Tag("~sphere")],
-        Annotated[BoxObject, Tag("~box")],
-        Annotated[CylinderObject, Tag("~cylinder")],
-        Annotated[SuperEllipseObject, Tag("~superellipse")],
-    ],
+    Annotated[SphereObject, Tag("~sphere")]
+    | Annotated[BoxObject, Tag("~box")]
+    | Annotated[CylinderObject, Tag("~cylinder")]
+    | Annotated[SuperEllipseObject, Tag("~superellipse")],
     Discriminator(_object_tag),
 ]
 
@@ -290,7 +296,8 @@ class SuperellipseContacts(_Model):
     fn: Number | None = Field(None, description="normal force f_n of eq. 52 [N]")
     ft: Number | None = Field(None, description="tangential force f_t of eq. 52 [N]")
     forces: Literal["given", "planned"] | None = Field(
-        None, description="'given' (analyse f_n n_i + f_t τ_i) or 'planned' (default: given "
+        None,
+        description="'given' (analyse f_n n_i + f_t τ_i) or 'planned' (default: given "
         "when fn or ft is set)",
     )
 
@@ -306,26 +313,32 @@ def _contacts_tag(value: Any) -> str | None:
     if isinstance(value, str):
         return "~default" if value == "default" else "~unknown"
     if isinstance(value, BaseModel):
-        return {DirectionContacts: "~directions", ExplicitContacts: "~explicit",
-                SuperellipseContacts: "~superellipse"}.get(type(value))  # fmt: skip
+        return {
+            DirectionContacts: "~directions",
+            ExplicitContacts: "~explicit",
+            SuperellipseContacts: "~placement",
+        }.get(type(value))
     if not isinstance(value, Mapping):
         return None
-    kinds = [k for k, keys in (("~superellipse", ("placement", "psi")),
-                               ("~directions", ("directions",)),
-                               ("~explicit", ("points", "normals")))
-             if any(key in value for key in keys)]  # fmt: skip
+    kinds = [
+        k
+        for k, keys in (
+            ("~placement", ("placement", "psi")),
+            ("~directions", ("directions",)),
+            ("~explicit", ("points", "normals")),
+        )
+        if any(key in value for key in keys)
+    ]
     if len(kinds) > 1:
         return "~several"
     return kinds[0] if kinds else None
 
 
 ContactsConfig = Annotated[
-    Union[
-        Annotated[Literal["default"], Tag("~default")],
-        Annotated[DirectionContacts, Tag("~directions")],
-        Annotated[ExplicitContacts, Tag("~explicit")],
-        Annotated[SuperellipseContacts, Tag("~superellipse")],
-    ],
+    Annotated[Literal["default"], Tag("~default")]
+    | Annotated[DirectionContacts, Tag("~directions")]
+    | Annotated[ExplicitContacts, Tag("~explicit")]
+    | Annotated[SuperellipseContacts, Tag("~placement")],
     Discriminator(_contacts_tag),
 ]
 _CONTACT_FORMS = (
@@ -405,6 +418,7 @@ class ScenarioConfig(_Model):
     controller: ControllerConfig | None = Field(None, description="the demo run (hands only)")
 
     _source: str | None = PrivateAttr(None)
+    _lines: Mapping[_Path, int] = PrivateAttr(default_factory=dict)
 
     @field_validator("hand")
     @classmethod
@@ -426,6 +440,15 @@ class ScenarioConfig(_Model):
         if self.name:
             return self.name
         return Path(self._source).stem if self._source else "scenario"
+
+    def error(self, field: str, message: str) -> ConfigError:
+        """A ConfigError about ``field`` (e.g. ``"contacts.points[1]"``) of this scenario: it
+        names the file and, when known, the line of the field (or of its nearest parent)."""
+        path = tuple(
+            int(part[1:-1]) if part.startswith("[") else part
+            for part in re.findall(r"\[\d+\]|[^.\[\]]+", field)
+        )
+        return ConfigError(message + _line_of(path, self._lines), file=self._source, field=field)
 
 
 # -- where the scenarios live ------------------------------------------------------------------
@@ -489,11 +512,10 @@ _Loader.add_implicit_resolver(
     list("-+0123456789."),
 )
 
-_Path = tuple[str | int, ...]
 
-
-def _lines(node: yaml.Node, file: str, path: _Path = (), out: dict[_Path, int] | None = None
-           ) -> dict[_Path, int]:  # fmt: skip
+def _lines(
+    node: yaml.Node, file: str, path: _Path = (), out: dict[_Path, int] | None = None
+) -> dict[_Path, int]:
     """Line (1-based) of every key and list item; a key given twice raises a ConfigError."""
     out = {} if out is None else out
     if isinstance(node, yaml.MappingNode):
@@ -503,8 +525,9 @@ def _lines(node: yaml.Node, file: str, path: _Path = (), out: dict[_Path, int] |
             if k in seen:
                 raise ConfigError(
                     f"key {k!r} is given twice (line {key.start_mark.line + 1})",
-                    file=file, field=_dotted((*path, k)),
-                )  # fmt: skip
+                    file=file,
+                    field=_dotted((*path, k)),
+                )
             seen.add(k)
             out[(*path, k)] = key.start_mark.line + 1
             _lines(value, file, (*path, k), out)
@@ -523,15 +546,22 @@ def _dotted(path: typing.Sequence[str | int]) -> str:
 
 
 # -- error messages ----------------------------------------------------------------------------
+#: The model of each tag of the tagged unions (object shapes, contact forms).
+_VARIANTS: dict[str, type[BaseModel]] = {
+    **{f"~{name}": cls for name, cls in _OBJECTS.items()},
+    "~directions": DirectionContacts,
+    "~explicit": ExplicitContacts,
+    "~placement": SuperellipseContacts,
+}
+
+
 def _field_info(raw_loc: typing.Sequence[Any]) -> tuple[type[BaseModel] | None, Any]:
     """The model holding the last element of ``raw_loc`` and that field's FieldInfo."""
     cls: type[BaseModel] | None = ScenarioConfig
     info = None
     for part in raw_loc:
         if isinstance(part, str) and part.startswith("~"):
-            cls = _OBJECTS.get(part[1:]) or {"~directions": DirectionContacts,
-                                             "~explicit": ExplicitContacts,
-                                             "~superellipse": SuperellipseContacts}.get(part, cls)  # fmt: skip
+            cls = _VARIANTS.get(part, cls)
             continue
         if cls is None or not isinstance(part, str) or part not in cls.model_fields:
             return (cls if isinstance(part, str) else None), None
@@ -566,8 +596,9 @@ def _describe(error: Any) -> tuple[str, str]:
                 return _dotted(loc), f"expected a mapping with a shape, got {_short(got)}"
             return _dotted([*loc, "shape"]), (
                 f"expected one of {', '.join(_OBJECTS)}, got {_short(shape)}"
-                if shape is not None else f"missing; expected one of {', '.join(_OBJECTS)}"
-            )  # fmt: skip
+                if shape is not None
+                else f"missing; expected one of {', '.join(_OBJECTS)}"
+            )
         if error.get("ctx", {}).get("tag") == "~several":
             return _dotted(loc), f"give exactly one of {_CONTACT_FORMS}; got keys {list(got)}"
         return _dotted(loc), f"expected {_CONTACT_FORMS}; got {_short(got)}"
@@ -580,23 +611,43 @@ def _describe(error: Any) -> tuple[str, str]:
     if kind == "missing":
         return field, f"required field is missing{expected}"
     message = str(error["msg"]).removeprefix("Value error, ")
-    if kind in ("float_type", "int_type", "bool_type", "string_type", "list_type",
-                "model_type", "model_attributes_type", "literal_error", "too_short",
-                "too_long", "greater_than", "greater_than_equal", "less_than",
-                "less_than_equal", "int_from_float"):  # fmt: skip
+    if kind in (
+        "float_type",
+        "int_type",
+        "bool_type",
+        "string_type",
+        "list_type",
+        "model_type",
+        "model_attributes_type",
+        "literal_error",
+        "too_short",
+        "too_long",
+        "greater_than",
+        "greater_than_equal",
+        "less_than",
+        "less_than_equal",
+        "int_from_float",
+    ):
         return field, f"{message[0].lower()}{message[1:]}, got {_short(got)}{expected}"
     return field, message
 
 
-def _config_error(exc: ValidationError, file: str | None, lines: Mapping[_Path, int]) -> ConfigError:
+def _line_of(path: _Path, lines: Mapping[_Path, int]) -> str:
+    """`` (line k)`` of the path or of its nearest parent in the file ("" if unknown)."""
+    for cut in range(len(path), 0, -1):
+        if path[:cut] in lines:
+            return f" (line {lines[path[:cut]]})"
+    return ""
+
+
+def _config_error(
+    exc: ValidationError, file: str | None, lines: Mapping[_Path, int]
+) -> ConfigError:
     errors = exc.errors()
     described = [_describe(e) for e in errors]
     field, message = described[0]
     raw = tuple(p for p in errors[0]["loc"] if not (isinstance(p, str) and p.startswith("~")))
-    for cut in range(len(raw), 0, -1):
-        if raw[:cut] in lines:
-            message += f" (line {lines[raw[:cut]]})"
-            break
+    message += _line_of(raw, lines)
     others = sorted({f for f, _ in described[1:] if f != field})
     if others:
         message += f"; also: {', '.join(others)}"
@@ -622,6 +673,7 @@ def parse_config(
     except ValidationError as exc:
         raise _config_error(exc, file, lines or {}) from None
     config._source = file
+    config._lines = dict(lines or {})
     _check(config)
     return config
 
@@ -656,10 +708,9 @@ def _count(value: Any) -> int | None:
 
 def _check(cfg: ScenarioConfig) -> None:
     """The rules that span fields; each problem is one ConfigError naming its field."""
-    file = cfg.source
 
     def fail(field: str, message: str) -> None:
-        raise ConfigError(message, file=file, field=field)
+        raise cfg.error(field, message)
 
     c, obj = cfg.contacts, cfg.object
     n: int | None = None
@@ -685,21 +736,33 @@ def _check(cfg: ScenarioConfig) -> None:
     elif isinstance(c, SuperellipseContacts):
         n = 4
         if not isinstance(obj, (SuperEllipseObject, CylinderObject)):
-            fail("contacts.placement", f"the superellipse placement needs an object of shape "
-                 f"superellipse or cylinder, got {obj.shape}")  # fmt: skip
+            fail(
+                "contacts.placement",
+                f"the superellipse placement needs an object of shape "
+                f"superellipse or cylinder, got {obj.shape}",
+            )
         if c.forces == "given" and c.fn is None and c.ft is None:
             fail("contacts.fn", "forces: given needs fn and/or ft [N] (eq. 52)")
         if c.forces == "planned" and (c.fn is not None or c.ft is not None):
-            fail("contacts.fn" if c.fn is not None else "contacts.ft",
-                 "fn/ft are the given forces of eq. 52; with forces: planned set forces.grip")  # fmt: skip
+            fail(
+                "contacts.fn" if c.fn is not None else "contacts.ft",
+                "fn/ft are the given forces of eq. 52; with forces: planned set forces.grip",
+            )
     if n is not None:
-        for field, value in (("friction", cfg.friction), ("forces.f_min", cfg.forces.f_min),
-                             ("forces.f_max", cfg.forces.f_max), ("forces.grip", cfg.forces.grip)):  # fmt: skip
+        for field, value in (
+            ("friction", cfg.friction),
+            ("forces.f_min", cfg.forces.f_min),
+            ("forces.f_max", cfg.forces.f_max),
+            ("forces.grip", cfg.forces.grip),
+        ):
             k = _count(value)
             if k is not None and k != n:
                 fail(field, f"expected one number or {n} (one per contact), got {k}")
     if cfg.controller is not None and cfg.hand is None:
         fail("controller", "the controller drives a hand: set hand, or remove controller")
     if isinstance(obj, SuperEllipseObject) and not cfg.planar:
-        fail("planar", "a superellipse object is the paper's planar plate: set planar: true "
-             "(or use shape: cylinder for the spatial case)")  # fmt: skip
+        fail(
+            "planar",
+            "a superellipse object is the paper's planar plate: set planar: true "
+            "(or use shape: cylinder for the spatial case)",
+        )

@@ -23,16 +23,18 @@ angle :math:`\min(\pi, \beta + \theta)` from c, β = ∠(a, c): the inner minimu
 plane; the cap becomes an arc with the same closed form in the plane.) For θ = 0 this is the exact
 translational limit :math:`k_{pi} d \le (\mu f_n - |f_t|)/\sqrt{1+\mu^2}`.
 
-Each bracket is concave in k_p (a minimum of affine functions), so :math:`\psi_i` is concave and the
-admissible gains form the interval :math:`[0, \bar k_i]`. The limit is bisected on a fast estimate of
-the minimum over φ (a grid refined by golden-section search), then **certified**: a two-level grid
-over φ, each cell's value lowered by the bracket's Lipschitz constant times its half-width, gives
-a lower bound of ψ. The constant is
+Each bracket is concave in k_p (a minimum of affine functions), so :math:`\psi_i` is concave and
+the contact-stable gains form an interval :math:`[\underline k_i, \bar k_i]`: it starts at 0 for
+translations, but a rotation may need a least stiffness (at zero gain the force stays put while its
+cone turns away). The ends are found on a fast estimate of the minimum over φ (a grid with local
+zooms; expansion, then the Illinois method), then **certified**: a branch-and-bound grid over φ,
+each cell's value lowered by the bracket's Lipschitz constant times its half-width, gives a lower
+bound of ψ, and each end is moved inward until that bound is non-negative. The constant is
 :math:`(|a|\sin\min(\tfrac\pi2, \angle(a,n)+\theta) + |b_t| + [\text{planar}]\,k_{pi}d)/\sqrt{1+\mu^2}`
 per radian (c(φ) moves in the tangent plane of n at unit speed and every rotated v is within θ of
 a); spatially also :math:`(|a_t|/\sin\beta_{min} + |b_t|)/\sqrt{1+\mu^2}` with
-:math:`\beta_{min} = |\angle(c, n) - \angle(a, n)|`, whichever is smaller; the gain is stepped down until that bound is non-negative. The result is sound (never above the
-true limit) and tight to the certificate's resolution (typically < 1 %).
+:math:`\beta_{min} = |\angle(c, n) - \angle(a, n)|`, whichever is smaller. The result is sound
+(never outside the true interval) and tight to the certificate's resolution (typically < 0.3 %).
 """
 
 from __future__ import annotations
@@ -55,27 +57,46 @@ _LEVELS = 5  # refinement levels
 _SLACK = 1e-4  # cells within this fraction of |f| of the best sample are not refined
 
 
-def translational_limits(forces: FloatArray, normals: FloatArray, mu: FloatArray,
-                         w: FloatArray, disturbance: float) -> FloatArray:
-    r"""Exact per-contact gain limits for translations only: (μ f_n − |f_t|)/(√(1+μ²) w_i d)."""
-    fn = np.einsum("ij,ij->i", forces, normals)
-    ft = np.linalg.norm(forces - fn[:, None] * normals, axis=1)
-    margin = (mu * fn - ft) / np.sqrt(1.0 + mu * mu)
-    with np.errstate(divide="ignore"):
-        return np.where(disturbance > 0.0, margin / (w * disturbance), np.inf)
+def translational_limits(
+    forces: FloatArray,
+    normals: FloatArray,
+    mu: FloatArray,
+    w: FloatArray,
+    disturbance: float,
+    margins: FloatArray | None = None,
+) -> FloatArray:
+    r"""Exact per-contact gain limits for translations only: (μ f_n − |f_t|)/(√(1+μ²) w_i d)
+    (``margins``: the cone margins, if already known)."""
+    if disturbance <= 0.0:
+        return np.full(len(forces), np.inf)
+    if margins is None:
+        fn = (forces * normals).sum(axis=1)
+        ft = np.sqrt(np.maximum((forces * forces).sum(axis=1) - fn * fn, 0.0))
+        margins = (mu * fn - ft) / np.sqrt(1.0 + mu * mu)
+    return margins / (w * disturbance)
 
 
 class _Contacts:
     """Per-contact data of the bracket, gathered by row (a row is a contact at one gain)."""
 
-    def __init__(self, f: FloatArray, p: FloatArray, n: FloatArray, mu: FloatArray,
-                 w: FloatArray, d: float, theta: float, planar: bool) -> None:
+    def __init__(
+        self,
+        f: FloatArray,
+        p: FloatArray,
+        n: FloatArray,
+        mu: FloatArray,
+        w: FloatArray,
+        d: float,
+        theta: float,
+        planar: bool,
+    ) -> None:
         self.f, self.p, self.n, self.mu, self.w = f, p, n, mu, w
         self.t1, self.t2 = _tangents_unchecked(n)
         self.d, self.theta, self.planar = d, theta, planar
 
-    def bracket(self, rows: np.ndarray, k: FloatArray, phi: FloatArray,
-                d: FloatArray | None = None) -> tuple[FloatArray, FloatArray]:
+    def bracket(
+        self, rows: np.ndarray, k: FloatArray, phi: FloatArray, d: FloatArray | None = None
+    ) -> tuple[FloatArray, FloatArray]:
         """Bracket value (M, P) and Lipschitz constant (M,) [N/rad] of contact ``rows`` (M,) at
         gains ``k`` (M,) and angles ``phi`` (M, P) (or (M,)); ``d`` (M,) overrides the radius.
 
@@ -96,8 +117,9 @@ class _Contacts:
             return (u * v).sum(axis=1)
 
         pn, pt1, pt2 = dot(p, n), dot(p, t1), dot(p, t2)
-        cb = kw[:, None] * (mu * pn)[:, None] + kw[:, None] * (pt1[:, None] * cos
-                                                              + pt2[:, None] * sin)
+        cb = kw[:, None] * (mu * pn)[:, None] + kw[:, None] * (
+            pt1[:, None] * cos + pt2[:, None] * sin
+        )
         norm_a = np.sqrt(dot(a, a))
         a_n = dot(a, n)
         if self.planar:  # rotation about z: the in-plane angle of a grows by up to θ
@@ -122,8 +144,11 @@ class _Contacts:
         # by |b_t|; the planar disc term by k w d.
         angle_a = np.arctan2(np.sqrt(np.maximum(norm_a**2 - a_n**2, 0.0)), a_n)
         b_t = np.abs(kw) * np.sqrt(pt1**2 + pt2**2)
-        lip = (norm_a * np.sin(np.minimum(np.pi / 2, angle_a + self.theta)) + b_t
-               + (kw * dist if self.planar else 0.0)) / root
+        lip = (
+            norm_a * np.sin(np.minimum(np.pi / 2, angle_a + self.theta))
+            + b_t
+            + (kw * dist if self.planar else 0.0)
+        ) / root
         if not self.planar:
             # also |d/dφ of |a| cos(β + θ)| <= |a_t| / sin β with β >= |∠(c, n) − ∠(a, n)| > 0
             gap = np.abs(np.arctan2(1.0, mu) - angle_a)
@@ -162,7 +187,8 @@ class _Contacts:
         rows = np.arange(m)  # one entry per cell group; cells of a group share a row
         phi = np.broadcast_to((np.arange(_LEVEL1) + 0.5) * 2.0 * hw, (m, _LEVEL1))
         scale = np.sqrt(np.einsum("ij,ij->i", self.f[idx], self.f[idx])) / np.sqrt(
-            1.0 + self.mu[idx] ** 2)
+            1.0 + self.mu[idx] ** 2
+        )
         best = np.full(m, np.inf)
         bound = np.full(m, np.inf)
         for level in range(_LEVELS + 1):
@@ -187,16 +213,25 @@ Evaluator = Callable[[np.ndarray, FloatArray], FloatArray]
 _STEPS = (1.0, 1 - 1e-4, 1 - 1e-3, 1 - 3e-3, 1 - 1e-2, 1 - 3e-2, 0.9, 0.7, 0.5, 0.25, 0.1, 0.0)
 
 
-def _root(estimate: Evaluator, rows: np.ndarray, good: FloatArray, bad: FloatArray,
-          f_good: FloatArray, f_bad: FloatArray) -> FloatArray:
+def _root(
+    estimate: Evaluator,
+    rows: np.ndarray,
+    good: FloatArray,
+    bad: FloatArray,
+    f_good: FloatArray,
+    f_bad: FloatArray,
+) -> FloatArray:
     """Illinois (modified regula falsi) per row between ``good`` (ψ >= 0) and ``bad`` (ψ < 0);
     returns the good end, within 1e-7 (relative) of the root of the estimate."""
     side = np.zeros(rows.size)
     for _ in range(80):
         denom = np.where(f_good - f_bad > 0, f_good - f_bad, 1.0)
         x = bad + f_bad * (bad - good) / denom
-        x = np.clip(x, np.minimum(good, bad) + 1e-3 * np.abs(bad - good),
-                    np.maximum(good, bad) - 1e-3 * np.abs(bad - good))
+        x = np.clip(
+            x,
+            np.minimum(good, bad) + 1e-3 * np.abs(bad - good),
+            np.maximum(good, bad) - 1e-3 * np.abs(bad - good),
+        )
         fx = estimate(rows, x)
         ok = fx >= 0.0
         good, f_good = np.where(ok, x, good), np.where(ok, fx, f_good)
@@ -209,8 +244,9 @@ def _root(estimate: Evaluator, rows: np.ndarray, good: FloatArray, bad: FloatArr
     return good
 
 
-def _certify(certified: Evaluator, rows: np.ndarray, root: FloatArray, anchor: FloatArray
-             ) -> tuple[FloatArray, np.ndarray]:
+def _certify(
+    certified: Evaluator, rows: np.ndarray, root: FloatArray, anchor: FloatArray
+) -> tuple[FloatArray, np.ndarray]:
     """Move each root toward its anchor until the certified ψ is >= 0 (False where none is)."""
     out = root.copy()
     pending = np.ones(rows.size, dtype=bool)
@@ -225,8 +261,9 @@ def _certify(certified: Evaluator, rows: np.ndarray, root: FloatArray, anchor: F
     return out, ~pending
 
 
-def concave_interval(estimate: Evaluator, certified: Evaluator, scale: FloatArray,
-                     at_zero: FloatArray) -> tuple[FloatArray, FloatArray]:
+def concave_interval(
+    estimate: Evaluator, certified: Evaluator, scale: FloatArray, at_zero: FloatArray
+) -> tuple[FloatArray, FloatArray]:
     r"""The interval {x >= 0 : ψ(x) >= 0} per row, for ψ concave in x.
 
     ``estimate(rows, x)`` is a fast estimate of ψ and ``certified(rows, x)`` a lower bound;
@@ -236,7 +273,6 @@ def concave_interval(estimate: Evaluator, certified: Evaluator, scale: FloatArra
     Returns (lo, hi); an empty interval is (inf, 0) and an unbounded one has hi = inf.
     """
     m = scale.size
-    rows = np.arange(m)
     lo = np.zeros(m)
     peak = np.zeros(m)  # a point with ψ >= 0 (the anchor of both roots)
     inside = at_zero >= 0.0
@@ -267,8 +303,14 @@ def concave_interval(estimate: Evaluator, certified: Evaluator, scale: FloatArra
         has = f_top >= 0.0
         peak[neg] = top
         found = neg[has]
-        left_root = _root(estimate, found, top[has], np.zeros(found.size), f_top[has],
-                          np.minimum(estimate(found, np.zeros(found.size)), at_zero[found]))
+        left_root = _root(
+            estimate,
+            found,
+            top[has],
+            np.zeros(found.size),
+            f_top[has],
+            np.minimum(estimate(found, np.zeros(found.size)), at_zero[found]),
+        )
         left_root, ok = _certify(certified, found, left_root, top[has])
         lo[neg] = np.inf
         lo[found[ok]] = left_root[ok]
@@ -300,9 +342,17 @@ def concave_interval(estimate: Evaluator, certified: Evaluator, scale: FloatArra
     return lo, hi
 
 
-def contact_limits(forces: FloatArray, points: FloatArray, normals: FloatArray, mu: FloatArray,
-                   w: FloatArray, disturbance: float, rotation: float, planar: bool,
-                   k_scale: float) -> tuple[FloatArray, FloatArray]:
+def contact_limits(
+    forces: FloatArray,
+    points: FloatArray,
+    normals: FloatArray,
+    mu: FloatArray,
+    w: FloatArray,
+    disturbance: float,
+    rotation: float,
+    planar: bool,
+    k_scale: float,
+) -> tuple[FloatArray, FloatArray]:
     r"""Per-contact intervals of contact-stable gains :math:`[\underline k_i, \bar k_i]` for one
     simultaneous disturbance (module doc).
 
@@ -316,9 +366,17 @@ def contact_limits(forces: FloatArray, points: FloatArray, normals: FloatArray, 
     return concave_interval(data.estimate, data.certified, np.full(n_c, k_scale), at_zero)
 
 
-def max_disturbance(forces: FloatArray, points: FloatArray, normals: FloatArray,
-                    mu: FloatArray, w: FloatArray, rotation: float, planar: bool,
-                    k_min: float, k_scale: float) -> tuple[float, float]:
+def max_disturbance(
+    forces: FloatArray,
+    points: FloatArray,
+    normals: FloatArray,
+    mu: FloatArray,
+    w: FloatArray,
+    rotation: float,
+    planar: bool,
+    k_min: float,
+    k_scale: float,
+) -> tuple[float, float]:
     r"""The largest translation radius d [m] for which some gain k >= ``k_min`` keeps every
     contact stable under the rotation, and that gain.
 

@@ -24,8 +24,9 @@ from .grasp import Grasp
 __all__ = ["object_matrices", "suggest_damping"]
 
 
-def object_matrices(grasp: Grasp, points: FloatArray, sym_k: FloatArray, w: FloatArray,
-                    kp: float) -> tuple[FloatArray, FloatArray, FloatArray]:
+def object_matrices(
+    grasp: Grasp, points: FloatArray, sym_k: FloatArray, w: FloatArray, kp: float
+) -> tuple[FloatArray, FloatArray, FloatArray]:
     """(M, C6, K_o) of eq. 62 (6×6); M needs the grasp's mass and inertia."""
     n = len(points)
     Gi = np.concatenate([np.broadcast_to(np.eye(3), (n, 3, 3)), -skew(points)], axis=2)
@@ -52,8 +53,9 @@ def damping_ratio(M: FloatArray, D: FloatArray, K: FloatArray) -> float:
     return float(np.min(-osc.real / np.abs(osc)))
 
 
-def suggest_damping(grasp: Grasp, points: FloatArray, sym_k: FloatArray, w: FloatArray,
-                    kp: float) -> tuple[float, float]:
+def suggest_damping(
+    grasp: Grasp, points: FloatArray, sym_k: FloatArray, w: FloatArray, kp: float
+) -> tuple[float, float]:
     """(k_v [N·s/m], least damping ratio) at gain ``kp``; (nan, nan) without mass and inertia."""
     if grasp.mass is None or grasp.inertia is None or not np.isfinite(kp):
         return float("nan"), float("nan")

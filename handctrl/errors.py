@@ -67,8 +67,9 @@ class InfeasibleGraspError(HandctrlError):
         Which limits bind (e.g. ``("friction",)``, ``("f_max",)``, ``("wrench",)``).
     """
 
-    def __init__(self, message: str, *, problem: Any = None, plan: Any = None,
-                 binding: tuple[str, ...] = ()) -> None:
+    def __init__(
+        self, message: str, *, problem: Any = None, plan: Any = None, binding: tuple[str, ...] = ()
+    ) -> None:
         super().__init__(message)
         self.problem = problem
         self.plan = plan

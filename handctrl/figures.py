@@ -379,9 +379,74 @@ def figure3(zs: Sequence[float] = (2.0, 10.0)) -> Figure:
     return fig
 
 
+def gain_window(
+    a: float = 0.1,
+    mu: float = 0.2,
+    psi: float = 0.25 * np.pi,
+    fn: float = 1.0,
+    ft: float = 0.0,
+    rotation: float = 0.0,
+    disturbances: Any = None,
+) -> RegionGrid:
+    """The (disturbance, k_p) window of the gain selector for the paper's sphere (§6–7).
+
+    ``values`` holds, per translation radius d (x), the Liapunov lower bound, the certified
+    contact-stability upper bound and the paper's (79) and (80), as rows (4, len(d)) [N/m],
+    all computed by :func:`handctrl.gain_bounds` (``y`` is the row index).
+    """
+    from .gains import gain_bounds
+
+    d = np.linspace(1e-3, 0.035, 69) if disturbances is None else np.asarray(disturbances)
+    c = SuperEllipse(a, a, 2.0).contacts(psi, fn=fn, ft=ft)
+    grasp = c.grasp(mu, f_min=0.0)
+    rows = np.empty((4, d.size))
+    for j, dj in enumerate(d):
+        gb = gain_bounds(grasp, c.forces, disturbance=float(dj), rotation=rotation)
+        rows[:, j] = (gb.lower, gb.upper, gb.upper_79, gb.upper_80)
+    return RegionGrid(d, np.arange(4.0), rows, "disturbance |Δx| [m]", "bound", "k_p [N/m]")
+
+
+def figure_gain_window() -> Figure:
+    """New (not in the paper): the window between the Liapunov and contact-stability bounds."""
+    grid = gain_window()
+    d, (lower, upper, b79, b80) = grid.x * 100.0, grid.values
+    fig = Figure(figsize=(7.0, 4.6), layout="constrained")
+    ax = fig.add_subplot()
+    ax.fill_between(
+        d,
+        lower,
+        np.minimum(upper, 60.0),
+        where=upper > lower,
+        color="tab:green",
+        alpha=0.25,
+        label="compatible gains (Liapunov and contact stable)",
+    )
+    ax.plot(d, lower, color="tab:blue", lw=2, label="Liapunov lower bound $f_n/a$ (eq. 65)")
+    ax.plot(d, upper, color="tab:red", lw=2, label="contact-stability upper bound (exact)")
+    ax.plot(d, b79, "--", color="tab:red", lw=1, label="paper (79), sufficient")
+    ax.plot(d, b80, ":", color="tab:red", lw=1, label="paper (80), necessary")
+    d_max = 0.1 * 0.2 / np.sqrt(1.0 + 0.2**2) * 100.0
+    ax.axvline(d_max, color="k", lw=0.8)
+    ax.annotate(
+        f"largest disturbance\nwith a compatible gain\n{d_max:.2f} cm",
+        (d_max, 22.0),
+        xytext=(6, 0),
+        textcoords="offset points",
+        fontsize=8,
+    )
+    ax.set(
+        xlabel="translational disturbance |Δx| [cm]",
+        ylabel="finger stiffness $k_p$ [N/m]",
+        ylim=(0.0, 60.0),
+        xlim=(d[0], d[-1]),
+        title="Sphere a = 10 cm, μ = 0.2, $f_n$ = 1 N, ψ = 45°: the gain window",
+    )
+    ax.legend(fontsize=8, loc="upper right")
+    return fig
+
+
 #: The figures :func:`write_figures` writes: file stem -> builder returning a Figure.
-#: HOOK for later figures (e.g. the (k_p, disturbance) window of the gain selector, issue 6):
-#: add a builder here or call :func:`register_figure` — write_figures and ``handctrl figures``
+#: Add a builder here or call :func:`register_figure` — write_figures and ``handctrl figures``
 #: pick up every entry.
 FIGURES: dict[str, Callable[[], Figure]] = {
     "fig03_gravity_S": figure3,
@@ -391,6 +456,7 @@ FIGURES: dict[str, Callable[[], Figure]] = {
     "fig11_L_ellipse": figure11,
     "fig12_astroid": figure12,
     "fig13_min_gain": figure13,
+    "gain_window": figure_gain_window,
 }
 
 

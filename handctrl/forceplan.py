@@ -138,10 +138,16 @@ class ForcePlan:
         target_met = report.margin >= self.margin_target - report.tol * report.scale
         stable = bool(report.stable and target_met)
         if self.status == "stable" and not stable:
-            problems.append(f"claimed stable but λ_min = {report.margin:.6g} < target "
-                            f"{self.margin_target:.6g}")
-        return PlanCheck(ok=not problems, residual=rel, min_cone_margin=float(margins.min()),
-                         stable=stable, problems=tuple(problems))
+            problems.append(
+                f"claimed stable but λ_min = {report.margin:.6g} < target {self.margin_target:.6g}"
+            )
+        return PlanCheck(
+            ok=not problems,
+            residual=rel,
+            min_cone_margin=float(margins.min()),
+            stable=stable,
+            problems=tuple(problems),
+        )
 
     def __str__(self) -> str:
         return f"ForcePlan({self.status}: {self.message})"

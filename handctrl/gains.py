@@ -27,7 +27,7 @@ grasp's natural gain Σ|f_i| / (n R) (the paper's f_n/a) when both are unconstra
 
 from __future__ import annotations
 
-from collections.abc import Callable
+from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
 from functools import cached_property
 from typing import Any
@@ -62,11 +62,9 @@ class GainBounds:
         Whether a compatible gain exists: max(lower, contact_lower) < upper.
     kp
         The selected gain [N/m] (module policy), strictly inside the window; ``nan`` if empty.
-    kv
-        Suggested damping gain [N·s/m]: the least-damped mode of eq. 62 critically damped
-        (needs the grasp's mass and inertia; ``nan`` otherwise).
-    damping_ratio
-        The least damping ratio of the object's modes at (kp, kv).
+    kv, damping_ratio
+        Suggested damping gain [N·s/m] and the least damping ratio it gives (properties,
+        computed on first access).
     max_disturbance
         Largest translation radius [m] for which a compatible gain exists (at k_p = lower, with
         the given rotation); inf if any size is tolerated.
@@ -84,7 +82,7 @@ class GainBounds:
     stiffness_center
         ρ_s (eq. 66) [m].
     lower_check
-        L-S-V report of the modified forces (eq. 68) at k_p = lower·(1 + 1e-6) (or of the forces).
+        L-S-V report of the modified forces (eq. 68) just above ``lower`` (a property).
     weights, disturbance, rotation, planar, policy, message
         Inputs and a human sentence.
     """
@@ -93,8 +91,6 @@ class GainBounds:
     upper: float
     feasible: bool
     kp: float
-    kv: float
-    damping_ratio: float
     contact_lower: float
     lower_per_contact: FloatArray
     upper_per_contact: FloatArray
@@ -103,7 +99,6 @@ class GainBounds:
     upper_79: float
     upper_80: float
     stiffness_center: FloatArray
-    lower_check: StabilityReport
     weights: FloatArray
     disturbance: float
     rotation: float
@@ -111,13 +106,39 @@ class GainBounds:
     policy: str
     message: str
     in_equilibrium: bool
-    _max_disturbance: Callable[[], float] = field(repr=False, compare=False, default=float)
+    #: Deferred computations (each run once, on first access of the property of that name).
+    _deferred: Mapping[str, Callable[[], Any]] = field(
+        repr=False, compare=False, default_factory=dict
+    )
 
     @cached_property
     def max_disturbance(self) -> float:
         """Largest translation radius [m] for which a gain k_p >= lower holds every contact
         (with the given rotation); inf if any size is tolerated. Computed on first access."""
-        return float(self._max_disturbance())
+        return float(self._deferred["max_disturbance"]())
+
+    @cached_property
+    def _damping(self) -> tuple[float, float]:
+        return self._deferred["damping"]()
+
+    @property
+    def kv(self) -> float:
+        """Suggested damping gain [N·s/m] (eq. 62–64): the least-damped mode of the object
+        critically damped at ``kp``; nan without the grasp's mass and inertia or without a
+        compatible gain. Computed on first access."""
+        return self._damping[0]
+
+    @property
+    def damping_ratio(self) -> float:
+        """The least damping ratio of the object's modes at (kp, kv)."""
+        return self._damping[1]
+
+    @cached_property
+    def lower_check(self) -> StabilityReport:
+        """L-S-V report of the modified forces (eq. 68) at k_p = lower·(1 + 1e-6): the
+        independent cross-check of the eigenvalue bound (stable by L-S-V just above it)."""
+        report: StabilityReport = self._deferred["lower_check"]()
+        return report
 
     @property
     def window(self) -> tuple[float, float]:
@@ -137,37 +158,61 @@ def _weights(weights: Any, n: int) -> FloatArray:
     w = as_float_array("weights", weights)
     if w.shape == (n,):
         if np.any(w <= 0):
-            raise GraspError("weights: expected positive stiffness weights", argument="weights",
-                             expected="> 0", received=str(w))
+            raise GraspError(
+                "weights: expected positive stiffness weights",
+                argument="weights",
+                expected="> 0",
+                received=str(w),
+            )
         return w
     if w.shape == (n, 3, 3):
         if not np.allclose(w, np.swapaxes(w, 1, 2), atol=1e-9 * np.abs(w).max()):
-            raise GraspError("weights: expected symmetric (3, 3) stiffness matrices",
-                             argument="weights", expected="symmetric", received="asymmetric")
+            raise GraspError(
+                "weights: expected symmetric (3, 3) stiffness matrices",
+                argument="weights",
+                expected="symmetric",
+                received="asymmetric",
+            )
         if np.linalg.eigvalsh(w).min() < -1e-9 * np.abs(w).max():
-            raise GraspError("weights: expected positive semi-definite stiffness matrices",
-                             argument="weights", expected="PSD", received="indefinite")
+            raise GraspError(
+                "weights: expected positive semi-definite stiffness matrices",
+                argument="weights",
+                expected="PSD",
+                received="indefinite",
+            )
         return w
-    raise GraspError(f"weights: expected None, ({n},) or ({n}, 3, 3), got shape {w.shape}",
-                     argument="weights", expected=f"({n},) or ({n}, 3, 3)",
-                     received=f"shape {w.shape}")
+    raise GraspError(
+        f"weights: expected None, ({n},) or ({n}, 3, 3), got shape {w.shape}",
+        argument="weights",
+        expected=f"({n},) or ({n}, 3, 3)",
+        received=f"shape {w.shape}",
+    )
 
 
 def _gen_eig_max(A: FloatArray, B: FloatArray, what: str) -> float:
-    """Largest λ with det(A − λB) = 0 for symmetric A and SPD B (Cholesky of B)."""
+    """Largest λ with det(A − λB) = 0 for symmetric A and SPD B (Cholesky of B); a B that is
+    singular (relative pivot < 1e-12) means collinear contacts: GraspError."""
     try:
         Lc = np.linalg.cholesky(B)
+        ok = float(np.min(np.diag(Lc))) ** 2 > 1e-12 * max(float(np.trace(B)), 1e-300)
     except np.linalg.LinAlgError:
-        raise GraspError(f"points: the contacts are collinear (or too few): the {what} tensor is "
-                         "singular, so no finger stiffness can stabilise rotation about their "
-                         "common line", argument="points", expected="non-collinear contacts",
-                         received="collinear") from None
+        ok = False
+    if not ok:
+        raise GraspError(
+            f"points: the contacts are collinear (or too few): the {what} tensor is "
+            "singular, so no finger stiffness can stabilise rotation about their "
+            "common line",
+            argument="points",
+            expected="non-collinear contacts",
+            received="collinear",
+        )
     Li = np.linalg.inv(Lc)
     return float(np.linalg.eigvalsh(Li @ A @ Li.T)[-1])
 
 
-def _lower_bound(p: FloatArray, sym_k: FloatArray, w: FloatArray, planar: bool, L0: float
-                 ) -> tuple[float, FloatArray]:
+def _lower_bound(
+    p: FloatArray, sym_k: FloatArray, w: FloatArray, planar: bool, L0: float
+) -> tuple[float, FloatArray]:
     """Least stabilising k_p and the stiffness centre (scalar or matrix weights)."""
     if w.ndim == 1:
         rho_s = (w @ p) / w.sum()
@@ -175,15 +220,16 @@ def _lower_bound(p: FloatArray, sym_k: FloatArray, w: FloatArray, planar: bool, 
         if planar:
             L1 = float(w @ np.einsum("ij,ij->i", r, r))
             if L1 <= 0.0:
-                raise GraspError("points: all contacts coincide: no in-plane stiffness",
-                                 argument="points", expected="distinct contacts",
-                                 received="coincident")
+                raise GraspError(
+                    "points: all contacts coincide: no in-plane stiffness",
+                    argument="points",
+                    expected="distinct contacts",
+                    received="coincident",
+                )
             return max(0.0, -L0 / L1), rho_s
-        Om = skew(r)
-        C = np.einsum("i,ikj,ikl->jl", w, Om, Om)
-        scale = max(float(np.trace(C)), 1e-300)
-        if np.linalg.eigvalsh(C)[0] <= 1e-9 * scale:
-            _gen_eig_max(sym_k, np.zeros((3, 3)), "stiffness-centre")  # raises: collinear
+        # C = Σ w_i Ω(r_i)ᵀΩ(r_i) = Σ w_i (|r_i|² I − r_i r_iᵀ)
+        wr = w[:, None] * r
+        C = np.eye(3) * float((wr * r).sum()) - r.T @ wr
         return max(0.0, _gen_eig_max(-sym_k, C, "stiffness-centre")), rho_s
     # matrix weights: the 6×6 object stiffness diag(0, sym K) + k_p Σ G_iᵀ W_i G_i
     Gi = np.concatenate([np.broadcast_to(np.eye(3), (len(p), 3, 3)), -skew(p)], axis=2)
@@ -191,13 +237,13 @@ def _lower_bound(p: FloatArray, sym_k: FloatArray, w: FloatArray, planar: bool, 
     D = np.zeros((6, 6))
     D[3:, 3:] = sym_k
     idx = [0, 1, 5] if planar else list(range(6))  # planar: x, y translation + z rotation
-    scale = max(float(np.trace(C6)), 1e-300)
     sub = C6[np.ix_(idx, idx)]
-    if np.linalg.eigvalsh(sub)[0] <= 1e-9 * scale:
-        _gen_eig_max(D, np.zeros((len(idx), len(idx))), "finger stiffness")
     K_sum = np.einsum("iab->ab", w)
-    rho_s = np.linalg.solve(K_sum, np.einsum("iab,ib->a", w, p)) if np.linalg.matrix_rank(
-        K_sum) == 3 else (p.mean(axis=0))
+    rho_s = (
+        np.linalg.solve(K_sum, np.einsum("iab,ib->a", w, p))
+        if np.linalg.matrix_rank(K_sum) == 3
+        else (p.mean(axis=0))
+    )
     return max(0.0, _gen_eig_max(-D[np.ix_(idx, idx)], sub, "finger stiffness")), rho_s
 
 
@@ -207,8 +253,15 @@ def _natural_gain(p: FloatArray, f: FloatArray) -> float:
     return max(float(np.linalg.norm(f, axis=1).sum()) / (len(p) * reach), 1e-12)
 
 
-def gain_bounds(grasp: Grasp, forces: Any, *, disturbance: float = 0.0, rotation: float = 0.0,
-                weights: Any = None, planar: bool = False) -> GainBounds:
+def gain_bounds(
+    grasp: Grasp,
+    forces: Any,
+    *,
+    disturbance: float = 0.0,
+    rotation: float = 0.0,
+    weights: Any = None,
+    planar: bool = False,
+) -> GainBounds:
     r"""Window of finger stiffness k_p between the Liapunov and the contact-stability bounds.
 
     Parameters
@@ -234,8 +287,12 @@ def gain_bounds(grasp: Grasp, forces: Any, *, disturbance: float = 0.0, rotation
         ``lower``, ``upper``, ``feasible``, ``kp``, ``kv``, ``max_disturbance`` and the details.
     """
     if not isinstance(grasp, Grasp):
-        raise GraspError(f"grasp: expected a handctrl.Grasp, got {type(grasp).__name__}",
-                         argument="grasp", expected="Grasp", received=type(grasp).__name__)
+        raise GraspError(
+            f"grasp: expected a handctrl.Grasp, got {type(grasp).__name__}",
+            argument="grasp",
+            expected="Grasp",
+            received=type(grasp).__name__,
+        )
     if hasattr(forces, "forces") and hasattr(forces, "status"):
         forces = forces.forces
     f = as_vectors("forces", forces)
@@ -243,8 +300,12 @@ def gain_bounds(grasp: Grasp, forces: Any, *, disturbance: float = 0.0, rotation
     d = as_scalar("disturbance", disturbance, minimum=0.0)
     theta = as_scalar("rotation", rotation, minimum=0.0)
     if theta >= np.pi:
-        raise GraspError(f"rotation: expected an angle in [0, π) rad, got {theta:g}",
-                         argument="rotation", expected="[0, π)", received=f"{theta:g}")
+        raise GraspError(
+            f"rotation: expected an angle in [0, π) rad, got {theta:g}",
+            argument="rotation",
+            expected="[0, π)",
+            received=f"{theta:g}",
+        )
     p, nrm, mu = grasp.points, grasp.normals, grasp.mu
     if planar:
         _check_planar(p, 1e-9)
@@ -253,25 +314,29 @@ def gain_bounds(grasp: Grasp, forces: Any, *, disturbance: float = 0.0, rotation
     fmax = max(float(np.abs(f).max()), 1e-300)
     if np.any(margins < -1e-9 * fmax):
         i = int(np.argmin(margins))
-        raise GraspError(f"forces: contact {i} is outside its friction cone by {-margins[i]:.3g} N: "
-                         "the grasp already slips, no gain can hold it", argument="forces",
-                         expected="forces inside their friction cones",
-                         received=f"cone margin {margins[i]:.3g} N at contact {i}")
+        raise GraspError(
+            f"forces: contact {i} is outside its friction cone by {-margins[i]:.3g} N: "
+            "the grasp already slips, no gain can hold it",
+            argument="forces",
+            expected="forces inside their friction cones",
+            received=f"cone margin {margins[i]:.3g} N at contact {i}",
+        )
     report = single_report(p, f, planar=planar)
     sym_k = report.eigenvectors @ np.diag(report.eigenvalues) @ report.eigenvectors.T
     lower, rho_s = _lower_bound(p, sym_k, w, planar, report.L)
-    # cross-check by L-S-V of the modified forces (eq. 68)
-    if w.ndim == 1:
+
+    def lower_check() -> StabilityReport:  # cross-check by L-S-V of the modified forces (eq. 68)
+        if w.ndim != 1:
+            return report
         k_check = lower * (1.0 + 1e-6) + 1e-12
-        check = single_report(p, f + (k_check * w)[:, None] * (p - rho_s), planar=planar)
-    else:
-        check = report
+        return single_report(p, f + (k_check * w)[:, None] * (p - rho_s), planar=planar)
+
     k_nat = _natural_gain(p, f)
-    w_scalar = w if w.ndim == 1 else np.linalg.eigvalsh(w)[:, -1]
+    w_scalar: FloatArray = w if w.ndim == 1 else np.linalg.eigvalsh(w)[:, -1].astype(np.float64)
     if d == 0.0 and theta == 0.0:
         c_lo, c_hi = np.zeros(grasp.n), np.full(grasp.n, np.inf)
     elif w.ndim == 1 and theta == 0.0:  # translations only: the exact closed form
-        c_lo, c_hi = np.zeros(grasp.n), translational_limits(f, nrm, mu, w, d)
+        c_lo, c_hi = np.zeros(grasp.n), translational_limits(f, nrm, mu, w, d, margins)
     elif w.ndim == 1:
         c_lo, c_hi = contact_limits(f, p, nrm, mu, w, d, theta, planar, k_nat)
     else:
@@ -281,22 +346,35 @@ def gain_bounds(grasp: Grasp, forces: Any, *, disturbance: float = 0.0, rotation
     upper = float(c_hi.min())
     contact_lower = float(c_lo.max())
     limiting = None if not np.isfinite(upper) else int(np.argmin(c_hi))
-    trans = translational_limits(f, nrm, mu, w_scalar, d)
-    fn = np.einsum("ij,ij->i", f, nrm)
-    ft = np.linalg.norm(f - fn[:, None] * nrm, axis=1)
-    with np.errstate(divide="ignore"):
-        b79 = np.where(d > 0, (mu * fn - ft) / ((1 + mu) * w_scalar * max(d, 1e-300)), np.inf)
-        b80 = np.where((d > 0) & (mu < 1), (mu * fn + ft) / ((1 - np.minimum(mu, 0.999999))
-                                                            * w_scalar * max(d, 1e-300)), np.inf)
+    trans = (
+        c_hi
+        if (w.ndim == 1 and theta == 0.0)
+        else translational_limits(f, nrm, mu, w_scalar, d, margins)
+    )
+    if d > 0.0:  # the paper's bounds (79) (sufficient) and (80) (necessary) for translations
+        fn = (f * nrm).sum(axis=1)
+        ft = np.sqrt(np.maximum((f * f).sum(axis=1) - fn * fn, 0.0))
+        b79 = float(np.min((mu * fn - ft) / ((1 + mu) * w_scalar * d)))
+        slow = mu < 1.0
+        b80 = (
+            float(np.min((mu * fn + ft)[slow] / ((1 - mu[slow]) * w_scalar[slow] * d)))
+            if slow.any()
+            else np.inf
+        )
+    else:
+        b79 = b80 = np.inf
     # the largest translation radius for which a gain k >= lower holds every contact (computed
     # on first access when a rotation is given: it is a search over gains)
     if theta == 0.0:
-        value = np.inf if lower <= 0.0 else float(
-            np.min(np.maximum(margins, 0.0) / (w_scalar * lower)))
+        value = (
+            np.inf if lower <= 0.0 else float(np.min(np.maximum(margins, 0.0) / (w_scalar * lower)))
+        )
         max_dist: Callable[[], float] = lambda: value  # noqa: E731
     else:
+
         def max_dist() -> float:
             return max_disturbance(f, p, nrm, mu, w_scalar, theta, planar, lower, k_nat)[0]
+
     floor = max(lower, contact_lower)
     feasible = bool(floor < upper)
     if not feasible:
@@ -309,32 +387,64 @@ def gain_bounds(grasp: Grasp, forces: Any, *, disturbance: float = 0.0, rotation
         kp, policy = upper / SAFETY, f"upper / {SAFETY:g} (forces already stable)"
     else:
         kp, policy = k_nat, "natural gain Σ|f|/(nR) (forces stable, no disturbance given)"
-    kv, zeta = suggest_damping(grasp, p, sym_k, w, kp) if feasible else (float("nan"), float("nan"))
+
+    def damping() -> tuple[float, float]:
+        return suggest_damping(grasp, p, sym_k, w, kp) if feasible else (np.nan, np.nan)
+
     message = _message(floor, upper, feasible, kp, limiting, grasp, report)
     if contact_lower > lower and np.isfinite(contact_lower):
-        message += (f"; under this rotation the contacts also need k_p ≥ {contact_lower:.4g} N/m "
-                    "(at zero stiffness the cones turn away from the forces)")
+        message += (
+            f"; under this rotation the contacts also need k_p ≥ {contact_lower:.4g} N/m "
+            "(at zero stiffness the cones turn away from the forces)"
+        )
     return GainBounds(
-        lower=lower, upper=upper, feasible=feasible, kp=kp, kv=kv, damping_ratio=zeta,
+        lower=lower,
+        upper=upper,
+        feasible=feasible,
+        kp=kp,
         contact_lower=contact_lower,
-        lower_per_contact=c_lo, upper_per_contact=c_hi, limiting_contact=limiting,
-        upper_translation=float(trans.min()), upper_79=float(b79.min()), upper_80=float(b80.min()),
-        stiffness_center=rho_s, lower_check=check, weights=w, disturbance=d, rotation=theta,
-        planar=planar, policy=policy, message=message, in_equilibrium=report.in_equilibrium,
-        _max_disturbance=max_dist,
+        lower_per_contact=c_lo,
+        upper_per_contact=c_hi,
+        limiting_contact=limiting,
+        upper_translation=float(trans.min()),
+        upper_79=b79,
+        upper_80=b80,
+        stiffness_center=rho_s,
+        weights=w,
+        disturbance=d,
+        rotation=theta,
+        planar=planar,
+        policy=policy,
+        message=message,
+        in_equilibrium=report.in_equilibrium,
+        _deferred={"max_disturbance": max_dist, "damping": damping, "lower_check": lower_check},
     )
 
 
-def _message(lower: float, upper: float, feasible: bool, kp: float, limiting: int | None,
-             grasp: Grasp, report: StabilityReport) -> str:
-    name = "" if limiting is None else (
-        f" (contact {limiting}{'' if grasp.labels is None else ' ' + grasp.labels[limiting]})")
+def _message(
+    lower: float,
+    upper: float,
+    feasible: bool,
+    kp: float,
+    limiting: int | None,
+    grasp: Grasp,
+    report: StabilityReport,
+) -> str:
+    name = (
+        ""
+        if limiting is None
+        else (
+            f" (contact {limiting}{'' if grasp.labels is None else ' ' + grasp.labels[limiting]})"
+        )
+    )
     if feasible:
         text = f"k_p in ({lower:.4g}, {upper:.4g}) N/m{name}: selected {kp:.4g} N/m"
     else:
-        text = (f"no compatible gain: stability needs k_p > {lower:.4g} N/m but the contacts slip "
-                f"above {upper:.4g} N/m{name} (see max_disturbance for the largest disturbance a "
-                "compatible gain survives)")
+        text = (
+            f"no compatible gain: stability needs k_p > {lower:.4g} N/m but the contacts slip "
+            f"above {upper:.4g} N/m{name} (see max_disturbance for the largest disturbance a "
+            "compatible gain survives)"
+        )
     if not report.in_equilibrium:
         text += "; WARNING: the forces are not in moment equilibrium (the bounds assume it)"
     return text

@@ -46,8 +46,12 @@ def skew(a: Any) -> FloatArray:
     """
     a = np.asarray(a, dtype=np.float64)
     if a.shape[-1:] != (3,):
-        raise GraspError(f"a: expected shape (..., 3), got shape {a.shape}", argument="a",
-                         expected="(..., 3)", received=f"shape {a.shape}")
+        raise GraspError(
+            f"a: expected shape (..., 3), got shape {a.shape}",
+            argument="a",
+            expected="(..., 3)",
+            received=f"shape {a.shape}",
+        )
     out = np.zeros((*a.shape[:-1], 3, 3))
     out[..., 0, 1] = -a[..., 2]
     out[..., 0, 2] = a[..., 1]
@@ -177,8 +181,12 @@ def friction_pyramid(normals: Any, mu: Any, facets: int = 8) -> FloatArray:
     n = as_unit_vectors("normals", normals)
     m = as_per_contact("mu", mu, n.shape[0])
     if not isinstance(facets, (int, np.integer)) or facets < 3:
-        raise GraspError(f"facets: expected an integer >= 3, got {facets!r}", argument="facets",
-                         expected="integer >= 3", received=repr(facets))
+        raise GraspError(
+            f"facets: expected an integer >= 3, got {facets!r}",
+            argument="facets",
+            expected="integer >= 3",
+            received=repr(facets),
+        )
     t1, t2 = _tangents_unchecked(n)
     angles = 2.0 * np.pi * np.arange(facets) / facets
     c, s = np.cos(angles), np.sin(angles)

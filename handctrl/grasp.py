@@ -69,8 +69,8 @@ class Grasp:
     normals: FloatArray
     mu: FloatArray
     wrench: FloatArray = field(default_factory=lambda: np.zeros(6))
-    f_min: FloatArray | float | None = None
-    f_max: FloatArray | float | None = None
+    f_min: Any = None  # (n,) FloatArray after construction [N]
+    f_max: Any = None  # (n,) FloatArray after construction [N]
     mass: float | None = None
     inertia: FloatArray | None = None
     labels: tuple[str, ...] | None = None
@@ -83,35 +83,65 @@ class Grasp:
         mu = as_per_contact("mu", self.mu, k, minimum=0.0)
         w = as_float_array("wrench", np.zeros(6) if self.wrench is None else self.wrench)
         if w.shape != (6,):
-            raise GraspError(f"wrench: expected shape (6,) = [force, moment], got shape {w.shape}",
-                             argument="wrench", expected="(6,)", received=f"shape {w.shape}")
-        f_min = as_per_contact("f_min", DEFAULT_F_MIN if self.f_min is None else self.f_min, k,
-                               minimum=0.0)
-        f_max = as_per_contact("f_max", np.inf if self.f_max is None else self.f_max, k,
-                               minimum=0.0, strict=True, allow_inf=True)
+            raise GraspError(
+                f"wrench: expected shape (6,) = [force, moment], got shape {w.shape}",
+                argument="wrench",
+                expected="(6,)",
+                received=f"shape {w.shape}",
+            )
+        f_min = as_per_contact(
+            "f_min", DEFAULT_F_MIN if self.f_min is None else self.f_min, k, minimum=0.0
+        )
+        f_max = as_per_contact(
+            "f_max",
+            np.inf if self.f_max is None else self.f_max,
+            k,
+            minimum=0.0,
+            strict=True,
+            allow_inf=True,
+        )
         if np.any(f_min > f_max):
             i = int(np.flatnonzero(f_min > f_max)[0])
-            raise GraspError(f"f_max: expected f_max >= f_min, contact {i} has f_min = "
-                             f"{f_min[i]:g} N > f_max = {f_max[i]:g} N", argument="f_max",
-                             expected="f_max >= f_min", received=f"{f_max[i]:g}")
+            raise GraspError(
+                f"f_max: expected f_max >= f_min, contact {i} has f_min = "
+                f"{f_min[i]:g} N > f_max = {f_max[i]:g} N",
+                argument="f_max",
+                expected="f_max >= f_min",
+                received=f"{f_max[i]:g}",
+            )
         mass = None if self.mass is None else as_scalar("mass", self.mass, minimum=0.0, strict=True)
         inertia = None
         if self.inertia is not None:
             inertia = as_float_array("inertia", self.inertia)
-            if inertia.shape != (3, 3) or not np.allclose(inertia, inertia.T, atol=1e-12 * (
-                    1 + np.abs(inertia).max())) or np.linalg.eigvalsh(inertia)[0] <= 0:
-                raise GraspError("inertia: expected a symmetric positive definite (3, 3) matrix",
-                                 argument="inertia", expected="SPD (3, 3)",
-                                 received=f"shape {inertia.shape}")
+            if (
+                inertia.shape != (3, 3)
+                or not np.allclose(inertia, inertia.T, atol=1e-12 * (1 + np.abs(inertia).max()))
+                or np.linalg.eigvalsh(inertia)[0] <= 0
+            ):
+                raise GraspError(
+                    "inertia: expected a symmetric positive definite (3, 3) matrix",
+                    argument="inertia",
+                    expected="SPD (3, 3)",
+                    received=f"shape {inertia.shape}",
+                )
         labels = None
         if self.labels is not None:
             labels = tuple(str(s) for s in self.labels)
             if len(labels) != k:
-                raise GraspError(f"labels: expected {k} names, got {len(labels)}",
-                                 argument="labels", expected=f"{k} names",
-                                 received=f"{len(labels)}")
-        for name, value in (("points", p), ("normals", n), ("mu", mu), ("wrench", w),
-                            ("f_min", f_min), ("f_max", f_max)):
+                raise GraspError(
+                    f"labels: expected {k} names, got {len(labels)}",
+                    argument="labels",
+                    expected=f"{k} names",
+                    received=f"{len(labels)}",
+                )
+        for name, value in (
+            ("points", p),
+            ("normals", n),
+            ("mu", mu),
+            ("wrench", w),
+            ("f_min", f_min),
+            ("f_max", f_max),
+        ):
             object.__setattr__(self, name, _frozen(value))
         object.__setattr__(self, "mass", mass)
         object.__setattr__(self, "inertia", None if inertia is None else _frozen(inertia))
@@ -119,8 +149,15 @@ class Grasp:
 
     # -- construction helpers -------------------------------------------------------------
     @classmethod
-    def with_gravity(cls, points: Any, normals: Any, mu: Any, mass: float,
-                     gravity: Any = (0.0, 0.0, -9.81), **kwargs: Any) -> Grasp:
+    def with_gravity(
+        cls,
+        points: Any,
+        normals: Any,
+        mu: Any,
+        mass: float,
+        gravity: Any = (0.0, 0.0, -9.81),
+        **kwargs: Any,
+    ) -> Grasp:
         r"""A grasp whose external wrench is the object's weight: :math:`w = [m g, 0]`.
 
         Gravity acts at the centre of mass O, so it has no moment about O; the fingers must
@@ -128,8 +165,9 @@ class Grasp:
         """
         m = as_scalar("mass", mass, minimum=0.0, strict=True)
         g = as_vector3("gravity", gravity)
-        return cls(points, normals, mu, wrench=np.concatenate([m * g, np.zeros(3)]), mass=m,
-                   **kwargs)
+        return cls(
+            points, normals, mu, wrench=np.concatenate([m * g, np.zeros(3)]), mass=m, **kwargs
+        )
 
     def replace(self, **changes: Any) -> Grasp:
         """A copy with some fields changed (validated again)."""
@@ -165,5 +203,7 @@ class Grasp:
         return cone_margin(forces, self.normals, self.mu)
 
     def __repr__(self) -> str:
-        return (f"Grasp(n={self.n}, mu={np.array2string(self.mu, precision=3)}, "
-                f"wrench={np.array2string(self.wrench, precision=4)})")
+        return (
+            f"Grasp(n={self.n}, mu={np.array2string(self.mu, precision=3)}, "
+            f"wrench={np.array2string(self.wrench, precision=4)})"
+        )

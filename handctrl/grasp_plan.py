@@ -86,18 +86,30 @@ class GraspPlan:
             "tangential_forces": fp.tangential_forces.tolist(),
             "cone_margins": fp.cone_margins.tolist(),
             "equilibrium_residual": fp.residual_norm,
-            "L": rep.L, "S": rep.S, "V": rep.V,
+            "L": rep.L,
+            "S": rep.S,
+            "V": rep.V,
             "eigenvalues": rep.eigenvalues.tolist(),
-            "solve_time_s": fp.solve_time, "iterations": fp.iterations, "solver": fp.solver,
+            "solve_time_s": fp.solve_time,
+            "iterations": fp.iterations,
+            "solver": fp.solver,
         }
         if gb is not None:
-            out.update({
-                "kp_lower": gb.lower, "kp_upper": _finite(gb.upper), "feasible": gb.feasible,
-                "kp": _finite(gb.kp), "kv": _finite(gb.kv), "damping_ratio": _finite(
-                    gb.damping_ratio), "max_disturbance": _finite(gb.max_disturbance),
-                "limiting_contact": gb.limiting_contact, "upper_79": _finite(gb.upper_79),
-                "upper_80": _finite(gb.upper_80), "policy": gb.policy,
-            })
+            out.update(
+                {
+                    "kp_lower": gb.lower,
+                    "kp_upper": _finite(gb.upper),
+                    "feasible": gb.feasible,
+                    "kp": _finite(gb.kp),
+                    "kv": _finite(gb.kv),
+                    "damping_ratio": _finite(gb.damping_ratio),
+                    "max_disturbance": _finite(gb.max_disturbance),
+                    "limiting_contact": gb.limiting_contact,
+                    "upper_79": _finite(gb.upper_79),
+                    "upper_80": _finite(gb.upper_80),
+                    "policy": gb.policy,
+                }
+            )
         return out
 
 
@@ -106,9 +118,16 @@ def _finite(x: float) -> float | None:
     return float(x) if np.isfinite(x) else None
 
 
-def plan_grasp(grasp: Grasp, *, disturbance: float = 0.0, rotation: float = 0.0,
-               weights: Any = None, planar: bool = False, strict: bool = False,
-               **plan_kwargs: Any) -> GraspPlan:
+def plan_grasp(
+    grasp: Grasp,
+    *,
+    disturbance: float = 0.0,
+    rotation: float = 0.0,
+    weights: Any = None,
+    planar: bool = False,
+    strict: bool = False,
+    **plan_kwargs: Any,
+) -> GraspPlan:
     r"""Plan the contact forces (:func:`~handctrl.plan_forces`) and size the gains
     (:func:`~handctrl.gain_bounds`) for the given disturbance, in one call.
 
@@ -128,8 +147,9 @@ def plan_grasp(grasp: Grasp, *, disturbance: float = 0.0, rotation: float = 0.0,
     fp = plan_forces(grasp, planar=planar, strict=strict, **plan_kwargs)
     if fp.status == "infeasible":
         return GraspPlan(grasp, fp, None, "infeasible", fp.message)
-    gb = gain_bounds(grasp, fp.forces, disturbance=disturbance, rotation=rotation,
-                     weights=weights, planar=planar)
+    gb = gain_bounds(
+        grasp, fp.forces, disturbance=disturbance, rotation=rotation, weights=weights, planar=planar
+    )
     status: GraspStatus
     if not gb.feasible:
         status, message = "no compatible gain", gb.message

@@ -30,7 +30,6 @@ from ._diagnosis import diagnose
 from ._validation import FloatArray, as_per_contact, as_scalar
 from .errors import GraspError, InfeasibleGraspError, SolverError
 from .forceplan import ForcePlan, PlanStatus
-from .geometry import _cone_margin
 from .grasp import Grasp
 from .qp import QPBackend, make_backend
 from .stability import _check_planar, single_report
@@ -68,15 +67,32 @@ class ForcePlanner:
         Relative tolerance of the stability verdict (as in :func:`~handctrl.analyze_stability`).
     """
 
-    def __init__(self, grasp: Grasp, *, facets: int = 8, solver: str = "daqp",
-                 planar: bool = False, max_cuts: int = 60, cut_capacity: int = 64,
-                 cut_aim: float = 1e-5, tol: float = 1e-9) -> None:
+    def __init__(
+        self,
+        grasp: Grasp,
+        *,
+        facets: int = 8,
+        solver: str = "daqp",
+        planar: bool = False,
+        max_cuts: int = 60,
+        cut_capacity: int = 64,
+        cut_aim: float = 1e-5,
+        tol: float = 1e-9,
+    ) -> None:
         if not isinstance(facets, (int, np.integer)) or facets < 3:
-            raise GraspError(f"facets: expected an integer >= 3, got {facets!r}",
-                             argument="facets", expected="integer >= 3", received=repr(facets))
+            raise GraspError(
+                f"facets: expected an integer >= 3, got {facets!r}",
+                argument="facets",
+                expected="integer >= 3",
+                received=repr(facets),
+            )
         if not isinstance(max_cuts, (int, np.integer)) or max_cuts < 1:
-            raise GraspError(f"max_cuts: expected an integer >= 1, got {max_cuts!r}",
-                             argument="max_cuts", expected="integer >= 1", received=repr(max_cuts))
+            raise GraspError(
+                f"max_cuts: expected an integer >= 1, got {max_cuts!r}",
+                argument="max_cuts",
+                expected="integer >= 1",
+                received=repr(max_cuts),
+            )
         self._make_backend = lambda: make_backend(solver)
         self.solver = self._make_backend().name
         self.facets = int(facets)
@@ -105,14 +121,22 @@ class ForcePlanner:
 
     def _load(self, grasp: Grasp) -> None:
         if not isinstance(grasp, Grasp):
-            raise GraspError(f"grasp: expected a handctrl.Grasp, got {type(grasp).__name__}",
-                             argument="grasp", expected="Grasp", received=type(grasp).__name__)
+            raise GraspError(
+                f"grasp: expected a handctrl.Grasp, got {type(grasp).__name__}",
+                argument="grasp",
+                expected="Grasp",
+                received=type(grasp).__name__,
+            )
         if self.planar:
             _check_planar(grasp.points, self.tol)
         old = self._layout
         layout = assemble(grasp, self.facets, self.planar, self.capacity)
-        same_shape = (old is not None and self._backend is not None
-                      and old.A.shape == layout.A.shape and np.array_equal(old.eq, layout.eq))
+        same_shape = (
+            old is not None
+            and self._backend is not None
+            and old.A.shape == layout.A.shape
+            and np.array_equal(old.eq, layout.eq)
+        )
         if same_shape and old is not None and np.array_equal(old.points, layout.points):
             layout.adopt_cuts(old)  # the points did not move: the cuts stay valid
         self._layout = layout
@@ -122,8 +146,7 @@ class ForcePlanner:
             self._backend.update(q=layout.q, A=layout.A, lower=layout.lower, upper=layout.upper)
         else:
             self._backend = self._make_backend()
-            self._backend.setup(layout.H, layout.q, layout.A, layout.lower, layout.upper,
-                                layout.eq)
+            self._backend.setup(layout.H, layout.q, layout.A, layout.lower, layout.upper, layout.eq)
 
     def reset_cuts(self) -> None:
         """Forget the stability cuts (they are rebuilt on the next call)."""
@@ -132,9 +155,18 @@ class ForcePlanner:
             self._backend.update(A=self._layout.A, lower=self._layout.lower)
 
     # -- solving --------------------------------------------------------------------------
-    def solve(self, grasp: Grasp | None = None, *, wrench: Any = None, reference: Any = None,
-              stability: bool = True, margin: float = 0.0, f_max: Any = None,
-              objective: Objective = "norm", strict: bool = False) -> ForcePlan:
+    def solve(
+        self,
+        grasp: Grasp | None = None,
+        *,
+        wrench: Any = None,
+        reference: Any = None,
+        stability: bool = True,
+        margin: float = 0.0,
+        f_max: Any = None,
+        objective: Objective = "norm",
+        strict: bool = False,
+    ) -> ForcePlan:
         r"""Plan the forces (see :func:`plan_forces` for the parameters).
 
         ``grasp`` replaces the problem (same number of contacts: the QP is updated, not rebuilt;
@@ -150,17 +182,24 @@ class ForcePlanner:
 
                 w = as_float_array("wrench", wrench)
                 if w.shape != (6,):
-                    raise GraspError(f"wrench: expected shape (6,), got shape {w.shape}",
-                                     argument="wrench", expected="(6,)",
-                                     received=f"shape {w.shape}")
+                    raise GraspError(
+                        f"wrench: expected shape (6,), got shape {w.shape}",
+                        argument="wrench",
+                        expected="(6,)",
+                        received=f"shape {w.shape}",
+                    )
                 changes["wrench"] = w
             if f_max is not None:
-                fm = as_per_contact("f_max", f_max, self.grasp.n, minimum=0.0, strict=True,
-                                    allow_inf=True)
+                fm = as_per_contact(
+                    "f_max", f_max, self.grasp.n, minimum=0.0, strict=True, allow_inf=True
+                )
                 if np.any(fm < self.grasp.f_min):
-                    raise GraspError("f_max: expected f_max >= f_min for every contact",
-                                     argument="f_max", expected="f_max >= f_min",
-                                     received=str(fm))
+                    raise GraspError(
+                        "f_max: expected f_max >= f_min for every contact",
+                        argument="f_max",
+                        expected="f_max >= f_min",
+                        received=str(fm),
+                    )
                 changes["f_max"] = fm
             self._grasp = self.grasp._replace_checked_arrays(**changes)
             layout_now = self._layout
@@ -172,9 +211,12 @@ class ForcePlanner:
 
             return solve_max_margin(self, t0=t0, reference=reference, strict=strict)
         if objective != "norm":
-            raise GraspError(f"objective: expected 'norm' or 'margin', got {objective!r}",
-                             argument="objective", expected="'norm' or 'margin'",
-                             received=repr(objective))
+            raise GraspError(
+                f"objective: expected 'norm' or 'margin', got {objective!r}",
+                argument="objective",
+                expected="'norm' or 'margin'",
+                received=repr(objective),
+            )
         layout = self._layout
         backend = self._backend
         if layout is None or backend is None:  # pragma: no cover - set in __init__
@@ -204,8 +246,9 @@ class ForcePlanner:
                 if iterations > self.max_cuts:
                     converged = False
                     break
-                aim = max(self.cut_aim * sigma,
-                          100.0 * backend.primal_tol * layout.cut_scale(U[:, 0]))
+                aim = max(
+                    self.cut_aim * sigma, 100.0 * backend.primal_tol * layout.cut_scale(U[:, 0])
+                )
                 if not layout.add_cut(U[:, 0], margin, aim):
                     qp_status = "infeasible"  # rotation about the contact line: K v = 0 always
                     break
@@ -217,8 +260,9 @@ class ForcePlanner:
                     break
                 x = x_new
         if qp_status == "failed":
-            raise SolverError(f"{self.solver} failed on the force-planning QP "
-                              f"(after {iterations} solves)")
+            raise SolverError(
+                f"{self.solver} failed on the force-planning QP (after {iterations} solves)"
+            )
         message = ""
         binding: tuple[str, ...] = ()
         if qp_status == "infeasible":
@@ -230,9 +274,11 @@ class ForcePlanner:
                     raise SolverError(f"{self.solver} failed on the force-planning QP")
             if qp_status == "optimal" and x is not None:
                 status = "unstable"
-                message = ("no stable force distribution exists inside the friction cones and "
-                           "force bounds; these are the best admissible forces — stabilise the "
-                           "grasp with finger stiffness (handctrl.gain_bounds)")
+                message = (
+                    "no stable force distribution exists inside the friction cones and "
+                    "force bounds; these are the best admissible forces — stabilise the "
+                    "grasp with finger stiffness (handctrl.gain_bounds)"
+                )
             else:
                 status = "infeasible"
                 diagnosis = diagnose(g, self.facets)
@@ -241,8 +287,15 @@ class ForcePlanner:
             x = np.zeros(3 * g.n)
         forces = x.reshape(-1, 3).copy()
         if known is not None and known[0] is x:
-            report = single_report(g.points, forces, planar=self.planar, tol=self.tol,
-                                   M=known[1], eig=known[2], scale=known[3])
+            report = single_report(
+                g.points,
+                forces,
+                planar=self.planar,
+                tol=self.tol,
+                M=known[1],
+                eig=known[2],
+                scale=known[3],
+            )
         else:
             report = single_report(g.points, forces, planar=self.planar, tol=self.tol)
         if status == "stable":
@@ -250,17 +303,36 @@ class ForcePlanner:
             if not (report.stable and target_ok):
                 status = "unstable"
                 if not stability:
-                    message = ("stability was not enforced and these forces are unstable "
-                               f"(λ_min = {report.margin:.4g} N·m/rad)")
+                    message = (
+                        "stability was not enforced and these forces are unstable "
+                        f"(λ_min = {report.margin:.4g} N·m/rad)"
+                    )
                 elif not converged:
-                    message = (f"the cut loop stopped after {self.max_cuts} cuts without "
-                               f"certifying stability (λ_min = {report.margin:.4g} N·m/rad)")
+                    message = (
+                        f"the cut loop stopped after {self.max_cuts} cuts without "
+                        f"certifying stability (λ_min = {report.margin:.4g} N·m/rad)"
+                    )
             else:
-                message = (f"stable: equilibrium inside the friction cones, λ_min(sym K) = "
-                           f"{report.margin:.4g} N·m/rad ≥ {margin:g}")
-        plan = _make_plan(g, layout, forces, status, message, report, iterations, cuts,
-                          time.perf_counter() - t0, self.solver, margin, binding, converged,
-                          self.planar)
+                message = (
+                    f"stable: equilibrium inside the friction cones, λ_min(sym K) = "
+                    f"{report.margin:.4g} N·m/rad ≥ {margin:g}"
+                )
+        plan = _make_plan(
+            g,
+            layout,
+            forces,
+            status,
+            message,
+            report,
+            iterations,
+            cuts,
+            time.perf_counter() - t0,
+            self.solver,
+            margin,
+            binding,
+            converged,
+            self.planar,
+        )
         if strict and status == "infeasible":
             raise InfeasibleGraspError(message, problem=g, plan=plan, binding=binding)
         return plan
@@ -279,8 +351,9 @@ class ForcePlanner:
             self._backend.update(lower=layout.lower)
 
 
-def _sym_stiffness(points: FloatArray, forces: FloatArray, point_norms: FloatArray | None = None
-                   ) -> tuple[FloatArray, FloatArray, float]:
+def _sym_stiffness(
+    points: FloatArray, forces: FloatArray, point_norms: FloatArray | None = None
+) -> tuple[FloatArray, FloatArray, float]:
     """(M = ρᵀf, sym K, σ = Σ|ρ_i||f_i|) of one distribution (the cut loop's inner step)."""
     M = points.T @ forces
     L = M[0, 0] + M[1, 1] + M[2, 2]
@@ -294,10 +367,22 @@ def _sym_stiffness(points: FloatArray, forces: FloatArray, point_norms: FloatArr
     return M, sym_k, sigma
 
 
-def _make_plan(g: Grasp, layout: Layout, forces: FloatArray, status: PlanStatus, message: str,
-               report: Any, iterations: int, cuts: int, elapsed: float, solver: str,
-               margin: float, binding: tuple[str, ...], converged: bool,
-               planar: bool) -> ForcePlan:
+def _make_plan(
+    g: Grasp,
+    layout: Layout,
+    forces: FloatArray,
+    status: PlanStatus,
+    message: str,
+    report: Any,
+    iterations: int,
+    cuts: int,
+    elapsed: float,
+    solver: str,
+    margin: float,
+    binding: tuple[str, ...],
+    converged: bool,
+    planar: bool,
+) -> ForcePlan:
     residual = layout.G @ forces.ravel() + g.wrench
     nrm, mu = g.normals, g.mu
     ff = (forces * forces).sum(axis=1)
@@ -307,20 +392,44 @@ def _make_plan(g: Grasp, layout: Layout, forces: FloatArray, status: PlanStatus,
     r = residual.tolist()
     reach = layout.reach
     scale = float(np.sqrt(ff).sum()) + layout.wrench_scale
-    res_norm = (r[0] ** 2 + r[1] ** 2 + r[2] ** 2
-                + (r[3] ** 2 + r[4] ** 2 + r[5] ** 2) / reach**2) ** 0.5 / max(scale, 1e-12)
+    res_norm = (
+        r[0] ** 2 + r[1] ** 2 + r[2] ** 2 + (r[3] ** 2 + r[4] ** 2 + r[5] ** 2) / reach**2
+    ) ** 0.5 / max(scale, 1e-12)
     return ForcePlan(
-        forces=forces, status=status, message=message, report=report, residual=residual,
-        residual_norm=res_norm, cone_margins=margins, normal_forces=fn, tangential_forces=ft,
-        iterations=iterations, cuts=cuts, solve_time=elapsed, solver=solver,
-        margin_target=margin, binding=binding, converged=converged, grasp=g, planar=planar,
+        forces=forces,
+        status=status,
+        message=message,
+        report=report,
+        residual=residual,
+        residual_norm=res_norm,
+        cone_margins=margins,
+        normal_forces=fn,
+        tangential_forces=ft,
+        iterations=iterations,
+        cuts=cuts,
+        solve_time=elapsed,
+        solver=solver,
+        margin_target=margin,
+        binding=binding,
+        converged=converged,
+        grasp=g,
+        planar=planar,
     )
 
 
-def plan_forces(grasp: Grasp, *, stability: bool = True, margin: float = 0.0, f_max: Any = None,
-                reference: Any = None, facets: int = 8, solver: str = "daqp",
-                planar: bool = False, objective: Objective = "norm",
-                strict: bool = False) -> ForcePlan:
+def plan_forces(
+    grasp: Grasp,
+    *,
+    stability: bool = True,
+    margin: float = 0.0,
+    f_max: Any = None,
+    reference: Any = None,
+    facets: int = 8,
+    solver: str = "daqp",
+    planar: bool = False,
+    objective: Objective = "norm",
+    strict: bool = False,
+) -> ForcePlan:
     r"""Distribute contact forces inside the friction cones, stably if possible.
 
     Parameters
@@ -356,5 +465,11 @@ def plan_forces(grasp: Grasp, *, stability: bool = True, margin: float = 0.0, f_
         gains must stabilise it) or "infeasible" (with ``binding`` limits and a diagnosis).
     """
     planner = ForcePlanner(grasp, facets=facets, solver=solver, planar=planar)
-    return planner.solve(stability=stability, margin=margin, f_max=f_max, reference=reference,
-                         objective=objective, strict=strict)
+    return planner.solve(
+        stability=stability,
+        margin=margin,
+        f_max=f_max,
+        reference=reference,
+        objective=objective,
+        strict=strict,
+    )

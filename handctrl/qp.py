@@ -43,13 +43,26 @@ class QPBackend(ABC):
     primal_tol: float = 1e-7
 
     @abstractmethod
-    def setup(self, H: FloatArray, q: FloatArray, A: FloatArray, lower: FloatArray,
-              upper: FloatArray, eq: np.ndarray) -> None:
+    def setup(
+        self,
+        H: FloatArray,
+        q: FloatArray,
+        A: FloatArray,
+        lower: FloatArray,
+        upper: FloatArray,
+        eq: np.ndarray,
+    ) -> None:
         """Set up the problem (allocates)."""
 
     @abstractmethod
-    def update(self, *, q: FloatArray | None = None, A: FloatArray | None = None,
-               lower: FloatArray | None = None, upper: FloatArray | None = None) -> None:
+    def update(
+        self,
+        *,
+        q: FloatArray | None = None,
+        A: FloatArray | None = None,
+        lower: FloatArray | None = None,
+        upper: FloatArray | None = None,
+    ) -> None:
         """Replace some data; dimensions stay the same. Arrays are read, not kept. Bounds are
         finite, with ±1e30 meaning "no bound"."""
 
@@ -71,22 +84,37 @@ class DaqpBackend(QPBackend):
         self._model: Any = None
         self._primal_tol = primal_tol
 
-    def setup(self, H: FloatArray, q: FloatArray, A: FloatArray, lower: FloatArray,
-              upper: FloatArray, eq: np.ndarray) -> None:
+    def setup(
+        self,
+        H: FloatArray,
+        q: FloatArray,
+        A: FloatArray,
+        lower: FloatArray,
+        upper: FloatArray,
+        eq: np.ndarray,
+    ) -> None:
         self._model = self._daqp.Model()
         self._sense = np.where(eq, 5, 0).astype(np.int32)
         flag, _ = self._model.setup(
-            np.ascontiguousarray(H, dtype=np.float64), np.asarray(q, dtype=np.float64),
+            np.ascontiguousarray(H, dtype=np.float64),
+            np.asarray(q, dtype=np.float64),
             np.ascontiguousarray(A, dtype=np.float64),
-            np.clip(upper, -_DAQP_INF, _DAQP_INF), np.clip(lower, -_DAQP_INF, _DAQP_INF),
+            np.clip(upper, -_DAQP_INF, _DAQP_INF),
+            np.clip(lower, -_DAQP_INF, _DAQP_INF),
             self._sense,
         )
         if flag < 0:
             raise GraspError(f"daqp could not set up the QP (exit flag {flag})")
         self._model.settings = {"primal_tol": self._primal_tol, "iter_limit": 2000}
 
-    def update(self, *, q: FloatArray | None = None, A: FloatArray | None = None,
-               lower: FloatArray | None = None, upper: FloatArray | None = None) -> None:
+    def update(
+        self,
+        *,
+        q: FloatArray | None = None,
+        A: FloatArray | None = None,
+        lower: FloatArray | None = None,
+        upper: FloatArray | None = None,
+    ) -> None:
         # the planner's bounds are already within ±1e30 (its "no bound"): pass them as they are
         self._model.update(f=q, A=A, bupper=upper, blower=lower)
 
@@ -106,8 +134,15 @@ class ProxqpBackend(QPBackend):
     name = "proxqp"
     primal_tol = 1e-6  # measured accuracy of x at eps_abs = 1e-9 on this problem class
 
-    def setup(self, H: FloatArray, q: FloatArray, A: FloatArray, lower: FloatArray,
-              upper: FloatArray, eq: np.ndarray) -> None:
+    def setup(
+        self,
+        H: FloatArray,
+        q: FloatArray,
+        A: FloatArray,
+        lower: FloatArray,
+        upper: FloatArray,
+        eq: np.ndarray,
+    ) -> None:
         from proxsuite import proxqp
 
         self._proxqp = proxqp
@@ -136,8 +171,14 @@ class ProxqpBackend(QPBackend):
         eq = self._eq
         return (self._A[eq], self._upper[eq], self._A[~eq], self._lower[~eq], self._upper[~eq])
 
-    def update(self, *, q: FloatArray | None = None, A: FloatArray | None = None,
-               lower: FloatArray | None = None, upper: FloatArray | None = None) -> None:
+    def update(
+        self,
+        *,
+        q: FloatArray | None = None,
+        A: FloatArray | None = None,
+        lower: FloatArray | None = None,
+        upper: FloatArray | None = None,
+    ) -> None:
         if q is not None:
             self._q = np.array(q, dtype=np.float64)
         if A is not None:
@@ -176,8 +217,15 @@ class QpsolversBackend(QPBackend):
     def __init__(self, name: str) -> None:
         self.name = name
 
-    def setup(self, H: FloatArray, q: FloatArray, A: FloatArray, lower: FloatArray,
-              upper: FloatArray, eq: np.ndarray) -> None:
+    def setup(
+        self,
+        H: FloatArray,
+        q: FloatArray,
+        A: FloatArray,
+        lower: FloatArray,
+        upper: FloatArray,
+        eq: np.ndarray,
+    ) -> None:
         self._H = np.array(H, dtype=np.float64)
         self._q = np.array(q, dtype=np.float64)
         self._A = np.array(A, dtype=np.float64)
@@ -185,8 +233,14 @@ class QpsolversBackend(QPBackend):
         self._upper = np.array(upper, dtype=np.float64)
         self._eq = np.asarray(eq, dtype=bool)
 
-    def update(self, *, q: FloatArray | None = None, A: FloatArray | None = None,
-               lower: FloatArray | None = None, upper: FloatArray | None = None) -> None:
+    def update(
+        self,
+        *,
+        q: FloatArray | None = None,
+        A: FloatArray | None = None,
+        lower: FloatArray | None = None,
+        upper: FloatArray | None = None,
+    ) -> None:
         if q is not None:
             self._q = np.array(q, dtype=np.float64)
         if A is not None:
@@ -228,6 +282,10 @@ def make_backend(solver: str) -> QPBackend:
         return ProxqpBackend()
     names = available_solvers()
     if solver not in names:
-        raise GraspError(f"solver: unknown QP solver {solver!r}; installed: {', '.join(names)}",
-                         argument="solver", expected=f"one of {names}", received=repr(solver))
+        raise GraspError(
+            f"solver: unknown QP solver {solver!r}; installed: {', '.join(names)}",
+            argument="solver",
+            expected=f"one of {names}",
+            received=repr(solver),
+        )
     return QpsolversBackend(solver)

@@ -51,7 +51,7 @@ from .config import (
 )
 from .damping import suggest_damping
 from .errors import ConfigError, GraspError
-from .forceplan import ForcePlan, relative_residual
+from .forceplan import ForcePlan, PlanStatus, relative_residual
 from .gains import SAFETY, gain_bounds
 from .geometry import cone_margin
 from .grasp import Grasp
@@ -74,18 +74,33 @@ NORMAL_TOL = 1e-3
 #: Largest relative equilibrium residual of given forces (:func:`relative_residual`).
 EQUILIBRIUM_TOL = 1e-6
 
-_STATUS_KIND = {"stable": "stable", "stabilized": "stabilized",
-                "no compatible gain": "unstable", "infeasible": "unstable"}  # fmt: skip
+_STATUS_KIND = {
+    "stable": "stable",
+    "stabilized": "stabilized",
+    "no compatible gain": "unstable",
+    "infeasible": "unstable",
+}
 #: Config field named by an error about a Grasp/planner argument.
-_FIELDS = {"mu": "friction", "f_min": "forces.f_min", "f_max": "forces.f_max",
-           "reference": "forces.grip", "margin": "forces.margin", "solver": "forces.solver",
-           "rotation": "disturbance.rotation", "disturbance": "disturbance.translation",
-           "points": "contacts", "normals": "contacts", "forces": "contacts", "mass": "object",
-           "direction": "contacts.directions", "directions": "contacts.directions"}  # fmt: skip
+_FIELDS = {
+    "mu": "friction",
+    "f_min": "forces.f_min",
+    "f_max": "forces.f_max",
+    "reference": "forces.grip",
+    "margin": "forces.margin",
+    "solver": "forces.solver",
+    "rotation": "disturbance.rotation",
+    "disturbance": "disturbance.translation",
+    "points": "contacts",
+    "normals": "contacts",
+    "forces": "contacts",
+    "mass": "object",
+    "direction": "contacts.directions",
+    "directions": "contacts.directions",
+}
 
 
 @contextlib.contextmanager
-def _named(file: str | None, field: str | None = None) -> Iterator[None]:
+def _named(cfg: ScenarioConfig, field: str | None = None) -> Iterator[None]:
     """Re-raise a GraspError (not already a ConfigError) as a ConfigError naming the field."""
     try:
         yield
@@ -96,7 +111,7 @@ def _named(file: str | None, field: str | None = None) -> Iterator[None]:
         text = str(exc)
         if exc.argument and text.startswith(f"{exc.argument}: "):
             text = text[len(exc.argument) + 2 :]  # the field replaces the argument's name
-        raise ConfigError(text, file=file, field=name) from exc
+        raise cfg.error(name or "config", text) from exc
 
 
 @dataclass(frozen=True, eq=False)
@@ -208,9 +223,10 @@ class Scenario:
             raise GraspError(
                 f"grasp_plan: {self.name!r} has no admissible forces ({plan.message}): "
                 "there is nothing to control",
-                argument="grasp_plan", expected="status stable/stabilized",
+                argument="grasp_plan",
+                expected="status stable/stabilized",
                 received=plan.status,
-            )  # fmt: skip
+            )
         kp, why = plan.kp, f"selected: {gains.policy}"
         if not np.isfinite(kp):
             floor = max(gains.lower, gains.contact_lower)
@@ -224,8 +240,7 @@ class Scenario:
         elif not np.isfinite(kv):
             rep = plan.force_plan.report
             sym_k = rep.eigenvectors @ np.diag(rep.eigenvalues) @ rep.eigenvectors.T
-            kv = suggest_damping(self.grasp, self.grasp.points, sym_k, np.ones(self.grasp.n),
-                                 kp)[0]  # fmt: skip
+            kv = suggest_damping(self.grasp, self.grasp.points, sym_k, np.ones(self.grasp.n), kp)[0]
         return float(kp), float(kv), why
 
     def controller(self, **overrides: Any) -> HandController:
@@ -238,41 +253,55 @@ class Scenario:
         if self.hand is None or self.placement is None:
             raise GraspError(
                 f"hand: {self.name!r} is a bare grasp (hand: null); a controller needs a hand",
-                argument="hand", expected="a hand scenario", received="None",
-            )  # fmt: skip
+                argument="hand",
+                expected="a hand scenario",
+                received="None",
+            )
         kp, kv, _ = self.controller_gains()
         ctl = self.config.controller
         kwargs: dict[str, Any] = {
-            "kp": kp, "kv": kv, "q_target": self.placement.q,
+            "kp": kp,
+            "kv": kv,
+            "q_target": self.placement.q,
             "null_kp": 0.05 if ctl is None else ctl.null_kp,
             "null_kv": 0.002 if ctl is None else ctl.null_kv,
             "mode": "cartesian" if ctl is None else ctl.mode,
-        }  # fmt: skip
+        }
         kwargs.update(overrides)
         return HandController(
             self.hand, self.placement.fingertip_positions, self.forces_in_palm, **kwargs
         )
 
     # -- viewer and reports ----------------------------------------------------------------
-    def show(self, viewer: GraspViewer | None = None, *, scale: float | None = None
-             ) -> GraspViewer:  # fmt: skip
+    def show(self, viewer: GraspViewer | None = None, *, scale: float | None = None) -> GraspViewer:
         """Draw the scenario into ``viewer`` (a new :class:`~handctrl.viewer.GraspViewer` with
-        the hand if None): the hand at q, the object at its pose, contacts, friction cones,
-        forces, the stiffness axes (stabilised by k_p when the plan needs the fingers) and the
-        status label. Returns the viewer (``.save_html(path)`` writes the page)."""
+        the hand if None; a planar scenario is then seen from above its plane): the hand at q,
+        the object at its pose, contacts, friction cones, forces, the stiffness axes (stabilised
+        by k_p when the plan needs the fingers) and the status label. Returns the viewer
+        (``.save_html(path)`` writes the page)."""
         from .viewer import GraspViewer
 
         if viewer is None:
-            viewer = GraspViewer(self.hand, title=f"handctrl: {self.name}")
+            # planar problems are seen from above the object's plane, others from the side
+            view = (0.0, -0.35, 1.0) if self.planar else (1.0, -1.0, 0.3)
+            viewer = GraspViewer(
+                self.hand, title=f"handctrl: {self.name}", view_direction=self.rotation @ view
+            )
         plan = self.grasp_plan
         kp = plan.kp if plan.status == "stabilized" else None
         viewer.show_grasp(
-            self.points_in_palm, self.normals_in_palm, self.grasp.mu, self.forces_in_palm,
-            shape=self.shape, transform_object_to_world=self.transform_object_to_palm,
-            q=None if self.placement is None else self.placement.q, kp=kp,
-            status=f"{self.name}: {plan.label}", status_kind=_STATUS_KIND[plan.status],
+            self.points_in_palm,
+            self.normals_in_palm,
+            self.grasp.mu,
+            self.forces_in_palm,
+            shape=self.shape,
+            transform_object_to_world=self.transform_object_to_palm,
+            q=None if self.placement is None else self.placement.q,
+            kp=kp,
+            status=f"{self.name}: {plan.label}",
+            status_kind=_STATUS_KIND[plan.status],
             scale=scale,
-        )  # fmt: skip
+        )
         return viewer
 
     def summary(self) -> dict[str, Any]:
@@ -285,7 +314,8 @@ class Scenario:
             "file": self.source,
             "hand": None if self.hand is None else self.hand.name,
             "object": {
-                "shape": cfg.object.shape, "mass": float(self.shape.mass),
+                "shape": cfg.object.shape,
+                "mass": float(self.shape.mass),
                 "transform_object_to_palm": self.transform_object_to_palm.tolist(),
             },
             "planar": cfg.planar,
@@ -293,19 +323,22 @@ class Scenario:
             "contacts": {
                 "labels": None if g.labels is None else list(g.labels),
                 "mu": g.mu.tolist(),
-                "points": g.points.tolist(), "normals": g.normals.tolist(),
+                "points": g.points.tolist(),
+                "normals": g.normals.tolist(),
                 "points_in_palm": self.points_in_palm.tolist(),
                 "normals_in_palm": self.normals_in_palm.tolist(),
                 "forces_in_palm": self.forces_in_palm.tolist(),
             },
             "wrench": g.wrench.tolist(),
-            "disturbance": {"translation": cfg.disturbance.translation,
-                            "rotation": cfg.disturbance.rotation},
+            "disturbance": {
+                "translation": cfg.disturbance.translation,
+                "rotation": cfg.disturbance.rotation,
+            },
             "status": self.status,
             "label": self.label,
             "plan": self.grasp_plan.summary(),
             "timings_s": dict(self.timings),
-        }  # fmt: skip
+        }
         if self.placement is not None:
             out["placement"] = {
                 "q": self.placement.q.tolist(),
@@ -343,62 +376,77 @@ def _shape(cfg: ScenarioConfig) -> Shape:
     return SuperEllipse(o.a, b, o.m, o.thickness, o.density)  # type: ignore[arg-type]
 
 
-def _check_explicit(shape: Shape, c: ExplicitContacts, file: str | None) -> None:
+def _check_explicit(shape: Shape, c: ExplicitContacts, cfg: ScenarioConfig) -> None:
     """Explicit points on the surface, normals the shape's inward normals there."""
     p = np.asarray(c.points, dtype=np.float64)
     n = np.asarray(c.normals, dtype=np.float64)
     off = np.abs(shape.signed_distance(p))
     if off.max() > SURFACE_TOL:
         i = int(np.argmax(off))
-        raise ConfigError(
+        raise cfg.error(
+            f"contacts.points[{i}]",
             f"expected a point on the object's surface (within {SURFACE_TOL:g} m), this one is "
-            f"{off[i]:.3g} m off", file=file, field=f"contacts.points[{i}]",
-        )  # fmt: skip
-    with _named(file, "contacts.points"):
+            f"{off[i]:.3g} m off",
+        )
+    with _named(cfg, "contacts.points"):
         want = shape.normal(p)
     for i in range(len(p)):
         ok = np.linalg.norm(n[i] - want[i]) <= NORMAL_TOL
         if not ok and isinstance(shape, Box):  # an edge or corner: any face through the point
             k = int(np.argmax(np.abs(n[i])))
-            ok = (abs(abs(n[i, k]) - 1.0) <= NORMAL_TOL
-                  and abs(abs(p[i, k]) - shape.half[k]) <= SURFACE_TOL
-                  and np.sign(n[i, k]) == -np.sign(p[i, k]))  # fmt: skip
+            ok = (
+                abs(abs(n[i, k]) - 1.0) <= NORMAL_TOL
+                and abs(abs(p[i, k]) - shape.half[k]) <= SURFACE_TOL
+                and np.sign(n[i, k]) == -np.sign(p[i, k])
+            )
         if not ok:
             hint = " (outward? normals point into the object)" if n[i] @ want[i] < 0 else ""
-            raise ConfigError(
+            raise cfg.error(
+                f"contacts.normals[{i}]",
                 f"expected the inward unit normal of the surface at points[{i}], "
                 f"{np.round(want[i], 6).tolist()}, got {n[i].tolist()}{hint}",
-                file=file, field=f"contacts.normals[{i}]",
-            )  # fmt: skip
+            )
 
 
 def _contacts(cfg: ScenarioConfig, shape: Shape, hand: Hand | None) -> dict[str, Any]:
     """Placement inputs: ``directions`` or ``points`` (+ ``normals``, given ``forces``)."""
-    c, file = cfg.contacts, cfg.source
+    c = cfg.contacts
     if c == "default":
         assert hand is not None  # checked by the config
         if hand.grasp_hint is None:
-            raise ConfigError(f"hand {hand.name!r} has no grasp hint in its registry entry; "
-                              "give directions", file=file, field="contacts")  # fmt: skip
+            raise cfg.error(
+                "contacts",
+                f"hand {hand.name!r} has no grasp hint in its registry entry; give directions",
+            )
         return {"directions": np.array(hand.grasp_hint.directions), "field": "contacts"}
     if isinstance(c, DirectionContacts):
-        return {"directions": np.asarray(c.directions, dtype=np.float64),
-                "field": "contacts.directions"}  # fmt: skip
+        return {
+            "directions": np.asarray(c.directions, dtype=np.float64),
+            "field": "contacts.directions",
+        }
     if isinstance(c, ExplicitContacts):
-        _check_explicit(shape, c, file)
+        _check_explicit(shape, c, cfg)
         forces = None if c.forces is None else np.asarray(c.forces, dtype=np.float64)
-        return {"points": np.asarray(c.points, dtype=np.float64),
-                "normals": np.asarray(c.normals, dtype=np.float64), "forces": forces,
-                "field": "contacts.points", "forces_field": "contacts.forces"}  # fmt: skip
+        return {
+            "points": np.asarray(c.points, dtype=np.float64),
+            "normals": np.asarray(c.normals, dtype=np.float64),
+            "forces": forces,
+            "field": "contacts.points",
+            "forces_field": "contacts.forces",
+        }
     assert isinstance(c, SuperellipseContacts)
     o = cfg.object
     assert isinstance(o, (SuperEllipseObject, CylinderObject))
     section = SuperEllipse(o.a, o.a if o.b is None else o.b, o.m)
-    with _named(file, "contacts.psi"):
+    with _named(cfg, "contacts.psi"):
         placed = section.contacts(c.psi, fn=c.fn, ft=c.ft) if c.given else section.contacts(c.psi)
-    return {"points": np.array(placed.points), "normals": np.array(placed.normals),
-            "forces": None if placed.forces is None else np.array(placed.forces),
-            "field": "contacts.psi", "forces_field": "contacts.fn"}  # fmt: skip
+    return {
+        "points": np.array(placed.points),
+        "normals": np.array(placed.normals),
+        "forces": None if placed.forces is None else np.array(placed.forces),
+        "field": "contacts.psi",
+        "forces_field": "contacts.fn",
+    }
 
 
 def _per_contact(value: Any) -> Any:
@@ -415,34 +463,61 @@ def _given_plan(grasp: Grasp, forces: FloatArray, planar: bool, margin: float) -
     fn = np.einsum("ij,ij->i", forces, grasp.normals)
     ft = np.linalg.norm(forces - fn[:, None] * grasp.normals, axis=1)
     tol = 1e-9 * max(float(np.abs(forces).max()), 1e-300)
-    binding = tuple(name for name, bad in (
-        ("friction", bool(np.any(margins < -tol))),
-        ("f_min", bool(np.any(fn < grasp.f_min - tol))),
-        ("f_max", bool(np.any(fn > grasp.f_max + tol))),
-    ) if bad)  # fmt: skip
+    binding = tuple(
+        name
+        for name, bad in (
+            ("friction", bool(np.any(margins < -tol))),
+            ("f_min", bool(np.any(fn < np.asarray(grasp.f_min) - tol))),
+            ("f_max", bool(np.any(fn > np.asarray(grasp.f_max) + tol))),
+        )
+        if bad
+    )
+    status: PlanStatus
     if binding:
-        status, message = "infeasible", (
-            f"the given forces are not admissible: they violate {', '.join(binding)} "
-            f"(least cone margin {margins.min():.4g} N)")  # fmt: skip
+        status, message = (
+            "infeasible",
+            (
+                f"the given forces are not admissible: they violate {', '.join(binding)} "
+                f"(least cone margin {margins.min():.4g} N)"
+            ),
+        )
     elif report.stable and report.margin >= margin - report.tol * report.scale:
         status, message = "stable", f"the given forces are stable: {report.message}"
     else:
         status, message = "unstable", f"the given forces are {report.message}"
     return ForcePlan(
-        forces=np.array(forces), status=status, message=message, report=report,  # type: ignore[arg-type]
-        residual=residual, residual_norm=relative_residual(grasp, forces, residual),
-        cone_margins=margins, normal_forces=fn, tangential_forces=ft, iterations=0, cuts=0,
-        solve_time=time.perf_counter() - t0, solver="given", margin_target=margin,
-        binding=binding, converged=True, grasp=grasp, planar=planar,
-    )  # fmt: skip
+        forces=np.array(forces),
+        status=status,
+        message=message,
+        report=report,
+        residual=residual,
+        residual_norm=relative_residual(grasp, forces, residual),
+        cone_margins=margins,
+        normal_forces=fn,
+        tangential_forces=ft,
+        iterations=0,
+        cuts=0,
+        solve_time=time.perf_counter() - t0,
+        solver="given",
+        margin_target=margin,
+        binding=binding,
+        converged=True,
+        grasp=grasp,
+        planar=planar,
+    )
 
 
 def _analyse(grasp: Grasp, fp: ForcePlan, cfg: ScenarioConfig) -> GraspPlan:
     """The GraspPlan of given forces (the status rules of :func:`~handctrl.plan_grasp`)."""
     if fp.status == "infeasible":
         return GraspPlan(grasp, fp, None, "infeasible", fp.message)
-    gb = gain_bounds(grasp, fp.forces, disturbance=cfg.disturbance.translation,
-                     rotation=cfg.disturbance.rotation, planar=cfg.planar)  # fmt: skip
+    gb = gain_bounds(
+        grasp,
+        fp.forces,
+        disturbance=cfg.disturbance.translation,
+        rotation=cfg.disturbance.rotation,
+        planar=cfg.planar,
+    )
     status: GraspStatus
     if not gb.feasible:
         status, message = "no compatible gain", gb.message
@@ -462,9 +537,11 @@ def _load(config: Any) -> ScenarioConfig:
         return load_config(config)
     raise GraspError(
         f"config: expected a ScenarioConfig, a mapping, a path or a shipped name, got "
-        f"{type(config).__name__}", argument="config", expected="ScenarioConfig | path | name",
+        f"{type(config).__name__}",
+        argument="config",
+        expected="ScenarioConfig | path | name",
         received=type(config).__name__,
-    )  # fmt: skip
+    )
 
 
 def build_scenario(config: Any, *, hand: Hand | None = None) -> Scenario:
@@ -493,19 +570,22 @@ def build_scenario(config: Any, *, hand: Hand | None = None) -> Scenario:
     """
     t_start = time.perf_counter()
     cfg = _load(config)
-    file = cfg.source
-    with _named(file, "object"):
+    with _named(cfg, "object"):
         shape = _shape(cfg)
     t0 = time.perf_counter()
     if cfg.hand is not None:
         from .hand import Hand
 
         if hand is None:
-            with _named(file, "hand"):
+            with _named(cfg, "hand"):
                 hand = Hand.from_registry(cfg.hand)
         elif hand.name != cfg.hand:
-            raise GraspError(f"hand: the scenario uses {cfg.hand!r}, got the hand {hand.name!r}",
-                             argument="hand", expected=cfg.hand, received=hand.name)  # fmt: skip
+            raise GraspError(
+                f"hand: the scenario uses {cfg.hand!r}, got the hand {hand.name!r}",
+                argument="hand",
+                expected=cfg.hand,
+                received=hand.name,
+            )
         hand.gravity = cfg.gravity
     else:
         hand = None
@@ -517,16 +597,20 @@ def build_scenario(config: Any, *, hand: Hand | None = None) -> Scenario:
         T = np.eye(4)
         T[:3, :3], T[:3, 3] = hand.grasp_hint.rotation, hand.grasp_hint.position
     elif hand is not None:
-        raise ConfigError(f"required: the hand {hand.name!r} has no grasp hint",
-                          file=file, field="object.pose")  # fmt: skip
+        raise cfg.error(
+            "object.pose",
+            f"required: the hand {hand.name!r} has no grasp hint",
+        )
     else:
         T = np.eye(4)
     spec = _contacts(cfg, shape, hand)
     n = len(spec.get("directions", spec.get("points")))  # type: ignore[arg-type]
     if hand is not None and n != hand.n:
-        raise ConfigError(f"expected {hand.n} contacts, one per finger of {hand.name} "
-                          f"({', '.join(hand.fingers)}), got {n}", file=file,
-                          field=spec["field"])  # fmt: skip
+        raise cfg.error(
+            spec["field"],
+            f"expected {hand.n} contacts, one per finger of {hand.name} "
+            f"({', '.join(hand.fingers)}), got {n}",
+        )
     mu, fcfg = _per_contact(cfg.friction), cfg.forces
     bounds = {"f_min": _per_contact(fcfg.f_min), "f_max": _per_contact(fcfg.f_max)}
     placement = None
@@ -534,51 +618,78 @@ def build_scenario(config: Any, *, hand: Hand | None = None) -> Scenario:
     if hand is not None:
         from .placement import place_grasp
 
-        where = {"directions": spec.get("directions"), "points": spec.get("points")}
-        with _named(file, spec["field"]):
-            placement = place_grasp(hand, shape, T, mu=mu, with_gravity=True, **where, **bounds)
+        with _named(cfg, spec["field"]):
+            placement = place_grasp(
+                hand,
+                shape,
+                T,
+                spec.get("directions"),
+                points=spec.get("points"),
+                mu=mu,
+                with_gravity=True,
+                f_min=bounds["f_min"],
+                f_max=bounds["f_max"],
+            )
         grasp = placement.grasp
     else:
         if "directions" in spec:
-            with _named(file, "contacts.directions"):
+            with _named(cfg, "contacts.directions"):
                 pairs = [shape.surface_point(d) for d in spec["directions"]]
             points = np.array([p for p, _ in pairs])
             normals = np.array([m for _, m in pairs])
         else:
             points, normals = spec["points"], spec["normals"]
-        with _named(file):
-            grasp = Grasp.with_gravity(points, normals, mu, shape.mass,
-                                       gravity=T[:3, :3].T @ np.asarray(cfg.gravity),
-                                       inertia=shape.inertia, **bounds)  # fmt: skip
+        with _named(cfg):
+            grasp = Grasp.with_gravity(
+                points,
+                normals,
+                mu,
+                shape.mass,
+                gravity=T[:3, :3].T @ np.asarray(cfg.gravity),
+                inertia=shape.inertia,
+                **bounds,
+            )
     t_place = time.perf_counter() - t0
     t0 = time.perf_counter()
     given = spec.get("forces")
     if cfg.planar:
         z = float(np.abs(grasp.points[:, 2]).max())
         if z > 1e-9:
-            raise ConfigError(f"planar: the contact points must lie in the object's xy plane, "
-                              f"got |z| up to {z:.3g} m", file=file, field="planar")  # fmt: skip
+            raise cfg.error(
+                "planar",
+                f"the contact points must lie in the object's xy plane, got |z| up to {z:.3g} m",
+            )
     if given is not None:
         fp = _given_plan(grasp, given, cfg.planar, fcfg.margin)
         if fp.residual_norm > EQUILIBRIUM_TOL:
-            raise ConfigError(
+            raise cfg.error(
+                spec["forces_field"],
                 f"the given forces are not in equilibrium with the object's weight (relative "
                 f"residual {fp.residual_norm:.3g}); they balance no load: set gravity: "
-                f"[0, 0, 0] or let the forces be planned", file=file,
-                field=spec["forces_field"],
-            )  # fmt: skip
-        with _named(file):
+                f"[0, 0, 0] or let the forces be planned",
+            )
+        with _named(cfg):
             plan = _analyse(grasp, fp, cfg)
     else:
-        with _named(file):
+        with _named(cfg):
             plan = plan_grasp(
-                grasp, disturbance=cfg.disturbance.translation,
-                rotation=cfg.disturbance.rotation, planar=cfg.planar,
-                stability=fcfg.stability, margin=fcfg.margin, reference=_per_contact(fcfg.grip),
-                objective=fcfg.objective, solver=fcfg.solver, facets=fcfg.facets,
-            )  # fmt: skip
+                grasp,
+                disturbance=cfg.disturbance.translation,
+                rotation=cfg.disturbance.rotation,
+                planar=cfg.planar,
+                stability=fcfg.stability,
+                margin=fcfg.margin,
+                reference=_per_contact(fcfg.grip),
+                objective=fcfg.objective,
+                solver=fcfg.solver,
+                facets=fcfg.facets,
+            )
     t_plan = time.perf_counter() - t0
-    timings = {"hand": t_hand, "placement": t_place, "plan": t_plan,
-               "total": time.perf_counter() - t_start}  # fmt: skip
+    timings = {
+        "hand": t_hand,
+        "placement": t_place,
+        "plan": t_plan,
+        "total": time.perf_counter() - t_start,
+    }
     T.setflags(write=False)
     return Scenario(cfg, shape, hand, placement, grasp, T, plan, given is not None, timings)

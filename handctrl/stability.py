@@ -56,7 +56,9 @@ class LSV(NamedTuple):
     V: Any  #: [(N·m)³]  V = Σ_{i<j<k} [ρ_i ρ_j ρ_k][f_i f_j f_k] (eq. 12)
 
 
-def _check_pair(points: Any, forces: Any, *, batch: bool | None = None) -> tuple[FloatArray, FloatArray]:
+def _check_pair(
+    points: Any, forces: Any, *, batch: bool | None = None
+) -> tuple[FloatArray, FloatArray]:
     if batch is None:
         batch = np.ndim(points) == 3
     p = as_vectors("points", points, batch=batch)
@@ -77,7 +79,11 @@ def _invariants(M: FloatArray) -> tuple[Any, Any, Any]:
     m20, m21, m22 = M[..., 2, 0], M[..., 2, 1], M[..., 2, 2]
     L = m00 + m11 + m22
     S = (m00 * m11 - m01 * m10) + (m00 * m22 - m02 * m20) + (m11 * m22 - m12 * m21)
-    V = m00 * (m11 * m22 - m12 * m21) - m01 * (m10 * m22 - m12 * m20) + m02 * (m10 * m21 - m11 * m20)
+    V = (
+        m00 * (m11 * m22 - m12 * m21)
+        - m01 * (m10 * m22 - m12 * m20)
+        + m02 * (m10 * m21 - m11 * m20)
+    )
     return L, S, V
 
 
@@ -196,13 +202,17 @@ class StabilityReport:
         else:
             text = f"unstable for {kind} (least stiffness {self.margin:.6g} N·m/rad)"
         if not self.in_equilibrium:
-            text += (f"; WARNING: the forces are not in moment equilibrium "
-                     f"(|Σ ρ×f|/2 = {self.asymmetry:.3g} N·m), the verdict is for sym K only")
+            text += (
+                f"; WARNING: the forces are not in moment equilibrium "
+                f"(|Σ ρ×f|/2 = {self.asymmetry:.3g} N·m), the verdict is for sym K only"
+            )
         return text
 
     def __str__(self) -> str:
-        return (f"L = {self.L:.6g}, S = {self.S:.6g}, V = {self.V:.6g}; eigenvalues "
-                f"{np.array2string(self.eigenvalues, precision=6)}: {self.message}")
+        return (
+            f"L = {self.L:.6g}, S = {self.S:.6g}, V = {self.V:.6g}; eigenvalues "
+            f"{np.array2string(self.eigenvalues, precision=6)}: {self.message}"
+        )
 
 
 @dataclass(frozen=True)
@@ -237,12 +247,15 @@ def _check_planar(p: FloatArray, tol: float) -> None:
     if np.any(z > max(tol, 1e-9) * extent):
         raise GraspError(
             f"points: planar=True expects points in the xy plane (z = 0), got |z| up to {z.max():.3g} m",
-            argument="points", expected="z = 0 for planar problems", received=f"|z| = {z.max():.3g}",
+            argument="points",
+            expected="z = 0 for planar problems",
+            received=f"|z| = {z.max():.3g}",
         )
 
 
-def analyze_stability(points: Any, forces: Any, *, planar: bool = False, tol: float = 1e-9,
-                      eigenvalues: bool = True) -> StabilityReport | BatchStabilityReport:
+def analyze_stability(
+    points: Any, forces: Any, *, planar: bool = False, tol: float = 1e-9, eigenvalues: bool = True
+) -> StabilityReport | BatchStabilityReport:
     r"""Stability of a force distribution: L-S-V (eqs. 10–12), eigenvalues, verdict (eqs. 14–16).
 
     Parameters
@@ -278,14 +291,24 @@ def _invariants3(m: list[list[float]]) -> tuple[float, float, float]:
     (m00, m01, m02), (m10, m11, m12), (m20, m21, m22) = m
     L = m00 + m11 + m22
     S = (m00 * m11 - m01 * m10) + (m00 * m22 - m02 * m20) + (m11 * m22 - m12 * m21)
-    V = m00 * (m11 * m22 - m12 * m21) - m01 * (m10 * m22 - m12 * m20) + m02 * (m10 * m21 - m11 * m20)
+    V = (
+        m00 * (m11 * m22 - m12 * m21)
+        - m01 * (m10 * m22 - m12 * m20)
+        + m02 * (m10 * m21 - m11 * m20)
+    )
     return L, S, V
 
 
-def single_report(p: FloatArray, f: FloatArray, *, planar: bool = False, tol: float = 1e-9,
-                  M: FloatArray | None = None,
-                  eig: tuple[FloatArray, FloatArray] | None = None,
-                  scale: float | None = None) -> StabilityReport:
+def single_report(
+    p: FloatArray,
+    f: FloatArray,
+    *,
+    planar: bool = False,
+    tol: float = 1e-9,
+    M: FloatArray | None = None,
+    eig: tuple[FloatArray, FloatArray] | None = None,
+    scale: float | None = None,
+) -> StabilityReport:
     """:func:`analyze_stability` of one (n, 3) pair without input checks (for the hot paths).
 
     ``M`` (= pᵀf), ``eig`` (= eigh of sym K) and ``scale`` (= Σ|ρ_i||f_i|) may be passed when
@@ -308,20 +331,31 @@ def single_report(p: FloatArray, f: FloatArray, *, planar: bool = False, tol: fl
     mx, my, mz = m[1][2] - m[2][1], m[2][0] - m[0][2], m[0][1] - m[1][0]
     asym = 0.5 * (mx * mx + my * my + mz * mz) ** 0.5
     if planar:
-        stable = L >= -delta
+        stable = -delta <= L
         margin = L
     else:
         ms = [[0.5 * (m[i][j] + m[j][i]) for j in range(3)] for i in range(3)]
         stable = bool(_shifted_lsv_verdict(*_invariants3(ms), delta))
         margin = float(w[0])
     return StabilityReport(
-        L=L, S=S, V=V, eigenvalues=w, eigenvectors=U, margin=margin, stable=bool(stable),
-        asymmetry=asym, in_equilibrium=bool(asym <= delta), scale=scale, planar=planar, tol=tol,
+        L=L,
+        S=S,
+        V=V,
+        eigenvalues=w,
+        eigenvectors=U,
+        margin=margin,
+        stable=bool(stable),
+        asymmetry=asym,
+        in_equilibrium=bool(asym <= delta),
+        scale=scale,
+        planar=planar,
+        tol=tol,
     )
 
 
-def _analyze_batch(p: FloatArray, f: FloatArray, *, planar: bool, tol: float,
-                   want_eig: bool) -> BatchStabilityReport:
+def _analyze_batch(
+    p: FloatArray, f: FloatArray, *, planar: bool, tol: float, want_eig: bool
+) -> BatchStabilityReport:
     B = p.shape[0]
     L = np.empty(B)
     S = np.empty(B)
@@ -356,8 +390,17 @@ def _analyze_batch(p: FloatArray, f: FloatArray, *, planar: bool, tol: float,
     if eig is not None:
         margin = L.copy() if planar else eig[:, 0].copy()
     return BatchStabilityReport(
-        L=L, S=S, V=V, eigenvalues=eig, margin=margin, stable=stable, asymmetry=asym,
-        in_equilibrium=asym <= tol * scale, scale=scale, planar=planar, tol=tol,
+        L=L,
+        S=S,
+        V=V,
+        eigenvalues=eig,
+        margin=margin,
+        stable=stable,
+        asymmetry=asym,
+        in_equilibrium=asym <= tol * scale,
+        scale=scale,
+        planar=planar,
+        tol=tol,
     )
 
 
@@ -377,8 +420,11 @@ def stiffness_center(points: Any, weights: Any = None) -> FloatArray:
     from ._validation import as_per_contact
 
     p = as_vectors("points", points)
-    w = np.ones(p.shape[0]) if weights is None else as_per_contact(
-        "weights", weights, p.shape[0], minimum=0.0, strict=True)
+    w = (
+        np.ones(p.shape[0])
+        if weights is None
+        else as_per_contact("weights", weights, p.shape[0], minimum=0.0, strict=True)
+    )
     return (w @ p) / w.sum()
 
 

@@ -10,7 +10,9 @@ import pytest
 from handctrl.geometry import grasp_matrix
 
 
-def _equilibrate(points: np.ndarray, forces: np.ndarray, *, moment_only: bool = False) -> np.ndarray:
+def _equilibrate(
+    points: np.ndarray, forces: np.ndarray, *, moment_only: bool = False
+) -> np.ndarray:
     """Project forces onto the null space of the grasp matrix (or of its moment rows)."""
     G = grasp_matrix(points)
     if moment_only:
@@ -36,7 +38,9 @@ def equilibrate() -> Callable[..., np.ndarray]:
 def sphere_contacts() -> Callable[..., tuple[np.ndarray, np.ndarray]]:
     """``sphere_contacts(rng, n, radius)``: n random points on a sphere and inward normals."""
 
-    def make(rng: np.random.Generator, n: int, radius: float = 0.05) -> tuple[np.ndarray, np.ndarray]:
+    def make(
+        rng: np.random.Generator, n: int, radius: float = 0.05
+    ) -> tuple[np.ndarray, np.ndarray]:
         d = rng.normal(size=(n, 3))
         d /= np.linalg.norm(d, axis=1, keepdims=True)
         return radius * d, -d

@@ -112,11 +112,15 @@ def test_find_config_accepts_a_name_or_a_path(tmp_path: Path) -> None:
         find_config(tmp_path / "missing.yaml")
 
 
-def test_the_configs_folder_is_next_to_the_package_in_a_checkout() -> None:
+def test_the_configs_folder_is_found_from_the_package() -> None:
     import handctrl
 
-    root = Path(handctrl.__file__).resolve().parent.parent
-    assert configs_dir().resolve() == (root / "configs").resolve()
+    package = Path(handctrl.__file__).resolve().parent
+    # a checkout / editable install: configs/ next to the package; a wheel: handctrl/configs
+    assert configs_dir().resolve() in {
+        (package.parent / "configs").resolve(),
+        (package / "configs").resolve(),
+    }
 
 
 # -- parsing ---------------------------------------------------------------------------------
@@ -124,9 +128,12 @@ def test_defaults_and_kinds_of_contacts(tmp_path: Path) -> None:
     config = load_config(_write(tmp_path, BASE))
     assert isinstance(config.object, SphereObject)
     assert isinstance(config.contacts, DirectionContacts)
-    assert config.hand is None and config.controller is None and not config.planar
+    assert config.hand is None
+    assert config.controller is None
+    assert not config.planar
     assert config.gravity == [0.0, 0.0, -9.81]
-    assert config.forces.f_min == 0.1 and config.forces.objective == "norm"
+    assert config.forces.f_min == 0.1
+    assert config.forces.objective == "norm"
     assert config.disturbance.translation == 0.0
     explicit = parse_config(_with(contacts={"points": [[0.05, 0, 0]], "normals": [[-1, 0, 0]]}))
     assert isinstance(explicit.contacts, ExplicitContacts)
@@ -136,7 +143,8 @@ def test_defaults_and_kinds_of_contacts(tmp_path: Path) -> None:
             contacts={"placement": "superellipse", "psi": 0.5, "fn": 1.0},
         )
     )
-    assert isinstance(section.contacts, SuperellipseContacts) and section.contacts.given
+    assert isinstance(section.contacts, SuperellipseContacts)
+    assert section.contacts.given
     planned = parse_config(
         _with(
             object={"shape": "cylinder", "a": 0.05, "height": 0.1, "mass": 0.1},
@@ -157,7 +165,8 @@ def test_numbers_are_read_as_yaml_1_2(tmp_path: Path) -> None:
 
 def test_a_config_without_name_takes_the_file_name(tmp_path: Path) -> None:
     config = load_config(_write(tmp_path, _with(name=...), name="my_grasp.yaml"))
-    assert config.name is None and config.title == "my_grasp"
+    assert config.name is None
+    assert config.title == "my_grasp"
 
 
 @settings(max_examples=60, deadline=None)
@@ -169,32 +178,42 @@ def test_rpy_is_rz_ry_rx(rpy: list[float]) -> None:
 
 
 @settings(max_examples=60, deadline=None)
-@given(st.lists(st.floats(-1, 1), min_size=4, max_size=4).filter(lambda q: sum(x * x for x in q) > 0.01))
+@given(
+    st.lists(st.floats(-1, 1), min_size=4, max_size=4).filter(
+        lambda q: sum(x * x for x in q) > 0.01
+    )
+)
 def test_quaternion_is_x_y_z_w(q: list[float]) -> None:
     unit = (np.array(q) / np.linalg.norm(q)).tolist()
     pose = Pose(position=[0.1, 0.2, 0.3], quaternion=unit)
     T = pose.transform()
     assert np.allclose(T[:3, :3], Rotation.from_quat(unit).as_matrix(), atol=1e-12)
-    assert np.allclose(T[:3, 3], [0.1, 0.2, 0.3]) and np.allclose(T[3], [0, 0, 0, 1])
+    assert np.allclose(T[:3, 3], [0.1, 0.2, 0.3])
+    assert np.allclose(T[3], [0, 0, 0, 1])
 
 
 # -- one clear error per broken file ---------------------------------------------------------
 def test_missing_field(tmp_path: Path) -> None:
     err = _error(tmp_path, _with(object__radius=...))
     assert err.field == "object.radius"
-    assert "missing" in str(err) and "radius [m]" in str(err)
+    assert "missing" in str(err)
+    assert "radius [m]" in str(err)
     err = _error(tmp_path, _with(friction=...))
-    assert err.field == "friction" and "missing" in str(err)
+    assert err.field == "friction"
+    assert "missing" in str(err)
 
 
 def test_wrong_type(tmp_path: Path) -> None:
     err = _error(tmp_path, _with(object__radius="five centimetres"))
     assert err.field == "object.radius"
-    assert "valid number" in str(err) and "'five centimetres'" in str(err)
+    assert "valid number" in str(err)
+    assert "'five centimetres'" in str(err)
     err = _error(tmp_path, _with(planar="maybe"))
-    assert err.field == "planar" and "boolean" in str(err)
+    assert err.field == "planar"
+    assert "boolean" in str(err)
     err = _error(tmp_path, _with(gravity=[0, -9.81]))
-    assert err.field == "gravity" and "3 items" in str(err)
+    assert err.field == "gravity"
+    assert "3 items" in str(err)
     err = _error(tmp_path, _with(contacts__directions=[[1, 0, "x"], [0, 1, 0]]))
     assert err.field == "contacts.directions[0][2]"
 
@@ -209,63 +228,93 @@ def test_unknown_robot_lists_the_known_ones(tmp_path: Path) -> None:
 
 def test_negative_friction(tmp_path: Path) -> None:
     err = _error(tmp_path, _with(friction=-0.3))
-    assert err.field == "friction" and ">= 0" in str(err) and "-0.3" in str(err)
+    assert err.field == "friction"
+    assert ">= 0" in str(err)
+    assert "-0.3" in str(err)
     err = _error(tmp_path, _with(friction=[0.5, -0.1, 0.5]))
     assert err.field == "friction[1]"
     err = _error(tmp_path, _with(friction=[0.5, 0.5]))  # one per contact: 3 contacts
-    assert err.field == "friction" and "3" in str(err)
+    assert err.field == "friction"
+    assert "3" in str(err)
 
 
 def test_unknown_keys_are_errors(tmp_path: Path) -> None:
     err = _error(tmp_path, _with(frction=0.5))
-    assert err.field == "frction" and "unknown key" in str(err) and "friction" in str(err)
+    assert err.field == "frction"
+    assert "unknown key" in str(err)
+    assert "friction" in str(err)
     err = _error(tmp_path, _with(object__colour="red"))
-    assert err.field == "object.colour" and "radius" in str(err)  # the allowed keys
+    assert err.field == "object.colour"
+    assert "radius" in str(err)
     err = _error(tmp_path, _with(forces={"f_maximum": 3.0}))
-    assert err.field == "forces.f_maximum" and "f_max" in str(err)
+    assert err.field == "forces.f_maximum"
+    assert "f_max" in str(err)
+    cylinder = {"shape": "cylinder", "a": 0.05, "height": 0.1, "mass": 0.1}
+    err = _error(
+        tmp_path,
+        _with(object=cylinder, contacts={"placement": "superellipse", "psi": 0.3, "fm": 1.0}),
+    )
+    assert err.field == "contacts.fm"
+    assert "allowed keys here: fn, forces, ft, placement, psi" in str(err)
+    err = _error(tmp_path, _with(contacts={"directions": [[1, 0, 0]], "normal": [[1, 0, 0]]}))
+    assert err.field == "contacts.normal"
+    assert "allowed keys here: directions" in str(err)
 
 
 def test_the_message_names_the_line(tmp_path: Path) -> None:
     text = yaml.safe_dump(_with(object__radius=-0.05), sort_keys=False)
     line = next(i for i, s in enumerate(text.splitlines(), 1) if "radius" in s)
     err = _error(tmp_path, text)
-    assert err.field == "object.radius" and f"(line {line})" in str(err)
+    assert err.field == "object.radius"
+    assert f"(line {line})" in str(err)
 
 
 def test_several_problems_are_one_error_that_counts_them(tmp_path: Path) -> None:
     err = _error(tmp_path, _with(friction=-1, gravity="down", object__radius=...))
     assert err.field in ("object.radius", "friction", "gravity")
     others = {"object.radius", "friction", "gravity"} - {err.field}
-    assert "also:" in str(err) and all(o in str(err) for o in others)
+    assert "also:" in str(err)
+    assert all(o in str(err) for o in others)
 
 
 def test_shape_and_contact_forms(tmp_path: Path) -> None:
     err = _error(tmp_path, _with(object__shape="cube"))
-    assert err.field == "object.shape" and "sphere, box, cylinder, superellipse" in str(err)
+    assert err.field == "object.shape"
+    assert "sphere, box, cylinder, superellipse" in str(err)
     err = _error(tmp_path, _with(object={"radius": 0.05, "mass": 0.1}))
-    assert err.field == "object.shape" and "missing" in str(err)
+    assert err.field == "object.shape"
+    assert "missing" in str(err)
     err = _error(tmp_path, _with(object__density=500.0))
-    assert err.field == "object" and "mass" in str(err) and "both" in str(err)
+    assert err.field == "object"
+    assert "mass" in str(err)
+    assert "both" in str(err)
     err = _error(tmp_path, _with(contacts="everywhere"))
-    assert err.field == "contacts" and "directions" in str(err)
+    assert err.field == "contacts"
+    assert "directions" in str(err)
     err = _error(tmp_path, _with(contacts={"directions": [[1, 0, 0]], "points": [[0, 0, 1]]}))
-    assert err.field == "contacts" and "exactly one" in str(err)
+    assert err.field == "contacts"
+    assert "exactly one" in str(err)
 
 
 def test_contact_rules(tmp_path: Path) -> None:
     err = _error(tmp_path, _with(contacts={"points": [[0.05, 0, 0]], "normals": [[-1.01, 0, 0]]}))
-    assert err.field == "contacts.normals" and "norm 1.01" in str(err)
+    assert err.field == "contacts.normals"
+    assert "norm 1.01" in str(err)
     err = _error(
         tmp_path,
         _with(contacts={"points": [[0.05, 0, 0], [-0.05, 0, 0]], "normals": [[-1, 0, 0]]}),
     )
-    assert err.field == "contacts.normals" and "2 rows" in str(err)
+    assert err.field == "contacts.normals"
+    assert "2 rows" in str(err)
     err = _error(tmp_path, _with(contacts={"directions": [[0, 0, 0], [1, 0, 0]]}))
-    assert err.field == "contacts.directions" and "zero" in str(err)
+    assert err.field == "contacts.directions"
+    assert "zero" in str(err)
     err = _error(tmp_path, _with(contacts="default"))
-    assert err.field == "contacts" and "needs a hand" in str(err)
+    assert err.field == "contacts"
+    assert "needs a hand" in str(err)
     err = _error(tmp_path, _with(contacts={"placement": "superellipse", "psi": 0.3}))
-    assert err.field == "contacts.placement" and "superellipse or cylinder" in str(err)
+    assert err.field == "contacts.placement"
+    assert "superellipse or cylinder" in str(err)
     err = _error(tmp_path, _with(contacts={"placement": "superellipse", "psi": 2.0}))
     assert err.field == "contacts.psi"
     err = _error(tmp_path, _with(planar=True, contacts={"directions": [[1, 0, 0.1], [-1, 0, 0]]}))
@@ -274,9 +323,11 @@ def test_contact_rules(tmp_path: Path) -> None:
 
 def test_other_cross_field_rules(tmp_path: Path) -> None:
     err = _error(tmp_path, _with(controller={"kp": 50.0}))
-    assert err.field == "controller" and "hand" in str(err)
+    assert err.field == "controller"
+    assert "hand" in str(err)
     err = _error(tmp_path, _with(forces={"objective": "margin"}))
-    assert err.field == "forces" and "f_max" in str(err)
+    assert err.field == "forces"
+    assert "f_max" in str(err)
     err = _error(tmp_path, _with(disturbance={"rotation": 3.5}))
     assert err.field == "disturbance.rotation"
     err = _error(
@@ -284,16 +335,21 @@ def test_other_cross_field_rules(tmp_path: Path) -> None:
     )
     assert err.field == "planar"
     err = _error(tmp_path, _with(object__pose={"rpy": [0, 0, 0], "quaternion": [0, 0, 0, 1]}))
-    assert err.field == "object.pose" and "not both" in str(err)
+    assert err.field == "object.pose"
+    assert "not both" in str(err)
     err = _error(tmp_path, _with(object__pose={"quaternion": [0, 0, 0.7071, 0.7071]}))
-    assert err.field == "object.pose.quaternion" and "unit quaternion" in str(err)
+    assert err.field == "object.pose.quaternion"
+    assert "unit quaternion" in str(err)
 
 
 def test_bad_yaml_and_duplicate_keys(tmp_path: Path) -> None:
     err = _error(tmp_path, "name: t\nobject: {shape: sphere\nfriction: 0.5\n")
-    assert "not valid YAML" in str(err) and "line" in str(err)
+    assert "not valid YAML" in str(err)
+    assert "line" in str(err)
     err = _error(tmp_path, "name: t\nfriction: 0.5\nfriction: 0.7\n")
-    assert err.field == "friction" and "twice" in str(err) and "line 3" in str(err)
+    assert err.field == "friction"
+    assert "twice" in str(err)
+    assert "line 3" in str(err)
     err = _error(tmp_path, "- just\n- a list\n")
     assert "mapping" in str(err)
 

@@ -334,3 +334,18 @@ def test_data_functions_bad_input(call, name):
     with pytest.raises(GraspError) as err:
         call()
     assert err.value.argument == name
+
+
+def test_gain_window_figure_data_matches_the_closed_forms():
+    from handctrl.figures import FIGURES, gain_window
+
+    d = np.array([0.005, 0.01, 0.0196, 0.03])
+    grid = gain_window(disturbances=d)
+    lower, upper, b79, b80 = grid.values
+    mu, a, fn = 0.2, 0.1, 1.0
+    np.testing.assert_allclose(lower, fn / a)
+    np.testing.assert_allclose(upper, mu * fn / (np.sqrt(1 + mu**2) * d))
+    np.testing.assert_allclose(b79, mu * fn / ((1 + mu) * d))
+    np.testing.assert_allclose(b80, mu * fn / ((1 - mu) * d))
+    assert np.all(b79 < upper) and np.all(upper < b80)
+    assert "gain_window" in FIGURES

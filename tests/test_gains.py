@@ -24,8 +24,14 @@ def closed_form_L(a, b, m, psi, fn, ft):
     """Eq. 54 (L0) and the L1 of §6 for the symmetric placement."""
     c, s = np.cos(psi), np.sin(psi)
     lam = np.sqrt(a**2 * c ** (4 / m) * s**4 + b**2 * s ** (4 / m) * c**4)
-    L0 = 4 / lam * (ft * (a**2 * c ** (4 / m) * s**2 - b**2 * s ** (4 / m) * c**2)
-                    - fn * a * b * c ** (2 / m) * s ** (2 / m))
+    L0 = (
+        4
+        / lam
+        * (
+            ft * (a**2 * c ** (4 / m) * s**2 - b**2 * s ** (4 / m) * c**2)
+            - fn * a * b * c ** (2 / m) * s ** (2 / m)
+        )
+    )
     L1 = 4 * (a**2 * c ** (4 / m) + b**2 * s ** (4 / m))
     return L0, L1
 
@@ -45,7 +51,8 @@ def test_fig13_normalised_minimal_gain(m):
             g, f = placement(A, A, m, psi, ft=ratio * FN, mu=2.0)
             L0, L1 = closed_form_L(A, A, m, psi, FN, ratio * FN)
             assert gain_bounds(g, f, planar=True).lower == pytest.approx(
-                max(0.0, -L0 / L1), rel=1e-9, abs=1e-12)
+                max(0.0, -L0 / L1), rel=1e-9, abs=1e-12
+            )
 
 
 @pytest.mark.parametrize(("a", "b", "m"), [(0.1, 0.1, 0.5), (0.1, 0.05, 1.5), (0.06, 0.1, 4.0)])
@@ -100,16 +107,26 @@ def test_matrix_weights_include_translation_stiffness():
     g, f = placement(A, A, 2.0, 0.6)
     W = np.broadcast_to(np.diag([1.0, 1.0, 1e-3]), (4, 3, 3)).copy()
     gb = gain_bounds(g, f, weights=W)
-    K6 = gb.lower * 1.0001 * sum(
-        np.hstack([np.eye(3), -skew(p)]).T @ Wi @ np.hstack([np.eye(3), -skew(p)])
-        for p, Wi in zip(g.points, W, strict=True))
+    K6 = (
+        gb.lower
+        * 1.0001
+        * sum(
+            np.hstack([np.eye(3), -skew(p)]).T @ Wi @ np.hstack([np.eye(3), -skew(p)])
+            for p, Wi in zip(g.points, W, strict=True)
+        )
+    )
     K6[3:, 3:] += hc.stiffness_tensor(g.points, f)
     assert np.linalg.eigvalsh(K6)[0] >= -1e-12
     K6b = K6.copy()
     K6b *= 1.0  # just below the bound some mode is unstable
-    K6b = gb.lower * 0.999 * sum(
-        np.hstack([np.eye(3), -skew(p)]).T @ Wi @ np.hstack([np.eye(3), -skew(p)])
-        for p, Wi in zip(g.points, W, strict=True))
+    K6b = (
+        gb.lower
+        * 0.999
+        * sum(
+            np.hstack([np.eye(3), -skew(p)]).T @ Wi @ np.hstack([np.eye(3), -skew(p)])
+            for p, Wi in zip(g.points, W, strict=True)
+        )
+    )
     K6b[3:, 3:] += hc.stiffness_tensor(g.points, f)
     assert np.linalg.eigvalsh(K6b)[0] < 0
 
@@ -131,7 +148,9 @@ def test_paper_sphere_example_translations():
 @pytest.mark.parametrize("theta", [0.02, 0.05, 0.1, 0.3])
 def test_rotational_bound_sphere(theta):
     g, f = placement(A, A, 2.0, 0.6)
-    exact = FN * (np.sin(theta) + MU * np.cos(theta)) / (A * (np.sin(theta) - MU * (1 - np.cos(theta))))
+    exact = (
+        FN * (np.sin(theta) + MU * np.cos(theta)) / (A * (np.sin(theta) - MU * (1 - np.cos(theta))))
+    )
     for planar in (True, False):
         up = gain_bounds(g, f, rotation=theta, planar=planar).upper
         assert up <= exact * (1 + 1e-9)  # sound
@@ -164,23 +183,37 @@ def _worst_margin(g, f, kp, d, theta, contact, rng, planar=False, samples=4000, 
         return hc.cone_margin(force, np.einsum("sij,j->si", R, n), np.full(len(rv), mu))
 
     z = np.concatenate([rng.normal(size=(samples, 3)), rng.normal(size=(samples, 3))], axis=1)
-    z[:, :3] *= theta * rng.uniform(0, 1, size=(samples, 1)) ** (1 / 3) / np.maximum(
-        np.linalg.norm(z[:, :3], axis=1, keepdims=True), 1e-300)
-    z[: samples // 2, :3] *= theta / np.maximum(np.linalg.norm(z[: samples // 2, :3], axis=1,
-                                                               keepdims=True), 1e-300)
+    z[:, :3] *= (
+        theta
+        * rng.uniform(0, 1, size=(samples, 1)) ** (1 / 3)
+        / np.maximum(np.linalg.norm(z[:, :3], axis=1, keepdims=True), 1e-300)
+    )
+    z[: samples // 2, :3] *= theta / np.maximum(
+        np.linalg.norm(z[: samples // 2, :3], axis=1, keepdims=True), 1e-300
+    )
     vals = margin(z)
     best = float(vals.min())
     for j in np.argsort(vals)[:starts]:
-        res = minimize(lambda x: float(margin(x)[0]), z[j], method="Nelder-Mead",
-                       options={"xatol": 1e-12, "fatol": 1e-14, "maxiter": 3000})
+        res = minimize(
+            lambda x: float(margin(x)[0]),
+            z[j],
+            method="Nelder-Mead",
+            options={"xatol": 1e-12, "fatol": 1e-14, "maxiter": 3000},
+        )
         best = min(best, float(res.fun))
     return best
 
 
-@pytest.mark.parametrize(("d", "theta", "planar"), [
-    (0.01, 0.0, False), (0.0, 0.1, False), (0.004, 0.08, False), (0.0, 0.1, True),
-    (0.004, 0.05, True),
-])
+@pytest.mark.parametrize(
+    ("d", "theta", "planar"),
+    [
+        (0.01, 0.0, False),
+        (0.0, 0.1, False),
+        (0.004, 0.08, False),
+        (0.0, 0.1, True),
+        (0.004, 0.05, True),
+    ],
+)
 @pytest.mark.parametrize("ft", [0.0, 0.12])
 def test_upper_is_sound_and_tight_by_sampling(d, theta, planar, ft):
     rng = np.random.default_rng(int(1000 * d + 100 * theta) + int(planar) + int(100 * ft))
@@ -188,8 +221,9 @@ def test_upper_is_sound_and_tight_by_sampling(d, theta, planar, ft):
     gb = gain_bounds(g, f, disturbance=d, rotation=theta, planar=planar)
     assert np.isfinite(gb.upper) and gb.upper > 0
     for i in range(4):
-        assert _worst_margin(g, f, 0.999 * gb.upper_per_contact[i], d, theta, i, rng,
-                             planar) >= -1e-9
+        assert (
+            _worst_margin(g, f, 0.999 * gb.upper_per_contact[i], d, theta, i, rng, planar) >= -1e-9
+        )
     i = gb.limiting_contact
     assert _worst_margin(g, f, 1.05 * gb.upper, d, theta, i, rng, planar) < 0
 
@@ -222,7 +256,9 @@ def test_selection_policy_and_damping():
     gb = gain_bounds(g, f, disturbance=0.01)
     assert gb.feasible and gb.lower < gb.kp < gb.upper
     assert gb.kp == pytest.approx(np.sqrt(gb.lower * gb.upper))
-    assert gb.kv > 0 and gb.damping_ratio == pytest.approx(1.0, abs=0.05) or gb.damping_ratio >= 0.95
+    assert (
+        gb.kv > 0 and gb.damping_ratio == pytest.approx(1.0, abs=0.05)
+    ) or gb.damping_ratio >= 0.95
     unbounded = gain_bounds(g, f)
     assert unbounded.kp == pytest.approx(hc.gains.SAFETY * unbounded.lower)
     empty = gain_bounds(g, f, disturbance=0.05)
@@ -233,7 +269,7 @@ def test_selection_policy_and_damping():
 
 
 def test_plan_grasp_status():
-    g, f = placement(A, A, 2.0, 0.6, mass=0.5, inertia=2e-3 * np.eye(3))
+    g, _f = placement(A, A, 2.0, 0.6, mass=0.5, inertia=2e-3 * np.eye(3))
     g = g.replace(f_min=0.5)
     ok = hc.plan_grasp(g, disturbance=0.001)
     assert ok.status == "stabilized" and ok.ok and "stabilized by k_p" in ok.label

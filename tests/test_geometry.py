@@ -45,7 +45,7 @@ def _brute_cone_distance(f, n, mu):
     t1, t2 = hc.tangent_basis(n[None])
     s = np.linspace(0.0, 4.0 * np.linalg.norm(f) + 1.0, 1500)
     ang = np.linspace(0.0, 2 * np.pi, 720, endpoint=False)
-    gen = (n[None, :] + mu * (np.cos(ang)[:, None] * t1 + np.sin(ang)[:, None] * t2))
+    gen = n[None, :] + mu * (np.cos(ang)[:, None] * t1 + np.sin(ang)[:, None] * t2)
     gen /= np.linalg.norm(gen, axis=1, keepdims=True)
     pts = s[:, None, None] * gen[None]
     return np.min(np.linalg.norm(pts - f, axis=-1))
@@ -85,15 +85,18 @@ def test_inner_pyramid_is_inside_the_true_cone(seed, mu, facets):
     assert np.all(hc.cone_margin(f[ok], np.repeat(n, ok.sum(), 0), mu) >= -1e-12)
 
 
-@pytest.mark.parametrize(("call", "argument"), [
-    (lambda: hc.cone_margin(np.ones((2, 3)), [[0, 0, 2.0], [0, 0, 1]], 0.5), "normals"),
-    (lambda: hc.cone_margin(np.ones((2, 3)), [[0, 0, 1.0], [0, 0, 1]], -0.5), "mu"),
-    (lambda: hc.cone_margin(np.ones((2, 3)), [[0, 0, 1.0], [0, 0, 1]], [0.5, 0.5, 0.5]), "mu"),
-    (lambda: hc.cone_margin(np.ones((3, 3)), [[0, 0, 1.0], [0, 0, 1]], 0.5), "normals"),
-    (lambda: hc.tangent_basis([[0, 0, 0.0]]), "normals"),
-    (lambda: hc.friction_pyramid([[0, 0, 1.0]], 0.5, 2), "facets"),
-    (lambda: hc.skew([1.0, 2.0]), "a"),
-])
+@pytest.mark.parametrize(
+    ("call", "argument"),
+    [
+        (lambda: hc.cone_margin(np.ones((2, 3)), [[0, 0, 2.0], [0, 0, 1]], 0.5), "normals"),
+        (lambda: hc.cone_margin(np.ones((2, 3)), [[0, 0, 1.0], [0, 0, 1]], -0.5), "mu"),
+        (lambda: hc.cone_margin(np.ones((2, 3)), [[0, 0, 1.0], [0, 0, 1]], [0.5, 0.5, 0.5]), "mu"),
+        (lambda: hc.cone_margin(np.ones((3, 3)), [[0, 0, 1.0], [0, 0, 1]], 0.5), "normals"),
+        (lambda: hc.tangent_basis([[0, 0, 0.0]]), "normals"),
+        (lambda: hc.friction_pyramid([[0, 0, 1.0]], 0.5, 2), "facets"),
+        (lambda: hc.skew([1.0, 2.0]), "a"),
+    ],
+)
 def test_bad_input(call, argument):
     with pytest.raises(hc.GraspError) as info:
         call()

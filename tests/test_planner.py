@@ -14,8 +14,9 @@ from handctrl import ForcePlanner, Grasp, plan_forces
 F_MAX = 20.0  # [N] bounds the internal forces so that "maximal margin" is finite
 
 
-def random_grasp(rng: np.random.Generator, n: int, *, gravity: bool, mu: float,
-                 kind: str = "sphere") -> Grasp:
+def random_grasp(
+    rng: np.random.Generator, n: int, *, gravity: bool, mu: float, kind: str = "sphere"
+) -> Grasp:
     """n contacts on a random body; ``kind`` sets how the normals relate to the points."""
     d = rng.normal(size=(n, 3))
     d /= np.linalg.norm(d, axis=1, keepdims=True)
@@ -58,14 +59,24 @@ def reference(g: Grasp, mu_scale: float = 1.0) -> tuple[str, float]:
     t = cp.Variable()
     p, nrm = g.points, g.normals
     cons = [cp.sum(f, axis=0) + g.wrench[:3] == 0]
-    moment = sum(cp.hstack([p[i, 1] * f[i, 2] - p[i, 2] * f[i, 1],
-                            p[i, 2] * f[i, 0] - p[i, 0] * f[i, 2],
-                            p[i, 0] * f[i, 1] - p[i, 1] * f[i, 0]]) for i in range(n))
+    moment = sum(
+        cp.hstack(
+            [
+                p[i, 1] * f[i, 2] - p[i, 2] * f[i, 1],
+                p[i, 2] * f[i, 0] - p[i, 0] * f[i, 2],
+                p[i, 0] * f[i, 1] - p[i, 1] * f[i, 0],
+            ]
+        )
+        for i in range(n)
+    )
     cons.append(moment + g.wrench[3:] == 0)
     for i in range(n):
         fn = f[i] @ nrm[i]
-        cons += [cp.norm(f[i] - fn * nrm[i]) <= g.mu[i] * mu_scale * fn,
-                 fn >= g.f_min[i], fn <= g.f_max[i]]
+        cons += [
+            cp.norm(f[i] - fn * nrm[i]) <= g.mu[i] * mu_scale * fn,
+            fn >= g.f_min[i],
+            fn <= g.f_max[i],
+        ]
     L = sum(p[i] @ f[i] for i in range(n))
     M = p.T @ f
     K = L * np.eye(3) - M
@@ -92,9 +103,18 @@ def _check_plan(plan, g):
         assert np.linalg.eigvalsh(hc.stiffness_tensor(g.points, plan.forces))[0] >= -1e-9
 
 
-CASES = [(kind, n, gravity, mu) for kind in ("sphere", "box", "plate", "tripod", "concave")
-         for n, gravity, mu in ((3, True, 0.5), (4, False, 0.2), (5, True, 1.2), (6, True, 0.8),
-                                (8, False, 0.4), (4, True, 1.0))]
+CASES = [
+    (kind, n, gravity, mu)
+    for kind in ("sphere", "box", "plate", "tripod", "concave")
+    for n, gravity, mu in (
+        (3, True, 0.5),
+        (4, False, 0.2),
+        (5, True, 1.2),
+        (6, True, 0.8),
+        (8, False, 0.4),
+        (4, True, 1.0),
+    )
+]
 
 
 @pytest.mark.parametrize(("kind", "n", "gravity", "mu"), CASES)
@@ -183,8 +203,9 @@ def test_replanning_matches_a_fresh_plan_and_keeps_cuts():
         # LMI, which shrinks with the cut aim: the objective agrees closely, forces to ~1e-2.
         best = exact.solve(wrench=w)
         for plan in (warm, fresh):
-            assert 0.5 * np.sum(plan.forces**2) == pytest.approx(0.5 * np.sum(best.forces**2),
-                                                                 rel=1e-4)
+            assert 0.5 * np.sum(plan.forces**2) == pytest.approx(
+                0.5 * np.sum(best.forces**2), rel=1e-4
+            )
             np.testing.assert_allclose(plan.forces, best.forces, atol=2e-2)
         np.testing.assert_allclose(exact.solve(wrench=w).forces, best.forces, atol=1e-6)
     assert planner.cuts >= kept and first.status == "stable"
@@ -246,18 +267,21 @@ def test_planar_superellipse_stability_row():
     g = Grasp(p, nrm, 1.0, f_max=F_MAX)
     plan = plan_forces(g, planar=True)
     assert plan.planar and plan.report.planar
-    assert (plan.status == "stable") == (plan.report.L >= -1e-9 * plan.report.scale)
+    assert (plan.status == "stable") == (-1e-9 * plan.report.scale <= plan.report.L)
 
 
-@pytest.mark.parametrize(("kwargs", "argument"), [
-    ({"margin": -1.0}, "margin"),
-    ({"f_max": -1.0}, "f_max"),
-    ({"solver": "nope"}, "solver"),
-    ({"facets": 2}, "facets"),
-    ({"reference": np.ones((2, 3))}, "reference"),
-    ({"objective": "fastest"}, "objective"),
-    ({"objective": "margin"}, "f_max"),  # unbounded without a finite f_max
-])
+@pytest.mark.parametrize(
+    ("kwargs", "argument"),
+    [
+        ({"margin": -1.0}, "margin"),
+        ({"f_max": -1.0}, "f_max"),
+        ({"solver": "nope"}, "solver"),
+        ({"facets": 2}, "facets"),
+        ({"reference": np.ones((2, 3))}, "reference"),
+        ({"objective": "fastest"}, "objective"),
+        ({"objective": "margin"}, "f_max"),  # unbounded without a finite f_max
+    ],
+)
 def test_bad_planner_input(kwargs, argument):
     g = Grasp.with_gravity(np.eye(3) * 0.05, -np.eye(3), 0.5, 0.1)
     with pytest.raises(hc.GraspError) as info:
@@ -274,9 +298,11 @@ def test_unknown_grasp_type():
 
 def test_plan_many_in_order_and_equal_to_single_plans():
     rng = np.random.default_rng(21)
-    grasps = [random_grasp(rng, n, gravity=True, mu=0.8, kind=kind)
-              for n, kind in ((4, "tripod"), (5, "concave"), (4, "sphere"), (3, "box"))
-              for _ in range(6)]
+    grasps = [
+        random_grasp(rng, n, gravity=True, mu=0.8, kind=kind)
+        for n, kind in ((4, "tripod"), (5, "concave"), (4, "sphere"), (3, "box"))
+        for _ in range(6)
+    ]
     serial = hc.plan_many(grasps, workers=1)
     parallel = hc.plan_many(grasps, workers=2, chunksize=5)
     assert len(serial) == len(parallel) == len(grasps)

@@ -1,4 +1,4 @@
-"""Scenario builder: every shipped config builds and plans; frames, gravity and the paper's numbers."""
+"""Scenario builder: every shipped config builds and plans; frames, gravity, the paper's numbers."""
 
 from __future__ import annotations
 
@@ -33,7 +33,7 @@ EXPECTED_STATUS = {
 }
 
 
-@functools.lru_cache(maxsize=None)
+@functools.cache
 def _shipped(name: str) -> Scenario:
     return build_scenario(name)
 
@@ -62,13 +62,15 @@ def allegro() -> Hand:
 @pytest.mark.parametrize("path", SHIPPED, ids=[p.stem for p in SHIPPED])
 def test_every_shipped_config_builds_plans_and_views(path: Path, tmp_path: Path) -> None:
     s = _shipped(path.stem)
-    assert isinstance(s, Scenario) and s.source == str(path)
+    assert isinstance(s, Scenario)
+    assert s.source == str(path)
     assert s.status == EXPECTED_STATUS.get(path.stem, s.status)
     assert s.grasp_plan.ok, s.grasp_plan.message
     check = s.grasp_plan.force_plan.check()
     assert check.ok, check.problems
     gains = s.grasp_plan.gains
-    assert gains is not None and gains.feasible
+    assert gains is not None
+    assert gains.feasible
     lo, hi = gains.window
     assert lo <= s.grasp_plan.kp < hi
     assert set(s.timings) == {"hand", "placement", "plan", "total"}
@@ -99,7 +101,8 @@ def test_palm_frame_forces_balance_the_weight(path: Path) -> None:
 def test_hand_scenarios_put_the_pads_on_the_contacts() -> None:
     for name in ("allegro_sphere", "allegro_box", "trifinger_cube"):
         s = _shipped(name)
-        assert s.hand is not None and s.placement is not None
+        assert s.hand is not None
+        assert s.placement is not None
         tips = s.hand.fingertip_positions(s.placement.q)
         assert np.allclose(tips, s.placement.fingertip_positions)
         pads = s.points_in_palm - s.hand.pad_radius[:, None] * s.normals_in_palm
@@ -116,8 +119,9 @@ def test_the_wrench_is_the_weight_in_the_object_frame(rpy: list[float]) -> None:
     hint = Hand.from_registry("allegro_right").grasp_hint
     assert hint is not None
     rays = (hint.directions @ R).tolist()  # the same contacts in the palm: R^T d per ray
-    data = _config("allegro_sphere", object__pose__rpy=rpy, gravity=gravity,
-                   contacts={"directions": rays})  # fmt: skip
+    data = _config(
+        "allegro_sphere", object__pose__rpy=rpy, gravity=gravity, contacts={"directions": rays}
+    )
     s = build_scenario(data)
     assert np.allclose(s.transform_object_to_palm[:3, :3], R, atol=1e-12)
     weight = 0.2 * R.T @ np.asarray(gravity)
@@ -128,8 +132,11 @@ def test_the_wrench_is_the_weight_in_the_object_frame(rpy: list[float]) -> None:
 
 def test_a_bare_grasp_rotates_gravity_too() -> None:
     rpy = [0.0, np.pi / 2, 0.0]  # the object's x axis points down (−z of the world)
-    data = _config("paper_sphere_spatial", gravity=[0.0, 0.0, -9.81],
-                   object__pose={"position": [0.0, 0.0, 0.0], "rpy": rpy})  # fmt: skip
+    data = _config(
+        "paper_sphere_spatial",
+        gravity=[0.0, 0.0, -9.81],
+        object__pose={"position": [0.0, 0.0, 0.0], "rpy": rpy},
+    )
     s = build_scenario(data)
     assert np.allclose(s.gravity_in_object, [9.81, 0.0, 0.0], atol=1e-12)
     assert np.allclose(s.grasp.wrench[:3], 0.5 * np.array([9.81, 0.0, 0.0]), atol=1e-12)
@@ -143,32 +150,41 @@ def test_paper_sphere_window_is_the_closed_form() -> None:
     fn = np.einsum("ij,ij->i", f, s.grasp.normals)
     assert np.allclose(fn, 1.0, atol=1e-6)  # the 1 N grip, no gravity: f_i = n_i
     assert np.allclose(f, s.grasp.normals, atol=1e-6)
-    assert np.allclose(s.grasp.points, a * np.array([[1, 1, 0], [-1, 1, 0], [-1, -1, 0],
-                                                     [1, -1, 0]]) / np.sqrt(2))  # fmt: skip
+    assert np.allclose(
+        s.grasp.points, a * np.array([[1, 1, 0], [-1, 1, 0], [-1, -1, 0], [1, -1, 0]]) / np.sqrt(2)
+    )
     gains = s.grasp_plan.gains
     assert gains is not None
     assert gains.lower == pytest.approx(1.0 / a, rel=1e-6)  # k_p > f_n/a (§6)
     assert gains.upper == pytest.approx(mu * 1.0 / (d * np.sqrt(1 + mu**2)), rel=1e-6)
     assert gains.max_disturbance == pytest.approx(a * mu / np.sqrt(1 + mu**2), rel=1e-6)
-    assert s.grasp_plan.force_plan.report.L == pytest.approx(-4 * a * 1.0, rel=1e-6)
+    assert pytest.approx(-4 * a * 1.0, rel=1e-6) == s.grasp_plan.force_plan.report.L
 
 
 def _eq54(a: float, b: float, m: float, psi: float, fn: float, ft: float) -> float:
     c, s = np.cos(psi), np.sin(psi)
     lam = np.sqrt(a**2 * c ** (4 / m) * s**4 + b**2 * s ** (4 / m) * c**4)
-    return float(4 / lam * (ft * (a**2 * c ** (4 / m) * s**2 - b**2 * s ** (4 / m) * c**2)
-                            - fn * a * b * c ** (2 / m) * s ** (2 / m)))  # fmt: skip
+    return float(
+        4
+        / lam
+        * (
+            ft * (a**2 * c ** (4 / m) * s**2 - b**2 * s ** (4 / m) * c**2)
+            - fn * a * b * c ** (2 / m) * s ** (2 / m)
+        )
+    )
 
 
 def test_paper_superellipse_forces_and_L_are_eqs_52_and_54() -> None:
     s = _shipped("paper_superellipse_planar")
     a, m, psi, fn, ft = 0.05, 2 / 3, np.pi / 12, 1.0, 0.5
-    assert s.forces_given and s.planar
+    assert s.forces_given
+    assert s.planar
     placed = SuperEllipse(a, a, m).contacts(psi)
     assert np.allclose(s.grasp.points, placed.points)
     assert np.allclose(s.grasp_plan.forces, fn * placed.normals + ft * placed.tangents)
-    assert s.grasp_plan.force_plan.report.L == pytest.approx(_eq54(a, a, m, psi, fn, ft))
-    assert s.grasp_plan.force_plan.report.L > 0 and s.status == "stable"
+    assert pytest.approx(_eq54(a, a, m, psi, fn, ft)) == s.grasp_plan.force_plan.report.L
+    assert s.grasp_plan.force_plan.report.L > 0
+    assert s.status == "stable"
 
 
 @settings(max_examples=15, deadline=None)
@@ -178,11 +194,13 @@ def test_given_superellipse_forces_follow_eq_56(ratio: float, psi: float) -> Non
     L = _eq54(a, b, m, psi, 1.0, ratio)
     if abs(L) < 1e-6:
         return
-    data = _config("paper_superellipse_planar", object__b=b, contacts__psi=psi,
-                   contacts__ft=ratio, friction=mu)  # fmt: skip
+    data = _config(
+        "paper_superellipse_planar", object__b=b, contacts__psi=psi, contacts__ft=ratio, friction=mu
+    )
     s = build_scenario(data)
-    assert s.grasp_plan.force_plan.report.L == pytest.approx(L, rel=1e-9, abs=1e-12)
-    assert s.status == ("stable" if L > 0 else "stabilized")
+    assert pytest.approx(L, rel=1e-9, abs=1e-12) == s.grasp_plan.force_plan.report.L
+    assert s.grasp_plan.force_plan.status == ("stable" if L > 0 else "unstable")
+    assert s.status in (("stable",) if L > 0 else ("stabilized", "no compatible gain"))
 
 
 def test_given_forces_outside_the_cone_are_infeasible() -> None:
@@ -197,20 +215,36 @@ def test_given_forces_outside_the_cone_are_infeasible() -> None:
 def test_given_forces_must_balance_the_load() -> None:
     with pytest.raises(ConfigError) as info:
         build_scenario(_config("paper_superellipse_planar", gravity=[0.0, -9.81, 0.0]))
-    assert info.value.field == "contacts.fn" and "equilibrium" in str(info.value)
+    assert info.value.field == "contacts.fn"
+    assert "equilibrium" in str(info.value)
 
 
 def test_planned_superellipse_forces_on_a_cylinder() -> None:
-    data = _config("paper_superellipse_planar", planar=False, contacts__forces="planned",
-                   contacts__fn=..., contacts__ft=...,
-                   object={"shape": "cylinder", "a": 0.05, "m": 0.6666666666666666,
-                           "height": 0.05, "mass": 0.05},
-                   forces={"grip": 1.0, "f_max": 5.0})  # fmt: skip
+    data = _config(
+        "paper_superellipse_planar",
+        planar=False,
+        contacts__forces="planned",
+        contacts__fn=...,
+        contacts__ft=...,
+        object={
+            "shape": "cylinder",
+            "a": 0.05,
+            "m": 0.6666666666666666,
+            "height": 0.05,
+            "mass": 0.05,
+        },
+        forces={"grip": 1.0, "f_max": 5.0},
+        disturbance={},
+    )
     s = build_scenario(data)
     assert not s.forces_given
+    assert s.grasp.n == 4
     assert s.grasp_plan.force_plan.solver != "given"
     assert s.grasp_plan.force_plan.check().ok
-    assert s.grasp.n == 4 and s.status in ("stable", "stabilized")
+    # §5, spatial case: L > 0 and S > 0 never meet for this placement, so no stable forces
+    # exist; without a disturbance any gain above the Liapunov bound is compatible
+    assert s.grasp_plan.force_plan.status == "unstable"
+    assert s.status == "stabilized"
 
 
 # -- explicit contacts -----------------------------------------------------------------------
@@ -219,21 +253,53 @@ def _explicit(points: Any, normals: Any, **extra: Any) -> dict[str, Any]:
 
 
 def test_explicit_contacts_with_given_forces() -> None:
-    p = [[0.1, 0, 0], [-0.1, 0, 0]]
-    n = [[-1, 0, 0], [1, 0, 0]]
-    s = build_scenario(_explicit(p, n, forces=[[-2.0, 0, 0], [2.0, 0, 0]]))
-    assert s.forces_given and np.allclose(s.grasp_plan.forces, [[-2, 0, 0], [2, 0, 0]])
-    assert s.grasp_plan.force_plan.report.L == pytest.approx(-0.4)
+    c, h = 0.5, 0.8660254037844386  # cos and sin of 120°
+    n = [[-1.0, 0.0, 0.0], [c, -h, 0.0], [c, h, 0.0]]
+    p = (-0.1 * np.array(n)).tolist()
+    f = (2.0 * np.array(n)).tolist()  # 2 N along each inward normal: balanced
+    s = build_scenario(_explicit(p, n, forces=f))
+    assert s.forces_given
+    assert np.allclose(s.grasp_plan.forces, f)
+    assert pytest.approx(-3 * 0.1 * 2.0) == s.grasp_plan.force_plan.report.L  # Σ ρ·f
     assert s.status == "stabilized"
+    gains = s.grasp_plan.gains
+    assert gains is not None
+    assert gains.lower == pytest.approx(2.0 / 0.1, rel=1e-6)
+
+
+def test_collinear_contacts_cannot_be_stabilised() -> None:
+    data = _explicit([[0.1, 0, 0], [-0.1, 0, 0]], [[-1, 0, 0], [1, 0, 0]])
+    with pytest.raises(ConfigError) as info:
+        build_scenario(data)
+    assert info.value.field == "contacts"
+    assert "collinear" in str(info.value)
 
 
 def test_explicit_contacts_are_checked_against_the_shape() -> None:
     with pytest.raises(ConfigError) as info:
         build_scenario(_explicit([[0.1, 0, 0], [-0.09, 0, 0]], [[-1, 0, 0], [1, 0, 0]]))
-    assert info.value.field == "contacts.points[1]" and "0.01 m off" in str(info.value)
+    assert info.value.field == "contacts.points[1]"
+    assert "0.01 m off" in str(info.value)
     with pytest.raises(ConfigError) as info:
         build_scenario(_explicit([[0.1, 0, 0], [-0.1, 0, 0]], [[-1, 0, 0], [-1, 0, 0]]))
-    assert info.value.field == "contacts.normals[1]" and "outward" in str(info.value)
+    assert info.value.field == "contacts.normals[1]"
+    assert "outward" in str(info.value)
+
+
+def test_build_errors_name_the_file_and_line(tmp_path: Path) -> None:
+    text = (configs_dir() / "paper_sphere_spatial.yaml").read_text(encoding="utf-8")
+    start = text.index("contacts:")
+    end = text.index("friction:")
+    contacts = "contacts:\n  points: [[0.1, 0, 0], [-0.09, 0, 0], [0, 0.1, 0]]\n"
+    contacts += "  normals: [[-1, 0, 0], [1, 0, 0], [0, -1, 0]]\n\n"
+    bad = tmp_path / "off.yaml"
+    bad.write_text(text[:start] + contacts + text[end:], encoding="utf-8")
+    line = 1 + text[:start].count("\n") + 1  # the points line
+    with pytest.raises(ConfigError) as info:
+        build_scenario(bad)
+    assert info.value.file == str(bad)
+    assert str(info.value).startswith(f"{bad}: contacts.points[1]: ")
+    assert str(info.value).endswith(f"(line {line})")
 
 
 def test_a_box_edge_accepts_either_face_normal() -> None:
@@ -266,7 +332,8 @@ def test_one_contact_per_finger(allegro: Hand) -> None:
     data = _config("allegro_box", contacts={"directions": [[0, 0, 1], [0, 0, -1]]})
     with pytest.raises(ConfigError) as info:
         build_scenario(data, hand=allegro)
-    assert info.value.field == "contacts.directions" and "4 contacts" in str(info.value)
+    assert info.value.field == "contacts.directions"
+    assert "4 contacts" in str(info.value)
     assert "thumb" in str(info.value)
 
 
@@ -274,7 +341,8 @@ def test_an_unreachable_object_names_the_contacts(allegro: Hand) -> None:
     data = _config("allegro_sphere", object__pose__position=[0.5, 0.0, 0.3])
     with pytest.raises(ConfigError) as info:
         build_scenario(data, hand=allegro)
-    assert info.value.field == "contacts" and "cannot reach" in str(info.value)
+    assert info.value.field == "contacts"
+    assert "cannot reach" in str(info.value)
     assert isinstance(info.value.__cause__, ReachError)
 
 
@@ -301,7 +369,8 @@ def test_the_controller_tracks_the_plan() -> None:
     assert np.allclose(ctrl.targets, s.placement.fingertip_positions)
     assert np.allclose(ctrl.forces, s.forces_in_palm)
     kp, kv, _ = s.controller_gains()
-    assert kp == pytest.approx(s.grasp_plan.kp) and kv == pytest.approx(s.grasp_plan.kv)
+    assert kp == pytest.approx(s.grasp_plan.kp)
+    assert kv == pytest.approx(s.grasp_plan.kv)
     # at the plan, at rest, the torque is gravity compensation plus Jᵀ f_d (no spring term)
     hand = s.hand
     assert hand is not None
@@ -318,7 +387,10 @@ def test_controller_overrides_from_the_config() -> None:
     assert s.controller_gains()[:2] == (123.0, 4.5)
     s = build_scenario(_config("allegro_box", controller={"kp": 123.0}))
     kp, kv, why = s.controller_gains()
-    assert kp == 123.0 and np.isfinite(kv) and kv > 0 and "config" in why
+    assert kp == 123.0
+    assert np.isfinite(kv)
+    assert kv > 0
+    assert "config" in why
 
 
 def test_no_compatible_gain_keeps_liapunov_stability() -> None:
@@ -327,13 +399,16 @@ def test_no_compatible_gain_keeps_liapunov_stability() -> None:
     gains = s.grasp_plan.gains
     assert gains is not None
     kp, kv, why = s.controller_gains()
-    assert kp > gains.lower and np.isfinite(kv) and "no compatible gain" in why
+    assert kp > gains.lower
+    assert np.isfinite(kv)
+    assert "no compatible gain" in why
     assert s.show().html()  # drawn with its status
 
 
 def test_a_bare_grasp_has_no_controller() -> None:
     s = _shipped("paper_sphere_spatial")
-    assert s.hand is None and s.placement is None
+    assert s.hand is None
+    assert s.placement is None
     with pytest.raises(GraspError, match="needs a hand"):
         s.controller()
 
@@ -342,7 +417,8 @@ def test_result_name_and_loading_forms(tmp_path: Path) -> None:
     assert ScenarioResult is Scenario
     data = _config("paper_sphere_spatial")
     s = build_scenario(data)
-    assert s.source is None and s.name == "paper_sphere_spatial"
+    assert s.source is None
+    assert s.name == "paper_sphere_spatial"
     path = tmp_path / "copy.yaml"
     path.write_text((configs_dir() / "paper_sphere_spatial.yaml").read_text())
     assert build_scenario(path).source == str(path)

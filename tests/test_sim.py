@@ -136,11 +136,15 @@ def test_at_rest_stays_at_rest_to_rounding() -> None:
 
 def test_rotation_stays_orthonormal_over_a_long_tumbling_run() -> None:
     """A free box (no forces, no springs) tumbling about its intermediate axis for 100 s:
-    R stays orthonormal, the world angular momentum R J ω and the kinetic energy are conserved."""
+    R stays orthonormal, the world angular momentum R J ω and the kinetic energy are conserved.
+    The inertia is given in a frame turned from the principal axes (a full 3×3 tensor)."""
     box = Box.with_mass((0.08, 0.06, 0.04), 0.3)
+    turn = Rotation.from_rotvec([0.4, -0.3, 0.8]).as_matrix()
+    J = turn @ box.inertia @ turn.T
     g, _ = random_unstable(1)
-    g = g.replace(inertia=box.inertia)
-    omega0 = np.array([0.05, 8.0, 0.05])  # [rad/s] near the unstable intermediate axis (y)
+    g = g.replace(inertia=J)
+    R0 = Rotation.from_rotvec([0.2, -0.1, 0.3]).as_matrix()
+    omega0 = R0 @ turn @ [0.05, 8.0, 0.05]  # [rad/s] near the unstable intermediate axis
     traj = simulate(
         g,
         Disturbance(rotation=[0.2, -0.1, 0.3], angular_velocity=omega0),
@@ -156,7 +160,7 @@ def test_rotation_stays_orthonormal_over_a_long_tumbling_run() -> None:
     assert traj.rotation_angles.max() > 3.0  # it really tumbles
     assert traj.orthonormality_error < 1e-13
     np.testing.assert_allclose(np.linalg.det(traj.rotations), 1.0, atol=1e-13)
-    J_world = np.einsum("tab,bc,tdc->tad", traj.rotations, box.inertia, traj.rotations)
+    J_world = np.einsum("tab,bc,tdc->tad", traj.rotations, J, traj.rotations)
     h = np.einsum("tab,tb->ta", J_world, traj.twists[:, 3:])
     np.testing.assert_allclose(h, np.tile(h[0], (len(h), 1)), atol=1e-9 * np.linalg.norm(h[0]))
     np.testing.assert_allclose(traj.energy, traj.energy[0], rtol=1e-9)
@@ -286,8 +290,12 @@ def _check_small_motion(
 
 
 def test_small_motion_follows_the_linear_model_of_eq62() -> None:
+    turn = Rotation.from_rotvec([0.4, -0.3, 0.8]).as_matrix()
     for seed in (0, 1):
         g, f = random_unstable(seed)
+        if seed == 1:  # a full inertia tensor (principal axes turned from the object frame)
+            assert g.inertia is not None
+            g = g.replace(inertia=turn @ g.inertia @ turn.T)
         kp = 1.5 * gain_bounds(g, f, disturbance=1e-4).lower
         kv = selector_damping(g, f, kp)
         _check_small_motion(g, f, kp, kv, linear_model(g, forces=f, kp=kp, kv=kv))

@@ -18,9 +18,13 @@ def brute_lsv(p: np.ndarray, f: np.ndarray) -> tuple[float, float, float]:
     """Eqs. 10–12 literally: single, double and triple sums."""
     n = len(p)
     L = sum(p[i] @ f[i] for i in range(n))
-    S = sum(np.cross(p[i], p[j]) @ np.cross(f[i], f[j]) for i, j in itertools.combinations(range(n), 2))
-    V = sum((p[i] @ np.cross(p[j], p[k])) * (f[i] @ np.cross(f[j], f[k]))
-            for i, j, k in itertools.combinations(range(n), 3))
+    S = sum(
+        np.cross(p[i], p[j]) @ np.cross(f[i], f[j]) for i, j in itertools.combinations(range(n), 2)
+    )
+    V = sum(
+        (p[i] @ np.cross(p[j], p[k])) * (f[i] @ np.cross(f[j], f[k]))
+        for i, j, k in itertools.combinations(range(n), 3)
+    )
     return float(L), float(S), float(V)
 
 
@@ -41,7 +45,7 @@ def test_lsv_matches_brute_force_sums(rng, n):
         p, f = rng.normal(size=(n, 3)), rng.normal(size=(n, 3))
         got = hc.lsv(p, f)
         want = brute_lsv(p, f)
-        scale = (np.linalg.norm(p, axis=1) @ np.linalg.norm(f, axis=1))
+        scale = np.linalg.norm(p, axis=1) @ np.linalg.norm(f, axis=1)
         for g, w, k in zip(got, want, (1, 2, 3), strict=True):
             assert g == pytest.approx(w, abs=1e-12 * scale**k)
         np.testing.assert_allclose(hc.stiffness_tensor(p, f), brute_k(p, f), atol=1e-12 * scale)
@@ -54,19 +58,19 @@ def test_special_cases_below_eq17(rng, n):
     p[:, 2] = 0.0
     f = rng.normal(size=(n, 3))
     L, S, V = hc.lsv(p, f)
-    assert V == pytest.approx(0.0, abs=1e-12)
+    assert pytest.approx(0.0, abs=1e-12) == V
     f2 = f.copy()
     f2[:, 2] = rng.normal(size=n)
     assert hc.lsv(p, f2)[:2] == pytest.approx((L, S), abs=1e-12)
     # forces in a plane: V = 0
     fp = rng.normal(size=(n, 3))
     fp[:, 0] = 0.0
-    assert hc.lsv(rng.normal(size=(n, 3)), fp).V == pytest.approx(0.0, abs=1e-12)
+    assert pytest.approx(0.0, abs=1e-12) == hc.lsv(rng.normal(size=(n, 3)), fp).V
     # one-dimensional object (collinear points) or parallel forces: V = S = 0
     line = np.outer(rng.normal(size=n), rng.normal(size=3))
     _, S1, V1 = hc.lsv(line, rng.normal(size=(n, 3)))
     _, S2, V2 = hc.lsv(rng.normal(size=(n, 3)), np.outer(rng.normal(size=n), [1.0, 2.0, -0.5]))
-    assert (S1, V1, S2, V2) == pytest.approx((0, 0, 0, 0), abs=1e-12)
+    assert pytest.approx((0, 0, 0, 0), abs=1e-12) == (S1, V1, S2, V2)
     # planar object, forces orthogonal to its plane, moment equilibrium: K = 0
     fz = np.zeros((n, 3))
     fz[:, 2] = rng.normal(size=n)
@@ -86,8 +90,9 @@ def test_planar_eigenvalues_eq18(rng, equilibrate):
         L, S, _ = hc.lsv(p, f)
         r = hc.analyze_stability(p, f)
         disc = np.sqrt(max(L * L - 4 * S, 0.0))
-        np.testing.assert_allclose(r.eigenvalues, np.sort([L, (L + disc) / 2, (L - disc) / 2]),
-                                   atol=1e-10)
+        np.testing.assert_allclose(
+            r.eigenvalues, np.sort([L, (L + disc) / 2, (L - disc) / 2]), atol=1e-10
+        )
         assert hc.analyze_stability(p, f, planar=True).margin == pytest.approx(L)
 
 
@@ -104,13 +109,16 @@ def _shifted_to_boundary(rng, n, equilibrate, rel):
     alpha = eigh(-K, J, eigvals_only=True)[-1]
     f = f + alpha * p
     scale = np.linalg.norm(p, axis=1) @ np.linalg.norm(f, axis=1)
-    w, U = np.linalg.eigh(hc.stiffness_tensor(p, f))
+    _w, U = np.linalg.eigh(hc.stiffness_tensor(p, f))
     return p, f + rel * scale * (U[:, 0] @ J @ U[:, 0]) ** -1 * p
 
 
 @settings(max_examples=400, deadline=None)
-@given(seed=st.integers(0, 2**32 - 1), n=st.integers(2, 9),
-       rel=st.sampled_from([0.0, 1e-7, -1e-7, 1e-5, -1e-5, 1e-3, -1e-3, 0.1, -0.1, 1.0, -1.0]))
+@given(
+    seed=st.integers(0, 2**32 - 1),
+    n=st.integers(2, 9),
+    rel=st.sampled_from([0.0, 1e-7, -1e-7, 1e-5, -1e-5, 1e-3, -1e-3, 0.1, -0.1, 1.0, -1.0]),
+)
 def test_lsv_verdict_equals_eigenvalue_verdict(seed, n, rel):
     from tests.conftest import _equilibrate
 
@@ -196,7 +204,9 @@ def test_batch_equals_single(rng, equilibrate, planar):
     assert isinstance(rep, hc.BatchStabilityReport) and len(rep) == B
     for b in range(0, B, 7):
         r = hc.analyze_stability(P[b], F[b], planar=planar)
-        assert (rep.L[b], rep.S[b], rep.V[b]) == pytest.approx((r.L, r.S, r.V), rel=1e-12, abs=1e-12)
+        assert (rep.L[b], rep.S[b], rep.V[b]) == pytest.approx(
+            (r.L, r.S, r.V), rel=1e-12, abs=1e-12
+        )
         np.testing.assert_allclose(rep.eigenvalues[b], r.eigenvalues, atol=1e-12)
         assert rep.stable[b] == r.stable and rep.margin[b] == pytest.approx(r.margin, abs=1e-12)
     assert 0 < rep.stable.sum() < B
@@ -220,22 +230,28 @@ def test_modified_forces_eq67_68(rng):
     rho_s = hc.stiffness_center(p, k)
     np.testing.assert_allclose(rho_s, (k[:, None] * p).sum(0) / k.sum())
     spring = sum(k[i] * skew(p[i] - rho_s).T @ skew(p[i] - rho_s) for i in range(5))
-    np.testing.assert_allclose(hc.stiffness_tensor(p, hc.modified_forces(p, f, k)),
-                               hc.stiffness_tensor(p, f) + spring, atol=1e-12)
+    np.testing.assert_allclose(
+        hc.stiffness_tensor(p, hc.modified_forces(p, f, k)),
+        hc.stiffness_tensor(p, f) + spring,
+        atol=1e-12,
+    )
 
 
 # -- bad input --------------------------------------------------------------------------------
 good = np.eye(3)
 
 
-@pytest.mark.parametrize(("points", "forces", "argument"), [
-    (np.ones((3, 2)), good, "points"),
-    (good, np.ones((4, 3)), "forces"),
-    (np.zeros((0, 3)), np.zeros((0, 3)), "points"),
-    ([[np.nan, 0, 0], [0, 1, 0], [0, 0, 1]], good, "points"),
-    (good, [[np.inf, 0, 0], [0, 1, 0], [0, 0, 1]], "forces"),
-    ("abc", good, "points"),
-])
+@pytest.mark.parametrize(
+    ("points", "forces", "argument"),
+    [
+        (np.ones((3, 2)), good, "points"),
+        (good, np.ones((4, 3)), "forces"),
+        (np.zeros((0, 3)), np.zeros((0, 3)), "points"),
+        ([[np.nan, 0, 0], [0, 1, 0], [0, 0, 1]], good, "points"),
+        (good, [[np.inf, 0, 0], [0, 1, 0], [0, 0, 1]], "forces"),
+        ("abc", good, "points"),
+    ],
+)
 def test_bad_input_names_the_argument(points, forces, argument):
     for fn in (hc.lsv, hc.stiffness_tensor, hc.analyze_stability):
         with pytest.raises(hc.GraspError) as info:
@@ -253,8 +269,10 @@ def test_bad_tol_and_weights():
         hc.modified_forces(good, good, 0.0)
 
 
-@given(arrays(np.float64, (4, 3), elements=st.floats(-10, 10)),
-       arrays(np.float64, (4, 3), elements=st.floats(-10, 10)))
+@given(
+    arrays(np.float64, (4, 3), elements=st.floats(-10, 10)),
+    arrays(np.float64, (4, 3), elements=st.floats(-10, 10)),
+)
 @settings(max_examples=200, deadline=None)
 def test_lsv_is_symmetric_in_points_and_forces(p, f):
     # The coefficients are symmetric with respect to the points and the forces (§3).

@@ -18,12 +18,11 @@ import pinocchio as pin
 import pytest
 from scipy.ndimage import binary_dilation
 
+from handctrl.browser import BrowserError, PageResult, chromium_path, render_screenshot
 from handctrl.geometry import grasp_matrix
 from handctrl.hand import Hand
 from handctrl.shapes import Sphere
 from handctrl.viewer import GraspViewer
-
-from .browser import BrowserError, PageResult, chromium_path, render_screenshot
 
 pytestmark = pytest.mark.browser
 

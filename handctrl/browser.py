@@ -1,4 +1,6 @@
-"""Headless Chromium for the browser tests: load a page, collect JS errors, take a screenshot.
+"""Headless Chromium: load a viewer page, collect JS errors, take a screenshot.
+
+Used by the browser tests and by ``handctrl view --png``.
 
 Chromium is driven over the DevTools protocol on ``--remote-debugging-pipe`` (file descriptors 3
 and 4, NUL-separated JSON messages), so there is no port to allocate and nothing to install besides
@@ -35,6 +37,8 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
+
+from .errors import HandctrlError
 
 __all__ = [
     "CHROMIUM",
@@ -76,7 +80,7 @@ CHROMIUM_FLAGS = (
 )
 
 
-class BrowserError(RuntimeError):
+class BrowserError(HandctrlError, RuntimeError):
     """The browser could not be started, crashed, or did not render the page in time."""
 
 

@@ -1,0 +1,274 @@
+r"""The hand controller holding an object in MuJoCo, tick by tick: drift, saturation, slip, pushes.
+
+:func:`run_mujoco` builds the scene of :mod:`handctrl.mujoco_model`, then at every MuJoCo step
+(the control period, 1 ms by default) reads the hand's joint state, maps it to Pinocchio's joint
+order **by name**, calls :meth:`HandController.step` and writes the torques to the motors:
+
+.. math:: \tau = g(q) + \sum_i J_i^T\big(f_{d,i} + k_p (x_{d,i} - x_i) - k_v \dot x_i\big) + N^T(\dots)
+
+with the planned forces :math:`f_{d,i}` (object frame, rotated into the palm frame) and the gains of
+the plan. The palm orientation is the gravity vector in the palm frame; the plan must carry the
+object's weight for that gravity (:func:`prepare_grasp` plans it so), and the controller's
+gravity compensation uses it (``hand.gravity`` is set for the run and restored afterwards).
+
+``control_point="pad"`` drives the pad centres (the hand as given); ``"contact"`` drives frames
+fixed to the distal links at the planned contact points, so that :math:`J_c^T f` also supplies the
+moment :math:`r_i\,n_i\times f_i` a tangential force exerts about the pad centre (the paper's
+material-point contact). Each tick records the object pose, the force of each finger on the object,
+its use of the friction cone :math:`|f_t|/(\mu f_n)` (1 = sliding) and the sliding speed.
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass, field
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+import pinocchio as pin
+
+from ._validation import FloatArray, as_scalar, as_vector3
+from .controller import HandController
+from .errors import GraspError
+from .hand import Hand
+from .mujoco_model import MujocoScene, build_scene, palm_gravity, require_mujoco
+from .mujoco_result import MujocoResult, PushOutcome
+from .shapes import Shape
+
+if TYPE_CHECKING:
+    from .grasp_plan import GraspPlan
+    from .placement import Placement
+
+__all__ = ["MujocoResult", "Push", "PushOutcome", "contact_point_hand", "prepare_grasp",
+           "run_mujoco"]
+
+
+@dataclass(frozen=True)
+class Push:
+    """An external force (and torque) on the object's centre, palm frame, for a short time."""
+
+    force: FloatArray = field(default_factory=lambda: np.zeros(3))  # (3,) [N]
+    start: float = 0.5  # [s]
+    duration: float = 0.005  # [s]
+    torque: FloatArray = field(default_factory=lambda: np.zeros(3))  # (3,) [N·m]
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "force", as_vector3("push.force", self.force))
+        object.__setattr__(self, "torque", as_vector3("push.torque", self.torque))
+        object.__setattr__(self, "start", as_scalar("push.start", self.start, minimum=0.0))
+        object.__setattr__(self, "duration", as_scalar("push.duration", self.duration,
+                                                       minimum=0.0, strict=True))
+
+    @property
+    def impulse(self) -> float:
+        """|force| · duration [N·s]."""
+        return float(np.linalg.norm(self.force) * self.duration)
+
+
+def prepare_grasp(hand: Hand, shape: Shape, *, palm: Any = "up", mu: float = 1.0,
+                  grip: float = 2.0, disturbance: float = 5e-4, rotation: float = 0.0,
+                  f_max: float = 5.0, **place_kwargs: Any) -> tuple[Placement, GraspPlan]:
+    r"""Place the fingers (the hand's registry hint unless ``place_kwargs`` say otherwise) and plan
+    forces and gains with the object's weight for the palm orientation: gravity
+    :func:`palm_gravity` (palm frame) is rotated into the object frame by the placement
+    (``Grasp.with_gravity``). ``grip`` [N] is the reference normal force per finger,
+    ``disturbance`` [m] / ``rotation`` [rad] size the gain window. ``hand.gravity`` is restored."""
+    from .grasp_plan import plan_grasp
+    from .placement import place_grasp
+
+    old = hand.gravity
+    hand.gravity = palm_gravity(palm)
+    try:
+        placement = place_grasp(hand, shape, mu=mu, f_max=f_max, **place_kwargs)
+    finally:
+        hand.gravity = old
+    plan = plan_grasp(placement.grasp, disturbance=disturbance, rotation=rotation, reference=grip)
+    return placement, plan
+
+
+def contact_point_hand(hand: Hand, placement: Placement) -> Hand:
+    """A copy of ``hand`` whose fingertip frames sit at the placement's contact points (fixed to
+    the distal links, pad radius 0): the controller then drives the material contact points."""
+    model = pin.Model(hand.model)  # a copy: the hand's model is not touched
+    data = model.createData()
+    pin.framesForwardKinematics(model, data, placement.q)
+    names = []
+    for i, fid in enumerate(hand.tip_frame_ids):
+        frame = model.frames[fid]
+        local = pin.SE3(np.eye(3), data.oMf[fid].actInv(placement.contact_points[i]))
+        name = f"{hand.fingertips[i]}_contact"
+        model.addFrame(pin.Frame(name, frame.parentJoint, fid, frame.placement * local,
+                                 pin.FrameType.OP_FRAME))
+        names.append(name)
+    return Hand(model, names, fingers=hand.fingers, q_default=hand.q_default,
+                q_pregrasp=hand.q_pregrasp, torque_limits=hand.torque_limits,
+                name=f"{hand.name}@contacts")
+
+
+def _check_weight(plan: GraspPlan, placement: Placement, shape: Shape, g: FloatArray) -> None:
+    """The plan's external force must be the object's weight for this gravity (object frame)."""
+    R = placement.transform_object_to_palm[:3, :3]
+    want = shape.mass * (R.T @ g)
+    got = np.asarray(plan.grasp.wrench[:3])
+    if np.linalg.norm(got - want) > 1e-6 * max(np.linalg.norm(want), 1e-9):
+        raise GraspError(
+            f"plan: its forces balance an external force {np.round(got, 4).tolist()} N (object "
+            f"frame) but the object's weight for this palm orientation is "
+            f"{np.round(want, 4).tolist()} N: plan with hand.gravity = palm_gravity(palm) "
+            "(see prepare_grasp)",
+            argument="plan", expected="the weight for this gravity", received=str(got.tolist()))
+
+
+class _Monitor:
+    """Per-tick finger forces on the object (palm frame), cone use and sliding speed."""
+
+    def __init__(self, scene: MujocoScene) -> None:
+        mujoco = require_mujoco()
+        self.scene = scene
+        self.pad_of = {g: i for i, g in enumerate(scene.pad_geoms)}
+        self.eq_type = int(mujoco.mjtConstraint.mjCNSTR_EQUALITY)
+        self.eq_ids = np.array([mujoco.mj_name2id(scene.model, mujoco.mjtObj.mjOBJ_EQUALITY,
+                                                  f"stick_{f}") for f in scene.hand.fingers])
+        self.normals = scene.placement.normals  # (n, 3) object frame, inward
+
+    def read(self, data: Any, force: FloatArray, ratio: FloatArray, slip: FloatArray) -> None:
+        force[:] = 0.0
+        ratio[:] = 0.0
+        slip[:] = 0.0
+        s = self.scene
+        if s.contact == "sticky":
+            n = len(self.eq_ids)
+            rows = np.flatnonzero((data.efc_type[: data.nefc] == self.eq_type))
+            ids = data.efc_id[rows]
+            for i in range(n):
+                r = rows[ids == self.eq_ids[i]]
+                force[i] = -data.efc_force[r]  # connect residual: pad point − object point
+            R = data.xmat[s.object_body].reshape(3, 3)
+            nrm = self.normals @ R.T
+            fn = np.einsum("ij,ij->i", force, nrm)
+            ft = np.linalg.norm(force - fn[:, None] * nrm, axis=1)
+            with np.errstate(divide="ignore", invalid="ignore"):
+                ratio[:] = np.where(fn > 1e-9, ft / (s.mu * np.maximum(fn, 1e-300)), np.inf)
+            return
+        obj = s.object_geom
+        for k in range(data.ncon):
+            c = data.contact[k]
+            g1, g2 = int(c.geom[0]), int(c.geom[1])
+            other, sign = (g1, 1.0) if g2 == obj else (g2, -1.0) if g1 == obj else (-1, 0.0)
+            i = self.pad_of.get(other, -1)
+            adr = int(c.efc_address)
+            if i < 0 or adr < 0:
+                continue
+            f = data.efc_force[adr : adr + 3]  # contact frame: normal (geom1 -> geom2), t1, t2
+            force[i] += sign * (c.frame.reshape(3, 3).T @ f)
+            if f[0] > 1e-12:
+                ratio[i] = max(ratio[i], float(np.hypot(f[1], f[2]) / (c.friction[0] * f[0])))
+            slip[i] = max(slip[i], float(np.hypot(data.efc_vel[adr + 1], data.efc_vel[adr + 2])))
+
+
+def run_mujoco(hand: Hand, placement: Placement, plan: GraspPlan, *, shape: Shape,
+               duration: float = 3.0, palm: Any = "up", push: Push | None = None,
+               kp: Any = None, kv: Any = None, null_kp: Any = 0.5, null_kv: Any = 0.01,
+               contact: str = "friction", control_point: str = "pad", collide: str = "pads",
+               mu: Any = None, settle_time: float = 0.5, drop_distance: float = 0.02,
+               timestep: float = 1e-3, **scene_kwargs: Any) -> MujocoResult:
+    r"""Hold the object with :class:`~handctrl.controller.HandController` in MuJoCo.
+
+    Parameters
+    ----------
+    hand, placement, plan, shape
+        The hand, where its fingers touch (:func:`~handctrl.placement.place_grasp`), the forces and
+        gains (:func:`~handctrl.plan_grasp`, weight for ``palm``), the object (Sphere or Box).
+    duration
+        Simulated time [s].
+    palm
+        Orientation name (:data:`~handctrl.mujoco_model.PALM_ORIENTATIONS`) or gravity (3,) in the
+        palm frame [m/s²].
+    push
+        An optional :class:`Push` on the object.
+    kp, kv
+        Fingertip gains [N/m], [N·s/m] (scalar, (n,) or (n, 3, 3)); default the plan's.
+    null_kp, null_kv
+        Null-space posture gains [N·m/rad], [N·m·s/rad].
+    contact, collide, mu, timestep, **scene_kwargs
+        See :func:`~handctrl.mujoco_model.build_scene`; ``timestep`` is also the control period.
+    control_point
+        ``"pad"`` (pad centres) or ``"contact"`` (:func:`contact_point_hand`).
+    settle_time
+        Start [s] of the window of ``drift_after``.
+    drop_distance
+        The object counts as dropped when it ends farther than this from its placement [m].
+    """
+    mujoco = require_mujoco()
+    if control_point not in ("pad", "contact"):
+        raise GraspError(f"control_point: expected 'pad' or 'contact', got {control_point!r}",
+                         argument="control_point", expected="'pad' or 'contact'",
+                         received=repr(control_point))
+    T_sim = as_scalar("duration", duration, minimum=0.0, strict=True)
+    g = palm_gravity(palm)
+    _check_weight(plan, placement, shape, g)
+    kp = plan.kp if kp is None else kp
+    kv = plan.kv if kv is None else kv
+    if not np.all(np.isfinite(np.asarray(kp, dtype=float))) or not np.all(
+            np.isfinite(np.asarray(kv, dtype=float))):
+        raise GraspError(f"kp: the plan has no gain ({plan.status}): give kp and kv",
+                         argument="kp", expected="finite gains", received=f"{kp}, {kv}")
+    scene = build_scene(hand, shape, placement, gravity=g, mu=mu, contact=contact,
+                        collide=collide, timestep=timestep, **scene_kwargs)
+    ctrl_hand = contact_point_hand(hand, placement) if control_point == "contact" else hand
+    R = placement.transform_object_to_palm[:3, :3]
+    old = hand.gravity
+    hand.gravity = g
+    ctrl_hand.gravity = g
+    try:
+        ctrl = HandController(ctrl_hand, ctrl_hand.fingertip_positions(placement.q),
+                              plan.forces @ R.T, kp=kp, kv=kv, null_kp=null_kp, null_kv=null_kv,
+                              q_target=placement.q)
+        return _loop(mujoco, scene, ctrl, T_sim, push, settle_time, drop_distance,
+                     dict(kp=kp, kv=kv, palm=palm, control_point=control_point))
+    finally:
+        hand.gravity = old
+
+
+def _loop(mujoco: Any, scene: MujocoScene, ctrl: HandController, duration: float,
+          push: Push | None, settle_time: float, drop_distance: float,
+          info: dict[str, Any]) -> MujocoResult:
+    model, data = scene.model, scene.make_data()
+    dt = scene.timestep
+    ticks = int(round(duration / dt))
+    n, nv = scene.hand.n, scene.hand.nv
+    qi, vi, ai = scene.qpos_index, scene.qvel_index, scene.actuator_index
+    ob, oq = scene.object_body, scene.object_qpos
+    pos, quat = np.zeros((ticks, 3)), np.zeros((ticks, 4))
+    force, ratio, slip = np.zeros((ticks, n, 3)), np.zeros((ticks, n)), np.zeros((ticks, n))
+    torque = np.zeros(ticks)
+    limits = np.where(np.isfinite(scene.torque_limits), scene.torque_limits, np.inf)
+    monitor = _Monitor(scene)
+    wrench = np.zeros(6)
+    if push is not None:
+        wrench = np.concatenate([push.force, push.torque])
+        k0 = int(round(push.start / dt))
+        k1 = k0 + max(int(round(push.duration / dt)), 1)
+    step, tau = ctrl.step, np.zeros(nv)
+    quat0 = np.array(data.qpos[oq + 3 : oq + 7])
+    t_ctrl = 0.0
+    wall = time.perf_counter()
+    for k in range(ticks):
+        if push is not None:
+            data.xfrc_applied[ob] = wrench if k0 <= k < k1 else 0.0
+        t0 = time.perf_counter()
+        step(data.qpos[qi], data.qvel[vi], out=tau)
+        t_ctrl += time.perf_counter() - t0
+        data.ctrl[ai] = tau
+        mujoco.mj_step(model, data)
+        pos[k] = data.xpos[ob]
+        quat[k] = data.qpos[oq + 3 : oq + 7]
+        monitor.read(data, force[k], ratio[k], slip[k])
+        torque[k] = np.max(np.abs(tau) / limits)
+    wall = time.perf_counter() - wall
+    status = ctrl.status
+    return MujocoResult.from_arrays(
+        scene=scene, dt=dt, position=pos, quaternion=quat, quaternion0=quat0, force=force, cone_ratio=ratio,
+        slip_speed=slip, torque_ratio=torque, push=push, settle_time=settle_time,
+        drop_distance=drop_distance, saturation_count=status.saturation_count,
+        fault_count=status.fault_count, wall_time=wall, controller_time=t_ctrl, **info)
