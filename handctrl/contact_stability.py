@@ -48,8 +48,8 @@ from .geometry import _tangents_unchecked
 
 __all__ = ["concave_interval", "contact_limits", "max_disturbance", "translational_limits"]
 
-_ESTIMATE = 64  # φ samples of the fast estimate
-_ZOOMS = 2  # local re-gridding rounds of the estimate
+_ESTIMATE = 96  # φ samples of the fast estimate
+_ZOOMS = 1  # local re-gridding rounds of the estimate
 _ZOOM_POINTS = 17
 _LEVEL1 = 256  # cells of the certificate's first level
 _SPLIT = 8  # sub-cells of each cell that may hold the minimum
@@ -210,38 +210,10 @@ class _Contacts:
 
 
 Evaluator = Callable[[np.ndarray, FloatArray], FloatArray]
+_SPAN = 33  # log-spaced gains of the first grid of concave_interval
+_GRID = 16  # points of each refining grid
+_REFINE = 6  # refining grids per root (each shrinks the bracket ~17×)
 _STEPS = (1.0, 1 - 1e-4, 1 - 1e-3, 1 - 3e-3, 1 - 1e-2, 1 - 3e-2, 0.9, 0.7, 0.5, 0.25, 0.1, 0.0)
-
-
-def _root(
-    estimate: Evaluator,
-    rows: np.ndarray,
-    good: FloatArray,
-    bad: FloatArray,
-    f_good: FloatArray,
-    f_bad: FloatArray,
-) -> FloatArray:
-    """Illinois (modified regula falsi) per row between ``good`` (ψ >= 0) and ``bad`` (ψ < 0);
-    returns the good end, within 1e-7 (relative) of the root of the estimate."""
-    side = np.zeros(rows.size)
-    for _ in range(80):
-        denom = np.where(f_good - f_bad > 0, f_good - f_bad, 1.0)
-        x = bad + f_bad * (bad - good) / denom
-        x = np.clip(
-            x,
-            np.minimum(good, bad) + 1e-3 * np.abs(bad - good),
-            np.maximum(good, bad) - 1e-3 * np.abs(bad - good),
-        )
-        fx = estimate(rows, x)
-        ok = fx >= 0.0
-        good, f_good = np.where(ok, x, good), np.where(ok, fx, f_good)
-        bad, f_bad = np.where(ok, bad, x), np.where(ok, f_bad, fx)
-        f_bad = np.where(ok & (side > 0), 0.5 * f_bad, f_bad)
-        f_good = np.where(~ok & (side < 0), 0.5 * f_good, f_good)
-        side = np.where(ok, 1.0, -1.0)
-        if np.all(np.abs(bad - good) <= 1e-7 * np.maximum(np.abs(bad), np.abs(good))):
-            break
-    return good
 
 
 def _certify(
@@ -261,84 +233,106 @@ def _certify(
     return out, ~pending
 
 
+def _refine(estimate: Evaluator, rows: np.ndarray, good: FloatArray, bad: FloatArray
+            ) -> FloatArray:
+    """Shrink [good, bad] (ψ(good) >= 0 > ψ(bad), either order) by repeated grids (one call each);
+    returns the good end, within ~1e-7 (relative) of the root of the estimate."""
+    t = np.linspace(0.0, 1.0, _GRID + 2)[1:-1]
+    for _ in range(_REFINE):
+        if rows.size == 0:
+            break
+        pts = good[:, None] + (bad - good)[:, None] * t[None, :]
+        ok = estimate(np.repeat(rows, t.size), pts.ravel()).reshape(rows.size, t.size) >= 0.0
+        # ψ is concave: the good points form a prefix (from the good end) of the grid
+        j = ok.argmin(axis=1) - 1  # last good index (−1: none)
+        last = np.where(ok.all(axis=1), t.size - 1, j)
+        r = np.arange(rows.size)
+        new_good = np.where(last >= 0, pts[r, np.maximum(last, 0)], good)
+        new_bad = np.where(last + 1 < t.size, pts[r, np.minimum(last + 1, t.size - 1)], bad)
+        good, bad = new_good, new_bad
+        if np.all(np.abs(bad - good) <= 1e-7 * np.maximum(np.abs(good), np.abs(bad))):
+            break
+    return good
+
+
 def concave_interval(
     estimate: Evaluator, certified: Evaluator, scale: FloatArray, at_zero: FloatArray
 ) -> tuple[FloatArray, FloatArray]:
     r"""The interval {x >= 0 : ψ(x) >= 0} per row, for ψ concave in x.
 
     ``estimate(rows, x)`` is a fast estimate of ψ and ``certified(rows, x)`` a lower bound;
-    ``at_zero`` is the certified ψ(0) and ``scale`` a typical x. Roots of the estimate are
-    bracketed by expansion, found by the Illinois method, and then moved inward until the
-    certified bound is non-negative, so the returned interval lies inside the true one.
-    Returns (lo, hi); an empty interval is (inf, 0) and an unbounded one has hi = inf.
+    ``at_zero`` is the certified ψ(0) and ``scale`` a typical x. One call evaluates ψ on a
+    log-spaced grid of x (from 1e-4 to 1e4 × scale, and 0) for every row; concavity makes the
+    non-negative points a contiguous run, whose ends bracket the two roots (a row with no
+    non-negative point has its peak refined first). Each bracket is shrunk by a few more grid
+    calls, and the ends are then moved inward until the certified bound is non-negative, so the
+    returned interval lies inside the true one. Returns (lo, hi); an empty interval is (inf, 0)
+    and an unbounded one has hi = inf.
     """
     m = scale.size
-    lo = np.zeros(m)
-    peak = np.zeros(m)  # a point with ψ >= 0 (the anchor of both roots)
-    inside = at_zero >= 0.0
-    # rows with ψ(0) < 0: find the peak of the concave ψ (expand, then golden section)
-    neg = np.flatnonzero(~inside)
-    if neg.size:
-        x = np.maximum(scale[neg], 1e-12)
-        fx = estimate(neg, x)
-        grow = np.ones(neg.size, dtype=bool)
-        for _ in range(60):
-            if not grow.any():
-                break
-            sel = np.flatnonzero(grow)
-            f4 = estimate(neg[sel], 4.0 * x[sel])
-            up = f4 > fx[sel]
-            x[sel[up]] *= 4.0
-            fx[sel[up]] = f4[up]
-            grow[sel[~up]] = False
-        a, b = np.zeros(neg.size), 4.0 * x
-        for _ in range(4):  # grids zooming on the best point (ψ concave: unimodal)
-            grid = a[:, None] + (b - a)[:, None] * np.linspace(0.0, 1.0, 17)[None, :]
-            vals = estimate(np.repeat(neg, 17), grid.ravel()).reshape(neg.size, 17)
-            j = np.argmax(vals, axis=1)
-            r = np.arange(neg.size)
-            a, b = grid[r, np.maximum(j - 1, 0)], grid[r, np.minimum(j + 1, 16)]
-        top = 0.5 * (a + b)
-        f_top = estimate(neg, top)
-        has = f_top >= 0.0
-        peak[neg] = top
-        found = neg[has]
-        left_root = _root(
-            estimate,
-            found,
-            top[has],
-            np.zeros(found.size),
-            f_top[has],
-            np.minimum(estimate(found, np.zeros(found.size)), at_zero[found]),
-        )
-        left_root, ok = _certify(certified, found, left_root, top[has])
-        lo[neg] = np.inf
-        lo[found[ok]] = left_root[ok]
-    alive = np.flatnonzero(np.isfinite(lo))
+    rows = np.arange(m)
+    xs = np.concatenate([[0.0], np.geomspace(1e-4, 1e4, _SPAN)])
+    grid = np.maximum(scale, 1e-12)[:, None] * xs[None, :]
+    vals = estimate(np.repeat(rows, xs.size), grid.ravel()).reshape(m, xs.size)
+    vals[:, 0] = np.minimum(vals[:, 0], at_zero)  # ψ(0): the certified value decides
+    good = vals >= 0.0
+    # a row without a good point may still have a narrow window near its best grid point
+    none = np.flatnonzero(~good.any(axis=1))
+    if none.size:
+        j = np.argmax(vals[none], axis=1)
+        a = grid[none, np.maximum(j - 1, 0)]
+        b = grid[none, np.minimum(j + 1, xs.size - 1)]
+        for _ in range(3):
+            pts = a[:, None] + (b - a)[:, None] * np.linspace(0.0, 1.0, _GRID)[None, :]
+            v = estimate(np.repeat(none, _GRID), pts.ravel()).reshape(none.size, _GRID)
+            jj = np.argmax(v, axis=1)
+            r = np.arange(none.size)
+            best_x, best_v = pts[r, jj], v[r, jj]
+            a = pts[r, np.maximum(jj - 1, 0)]
+            b = pts[r, np.minimum(jj + 1, _GRID - 1)]
+        hit = best_v >= 0.0
+        grid = np.concatenate([grid, np.zeros((m, 1))], axis=1)
+        vals = np.concatenate([vals, np.full((m, 1), -np.inf)], axis=1)
+        grid[none[hit], -1] = best_x[hit]
+        vals[none[hit], -1] = best_v[hit]
+        good = vals >= 0.0
+    lo = np.full(m, np.inf)
     hi = np.zeros(m)
-    if alive.size == 0:
+    has = np.flatnonzero(good.any(axis=1))
+    if has.size == 0:
         return lo, hi
-    start = peak[alive]
-    x = np.maximum(start, 0.0) + np.maximum(scale[alive], 1e-12)
-    good = start.copy()
-    bounded = np.zeros(alive.size, dtype=bool)
-    for _ in range(60):  # expand until ψ < 0
-        sel = np.flatnonzero(~bounded)
-        if sel.size == 0:
-            break
-        fx = estimate(alive[sel], x[sel])
-        neg_now = fx < 0.0
-        bounded[sel[neg_now]] = True
-        good[sel[~neg_now]] = x[sel[~neg_now]]
-        x[sel[~neg_now]] = 4.0 * x[sel[~neg_now]] + 1e-12
-    hi[alive] = np.inf
-    b_rows = alive[bounded]
-    if b_rows.size:
-        g0, b0 = good[bounded], x[bounded]
-        right = _root(estimate, b_rows, g0, b0, estimate(b_rows, g0), estimate(b_rows, b0))
-        right, ok = _certify(certified, b_rows, right, start[bounded])
-        hi[b_rows] = np.where(ok, right, 0.0)
-        lo[b_rows[~ok]] = np.inf
+    order = np.argsort(grid[has], axis=1)
+    g_sorted = np.take_along_axis(grid[has], order, axis=1)
+    ok_sorted = np.take_along_axis(good[has], order, axis=1)
+    first = ok_sorted.argmax(axis=1)
+    last = ok_sorted.shape[1] - 1 - ok_sorted[:, ::-1].argmax(axis=1)
+    r = np.arange(has.size)
+    anchor = g_sorted[r, (first + last) // 2]  # a good point between the two roots
+    # left end: 0 if ψ(0) >= 0, else refine between the first good point and the one before
+    left = g_sorted[r, first]
+    need = first > 0
+    if need.any():
+        sel = np.flatnonzero(need)
+        left[sel] = _refine(estimate, has[sel], left[sel], g_sorted[sel, first[sel] - 1])
+    # right end: inf if the last grid point is good, else refine toward the next point
+    right = g_sorted[r, last]
+    unbounded = last == ok_sorted.shape[1] - 1
+    sel = np.flatnonzero(~unbounded)
+    if sel.size:
+        right[sel] = _refine(estimate, has[sel], right[sel], g_sorted[sel, last[sel] + 1])
+    right[unbounded] = np.inf
+    # certify both ends (moving them toward the anchor until the lower bound is >= 0)
+    left_c, ok_l = _certify(certified, has, left, anchor)
+    left_c = np.where(need, left_c, 0.0)
+    ok_l = np.where(need, ok_l, at_zero[has] >= 0.0)
+    fin = np.flatnonzero(~unbounded)
+    right_c = right.copy()
+    ok_r = np.ones(has.size, dtype=bool)
+    if fin.size:
+        right_c[fin], ok_r[fin] = _certify(certified, has[fin], right[fin], anchor[fin])
+    ok = ok_l & ok_r & (left_c <= right_c)
+    lo[has[ok]] = left_c[ok]
+    hi[has[ok]] = right_c[ok]
     return lo, hi
 
 

@@ -315,3 +315,42 @@ def test_plan_many_in_order_and_equal_to_single_plans():
         hc.plan_many([grasps[0], "nope"])
     with pytest.raises(hc.GraspError, match="workers"):
         hc.plan_many(grasps, workers=0)
+
+
+def _eq56_interval(a, b, m, psi):
+    """The f_t/f_n with L > 0 for the symmetric placement (eq. 56, DESIGN's safe reading)."""
+    c, s = np.cos(psi), np.sin(psi)
+    D = a**2 * c ** (4 / m) * s**2 - b**2 * s ** (4 / m) * c**2
+    t = a * b * c ** (2 / m) * s ** (2 / m) / D
+    return (t, np.inf) if D > 0 else (-np.inf, t)
+
+
+@pytest.mark.parametrize("m", [0.5, 2 / 3, 0.8])
+def test_concave_superellipse_stable_where_eq56_allows(m):
+    from handctrl.shapes import SuperEllipse
+
+    mu = 0.8
+    inner = mu * np.cos(np.pi / 8)  # the inscribed circle of the planner's pyramid
+    found = 0
+    for psi in np.linspace(0.05, np.pi / 2 - 0.05, 25):
+        c = SuperEllipse(0.05, 0.05, m).contacts(psi)
+        g = Grasp(c.points, c.normals, mu, f_max=F_MAX)
+        plan = plan_forces(g, planar=True, reference=1.0)
+        lo, hi = _eq56_interval(0.05, 0.05, m, psi)
+        if max(lo, -inner) < min(hi, inner) - 1e-6:  # a stable symmetric distribution exists
+            assert plan.status == "stable", psi
+            found += 1
+        if plan.status == "stable":  # L >= 0 within the documented tolerance
+            assert plan.report.L >= -plan.report.tol * plan.report.scale
+    assert found >= 3
+
+
+@pytest.mark.parametrize("psi", [0.2, 0.5, 0.8, 1.1, 1.4])
+def test_paper_sphere_is_unstable_for_every_friction(psi):
+    from handctrl.shapes import SuperEllipse
+
+    c = SuperEllipse(0.1, 0.1, 2.0).contacts(psi)
+    for mu in (0.2, 1.0, 3.0):
+        plan = plan_forces(Grasp(c.points, c.normals, mu, f_max=F_MAX), planar=True, reference=1.0)
+        assert plan.status == "unstable"
+        assert plan.report.L == pytest.approx(-0.1 * plan.normal_forces.sum())  # L = −a Σ f_n
