@@ -36,8 +36,16 @@ if TYPE_CHECKING:
     from .placement import Placement
     from .shapes import Shape
 
-__all__ = ["KpSweep", "PushRow", "SweepRow", "controller_stiffness", "critical_damping",
-           "kp_sweep", "push_study", "slip_distance_limit"]
+__all__ = [
+    "KpSweep",
+    "PushRow",
+    "SweepRow",
+    "controller_stiffness",
+    "critical_damping",
+    "kp_sweep",
+    "push_study",
+    "slip_distance_limit",
+]
 
 #: A run "drifts" when its rotation still grows faster than this over the last half [rad/s].
 ROTATION_RATE_TOL = np.radians(0.05)
@@ -52,9 +60,16 @@ def critical_damping(grasp: Grasp, forces: Any, kp: float, weights: Any = None) 
     return float(kv) if np.isfinite(kv) else 0.0
 
 
-def controller_stiffness(hand: Hand, placement: Placement, plan: GraspPlan, *, kp: float,
-                         null_kp: float = 0.5, control_point: str = "contact",
-                         eps: float = 1e-6) -> FloatArray:
+def controller_stiffness(
+    hand: Hand,
+    placement: Placement,
+    plan: GraspPlan,
+    *,
+    kp: float,
+    null_kp: float = 0.5,
+    control_point: str = "contact",
+    eps: float = 1e-6,
+) -> FloatArray:
     r"""The fingertip stiffness (n, 3, 3) [N/m], object frame, that the controller realises:
     :math:`K_q = -\partial(\tau - g)/\partial q` by central differences of
     :meth:`HandController.step` at the placement, then
@@ -62,8 +77,15 @@ def controller_stiffness(hand: Hand, placement: Placement, plan: GraspPlan, *, k
     ctrl_hand = contact_point_hand(hand, placement) if control_point == "contact" else hand
     R = placement.transform_object_to_palm[:3, :3]
     F = plan.forces @ R.T
-    ctrl = HandController(ctrl_hand, ctrl_hand.fingertip_positions(placement.q), F, kp=kp,
-                          null_kp=null_kp, q_target=placement.q, torque_limits=np.inf)
+    ctrl = HandController(
+        ctrl_hand,
+        ctrl_hand.fingertip_positions(placement.q),
+        F,
+        kp=kp,
+        null_kp=null_kp,
+        q_target=placement.q,
+        torque_limits=np.inf,
+    )
     q0, nv = np.array(placement.q), hand.nv
     Kq = np.zeros((nv, nv))
     for j in range(nv):
@@ -114,14 +136,19 @@ class KpSweep:
         return top, (min(good) if good else float("nan"))
 
     def table(self) -> str:
-        head = (f"k_p sweep ({self.contact} contacts, control at the {self.control_point}, palm "
-                f"{self.palm!r}): predicted lower bound {self.lower:.4g} N/m (isotropic), "
-                f"{self.lower_shapes:.4g} N/m (realised finger stiffness)\n"
-                "  kp/lower    kp [N/m]  kv [N·s/m]  max drift [mm]  drift>0.5s [mm]  "
-                "max rot [°]  rot rate [°/s]  verdict")
-        rows = [f"  {r.multiplier:8.3g}  {r.kp:10.4g}  {r.kv:10.3g}  {r.max_drift * 1e3:14.3f}  "
-                f"{r.drift_after * 1e3:15.3f}  {np.degrees(r.max_rotation):11.3f}  "
-                f"{np.degrees(r.rotation_rate):14.3f}  {r.verdict}" for r in self.rows]
+        head = (
+            f"k_p sweep ({self.contact} contacts, control at the {self.control_point}, palm "
+            f"{self.palm!r}): predicted lower bound {self.lower:.4g} N/m (isotropic), "
+            f"{self.lower_shapes:.4g} N/m (realised finger stiffness)\n"
+            "  kp/lower    kp [N/m]  kv [N·s/m]  max drift [mm]  drift>0.5s [mm]  "
+            "max rot [°]  rot rate [°/s]  verdict"
+        )
+        rows = [
+            f"  {r.multiplier:8.3g}  {r.kp:10.4g}  {r.kv:10.3g}  {r.max_drift * 1e3:14.3f}  "
+            f"{r.drift_after * 1e3:15.3f}  {np.degrees(r.max_rotation):11.3f}  "
+            f"{np.degrees(r.rotation_rate):14.3f}  {r.verdict}"
+            for r in self.rows
+        ]
         lo, hi = self.transition
         return "\n".join([head, *rows, f"  holding starts between {lo:g}× and {hi:g}× lower"])
 
@@ -134,28 +161,61 @@ def _verdict(r: MujocoResult) -> tuple[float, str]:
     return rate, ("holds" if rate < ROTATION_RATE_TOL and r.drift_after < 1e-3 else "drifts")
 
 
-def kp_sweep(hand: Hand, shape: Shape, placement: Placement, plan: GraspPlan, *,
-             multipliers: Any = (0.0, 0.5, 0.8, 0.95, 1.05, 1.2, 2.0, 10.0), palm: Any = "up",
-             contact: str = "sticky", control_point: str = "contact", duration: float = 3.0,
-             **run_kwargs: Any) -> KpSweep:
+def kp_sweep(
+    hand: Hand,
+    shape: Shape,
+    placement: Placement,
+    plan: GraspPlan,
+    *,
+    multipliers: Any = (0.0, 0.5, 0.8, 0.95, 1.05, 1.2, 2.0, 10.0),
+    palm: Any = "up",
+    contact: str = "sticky",
+    control_point: str = "contact",
+    duration: float = 3.0,
+    **run_kwargs: Any,
+) -> KpSweep:
     """Run :func:`run_mujoco` at k_p = multiplier × lower (isotropic bound, eq. 65), k_v critical
     (:func:`critical_damping`); the verdict per row: "drops", "drifts" (the rotation still grows
     faster than :data:`ROTATION_RATE_TOL` over the last half, or it creeps by more than 1 mm after
     0.5 s) or "holds"."""
     grasp, f = plan.grasp, plan.forces
     lower = gain_bounds(grasp, f).lower
-    W = controller_stiffness(hand, placement, plan, kp=max(lower, 1.0),
-                             control_point=control_point) / max(lower, 1.0)
+    W = controller_stiffness(
+        hand, placement, plan, kp=max(lower, 1.0), control_point=control_point
+    ) / max(lower, 1.0)
     lower_shapes = gain_bounds(grasp, f, weights=0.5 * (W + np.swapaxes(W, 1, 2))).lower
     rows = []
     for m in multipliers:
         kp = float(m) * lower
         kv = critical_damping(grasp, f, kp if kp > 0 else 0.1 * lower)
-        r = run_mujoco(hand, placement, plan, shape=shape, duration=duration, palm=palm, kp=kp,
-                       kv=kv, contact=contact, control_point=control_point, **run_kwargs)
+        r = run_mujoco(
+            hand,
+            placement,
+            plan,
+            shape=shape,
+            duration=duration,
+            palm=palm,
+            kp=kp,
+            kv=kv,
+            contact=contact,
+            control_point=control_point,
+            **run_kwargs,
+        )
         rate, verdict = _verdict(r)
-        rows.append(SweepRow(float(m), kp, kv, r.max_drift, r.drift_after, r.max_rotation,
-                             float(rate), r.dropped, r.saturation_count, verdict))
+        rows.append(
+            SweepRow(
+                float(m),
+                kp,
+                kv,
+                r.max_drift,
+                r.drift_after,
+                r.max_rotation,
+                float(rate),
+                r.dropped,
+                r.saturation_count,
+                verdict,
+            )
+        )
     return KpSweep(lower, lower_shapes, tuple(rows), contact, control_point, palm)
 
 
@@ -192,17 +252,30 @@ class PushRow:
     predicted_slip: bool  # peak displacement above the limit along the push
 
 
-def push_study(hand: Hand, shape: Shape, placement: Placement, plan: GraspPlan, *,
-               disturbance: float = 1e-3, factors: Any = (10.0, 30.0),
-               pushes: Any = None, palm: Any = "up", contact: str = "friction",
-               control_point: str = "contact", duration: float = 1.5,
-               **run_kwargs: Any) -> tuple[float, float, tuple[PushRow, ...]]:
+def push_study(
+    hand: Hand,
+    shape: Shape,
+    placement: Placement,
+    plan: GraspPlan,
+    *,
+    disturbance: float = 1e-3,
+    factors: Any = (10.0, 30.0),
+    pushes: Any = None,
+    palm: Any = "up",
+    contact: str = "friction",
+    control_point: str = "contact",
+    duration: float = 1.5,
+    **run_kwargs: Any,
+) -> tuple[float, float, tuple[PushRow, ...]]:
     """Pushes with k_p = the selected gain of the window for ``disturbance`` and with k_p =
     factor × its upper bound; returns (lower, upper, rows)."""
     grasp, f = plan.grasp, plan.forces
     gb = gain_bounds(grasp, f, disturbance=disturbance)
-    pushes = (Push(force=(0.0, 8.0, 0.0)), Push(force=(0.0, 16.0, 0.0))) if pushes is None \
+    pushes = (
+        (Push(force=(0.0, 8.0, 0.0)), Push(force=(0.0, 16.0, 0.0)))
+        if pushes is None
         else tuple(pushes)
+    )
     gains = [("window", gb.kp)] + [(f"{k:g}× upper", float(k) * gb.upper) for k in factors]
     rows = []
     R = placement.transform_object_to_palm[:3, :3]
@@ -210,13 +283,37 @@ def push_study(hand: Hand, shape: Shape, placement: Placement, plan: GraspPlan, 
         u = R.T @ push.force  # object frame
         for label, kp in gains:
             kv = critical_damping(grasp, f, kp)
-            r = run_mujoco(hand, placement, plan, shape=shape, duration=duration, palm=palm,
-                           kp=kp, kv=kv, push=push, contact=contact,
-                           control_point=control_point, **run_kwargs)
+            r = run_mujoco(
+                hand,
+                placement,
+                plan,
+                shape=shape,
+                duration=duration,
+                palm=palm,
+                kp=kp,
+                kv=kv,
+                push=push,
+                contact=contact,
+                control_point=control_point,
+                **run_kwargs,
+            )
             p = cast(PushOutcome, r.push)  # a push was given
             along = slip_distance_limit(grasp, f, kp, u)
-            rows.append(PushRow(label, kp, kv, push.impulse, slip_distance_limit(grasp, f, kp),
-                                along, p.peak_displacement, float(p.max_cone_ratio.max()),
-                                p.slipped, r.dropped, p.residual, r.saturation_count,
-                                bool(p.peak_displacement > along)))
+            rows.append(
+                PushRow(
+                    label,
+                    kp,
+                    kv,
+                    push.impulse,
+                    slip_distance_limit(grasp, f, kp),
+                    along,
+                    p.peak_displacement,
+                    float(p.max_cone_ratio.max()),
+                    p.slipped,
+                    r.dropped,
+                    p.residual,
+                    r.saturation_count,
+                    bool(p.peak_displacement > along),
+                )
+            )
     return gb.lower, gb.upper, tuple(rows)

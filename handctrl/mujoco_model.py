@@ -151,8 +151,12 @@ def _hand_urdf(hand: Hand, urdf: Any) -> Path:
             received="None",
         )
     if not path.is_file():
-        raise GraspError(f"urdf: no such file {path}", argument="urdf", expected="a URDF file",
-                         received=str(path))
+        raise GraspError(
+            f"urdf: no such file {path}",
+            argument="urdf",
+            expected="a URDF file",
+            received=str(path),
+        )
     return path
 
 
@@ -165,20 +169,39 @@ def _urdf_for_mujoco(path: Path) -> str:
     if first is not None:
         meshdir = (example_robot_data_share() / first.group(1)).parent
     text = re.sub(r'filename="package://[^"]*/([^/"]+)"', r'filename="\1"', text)
-    compiler = (f'<mujoco><compiler meshdir="{meshdir}" balanceinertia="true" '
-                'discardvisual="true" fusestatic="false"/></mujoco>')
+    compiler = (
+        f'<mujoco><compiler meshdir="{meshdir}" balanceinertia="true" '
+        'discardvisual="true" fusestatic="false"/></mujoco>'
+    )
     out, count = re.subn(r"(<robot\b[^>]*>)", lambda m: m.group(1) + compiler, text, count=1)
     if count != 1:
-        raise GraspError(f"urdf: {path} has no <robot> element", argument="urdf",
-                         expected="a URDF", received=str(path))
+        raise GraspError(
+            f"urdf: {path} has no <robot> element",
+            argument="urdf",
+            expected="a URDF",
+            received=str(path),
+        )
     return out
 
 
-def build_scene(hand: Hand, shape: Shape, placement: Placement, *, gravity: Any, mu: Any = None,
-                contact: str = "friction", collide: str = "pads", torque_limits: Any = None,
-                timestep: float = 1e-3, urdf: Any = None, solref: float = 0.005,
-                impratio: float = 10.0, noslip_iterations: int = 20,
-                joint_damping: float = 0.02, armature: float = 1e-4) -> MujocoScene:
+def build_scene(
+    hand: Hand,
+    shape: Shape,
+    placement: Placement,
+    *,
+    gravity: Any,
+    mu: Any = None,
+    contact: str = "friction",
+    collide: str = "pads",
+    torque_limits: Any = None,
+    timestep: float = 1e-3,
+    urdf: Any = None,
+    solref: float = 0.005,
+    impratio: float = 10.0,
+    noslip_iterations: int = 20,
+    joint_damping: float = 0.02,
+    armature: float = 1e-4,
+) -> MujocoScene:
     r"""Compile the scene of the module docstring.
 
     Parameters
@@ -202,18 +225,30 @@ def build_scene(hand: Hand, shape: Shape, placement: Placement, *, gravity: Any,
     """
     mujoco = require_mujoco()
     if contact not in ("friction", "sticky"):
-        raise GraspError(f"contact: expected 'friction' or 'sticky', got {contact!r}",
-                         argument="contact", expected="'friction' or 'sticky'",
-                         received=repr(contact))
+        raise GraspError(
+            f"contact: expected 'friction' or 'sticky', got {contact!r}",
+            argument="contact",
+            expected="'friction' or 'sticky'",
+            received=repr(contact),
+        )
     if collide not in ("pads", "all"):
-        raise GraspError(f"collide: expected 'pads' or 'all', got {collide!r}",
-                         argument="collide", expected="'pads' or 'all'", received=repr(collide))
+        raise GraspError(
+            f"collide: expected 'pads' or 'all', got {collide!r}",
+            argument="collide",
+            expected="'pads' or 'all'",
+            received=repr(collide),
+        )
     g = as_vector3("gravity", gravity)
     n = hand.n
     mus = as_per_contact("mu", placement.grasp.mu if mu is None else mu, n, minimum=0.0)
-    limits = as_per_contact("torque_limits", hand.torque_limits if torque_limits is None
-                            else torque_limits, hand.nv, minimum=0.0, strict=True,
-                            allow_inf=True)
+    limits = as_per_contact(
+        "torque_limits",
+        hand.torque_limits if torque_limits is None else torque_limits,
+        hand.nv,
+        minimum=0.0,
+        strict=True,
+        allow_inf=True,
+    )
     spec = mujoco.MjSpec.from_string(_urdf_for_mujoco(_hand_urdf(hand, urdf)))
     opt = spec.option
     opt.timestep = as_scalar("timestep", timestep, minimum=0.0, strict=True)
@@ -236,9 +271,12 @@ def build_scene(hand: Hand, shape: Shape, placement: Placement, *, gravity: Any,
             pad_index[hand.fingertips[i]] = i
     missing = [t for t in hand.fingertips if t not in pad_index]
     if missing:
-        raise GraspError(f"hand: no fingertip sphere on the MuJoCo bodies {missing}",
-                         argument="hand", expected="a sphere geom on each fingertip body",
-                         received=str(missing))
+        raise GraspError(
+            f"hand: no fingertip sphere on the MuJoCo bodies {missing}",
+            argument="hand",
+            expected="a sphere geom on each fingertip body",
+            received=str(missing),
+        )
     T = placement.transform_object_to_palm
     body = spec.worldbody.add_body(name="object", pos=T[:3, 3])
     quat = np.zeros(4)
@@ -246,43 +284,78 @@ def build_scene(hand: Hand, shape: Shape, placement: Placement, *, gravity: Any,
     body.quat = quat
     body.add_freejoint(name="object_free")
     J = shape.inertia
-    body.explicitinertial, body.mass, body.ipos, body.iquat = True, shape.mass, [0, 0, 0], [1, 0, 0, 0]
+    body.explicitinertial, body.mass, body.ipos, body.iquat = (
+        True,
+        shape.mass,
+        [0, 0, 0],
+        [1, 0, 0, 0],
+    )
     body.fullinertia = [J[0, 0], J[1, 1], J[2, 2], J[0, 1], J[0, 2], J[1, 2]]
     if isinstance(shape, Sphere):
         gtype, size = mujoco.mjtGeom.mjGEOM_SPHERE, [shape.radius, 0.0, 0.0]
     elif isinstance(shape, Box):
         gtype, size = mujoco.mjtGeom.mjGEOM_BOX, list(shape.half)
     else:
-        raise GraspError(f"shape: MuJoCo scenes support Sphere and Box, got "
-                         f"{type(shape).__name__}", argument="shape", expected="Sphere or Box",
-                         received=type(shape).__name__)
-    body.add_geom(name="object_geom", type=gtype, size=size, density=0.0, contype=0,
-                  conaffinity=_PAD_BIT if contact == "friction" else _IDLE_BIT, condim=4,
-                  friction=[float(mus.max()), 0.005, 1e-4], solref=[solref, 1.0])
+        raise GraspError(
+            f"shape: MuJoCo scenes support Sphere and Box, got {type(shape).__name__}",
+            argument="shape",
+            expected="Sphere or Box",
+            received=type(shape).__name__,
+        )
+    body.add_geom(
+        name="object_geom",
+        type=gtype,
+        size=size,
+        density=0.0,
+        contype=0,
+        conaffinity=_PAD_BIT if contact == "friction" else _IDLE_BIT,
+        condim=4,
+        friction=[float(mus.max()), 0.005, 1e-4],
+        solref=[solref, 1.0],
+    )
     if contact == "sticky":
         for i, tip in enumerate(hand.fingertips):
-            eq = spec.add_equality(name=f"stick_{hand.fingers[i]}", type=mujoco.mjtEq.mjEQ_CONNECT,
-                                   objtype=mujoco.mjtObj.mjOBJ_BODY, name1=tip, name2="object")
+            eq = spec.add_equality(
+                name=f"stick_{hand.fingers[i]}",
+                type=mujoco.mjtEq.mjEQ_CONNECT,
+                objtype=mujoco.mjtObj.mjOBJ_BODY,
+                name1=tip,
+                name2="object",
+            )
             eq.solref = [solref, 1.0]
     for k, name in enumerate(hand.joint_names):
-        act = spec.add_actuator(name=f"{name}_motor", target=name,
-                                trntype=mujoco.mjtTrn.mjTRN_JOINT)
+        act = spec.add_actuator(
+            name=f"{name}_motor", target=name, trntype=mujoco.mjtTrn.mjTRN_JOINT
+        )
         act.gainprm[0] = 1.0
         if np.isfinite(limits[k]):
             act.ctrllimited, act.ctrlrange = True, [-limits[k], limits[k]]
     try:
         model = spec.compile()
     except Exception as exc:  # mujoco raises ValueError with the compiler's message
-        raise GraspError(f"hand: MuJoCo cannot compile the scene: {exc}", argument="hand",
-                         expected="a MuJoCo-loadable URDF", received=str(exc)[:200]) from None
+        raise GraspError(
+            f"hand: MuJoCo cannot compile the scene: {exc}",
+            argument="hand",
+            expected="a MuJoCo-loadable URDF",
+            received=str(exc)[:200],
+        ) from None
     scene = _index(mujoco, model, hand, shape, placement, g, mus, contact, limits)
     if contact == "sticky":
         _anchor(mujoco, scene)
     return scene
 
 
-def _index(mujoco: Any, model: Any, hand: Hand, shape: Shape, placement: Placement,
-           g: FloatArray, mus: FloatArray, contact: str, limits: FloatArray) -> MujocoScene:
+def _index(
+    mujoco: Any,
+    model: Any,
+    hand: Hand,
+    shape: Shape,
+    placement: Placement,
+    g: FloatArray,
+    mus: FloatArray,
+    contact: str,
+    limits: FloatArray,
+) -> MujocoScene:
     """Map Pinocchio's joints to MuJoCo's by name (never by position)."""
     obj = mujoco.mjtObj
     qpos, qvel, act = [], [], []
@@ -290,9 +363,12 @@ def _index(mujoco: Any, model: Any, hand: Hand, shape: Shape, placement: Placeme
         j = mujoco.mj_name2id(model, obj.mjOBJ_JOINT, name)
         one_dof = (int(mujoco.mjtJoint.mjJNT_HINGE), int(mujoco.mjtJoint.mjJNT_SLIDE))
         if j < 0 or int(model.jnt_type[j]) not in one_dof:
-            raise GraspError(f"hand: joint {name!r} is not a 1-DoF joint of the MuJoCo model",
-                             argument="hand", expected="the same joints in both models",
-                             received=name)
+            raise GraspError(
+                f"hand: joint {name!r} is not a 1-DoF joint of the MuJoCo model",
+                argument="hand",
+                expected="the same joints in both models",
+                received=name,
+            )
         qpos.append(model.jnt_qposadr[j])
         qvel.append(model.jnt_dofadr[j])
         act.append(mujoco.mj_name2id(model, obj.mjOBJ_ACTUATOR, f"{name}_motor"))
@@ -300,10 +376,24 @@ def _index(mujoco: Any, model: Any, hand: Hand, shape: Shape, placement: Placeme
     tip_bodies = tuple(mujoco.mj_name2id(model, obj.mjOBJ_BODY, t) for t in hand.fingertips)
     pads = tuple(mujoco.mj_name2id(model, obj.mjOBJ_GEOM, f"pad_{f}") for f in hand.fingers)
     return MujocoScene(
-        model, hand, shape, placement, g, mus, contact, np.array(qpos), np.array(qvel),
-        np.array(act), mujoco.mj_name2id(model, obj.mjOBJ_BODY, "object"),
-        int(model.jnt_qposadr[free]), int(model.jnt_dofadr[free]), tip_bodies, pads,
-        mujoco.mj_name2id(model, obj.mjOBJ_GEOM, "object_geom"), limits)
+        model,
+        hand,
+        shape,
+        placement,
+        g,
+        mus,
+        contact,
+        np.array(qpos),
+        np.array(qvel),
+        np.array(act),
+        mujoco.mj_name2id(model, obj.mjOBJ_BODY, "object"),
+        int(model.jnt_qposadr[free]),
+        int(model.jnt_dofadr[free]),
+        tip_bodies,
+        pads,
+        mujoco.mj_name2id(model, obj.mjOBJ_GEOM, "object_geom"),
+        limits,
+    )
 
 
 def _anchor(mujoco: Any, scene: MujocoScene) -> None:

@@ -113,63 +113,122 @@ class MujocoResult:
         return not self.dropped and not np.any(np.isfinite(self.first_slip))
 
     @classmethod
-    def from_arrays(cls, *, scene: MujocoScene, dt: float, position: FloatArray,
-                    quaternion: FloatArray, quaternion0: FloatArray, force: FloatArray, cone_ratio: FloatArray,
-                    slip_speed: FloatArray, torque_ratio: FloatArray, push: Push | None,
-                    settle_time: float, drop_distance: float, saturation_count: int,
-                    fault_count: int, wall_time: float, controller_time: float, kp: Any,
-                    kv: Any, palm: Any, control_point: str) -> MujocoResult:
+    def from_arrays(
+        cls,
+        *,
+        scene: MujocoScene,
+        dt: float,
+        position: FloatArray,
+        quaternion: FloatArray,
+        quaternion0: FloatArray,
+        force: FloatArray,
+        cone_ratio: FloatArray,
+        slip_speed: FloatArray,
+        torque_ratio: FloatArray,
+        push: Push | None,
+        settle_time: float,
+        drop_distance: float,
+        saturation_count: int,
+        fault_count: int,
+        wall_time: float,
+        controller_time: float,
+        kp: Any,
+        kv: Any,
+        palm: Any,
+        control_point: str,
+    ) -> MujocoResult:
         ticks = len(position)
-        t = dt * np.arange(1, ticks + 1)
+        t = dt * np.arange(1, ticks + 1, dtype=np.float64)
         T = scene.placement.transform_object_to_palm
         d = np.linalg.norm(position - T[:3, 3], axis=1)
-        k_settle = min(int(round(settle_time / dt)), ticks - 1)
+        k_settle = min(round(settle_time / dt), ticks - 1)
         after = np.linalg.norm(position[k_settle:] - position[k_settle], axis=1)
         rot = 2.0 * np.arccos(np.clip(np.abs(quaternion @ quaternion0), 0.0, 1.0))
         slipping = cone_ratio >= SLIP_RATIO
         first = np.array([t[np.argmax(c)] if c.any() else np.nan for c in slipping.T])
-        outcome = None if push is None else _push_outcome(push, t, dt, position, cone_ratio,
-                                                          slip_speed, slipping)
+        outcome = (
+            None
+            if push is None
+            else _push_outcome(push, t, dt, position, cone_ratio, slip_speed, slipping)
+        )
         return cls(
-            time=t, position=position, rotation=rot, force=force, cone_ratio=cone_ratio,
-            slip_speed=slip_speed, torque_ratio=torque_ratio, max_drift=float(d.max()),
-            drift_after=float(after.max()), final_drift=float(d[-1]),
-            max_rotation=float(rot.max()), dropped=bool(d[-1] > drop_distance),
+            time=t,
+            position=position,
+            rotation=rot,
+            force=force,
+            cone_ratio=cone_ratio,
+            slip_speed=slip_speed,
+            torque_ratio=torque_ratio,
+            max_drift=float(d.max()),
+            drift_after=float(after.max()),
+            final_drift=float(d[-1]),
+            max_rotation=float(rot.max()),
+            dropped=bool(d[-1] > drop_distance),
             saturation_count=int(saturation_count),
-            saturation_fraction=saturation_count / max(ticks, 1), fault_count=int(fault_count),
-            max_cone_ratio=cone_ratio.max(axis=0), first_slip=first,
-            slip_distance=slip_speed.sum(axis=0) * dt, push=outcome, sim_time=ticks * dt,
-            wall_time=wall_time, controller_time=controller_time, settle_time=settle_time,
-            kp=kp, kv=kv, palm=palm, gravity=scene.gravity, contact=scene.contact,
-            control_point=control_point, fingers=scene.hand.fingers,
-            object_name=type(scene.shape).__name__)
+            saturation_fraction=saturation_count / max(ticks, 1),
+            fault_count=int(fault_count),
+            max_cone_ratio=cone_ratio.max(axis=0),
+            first_slip=first,
+            slip_distance=slip_speed.sum(axis=0) * dt,
+            push=outcome,
+            sim_time=ticks * dt,
+            wall_time=wall_time,
+            controller_time=controller_time,
+            settle_time=settle_time,
+            kp=kp,
+            kv=kv,
+            palm=palm,
+            gravity=scene.gravity,
+            contact=scene.contact,
+            control_point=control_point,
+            fingers=scene.hand.fingers,
+            object_name=type(scene.shape).__name__,
+        )
 
     def summary(self) -> dict[str, Any]:
         """A JSON-ready dictionary of the scalar outcome (no trajectories)."""
         out: dict[str, Any] = {
-            "object": self.object_name, "palm": self.palm, "gravity": self.gravity,
-            "contact": self.contact, "control_point": self.control_point, "kp": self.kp,
-            "kv": self.kv, "sim_time_s": self.sim_time, "wall_time_s": self.wall_time,
-            "real_time_factor": self.real_time_factor, "max_drift_m": self.max_drift,
-            "drift_after_m": self.drift_after, "settle_time_s": self.settle_time,
-            "final_drift_m": self.final_drift, "max_rotation_rad": self.max_rotation,
-            "dropped": self.dropped, "held": self.held,
+            "object": self.object_name,
+            "palm": self.palm,
+            "gravity": self.gravity,
+            "contact": self.contact,
+            "control_point": self.control_point,
+            "kp": self.kp,
+            "kv": self.kv,
+            "sim_time_s": self.sim_time,
+            "wall_time_s": self.wall_time,
+            "real_time_factor": self.real_time_factor,
+            "max_drift_m": self.max_drift,
+            "drift_after_m": self.drift_after,
+            "settle_time_s": self.settle_time,
+            "final_drift_m": self.final_drift,
+            "max_rotation_rad": self.max_rotation,
+            "dropped": self.dropped,
+            "held": self.held,
             "saturation_count": self.saturation_count,
-            "saturation_fraction": self.saturation_fraction, "fault_count": self.fault_count,
+            "saturation_fraction": self.saturation_fraction,
+            "fault_count": self.fault_count,
             "max_torque_ratio": float(self.torque_ratio.max()),
-            "fingers": list(self.fingers), "max_cone_ratio": self.max_cone_ratio,
-            "first_slip_s": self.first_slip, "slip_distance_m": self.slip_distance,
+            "fingers": list(self.fingers),
+            "max_cone_ratio": self.max_cone_ratio,
+            "first_slip_s": self.first_slip,
+            "slip_distance_m": self.slip_distance,
         }
         if self.push is not None:
             p = self.push
             out["push"] = {
-                "impulse_Ns": p.impulse, "peak_displacement_m": p.peak_displacement,
-                "residual_m": p.residual, "recovery_time_s": p.recovery_time,
-                "max_cone_ratio": p.max_cone_ratio, "slipped": p.slipped,
-                "slip_distance_m": p.slip_distance, "first_slip_s": p.first_slip,
+                "impulse_Ns": p.impulse,
+                "peak_displacement_m": p.peak_displacement,
+                "residual_m": p.residual,
+                "recovery_time_s": p.recovery_time,
+                "max_cone_ratio": p.max_cone_ratio,
+                "slipped": p.slipped,
+                "slip_distance_m": p.slip_distance,
+                "first_slip_s": p.first_slip,
             }
         return {k: _num(v) for k, v in out.items()} | (
-            {"push": {k: _num(v) for k, v in out["push"].items()}} if "push" in out else {})
+            {"push": {k: _num(v) for k, v in out["push"].items()}} if "push" in out else {}
+        )
 
     def __str__(self) -> str:
         verdict = "DROPPED" if self.dropped else ("held" if self.held else "held, with slip")
@@ -194,26 +253,41 @@ class MujocoResult:
             lines.append(
                 f"  push {p.impulse:.3g} N·s: peak {p.peak_displacement * 1e3:.3f} mm, back to "
                 f"{p.residual * 1e3:.3f} mm (recovered in {p.recovery_time:.3g} s); cone use "
-                f"{_fmt(p.max_cone_ratio)}; slipped: {'yes' if p.slipped else 'no'}")
+                f"{_fmt(p.max_cone_ratio)}; slipped: {'yes' if p.slipped else 'no'}"
+            )
         return "\n".join(lines)
 
 
-def _push_outcome(push: Push, t: FloatArray, dt: float, position: FloatArray,
-                  cone_ratio: FloatArray, slip_speed: FloatArray,
-                  slipping: np.ndarray) -> PushOutcome:
-    k0 = min(int(round(push.start / dt)), len(t) - 1)
-    k1 = min(k0 + max(int(round(push.duration / dt)), 1), len(t) - 1)
-    pre = position[max(k0 - int(round(0.05 / dt)), 0) : k0 + 1].mean(axis=0)
+def _push_outcome(
+    push: Push,
+    t: FloatArray,
+    dt: float,
+    position: FloatArray,
+    cone_ratio: FloatArray,
+    slip_speed: FloatArray,
+    slipping: np.ndarray,
+) -> PushOutcome:
+    k0 = min(round(push.start / dt), len(t) - 1)
+    k1 = min(k0 + max(round(push.duration / dt), 1), len(t) - 1)
+    pre = position[max(k0 - round(0.05 / dt), 0) : k0 + 1].mean(axis=0)
     d = np.linalg.norm(position - pre, axis=1)
     peak = float(d[k0:].max())
-    tail = max(int(round(0.05 / dt)), 1)
+    tail = max(round(0.05 / dt), 1)
     residual = float(np.linalg.norm(position[-tail:].mean(axis=0) - pre))
     outside = np.flatnonzero(d[k1:] > max(0.1 * peak, 1e-9))
-    recovery = float("nan") if outside.size and outside[-1] == len(d) - k1 - 1 else (
-        0.0 if not outside.size else float((outside[-1] + 1) * dt))
+    recovery = (
+        float("nan")
+        if outside.size and outside[-1] == len(d) - k1 - 1
+        else (0.0 if not outside.size else float((outside[-1] + 1) * dt))
+    )
     after = slipping[k0:].any(axis=1)
     return PushOutcome(
-        impulse=push.impulse, peak_displacement=peak, residual=residual,
-        recovery_time=recovery, max_cone_ratio=cone_ratio[k0:].max(axis=0),
-        slipped=bool(after.any()), slip_distance=slip_speed[k0:].sum(axis=0) * dt,
-        first_slip=float(t[k0 + int(np.argmax(after))]) if after.any() else float("nan"))
+        impulse=push.impulse,
+        peak_displacement=peak,
+        residual=residual,
+        recovery_time=recovery,
+        max_cone_ratio=cone_ratio[k0:].max(axis=0),
+        slipped=bool(after.any()),
+        slip_distance=slip_speed[k0:].sum(axis=0) * dt,
+        first_slip=float(t[k0 + int(np.argmax(after))]) if after.any() else float("nan"),
+    )

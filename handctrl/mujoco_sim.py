@@ -39,25 +39,32 @@ if TYPE_CHECKING:
     from .grasp_plan import GraspPlan
     from .placement import Placement
 
-__all__ = ["MujocoResult", "Push", "PushOutcome", "contact_point_hand", "prepare_grasp",
-           "run_mujoco"]
+__all__ = [
+    "MujocoResult",
+    "Push",
+    "PushOutcome",
+    "contact_point_hand",
+    "prepare_grasp",
+    "run_mujoco",
+]
 
 
 @dataclass(frozen=True)
 class Push:
     """An external force (and torque) on the object's centre, palm frame, for a short time."""
 
-    force: FloatArray = field(default_factory=lambda: np.zeros(3))  # (3,) [N]
+    force: Any = field(default_factory=lambda: np.zeros(3))  # (3,) [N], stored as an array
     start: float = 0.5  # [s]
     duration: float = 0.005  # [s]
-    torque: FloatArray = field(default_factory=lambda: np.zeros(3))  # (3,) [N·m]
+    torque: Any = field(default_factory=lambda: np.zeros(3))  # (3,) [N·m], stored as an array
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "force", as_vector3("push.force", self.force))
         object.__setattr__(self, "torque", as_vector3("push.torque", self.torque))
         object.__setattr__(self, "start", as_scalar("push.start", self.start, minimum=0.0))
-        object.__setattr__(self, "duration", as_scalar("push.duration", self.duration,
-                                                       minimum=0.0, strict=True))
+        object.__setattr__(
+            self, "duration", as_scalar("push.duration", self.duration, minimum=0.0, strict=True)
+        )
 
     @property
     def impulse(self) -> float:
@@ -65,9 +72,18 @@ class Push:
         return float(np.linalg.norm(self.force) * self.duration)
 
 
-def prepare_grasp(hand: Hand, shape: Shape, *, palm: Any = "up", mu: float = 1.0,
-                  grip: float = 2.0, disturbance: float = 5e-4, rotation: float = 0.0,
-                  f_max: float = 5.0, **place_kwargs: Any) -> tuple[Placement, GraspPlan]:
+def prepare_grasp(
+    hand: Hand,
+    shape: Shape,
+    *,
+    palm: Any = "up",
+    mu: float = 1.0,
+    grip: float = 2.0,
+    disturbance: float = 5e-4,
+    rotation: float = 0.0,
+    f_max: float = 5.0,
+    **place_kwargs: Any,
+) -> tuple[Placement, GraspPlan]:
     r"""Place the fingers (the hand's registry hint unless ``place_kwargs`` say otherwise) and plan
     forces and gains with the object's weight for the palm orientation: gravity
     :func:`palm_gravity` (palm frame) is rotated into the object frame by the placement
@@ -97,12 +113,19 @@ def contact_point_hand(hand: Hand, placement: Placement) -> Hand:
         frame = model.frames[fid]
         local = pin.SE3(np.eye(3), data.oMf[fid].actInv(placement.contact_points[i]))
         name = f"{hand.fingertips[i]}_contact"
-        model.addFrame(pin.Frame(name, frame.parentJoint, fid, frame.placement * local,
-                                 pin.FrameType.OP_FRAME))
+        model.addFrame(
+            pin.Frame(name, frame.parentJoint, fid, frame.placement * local, pin.FrameType.OP_FRAME)
+        )
         names.append(name)
-    return Hand(model, names, fingers=hand.fingers, q_default=hand.q_default,
-                q_pregrasp=hand.q_pregrasp, torque_limits=hand.torque_limits,
-                name=f"{hand.name}@contacts")
+    return Hand(
+        model,
+        names,
+        fingers=hand.fingers,
+        q_default=hand.q_default,
+        q_pregrasp=hand.q_pregrasp,
+        torque_limits=hand.torque_limits,
+        name=f"{hand.name}@contacts",
+    )
 
 
 def _check_weight(plan: GraspPlan, placement: Placement, shape: Shape, g: FloatArray) -> None:
@@ -110,13 +133,16 @@ def _check_weight(plan: GraspPlan, placement: Placement, shape: Shape, g: FloatA
     R = placement.transform_object_to_palm[:3, :3]
     want = shape.mass * (R.T @ g)
     got = np.asarray(plan.grasp.wrench[:3])
-    if np.linalg.norm(got - want) > 1e-6 * max(np.linalg.norm(want), 1e-9):
+    if np.linalg.norm(got - want) > 1e-6 * max(float(np.linalg.norm(want)), 1e-9):
         raise GraspError(
             f"plan: its forces balance an external force {np.round(got, 4).tolist()} N (object "
             f"frame) but the object's weight for this palm orientation is "
             f"{np.round(want, 4).tolist()} N: plan with hand.gravity = palm_gravity(palm) "
             "(see prepare_grasp)",
-            argument="plan", expected="the weight for this gravity", received=str(got.tolist()))
+            argument="plan",
+            expected="the weight for this gravity",
+            received=str(got.tolist()),
+        )
 
 
 class _Monitor:
@@ -127,8 +153,12 @@ class _Monitor:
         self.scene = scene
         self.pad_of = {g: i for i, g in enumerate(scene.pad_geoms)}
         self.eq_type = int(mujoco.mjtConstraint.mjCNSTR_EQUALITY)
-        self.eq_ids = np.array([mujoco.mj_name2id(scene.model, mujoco.mjtObj.mjOBJ_EQUALITY,
-                                                  f"stick_{f}") for f in scene.hand.fingers])
+        self.eq_ids = np.array(
+            [
+                mujoco.mj_name2id(scene.model, mujoco.mjtObj.mjOBJ_EQUALITY, f"stick_{f}")
+                for f in scene.hand.fingers
+            ]
+        )
         self.normals = scene.placement.normals  # (n, 3) object frame, inward
 
     def read(self, data: Any, force: FloatArray, ratio: FloatArray, slip: FloatArray) -> None:
@@ -138,7 +168,7 @@ class _Monitor:
         s = self.scene
         if s.contact == "sticky":
             n = len(self.eq_ids)
-            rows = np.flatnonzero((data.efc_type[: data.nefc] == self.eq_type))
+            rows = np.flatnonzero(data.efc_type[: data.nefc] == self.eq_type)
             ids = data.efc_id[rows]
             for i in range(n):
                 r = rows[ids == self.eq_ids[i]]
@@ -166,12 +196,28 @@ class _Monitor:
             slip[i] = max(slip[i], float(np.hypot(data.efc_vel[adr + 1], data.efc_vel[adr + 2])))
 
 
-def run_mujoco(hand: Hand, placement: Placement, plan: GraspPlan, *, shape: Shape,
-               duration: float = 3.0, palm: Any = "up", push: Push | None = None,
-               kp: Any = None, kv: Any = None, null_kp: Any = 0.5, null_kv: Any = 0.01,
-               contact: str = "friction", control_point: str = "pad", collide: str = "pads",
-               mu: Any = None, settle_time: float = 0.5, drop_distance: float = 0.02,
-               timestep: float = 1e-3, **scene_kwargs: Any) -> MujocoResult:
+def run_mujoco(
+    hand: Hand,
+    placement: Placement,
+    plan: GraspPlan,
+    *,
+    shape: Shape,
+    duration: float = 3.0,
+    palm: Any = "up",
+    push: Push | None = None,
+    kp: Any = None,
+    kv: Any = None,
+    null_kp: Any = 0.5,
+    null_kv: Any = 0.01,
+    contact: str = "friction",
+    control_point: str = "pad",
+    collide: str = "pads",
+    mu: Any = None,
+    settle_time: float = 0.5,
+    drop_distance: float = 0.02,
+    timestep: float = 1e-3,
+    **scene_kwargs: Any,
+) -> MujocoResult:
     r"""Hold the object with :class:`~handctrl.controller.HandController` in MuJoCo.
 
     Parameters
@@ -201,41 +247,80 @@ def run_mujoco(hand: Hand, placement: Placement, plan: GraspPlan, *, shape: Shap
     """
     mujoco = require_mujoco()
     if control_point not in ("pad", "contact"):
-        raise GraspError(f"control_point: expected 'pad' or 'contact', got {control_point!r}",
-                         argument="control_point", expected="'pad' or 'contact'",
-                         received=repr(control_point))
+        raise GraspError(
+            f"control_point: expected 'pad' or 'contact', got {control_point!r}",
+            argument="control_point",
+            expected="'pad' or 'contact'",
+            received=repr(control_point),
+        )
     T_sim = as_scalar("duration", duration, minimum=0.0, strict=True)
     g = palm_gravity(palm)
     _check_weight(plan, placement, shape, g)
     kp = plan.kp if kp is None else kp
     kv = plan.kv if kv is None else kv
     if not np.all(np.isfinite(np.asarray(kp, dtype=float))) or not np.all(
-            np.isfinite(np.asarray(kv, dtype=float))):
-        raise GraspError(f"kp: the plan has no gain ({plan.status}): give kp and kv",
-                         argument="kp", expected="finite gains", received=f"{kp}, {kv}")
-    scene = build_scene(hand, shape, placement, gravity=g, mu=mu, contact=contact,
-                        collide=collide, timestep=timestep, **scene_kwargs)
+        np.isfinite(np.asarray(kv, dtype=float))
+    ):
+        raise GraspError(
+            f"kp: the plan has no gain ({plan.status}): give kp and kv",
+            argument="kp",
+            expected="finite gains",
+            received=f"{kp}, {kv}",
+        )
+    scene = build_scene(
+        hand,
+        shape,
+        placement,
+        gravity=g,
+        mu=mu,
+        contact=contact,
+        collide=collide,
+        timestep=timestep,
+        **scene_kwargs,
+    )
     ctrl_hand = contact_point_hand(hand, placement) if control_point == "contact" else hand
     R = placement.transform_object_to_palm[:3, :3]
     old = hand.gravity
     hand.gravity = g
     ctrl_hand.gravity = g
     try:
-        ctrl = HandController(ctrl_hand, ctrl_hand.fingertip_positions(placement.q),
-                              plan.forces @ R.T, kp=kp, kv=kv, null_kp=null_kp, null_kv=null_kv,
-                              q_target=placement.q)
-        return _loop(mujoco, scene, ctrl, T_sim, push, settle_time, drop_distance,
-                     dict(kp=kp, kv=kv, palm=palm, control_point=control_point))
+        ctrl = HandController(
+            ctrl_hand,
+            ctrl_hand.fingertip_positions(placement.q),
+            plan.forces @ R.T,
+            kp=kp,
+            kv=kv,
+            null_kp=null_kp,
+            null_kv=null_kv,
+            q_target=placement.q,
+        )
+        return _loop(
+            mujoco,
+            scene,
+            ctrl,
+            T_sim,
+            push,
+            settle_time,
+            drop_distance,
+            {"kp": kp, "kv": kv, "palm": palm, "control_point": control_point},
+        )
     finally:
         hand.gravity = old
 
 
-def _loop(mujoco: Any, scene: MujocoScene, ctrl: HandController, duration: float,
-          push: Push | None, settle_time: float, drop_distance: float,
-          info: dict[str, Any]) -> MujocoResult:
+def _loop(
+    mujoco: Any,
+    scene: MujocoScene,
+    ctrl: HandController,
+    duration: float,
+    push: Push | None,
+    settle_time: float,
+    drop_distance: float,
+    info: dict[str, Any],
+) -> MujocoResult:
     model, data = scene.model, scene.make_data()
     dt = scene.timestep
-    ticks = int(round(duration / dt))
+    ticks = round(duration / dt)
     n, nv = scene.hand.n, scene.hand.nv
     qi, vi, ai = scene.qpos_index, scene.qvel_index, scene.actuator_index
     ob, oq = scene.object_body, scene.object_qpos
@@ -247,8 +332,8 @@ def _loop(mujoco: Any, scene: MujocoScene, ctrl: HandController, duration: float
     wrench = np.zeros(6)
     if push is not None:
         wrench = np.concatenate([push.force, push.torque])
-        k0 = int(round(push.start / dt))
-        k1 = k0 + max(int(round(push.duration / dt)), 1)
+        k0 = round(push.start / dt)
+        k1 = k0 + max(round(push.duration / dt), 1)
     step, tau = ctrl.step, np.zeros(nv)
     quat0 = np.array(data.qpos[oq + 3 : oq + 7])
     t_ctrl = 0.0
@@ -268,7 +353,21 @@ def _loop(mujoco: Any, scene: MujocoScene, ctrl: HandController, duration: float
     wall = time.perf_counter() - wall
     status = ctrl.status
     return MujocoResult.from_arrays(
-        scene=scene, dt=dt, position=pos, quaternion=quat, quaternion0=quat0, force=force, cone_ratio=ratio,
-        slip_speed=slip, torque_ratio=torque, push=push, settle_time=settle_time,
-        drop_distance=drop_distance, saturation_count=status.saturation_count,
-        fault_count=status.fault_count, wall_time=wall, controller_time=t_ctrl, **info)
+        scene=scene,
+        dt=dt,
+        position=pos,
+        quaternion=quat,
+        quaternion0=quat0,
+        force=force,
+        cone_ratio=ratio,
+        slip_speed=slip,
+        torque_ratio=torque,
+        push=push,
+        settle_time=settle_time,
+        drop_distance=drop_distance,
+        saturation_count=status.saturation_count,
+        fault_count=status.fault_count,
+        wall_time=wall,
+        controller_time=t_ctrl,
+        **info,
+    )

@@ -11,7 +11,6 @@ If Chromium is missing these tests fail (CI installs Debian's ``chromium``); the
 from __future__ import annotations
 
 from pathlib import Path
-from typing import Any
 
 import numpy as np
 import pinocchio as pin
@@ -19,39 +18,15 @@ import pytest
 from scipy.ndimage import binary_dilation
 
 from handctrl.browser import BrowserError, PageResult, chromium_path, render_screenshot
-from handctrl.geometry import grasp_matrix
-from handctrl.hand import Hand
+from handctrl.scenario import Scenario, build_scenario
 from handctrl.shapes import Sphere
 from handctrl.viewer import GraspViewer
 
 pytestmark = pytest.mark.browser
 
 SIZE = (800, 600)  # [px] viewport
-# A curled Allegro pose whose four pads (12 mm spheres) touch a 4 cm sphere (least squares).
-Q_GRASP = np.array(
-    [
-        -0.069,
-        0.674,
-        0.644,
-        0.617,
-        1.132,
-        0.52,
-        0.62,
-        0.545,
-        -0.002,
-        0.556,
-        0.573,
-        0.589,
-        0.091,
-        0.69,
-        0.653,
-        0.619,
-    ]
-)
-SPHERE_CENTER = np.array([0.1, 0.0019, 0.0246])  # [m] palm frame
-RADIUS = 0.04  # [m]
+RADIUS = 0.04  # [m] the animation test's ball
 MU = 0.5
-KP = 100.0  # [N/m] stabilises the squeeze below
 STATUS = "document.getElementById('handctrl-status').textContent"
 
 
@@ -64,39 +39,13 @@ def chromium() -> str:
 
 
 @pytest.fixture(scope="module")
-def hand() -> Hand:
-    return Hand.allegro()
+def scenario() -> Scenario:
+    """The shipped ``allegro_sphere.yaml``: the Allegro hand around a 4 cm ball."""
+    return build_scenario("allegro_sphere")
 
 
-def allegro_sphere_scene(hand: Hand) -> dict[str, Any]:
-    """Contacts where the pads touch the sphere; squeezing forces that balance its weight."""
-    tips = hand.fingertip_positions(Q_GRASP)
-    normals = SPHERE_CENTER - tips  # inward normals of the sphere at the contacts
-    normals /= np.linalg.norm(normals, axis=1, keepdims=True)
-    points = hand.contact_points(Q_GRASP, normals)
-    assert np.allclose(np.linalg.norm(points - SPHERE_CENTER, axis=1), RADIUS, atol=1e-3)
-    G = grasp_matrix(points - SPHERE_CENTER)
-    weight = np.r_[0.0, 0.0, -9.81 * 0.1, 0.0, 0.0, 0.0]  # 100 g
-    squeeze = (2.0 * normals).ravel()  # 2 N per finger, then the least change to balance
-    forces = (squeeze + np.linalg.pinv(G) @ (-weight - G @ squeeze)).reshape(-1, 3)
-    return {"points": points, "normals": normals, "forces": forces}
-
-
-def build(hand: Hand, *, hide: tuple[str, ...] = ()) -> GraspViewer:
-    scene = allegro_sphere_scene(hand)
-    T = np.eye(4)
-    T[:3, 3] = SPHERE_CENTER
-    viewer = GraspViewer(hand)
-    viewer.show_grasp(
-        scene["points"],
-        scene["normals"],
-        MU,
-        scene["forces"],
-        shape=Sphere(RADIUS),
-        transform_object_to_world=T,
-        q=Q_GRASP,
-        kp=KP,
-    )
+def build(scenario: Scenario, *, hide: tuple[str, ...] = ()) -> GraspViewer:
+    viewer = scenario.show()
     for name in hide:
         viewer.set_visible(name, False)
     return viewer
@@ -125,12 +74,15 @@ def changed(a: PageResult, b: PageResult, threshold: int) -> np.ndarray:
 
 
 def test_allegro_holding_a_sphere_renders_in_chromium(
-    chromium: str, hand: Hand, tmp_path: Path
+    chromium: str, scenario: Scenario, tmp_path: Path
 ) -> None:
+    hand, q = scenario.hand, scenario.placement.q
+    center = scenario.transform_object_to_palm[:3, 3]
+    radius = scenario.shape.radius
     variants = {"full": (), "no_hand": ("hand",), "empty": ("hand", "body")}
     results: dict[str, PageResult] = {}
     for name, hide in variants.items():
-        viewer = build(hand, hide=hide)
+        viewer = build(scenario, hide=hide)
         page = viewer.save_html(tmp_path / f"{name}.html")
         results[name] = render_screenshot(
             page, tmp_path / f"{name}.png", size=SIZE, expressions={"status": STATUS}
@@ -140,14 +92,15 @@ def test_allegro_holding_a_sphere_renders_in_chromium(
     for name, result in results.items():
         assert result.errors == [], f"{name}: JavaScript errors {result.errors}"
         assert result.image().shape == (SIZE[1], SIZE[0], 4)
-    assert results["full"].extra["status"] == f"stabilised by k_p = {KP:.4g} N/m"
+    assert results["full"].extra["status"] == f"allegro_sphere: {scenario.grasp_plan.label}"
+    assert "stabilized by k_p" in results["full"].extra["status"]
 
     # The hand: where the full page differs from the page without it, at its links.
     hand_mask = changed(results["full"], results["no_hand"], threshold=24)
     assert hand_mask.mean() > 0.05, "the hand is (almost) invisible"
     data = hand.visual_model.createData()
     model_data = hand.model.createData()
-    pin.forwardKinematics(hand.model, model_data, Q_GRASP)
+    pin.forwardKinematics(hand.model, model_data, q)
     pin.updateGeometryPlacements(hand.model, model_data, hand.visual_model, data)
     links = project(np.array([M.translation for M in data.oMg]), position, target)
     near_hand = binary_dilation(hand_mask, iterations=6)
@@ -159,8 +112,8 @@ def test_allegro_holding_a_sphere_renders_in_chromium(
     # The object (and its contacts, cones, arrows, axes): where the page without the hand differs
     # from the empty page, a disc around the projected sphere.
     object_mask = changed(results["no_hand"], results["empty"], threshold=10)
-    ((cx, cy, depth),) = project(SPHERE_CENTER[None, :], position, target)
-    r_px = RADIUS / depth / np.tan(np.deg2rad(75.0) / 2) * SIZE[1] / 2
+    ((cx, cy, depth),) = project(center[None, :], position, target)
+    r_px = radius / depth / np.tan(np.deg2rad(75.0) / 2) * SIZE[1] / 2
     yy, xx = np.mgrid[0 : SIZE[1], 0 : SIZE[0]]
     dist = np.hypot(xx - cx, yy - cy)
     assert object_mask[dist < 0.8 * r_px].mean() > 0.95, "the sphere is not where expected"
