@@ -233,8 +233,7 @@ def _certify(
     return out, ~pending
 
 
-def _refine(estimate: Evaluator, rows: np.ndarray, good: FloatArray, bad: FloatArray
-            ) -> FloatArray:
+def _refine(estimate: Evaluator, rows: np.ndarray, good: FloatArray, bad: FloatArray) -> FloatArray:
     """Shrink [good, bad] (ψ(good) >= 0 > ψ(bad), either order) by repeated grids (one call each);
     returns the good end, within ~1e-7 (relative) of the root of the estimate."""
     t = np.linspace(0.0, 1.0, _GRID + 2)[1:-1]

@@ -78,8 +78,10 @@ def test_bad_input_exits_2_with_one_message(capsys, argv, needle):
 
 def test_broken_config_names_file_and_field(tmp_path, capsys):
     path = tmp_path / "broken.yaml"
-    path.write_text("name: broken\nobject: {shape: sphere, radius: 0.04, mass: 0.2}\n"
-                    "hand: null\ncontacts: default\nfriction: -0.5\n")
+    path.write_text(
+        "name: broken\nobject: {shape: sphere, radius: 0.04, mass: 0.2}\n"
+        "hand: null\ncontacts: default\nfriction: -0.5\n"
+    )
     code, _, err = run(capsys, "plan", str(path))
     assert code == 2
     assert "broken.yaml" in err and "friction" in err
