@@ -66,6 +66,8 @@ if TYPE_CHECKING:
     from .controller import HandController, StepInfo
     from .hand import Hand, known_hands
     from .linear_model import LinearModel, linear_model
+    from .mujoco_result import MujocoResult
+    from .mujoco_sim import Push, prepare_grasp, run_mujoco, run_scenario
     from .placement import Placement, default_placement, place_grasp
     from .scenario import Scenario, build_scenario
     from .sim import (
@@ -106,6 +108,11 @@ _LAZY = {
     "simulate": "sim",
     "LinearModel": "linear_model",
     "linear_model": "linear_model",
+    "MujocoResult": "mujoco_result",
+    "Push": "mujoco_sim",
+    "prepare_grasp": "mujoco_sim",
+    "run_mujoco": "mujoco_sim",
+    "run_scenario": "mujoco_sim",
     "GraspViewer": "viewer",
     "ScenarioConfig": "config",
     "find_config": "config",
@@ -150,8 +157,10 @@ __all__ = [
     "HandctrlError",
     "InfeasibleGraspError",
     "LinearModel",
+    "MujocoResult",
     "Placement",
     "PlanCheck",
+    "Push",
     "ReachError",
     "Scenario",
     "ScenarioConfig",
@@ -197,6 +206,9 @@ __all__ = [
     "plan_forces",
     "plan_grasp",
     "plan_many",
+    "prepare_grasp",
+    "run_mujoco",
+    "run_scenario",
     "run_simulation_report",
     "simulate",
     "skew",

@@ -248,6 +248,9 @@ class PushRow:
     slipped: bool
     dropped: bool
     residual: float  # [m]
+    recovery_time: float  # [s] (nan: did not return)
+    first_slip: float  # [s] (nan: none)
+    first_saturation: float  # [s] (nan: none)
     saturation_count: int
     predicted_slip: bool  # peak displacement above the limit along the push
 
@@ -312,6 +315,9 @@ def push_study(
                     p.slipped,
                     r.dropped,
                     p.residual,
+                    p.recovery_time,
+                    p.first_slip,
+                    r.first_saturation,
                     r.saturation_count,
                     bool(p.peak_displacement > along),
                 )

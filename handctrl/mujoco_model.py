@@ -177,8 +177,8 @@ def build_scene(
     for joint in spec.joints:
         joint.damping = np.array([joint_damping, 0.0, 0.0])
         joint.frictionloss, joint.armature = 0.0, armature
+    _add_missing_pads(mujoco, spec, hand)
     tips = set(hand.fingertips)
-    pad_index: dict[str, int] = {}
     for geom in spec.geoms:
         is_pad = geom.parent.name in tips and geom.type == mujoco.mjtGeom.mjGEOM_SPHERE
         touches = contact == "friction" and (is_pad or collide == "all")
@@ -188,15 +188,6 @@ def build_scene(
             i = hand.fingertips.index(geom.parent.name)
             geom.friction, geom.priority = [mus[i], 0.005, 1e-4], 1
             geom.name = f"pad_{hand.fingers[i]}"
-            pad_index[hand.fingertips[i]] = i
-    missing = [t for t in hand.fingertips if t not in pad_index]
-    if missing:
-        raise GraspError(
-            f"hand: no fingertip sphere on the MuJoCo bodies {missing}",
-            argument="hand",
-            expected="a sphere geom on each fingertip body",
-            received=str(missing),
-        )
     T = placement.transform_object_to_palm
     body = spec.worldbody.add_body(name="object", pos=T[:3, 3])
     quat = np.zeros(4)
@@ -263,6 +254,30 @@ def build_scene(
     if contact == "sticky":
         _anchor(mujoco, scene)
     return scene
+
+
+def _add_missing_pads(mujoco: Any, spec: Any, hand: Hand) -> None:
+    """A sphere of the hand's pad radius at each fingertip body that has none (the hand's own
+    contact model: the fingertip frame is the pad centre)."""
+    for i, tip in enumerate(hand.fingertips):
+        body = spec.body(tip)
+        if body is None:
+            raise GraspError(
+                f"hand: the fingertip frame {tip!r} is not a body of the MuJoCo model",
+                argument="hand",
+                expected="fingertip frames that are URDF links",
+                received=tip,
+            )
+        if not any(g.type == mujoco.mjtGeom.mjGEOM_SPHERE for g in body.geoms):
+            r = float(hand.pad_radius[i])
+            if r <= 0.0:
+                raise GraspError(
+                    f"hand: fingertip {tip!r} has no sphere and a zero pad radius",
+                    argument="hand",
+                    expected="pad_radius > 0",
+                    received=f"{r:g}",
+                )
+            body.add_geom(type=mujoco.mjtGeom.mjGEOM_SPHERE, size=[r, 0.0, 0.0], density=0.0)
 
 
 def _index(

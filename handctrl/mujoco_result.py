@@ -9,8 +9,11 @@ Definitions (positions of the object's centre in the palm frame, p_0 its placeme
 - cone use of finger i = |f_t| / (μ_i f_n) of its force on the object: 1 means sliding in
   MuJoCo's friction model (with ``contact="sticky"`` the constraint never slides and a value above
   1 means the force has left the cone, the theory's slip); ``first_slip`` is the first time it
-  reaches :data:`SLIP_RATIO`; ``slip_distance`` integrates the sliding speed at the contact;
-- ``dropped``: the object ends farther than ``drop_distance`` from p_0;
+  reaches :data:`SLIP_RATIO` after the first :data:`STARTUP` seconds (the contacts start unloaded:
+  MuJoCo's soft contacts build their force from a small penetration, and meanwhile a tangential
+  load can reach the cone); ``slip_distance`` integrates the sliding speed at the contact;
+- ``dropped``: the object ends farther than ``drop_distance`` from p_0; ``held`` = not dropped,
+  ``slipped`` = some contact slid;
 - saturation: ticks at which the controller clipped a torque to its limit.
 """
 
@@ -27,10 +30,12 @@ if TYPE_CHECKING:
     from .mujoco_model import MujocoScene
     from .mujoco_sim import Push
 
-__all__ = ["SLIP_RATIO", "MujocoResult", "PushOutcome"]
+__all__ = ["SLIP_RATIO", "STARTUP", "MujocoResult", "PushOutcome"]
 
 #: Cone use at which a contact counts as sliding (MuJoCo's elliptic cone, to rounding).
 SLIP_RATIO = 0.999
+#: Start-up time [s] during which the contacts load and slip is not counted.
+STARTUP = 0.02
 
 
 def _num(x: Any) -> Any:
@@ -85,7 +90,7 @@ class MujocoResult:
     saturation_count: int
     saturation_fraction: float
     fault_count: int
-    max_cone_ratio: FloatArray  # (n,)
+    max_cone_ratio: FloatArray  # (n,) after the start-up
     first_slip: FloatArray  # (n,) [s], nan where none
     slip_distance: FloatArray  # (n,) [m]
     push: PushOutcome | None
@@ -108,9 +113,20 @@ class MujocoResult:
         return self.sim_time / max(self.wall_time, 1e-300)
 
     @property
+    def first_saturation(self) -> float:
+        """Time [s] of the first tick whose torque reached a limit (nan: none)."""
+        hit = np.flatnonzero(self.torque_ratio >= 1.0 - 1e-12)
+        return float(self.time[hit[0]]) if hit.size else float("nan")
+
+    @property
     def held(self) -> bool:
-        """Not dropped and no contact slid."""
-        return not self.dropped and not np.any(np.isfinite(self.first_slip))
+        """The object stayed in the hand (not dropped)."""
+        return not self.dropped
+
+    @property
+    def slipped(self) -> bool:
+        """Some contact slid (after the start-up)."""
+        return bool(np.any(np.isfinite(self.first_slip)))
 
     @classmethod
     def from_arrays(
@@ -145,6 +161,7 @@ class MujocoResult:
         after = np.linalg.norm(position[k_settle:] - position[k_settle], axis=1)
         rot = 2.0 * np.arccos(np.clip(np.abs(quaternion @ quaternion0), 0.0, 1.0))
         slipping = cone_ratio >= SLIP_RATIO
+        slipping[t <= STARTUP] = False
         first = np.array([t[np.argmax(c)] if c.any() else np.nan for c in slipping.T])
         outcome = (
             None
@@ -167,7 +184,7 @@ class MujocoResult:
             saturation_count=int(saturation_count),
             saturation_fraction=saturation_count / max(ticks, 1),
             fault_count=int(fault_count),
-            max_cone_ratio=cone_ratio.max(axis=0),
+            max_cone_ratio=cone_ratio[t > STARTUP].max(axis=0),
             first_slip=first,
             slip_distance=slip_speed.sum(axis=0) * dt,
             push=outcome,
@@ -205,8 +222,10 @@ class MujocoResult:
             "max_rotation_rad": self.max_rotation,
             "dropped": self.dropped,
             "held": self.held,
+            "slipped": self.slipped,
             "saturation_count": self.saturation_count,
             "saturation_fraction": self.saturation_fraction,
+            "first_saturation_s": self.first_saturation,
             "fault_count": self.fault_count,
             "max_torque_ratio": float(self.torque_ratio.max()),
             "fingers": list(self.fingers),
@@ -231,9 +250,12 @@ class MujocoResult:
         )
 
     def __str__(self) -> str:
-        verdict = "DROPPED" if self.dropped else ("held" if self.held else "held, with slip")
+        verdict = "DROPPED" if self.dropped else "held"
+        if self.slipped:
+            verdict += f"; a contact slid first at t = {np.nanmin(self.first_slip):.3g} s"
+        palm = repr(self.palm) if isinstance(self.palm, str) else "as given"
         lines = [
-            f"MuJoCo: {self.object_name} held by {', '.join(self.fingers)}; palm {self.palm!r} "
+            f"MuJoCo: {self.object_name} held by {', '.join(self.fingers)}; palm {palm} "
             f"(gravity {_fmt(self.gravity, ' m/s²')} in the palm frame), {self.contact} "
             f"contacts, control at the {self.control_point}; k_p = {_fmt(self.kp, ' N/m')}, "
             f"k_v = {_fmt(self.kv, ' N·s/m')}",

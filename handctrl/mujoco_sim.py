@@ -31,13 +31,14 @@ from ._validation import FloatArray, as_scalar, as_vector3
 from .controller import HandController
 from .errors import GraspError
 from .hand import Hand
-from .mujoco_model import build_scene, palm_gravity, require_mujoco
+from .mujoco_model import PALM_ORIENTATIONS, build_scene, palm_gravity, require_mujoco
 from .mujoco_result import MujocoResult, PushOutcome
 from .shapes import Shape
 
 if TYPE_CHECKING:
     from .grasp_plan import GraspPlan
     from .placement import Placement
+    from .scenario import Scenario
 
 __all__ = [
     "MujocoResult",
@@ -46,6 +47,7 @@ __all__ = [
     "contact_point_hand",
     "prepare_grasp",
     "run_mujoco",
+    "run_scenario",
 ]
 
 
@@ -160,6 +162,7 @@ def run_mujoco(
     null_kv: Any = 0.01,
     contact: str = "friction",
     control_point: str = "pad",
+    mode: str = "cartesian",
     collide: str = "pads",
     mu: Any = None,
     settle_time: float = 0.5,
@@ -189,6 +192,8 @@ def run_mujoco(
         See :func:`~handctrl.mujoco_model.build_scene`; ``timestep`` is also the control period.
     control_point
         ``"pad"`` (pad centres) or ``"contact"`` (:func:`contact_point_hand`).
+    mode
+        The controller's ``"cartesian"`` or ``"joint"`` law.
     settle_time
         Start [s] of the window of ``drift_after``.
     drop_distance
@@ -242,6 +247,7 @@ def run_mujoco(
             null_kp=null_kp,
             null_kv=null_kv,
             q_target=placement.q,
+            mode=mode,
         )
         return _loop(
             mujoco,
@@ -255,3 +261,41 @@ def run_mujoco(
         )
     finally:
         hand.gravity = old
+
+
+def run_scenario(
+    scenario: Scenario, *, duration: float | None = None, **kwargs: Any
+) -> MujocoResult:
+    """:func:`run_mujoco` for a hand :class:`~handctrl.scenario.Scenario` (``handctrl simulate
+    CONFIG --engine mujoco``): its placement, plan, gravity (``gravity`` of the config, palm
+    frame), gains (:meth:`~handctrl.scenario.Scenario.controller_gains`) and the controller
+    section's null-space gains, mode and control period; ``duration`` defaults to 3 s.
+    ``kwargs`` override any argument of :func:`run_mujoco`."""
+    if scenario.hand is None or scenario.placement is None:
+        raise GraspError(
+            f"hand: {scenario.name!r} is a bare grasp (hand: null); MuJoCo needs a hand",
+            argument="hand",
+            expected="a hand scenario",
+            received="None",
+        )
+    kp, kv, _ = scenario.controller_gains()
+    ctl = scenario.config.controller
+    args: dict[str, Any] = {
+        "shape": scenario.shape,
+        "duration": 3.0 if duration is None else duration,
+        "palm": _palm_name(np.asarray(scenario.config.gravity, dtype=np.float64)),
+        "kp": kp,
+        "kv": kv,
+    }
+    if ctl is not None:
+        args.update(null_kp=ctl.null_kp, null_kv=ctl.null_kv, mode=ctl.mode, timestep=ctl.dt)
+    args.update(kwargs)
+    return run_mujoco(scenario.hand, scenario.placement, scenario.grasp_plan, **args)
+
+
+def _palm_name(gravity: FloatArray) -> Any:
+    """The name of :data:`~handctrl.mujoco_model.PALM_ORIENTATIONS` for this gravity, else it."""
+    for name, g in PALM_ORIENTATIONS.items():
+        if np.allclose(gravity, g, rtol=0.0, atol=1e-9):
+            return name
+    return gravity
