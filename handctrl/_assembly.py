@@ -62,6 +62,7 @@ class Layout:
             - mu_in[:, None, None] * nrm[:, None, :]
         ) / np.sqrt(1.0 + mu_in**2)[:, None, None]
         self.off_pyr = r
+        self.facets = facets
         self.off_nrm = r + n * facets
         self.row_L = self.off_nrm + n
         self.off_cut = self.row_L + 1
@@ -112,6 +113,12 @@ class Layout:
         self.wrench_scale = wf + wm / self.reach
         self.lower[self.off_nrm : self.row_L] = grasp.f_min
         self.upper[self.off_nrm : self.row_L] = np.minimum(grasp.f_max, INF)
+
+    def set_cone_margin(self, delta: FloatArray) -> None:
+        r"""Keep every force at least δ_i [N] inside its cone: each (unit) pyramid row becomes
+        :math:`a_k \cdot f \le -\delta_i`, so the ball of radius δ_i around f_i lies in the pyramid,
+        hence in the true Coulomb cone."""
+        self.upper[self.off_pyr : self.off_nrm] = -np.repeat(delta, self.facets)
 
     def objective(self, f_ref: FloatArray | None) -> FloatArray:
         """Linear term q = −f_ref of ½|f − f_ref|² (zero for the minimum-norm forces)."""

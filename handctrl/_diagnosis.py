@@ -54,8 +54,10 @@ def _solve(
     return int(flag), np.asarray(x)
 
 
-def _feasible(grasp: Grasp, facets: int) -> bool:
+def _feasible(grasp: Grasp, facets: int, cone_margin: FloatArray | None = None) -> bool:
     layout = Layout(grasp, facets, planar=False, capacity=0)
+    if cone_margin is not None:
+        layout.set_cone_margin(cone_margin)
     if not layout.wrench_ok:
         return False
     flag, _ = _solve(layout, layout.H, layout.q)
@@ -89,8 +91,19 @@ def _least_violating(grasp: Grasp, facets: int) -> tuple[FloatArray, FloatArray]
     return x, G @ x + grasp.wrench
 
 
-def diagnose(grasp: Grasp, facets: int) -> Diagnosis:
-    """Explain an infeasible grasp (see the module docstring)."""
+def diagnose(grasp: Grasp, facets: int, cone_margin: FloatArray | None = None) -> Diagnosis:
+    """Explain an infeasible grasp (see the module docstring); ``cone_margin`` (n,) [N] is the
+    least distance asked of every force to its cone surface (a limit that can bind too)."""
+    margin = None if cone_margin is None or not np.any(cone_margin > 0) else cone_margin
+    if margin is not None and _feasible(grasp, facets):
+        forces, _ = _least_violating(grasp, facets)
+        return Diagnosis(
+            ("cone_margin",),
+            "infeasible: the requested cone margin "
+            f"({float(margin.max()):.3g} N) cannot be met; without it equilibrium "
+            "exists inside the friction cones",
+            forces,
+        )
     forces, residual = _least_violating(grasp, facets)
     miss = (
         f"the closest admissible forces miss equilibrium by {np.linalg.norm(residual[:3]):.3g} N"

@@ -48,6 +48,7 @@ def solve_max_margin(
             received="inf",
         )
     base = Layout(g, planner.facets, planner.planar, capacity=0)
+    base.set_cone_margin(planner._cone_margin)
     n = g.n
     nx = 3 * n + 1
     cap = planner.max_cuts + 1
@@ -117,7 +118,7 @@ def solve_max_margin(
     binding: tuple[str, ...] = ()
     status: PlanStatus
     if status_qp == "infeasible" or x is None:
-        d = diagnose(g, planner.facets)
+        d = diagnose(g, planner.facets, planner._cone_margin)
         forces, status, message, binding = (
             d.forces.reshape(n, 3),
             "infeasible",
@@ -170,6 +171,7 @@ def solve_max_margin(
         binding,
         converged,
         planner.planar,
+        planner._cone_margin.copy() if np.any(planner._cone_margin > 0) else None,
     )
     if strict and status == "infeasible":
         raise InfeasibleGraspError(message, problem=g, plan=plan, binding=binding)

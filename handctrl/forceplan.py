@@ -94,6 +94,7 @@ class ForcePlan:
     converged: bool
     grasp: Grasp
     planar: bool = False
+    cone_margin_target: FloatArray | None = None  #: requested least cone margin (n,) [N]
 
     @property
     def stable(self) -> bool:
@@ -129,9 +130,14 @@ class ForcePlan:
         else:
             if rel > residual_tol:
                 problems.append(f"equilibrium residual {rel:.3g} > {residual_tol:g}")
-            if margins.min() < -cone_tol * fmax:
-                i = int(np.argmin(margins))
-                problems.append(f"contact {i} is outside its friction cone by {-margins[i]:.3g} N")
+            want = 0.0 if self.cone_margin_target is None else self.cone_margin_target
+            short = margins - want
+            if short.min() < -cone_tol * fmax:
+                i = int(np.argmin(short))
+                problems.append(
+                    f"contact {i} is {-short[i]:.3g} N short of its cone margin "
+                    f"(margin {margins[i]:.3g} N, asked {np.broadcast_to(want, short.shape)[i]:.3g} N)"
+                )
             bound_tol = cone_tol * fmax
             if np.any(fn < g.f_min - bound_tol) or np.any(fn > g.f_max + bound_tol):
                 problems.append("a normal force violates f_min <= f·n <= f_max")

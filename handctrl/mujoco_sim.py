@@ -24,7 +24,6 @@ from dataclasses import dataclass, field
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
-import pinocchio as pin
 
 from ._mujoco_loop import _loop
 from ._validation import FloatArray, as_scalar, as_vector3
@@ -33,6 +32,7 @@ from .errors import GraspError
 from .hand import Hand
 from .mujoco_model import PALM_ORIENTATIONS, build_scene, palm_gravity, require_mujoco
 from .mujoco_result import MujocoResult, PushOutcome
+from .placement import contact_point_hand
 from .shapes import Shape
 
 if TYPE_CHECKING:
@@ -102,32 +102,6 @@ def prepare_grasp(
         hand.gravity = old
     plan = plan_grasp(placement.grasp, disturbance=disturbance, rotation=rotation, reference=grip)
     return placement, plan
-
-
-def contact_point_hand(hand: Hand, placement: Placement) -> Hand:
-    """A copy of ``hand`` whose fingertip frames sit at the placement's contact points (fixed to
-    the distal links, pad radius 0): the controller then drives the material contact points."""
-    model = pin.Model(hand.model)  # a copy: the hand's model is not touched
-    data = model.createData()
-    pin.framesForwardKinematics(model, data, placement.q)
-    names = []
-    for i, fid in enumerate(hand.tip_frame_ids):
-        frame = model.frames[fid]
-        local = pin.SE3(np.eye(3), data.oMf[fid].actInv(placement.contact_points[i]))
-        name = f"{hand.fingertips[i]}_contact"
-        model.addFrame(
-            pin.Frame(name, frame.parentJoint, fid, frame.placement * local, pin.FrameType.OP_FRAME)
-        )
-        names.append(name)
-    return Hand(
-        model,
-        names,
-        fingers=hand.fingers,
-        q_default=hand.q_default,
-        q_pregrasp=hand.q_pregrasp,
-        torque_limits=hand.torque_limits,
-        name=f"{hand.name}@contacts",
-    )
 
 
 def _check_weight(plan: GraspPlan, placement: Placement, shape: Shape, g: FloatArray) -> None:

@@ -32,7 +32,14 @@ from .shapes import Box, Shape, Sphere
 if TYPE_CHECKING:
     from .hand import Hand
 
-__all__ = ["Placement", "as_transform", "default_placement", "default_shape", "place_grasp"]
+__all__ = [
+    "Placement",
+    "as_transform",
+    "contact_point_hand",
+    "default_placement",
+    "default_shape",
+    "place_grasp",
+]
 
 
 def as_transform(name: str, value: Any) -> FloatArray:
@@ -359,3 +366,34 @@ def default_placement(hand: Hand, shape: Shape | None = None, **kwargs: Any) -> 
     """:func:`place_grasp` with the hand's registry hint (the Allegro around a 4 cm ball, the
     three-finger hand around a 6 cm cube); ``shape`` defaults to :func:`default_shape`."""
     return place_grasp(hand, default_shape(hand) if shape is None else shape, **kwargs)
+
+
+def contact_point_hand(hand: Hand, placement: Placement) -> Hand:
+    """A copy of ``hand`` whose fingertip frames sit at the placement's contact points (fixed to
+    the distal links, pad radius 0): a controller built on it drives the material contact points
+    rather than the pad centres. The pad-centre law cannot exert the moment r_pad·(n × f) a
+    tangential force has about the pad centre, so the pads roll; in MuJoCo driving the contact
+    points cut the drift of the Allegro holding a ball about 50× (benchmarks/bench_mujoco.py)."""
+    from .hand import Hand  # runtime import: hand is only needed here
+
+    model = pin.Model(hand.model)  # a copy: the hand's model is not touched
+    data = model.createData()
+    pin.framesForwardKinematics(model, data, placement.q)
+    names = []
+    for i, fid in enumerate(hand.tip_frame_ids):
+        frame = model.frames[fid]
+        local = pin.SE3(np.eye(3), data.oMf[fid].actInv(placement.contact_points[i]))
+        name = f"{hand.fingertips[i]}_contact"
+        model.addFrame(
+            pin.Frame(name, frame.parentJoint, fid, frame.placement * local, pin.FrameType.OP_FRAME)
+        )
+        names.append(name)
+    return Hand(
+        model,
+        names,
+        fingers=hand.fingers,
+        q_default=hand.q_default,
+        q_pregrasp=hand.q_pregrasp,
+        torque_limits=hand.torque_limits,
+        name=f"{hand.name}@contacts",
+    )

@@ -139,6 +139,9 @@ class ForcePlanner:
         )
         if same_shape and old is not None and np.array_equal(old.points, layout.points):
             layout.adopt_cuts(old)  # the points did not move: the cuts stay valid
+        if getattr(self, "_cone_margin", None) is None or self._cone_margin.shape != (grasp.n,):
+            self._cone_margin: FloatArray = np.zeros(grasp.n)
+        layout.set_cone_margin(self._cone_margin)
         self._layout = layout
         self._grasp = grasp
         self._rows_margin: object = _UNSET  # what the stability rows are set to
@@ -166,15 +169,21 @@ class ForcePlanner:
         f_max: Any = None,
         objective: Objective = "norm",
         strict: bool = False,
+        cone_margin: Any = None,
     ) -> ForcePlan:
         r"""Plan the forces (see :func:`plan_forces` for the parameters).
 
         ``grasp`` replaces the problem (same number of contacts: the QP is updated, not rebuilt;
-        same points: the cuts are kept); ``wrench`` (6,) and ``f_max`` replace just those fields.
+        same points: the cuts are kept); ``wrench`` (6,) and ``f_max`` replace just those fields;
+        ``cone_margin`` (None: keep the current one, initially 0) is kept for later calls.
         """
         t0 = time.perf_counter()
         if grasp is not None:
             self._load(grasp)
+        if cone_margin is not None:
+            self._cone_margin = as_per_contact("cone_margin", cone_margin, self.grasp.n)
+            if self._layout is not None:
+                self._layout.set_cone_margin(self._cone_margin)
         if wrench is not None or f_max is not None:
             changes: dict[str, FloatArray] = {}
             if wrench is not None:
@@ -281,7 +290,7 @@ class ForcePlanner:
                 )
             else:
                 status = "infeasible"
-                diagnosis = diagnose(g, self.facets)
+                diagnosis = diagnose(g, self.facets, self._cone_margin)
                 binding, message, x = diagnosis.binding, diagnosis.message, diagnosis.forces
         if x is None:  # pragma: no cover - every branch sets x
             x = np.zeros(3 * g.n)
@@ -332,6 +341,7 @@ class ForcePlanner:
             binding,
             converged,
             self.planar,
+            self._cone_margin.copy() if np.any(self._cone_margin > 0) else None,
         )
         if strict and status == "infeasible":
             raise InfeasibleGraspError(message, problem=g, plan=plan, binding=binding)
@@ -382,6 +392,7 @@ def _make_plan(
     binding: tuple[str, ...],
     converged: bool,
     planar: bool,
+    cone_margin: FloatArray | None = None,
 ) -> ForcePlan:
     residual = layout.G @ forces.ravel() + g.wrench
     nrm, mu = g.normals, g.mu
@@ -414,6 +425,7 @@ def _make_plan(
         converged=converged,
         grasp=g,
         planar=planar,
+        cone_margin_target=cone_margin,
     )
 
 
@@ -429,6 +441,7 @@ def plan_forces(
     planar: bool = False,
     objective: Objective = "norm",
     strict: bool = False,
+    cone_margin: Any = 0.0,
 ) -> ForcePlan:
     r"""Distribute contact forces inside the friction cones, stably if possible.
 
@@ -457,6 +470,10 @@ def plan_forces(
         needs a finite f_max).
     strict
         Raise :class:`~handctrl.InfeasibleGraspError` instead of returning an infeasible plan.
+    cone_margin
+        Least distance [N] of every force to the surface of its true friction cone, scalar or
+        (n,) (default 0: forces may touch the cone at a pyramid vertex). The contact-stability
+        bound of :func:`~handctrl.gain_bounds` grows with it: k_p·d <= margin for translations.
 
     Returns
     -------
@@ -472,4 +489,5 @@ def plan_forces(
         reference=reference,
         objective=objective,
         strict=strict,
+        cone_margin=cone_margin,
     )

@@ -173,3 +173,23 @@ def test_a_hand_without_hint_needs_a_pose() -> None:
         q0=np.tile([-0.2, -0.8, 1.2], 3),
     )
     assert placed.max_residual < 1e-9
+
+
+def test_contact_point_hand_tracks_the_contact_points():
+    from handctrl.placement import contact_point_hand, default_placement
+    from handctrl.shapes import Sphere
+
+    hand = Hand.allegro()
+    placement = default_placement(hand, Sphere.with_mass(0.04, 0.2))
+    at_contacts = contact_point_hand(hand, placement)
+    np.testing.assert_allclose(
+        at_contacts.fingertip_positions(placement.q), placement.contact_points, atol=1e-12
+    )
+    assert np.all(np.asarray(at_contacts.pad_radius) == 0.0)
+    # the new frames ride on the distal links: they move with the fingers
+    q = placement.q + 0.05
+    moved = at_contacts.fingertip_positions(q) - hand.fingertip_positions(q)
+    base = placement.contact_points - hand.fingertip_positions(placement.q)
+    np.testing.assert_allclose(
+        np.linalg.norm(moved, axis=1), np.linalg.norm(base, axis=1), atol=1e-12
+    )

@@ -354,3 +354,35 @@ def test_paper_sphere_is_unstable_for_every_friction(psi):
         plan = plan_forces(Grasp(c.points, c.normals, mu, f_max=F_MAX), planar=True, reference=1.0)
         assert plan.status == "unstable"
         assert plan.report.L == pytest.approx(-0.1 * plan.normal_forces.sum())  # L = −a Σ f_n
+
+
+def test_cone_margin_keeps_forces_inside_their_cones():
+    rng = np.random.default_rng(31)
+    checked = 0
+    for _ in range(20):
+        g = random_grasp(rng, 4, gravity=True, mu=1.0, kind="sphere")
+        plain = plan_forces(g, reference=2.0)
+        if plain.status == "infeasible":
+            continue
+        delta = 0.2  # [N]
+        plan = plan_forces(g, reference=2.0, cone_margin=delta)
+        if plan.status == "infeasible":
+            assert plan.binding == ("cone_margin",)
+            continue
+        assert np.all(plan.cone_margins >= delta - 1e-9)
+        assert plan.check().ok
+        # the translational contact-stability bound grows with the margin (k_p d <= margin)
+        gb = hc.gain_bounds(g, plan.forces, disturbance=1e-3)
+        assert gb.upper >= delta / 1e-3 * (1 - 1e-9)
+        checked += 1
+    assert checked >= 5
+    with pytest.raises(hc.GraspError, match="cone_margin"):
+        plan_forces(g, cone_margin=-0.1)
+
+
+def test_unreachable_cone_margin_is_diagnosed():
+    g = random_grasp(np.random.default_rng(2), 4, gravity=False, mu=0.3, kind="sphere")
+    plan = plan_forces(g, cone_margin=50.0)  # larger than any force allowed by f_max = 20 N
+    assert plan.status == "infeasible"
+    assert plan.binding == ("cone_margin",)
+    assert "cone margin" in plan.message
