@@ -249,8 +249,8 @@ def _lower_bound(
 
 def _natural_gain(p: FloatArray, f: FloatArray) -> float:
     """Σ|f_i| / (n R): the force-per-length scale of the grasp (the paper's f_n/a)."""
-    reach = max(float(np.linalg.norm(p, axis=1).max()), 1e-12)
-    return max(float(np.linalg.norm(f, axis=1).sum()) / (len(p) * reach), 1e-12)
+    reach = max(float(np.sqrt((p * p).sum(axis=1).max())), 1e-12)
+    return max(float(np.sqrt((f * f).sum(axis=1)).sum()) / (len(p) * reach), 1e-12)
 
 
 def gain_bounds(
@@ -321,8 +321,10 @@ def gain_bounds(
             expected="forces inside their friction cones",
             received=f"cone margin {margins[i]:.3g} N at contact {i}",
         )
-    report = single_report(p, f, planar=planar)
-    sym_k = report.eigenvectors @ np.diag(report.eigenvalues) @ report.eigenvectors.T
+    M = p.T @ f
+    sym_k = -0.5 * (M + M.T)
+    sym_k[np.diag_indices(3)] += M[0, 0] + M[1, 1] + M[2, 2]
+    report = single_report(p, f, planar=planar, M=M, eig=np.linalg.eigh(sym_k))
     lower, rho_s = _lower_bound(p, sym_k, w, planar, report.L)
 
     def lower_check() -> StabilityReport:  # cross-check by L-S-V of the modified forces (eq. 68)

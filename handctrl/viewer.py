@@ -29,23 +29,22 @@ Drawing conventions
 Scene paths: ``/handctrl/hand`` (Pinocchio's meshes under ``visuals/``), ``/handctrl/body`` (moves
 with the object in :meth:`~GraspViewer.animate`) holding ``object``, ``contacts/<i>``,
 ``cones/<i>``, ``forces/<i>`` and ``stiffness/{axis_<j>,center}``.
+
+Module layout: the scene itself (hand and object meshes, camera, status, legend, export) is
+:class:`handctrl._viewer_scene.MeshcatScene`, the base class of :class:`GraspViewer`; the meshcat
+nodes are drawn by :mod:`handctrl._viewer_draw` and the animation's keyframes built by
+:mod:`handctrl._viewer_animation`.
 """
 
 from __future__ import annotations
 
-import os
-from pathlib import Path
 from typing import Any, NamedTuple
 
-import meshcat
 import numpy as np
-from meshcat.animation import Animation
 
 from . import _viewer_geometry as vg
-from ._meshcat_page import SceneRecorder, render_page, start_server, stop_server
 from ._validation import (
     FloatArray,
-    as_float_array,
     as_per_contact,
     as_scalar,
     as_unit_vectors,
@@ -53,20 +52,15 @@ from ._validation import (
     as_vectors,
     same_shape,
 )
-from ._viewer_draw import BODY, GROUPS, draw_arrows, draw_contacts, draw_stiffness, point_camera
-from ._viewer_draw import material as _material
-from ._viewer_draw import mesh as _mesh
-from .errors import GraspError
+from ._viewer_animation import check_animation, keyframes
+from ._viewer_draw import GROUPS, draw_arrows, draw_contacts, draw_stiffness
+from ._viewer_scene import OBJECT_COLOR as OBJECT_COLOR  # re-exported
+from ._viewer_scene import STATUS_KINDS, MeshcatScene
 from .geometry import cone_margin
 from .stability import StabilityReport, analyze_stability, modified_forces, stiffness_center
 
 __all__ = ["STATUS_KINDS", "ContactsShown", "GraspViewer", "cone_colors"]
 
-#: Kinds of status label (they choose its colour).
-STATUS_KINDS = ("stable", "stabilized", "unstable", "info")
-
-_FOV = np.deg2rad(75.0)  # meshcat's default camera: vertical field of view
-OBJECT_COLOR = 0x9FB4CC  # light steel blue: the cone colours stay readable
 _RELATIVE_TOL = 1e-9  # margins above -tol·|f| count as inside (rounding of planned forces)
 
 
@@ -99,13 +93,7 @@ def cone_colors(
     return margins, relative, colors
 
 
-def _bad(argument: str, message: str, expected: str, received: str) -> GraspError:
-    return GraspError(
-        f"{argument}: {message}", argument=argument, expected=expected, received=received
-    )
-
-
-class GraspViewer:
+class GraspViewer(MeshcatScene):
     r"""A meshcat scene of one grasp, exported as a self-contained HTML page.
 
     Parameters
@@ -127,151 +115,9 @@ class GraspViewer:
     scene (``handctrl view --open`` can simply open the saved page instead).
     """
 
-    def __init__(
-        self,
-        hand: Any = None,
-        *,
-        live: bool = False,
-        zmq_url: str | None = None,
-        title: str = "handctrl grasp",
-        view_direction: Any = (1.0, -1.0, 0.3),
-    ) -> None:
-        if hand is not None and not (hasattr(hand, "model") and hasattr(hand, "visual_model")):
-            raise _bad(
-                "hand",
-                "expected an object with .model and .visual_model (e.g. handctrl.Hand)",
-                "object with .model, .visual_model",
-                type(hand).__name__,
-            )
-        direction = as_vector3("view_direction", view_direction)
-        if not np.linalg.norm(direction) > 0.0:
-            raise _bad(
-                "view_direction", "expected a non-zero vector", "non-zero 3-vector", "zero vector"
-            )
-        self._view_direction = direction / np.linalg.norm(direction)
-        self._hand = hand
-        self._hand_viz: Any = None
-        self._live = start_server(zmq_url) if (live or zmq_url is not None) else None
-        self._recorder = SceneRecorder(self._live)
-        self._vis = meshcat.Visualizer(window=self._recorder)
-        self.title = title
-        self._status = ("", "info")
-        self._legend: dict[str, str] = {}
-        self._camera: tuple[FloatArray, FloatArray] | None = None
-        self._extent: dict[str, FloatArray] = {}  # world points per group, for auto framing
-        self._object_pose = np.eye(4)
-        self._contacts: dict[str, Any] | None = None
-        self._vis["/Background"].set_property("top_color", [0.98, 0.98, 0.98])
-        self._vis["/Background"].set_property("bottom_color", [0.80, 0.82, 0.86])
-        self._vis["/Grid"].set_property("visible", False)
-        self._vis["/Axes"].set_property("visible", False)
+    _contacts: dict[str, Any] | None = None  # what show_contacts drew, for animate
 
-    # -- lifetime --------------------------------------------------------------------------
-    def close(self) -> None:
-        """Stop the live meshcat server (if this viewer started one). Safe to call twice."""
-        if self._live is not None:
-            stop_server(self._live)
-            self._live = None
-            self._recorder.live = None
-
-    def __enter__(self) -> GraspViewer:
-        return self
-
-    def __exit__(self, *exc: object) -> None:
-        self.close()
-
-    @property
-    def url(self) -> str | None:
-        """The live viewer's address (``None`` when the scene is only recorded)."""
-        return None if self._live is None else str(self._live.web_url)
-
-    @property
-    def visualizer(self) -> meshcat.Visualizer:
-        """The underlying ``meshcat.Visualizer`` (its commands are recorded too)."""
-        return self._vis
-
-    # -- low-level drawing -----------------------------------------------------------------
-    def show_hand(self, q: Any, *, transform_hand_to_world: Any = None) -> None:
-        """Draw the hand's visual meshes at joint configuration ``q`` (shape (nq,)) [rad]."""
-        if self._hand is None:
-            raise _bad(
-                "hand", "this viewer was created without a hand", "GraspViewer(hand, ...)", "None"
-            )
-        model = self._hand.model
-        q = as_float_array("q", q, ndim=1)
-        if q.shape != (model.nq,):
-            raise _bad(
-                "q",
-                f"expected shape ({model.nq},), got shape {q.shape}",
-                f"({model.nq},)",
-                f"{q.shape}",
-            )
-        T = (
-            np.eye(4)
-            if transform_hand_to_world is None
-            else vg.as_transform("transform_hand_to_world", transform_hand_to_world)
-        )
-        if self._hand_viz is None:
-            from pinocchio.visualize import MeshcatVisualizer
-
-            viz = MeshcatVisualizer(model, None, self._hand.visual_model)
-            viz.initViewer(viewer=self._vis)
-            viz.loadViewerModel(rootNodeName=GROUPS["hand"])
-            self._hand_viz = viz
-        self._hand_viz.display(q)
-        self._vis[GROUPS["hand"]].set_transform(T)
-        origins = np.array([M.translation for M in self._hand_viz.visual_data.oMg])
-        self._extent["hand"] = origins @ T[:3, :3].T + T[:3, 3]
-        self._update_camera()
-
-    def show_object(
-        self,
-        shape: Any,
-        transform_object_to_world: Any = None,
-        *,
-        color: int = OBJECT_COLOR,
-        opacity: float = 0.4,
-        resolution: int = 48,
-    ) -> None:
-        """Draw ``shape.mesh()`` at ``transform_object_to_world`` (4×4; identity by default).
-
-        The object is translucent by default so the stiffness axes inside it stay visible.
-        """
-        T = (
-            np.eye(4)
-            if transform_object_to_world is None
-            else vg.as_transform("transform_object_to_world", transform_object_to_world)
-        )
-        opacity = as_scalar("opacity", opacity, minimum=0.0)
-        if opacity > 1.0:
-            raise _bad(
-                "opacity", f"expected a value in [0, 1], got {opacity:g}", "[0, 1]", f"{opacity:g}"
-            )
-        if not hasattr(shape, "mesh"):
-            raise _bad(
-                "shape", "expected a handctrl Shape (with .mesh())", "Shape", type(shape).__name__
-            )
-        vertices, faces = shape.mesh(resolution)
-        vertices = as_vectors("vertices", vertices)
-        faces = np.asarray(faces)
-        if (
-            faces.ndim != 2
-            or faces.shape[1] != 3
-            or not np.issubdtype(faces.dtype, np.integer)
-            or faces.min(initial=0) < 0
-            or faces.max(initial=0) >= len(vertices)
-        ):
-            raise _bad(
-                "shape", "mesh() returned invalid faces", "(F, 3) vertex indices", f"{faces.shape}"
-            )
-        self._vis[GROUPS["object"]].set_transform(T)
-        self._vis[f"{GROUPS['object']}/mesh"].set_object(
-            _mesh(vertices, faces), _material(color, opacity)
-        )
-        self._object_pose = T
-        self._extent["object"] = vertices @ T[:3, :3].T + T[:3, 3]
-        self._update_camera()
-
+    # -- contacts, cones, forces, stiffness ---------------------------------------------------
     def show_contacts(
         self,
         points: Any,
@@ -420,65 +266,6 @@ class GraspViewer:
         )
         return report
 
-    def set_status(self, text: str, kind: str = "info") -> None:
-        """The status label of the page, e.g. ``("stabilised by k_p = 120 N/m", "stabilized")``.
-
-        ``kind`` is one of :data:`STATUS_KINDS` (it picks the colour).
-        """
-        if kind not in STATUS_KINDS:
-            raise _bad(
-                "kind",
-                f"expected one of {STATUS_KINDS}, got {kind!r}",
-                " | ".join(STATUS_KINDS),
-                repr(kind),
-            )
-        self._status = (str(text), kind)
-
-    def set_visible(self, name: str, visible: bool = True) -> None:
-        """Show or hide a group: ``"hand"``, ``"object"``, ``"contacts"``, ``"cones"``,
-        ``"forces"``, ``"stiffness"`` or ``"body"`` (all of the grasp)."""
-        if name not in GROUPS:
-            raise _bad(
-                "name",
-                f"expected one of {sorted(GROUPS)}, got {name!r}",
-                " | ".join(sorted(GROUPS)),
-                repr(name),
-            )
-        self._vis[GROUPS[name]].set_property("visible", bool(visible))
-
-    def set_camera(self, position: Any, target: Any) -> None:
-        """Place the camera at ``position`` looking at ``target`` (world frame) [m].
-
-        Without a call the camera frames everything drawn, seen from ``view_direction``.
-        """
-        pos = as_vector3("position", position)
-        tgt = as_vector3("target", target)
-        if np.allclose(pos, tgt):
-            raise _bad(
-                "position",
-                "expected a camera position away from the target",
-                "position != target",
-                "position == target",
-            )
-        self._camera = (pos, tgt)
-        self._update_camera()
-
-    def camera(self) -> tuple[FloatArray, FloatArray]:
-        """The current camera (position, target) in the world frame [m]."""
-        if self._camera is not None:
-            return self._camera
-        if not self._extent:
-            return np.array([0.5, -0.4, 0.3]), np.zeros(3)
-        pts = np.vstack(list(self._extent.values()))
-        lo, hi = pts.min(axis=0), pts.max(axis=0)
-        target = 0.5 * (lo + hi)
-        radius = max(float(np.max(np.linalg.norm(pts - target, axis=1))), 0.02)
-        distance = radius / np.sin(0.5 * _FOV)
-        return target + distance * self._view_direction, target
-
-    def _update_camera(self) -> None:
-        point_camera(self._vis, *self.camera())
-
     # -- convenience -----------------------------------------------------------------------
     def show_grasp(
         self,
@@ -546,81 +333,9 @@ class GraspViewer:
         n contacts drawn by :meth:`show_contacts`. ``speed`` < 1 plays in slow motion. The
         animation is part of the exported page (meshcat's Animations panel replays it).
         """
-        t = as_float_array("times", times, ndim=1)
-        if t.shape[0] < 2 or np.any(np.diff(t) <= 0.0):
-            raise _bad(
-                "times",
-                "expected at least 2 strictly increasing times",
-                "increasing (k,), k >= 2",
-                f"shape {t.shape}",
-            )
-        P = vg.as_transforms("poses", poses)
-        if P.shape[0] != t.shape[0]:
-            raise _bad(
-                "poses",
-                f"expected {t.shape[0]} poses (one per time), got {P.shape[0]}",
-                f"({t.shape[0]}, 4, 4)",
-                f"shape {P.shape}",
-            )
-        speed = as_scalar("speed", speed, minimum=0.0, strict=True)
-        F = None
-        if forces is not None:
-            if self._contacts is None or self._contacts["scale"] is None:
-                raise _bad(
-                    "forces",
-                    "draw the contacts with forces (show_contacts) before animating them",
-                    "show_contacts(..., forces) first",
-                    "forces",
-                )
-            n = self._contacts["points"].shape[0]
-            F = as_float_array("forces", forces)
-            if F.shape != (t.shape[0], n, 3):
-                raise _bad(
-                    "forces",
-                    f"expected shape ({t.shape[0]}, {n}, 3), got {F.shape}",
-                    f"({t.shape[0]}, {n}, 3)",
-                    f"{F.shape}",
-                )
-        nominal_inverse = np.linalg.inv(self._object_pose)
-        anim = Animation(default_framerate=1)  # keyframe "frames" are seconds
-        for k in range(t.shape[0]):
-            D = P[k] @ nominal_inverse  # displacement of the body from its drawn pose
-            with anim.at_frame(self._vis, (t[k] - t[0]) / speed) as frame:
-                frame[BODY].set_transform(D)
-                if F is not None and self._contacts is not None:
-                    c = self._contacts  # the arrows live in the body frame: f_body = Dᵀ f
-                    draw_arrows(
-                        self._vis,
-                        c["points"],
-                        c["normals"],
-                        F[k] @ D[:3, :3],
-                        c["colors"],
-                        c["scale"],
-                        frame=frame,
-                    )
+        t, P, F, speed = check_animation(times, poses, forces, speed, self._contacts)
+        anim = keyframes(self._vis, t, P, F, self._object_pose, self._contacts, speed)
         self._vis.set_animation(anim, play=play, repetitions=int(repetitions))
         self._legend["animation"] = f"animation: {t[-1] - t[0]:.3g} s in {t.shape[0]} poses" + (
             f" at {speed:g}× speed" if speed != 1.0 else ""
         )
-
-    # -- export ----------------------------------------------------------------------------
-    def scene_paths(self) -> list[str]:
-        """The paths of every drawn object, e.g. ``/handctrl/body/cones/0``."""
-        return list(self._recorder.paths())
-
-    def html(self) -> str:
-        """The self-contained page (meshcat's JavaScript inlined, works offline)."""
-        text, kind = self._status
-        return render_page(
-            self._recorder.commands(),
-            title=self.title,
-            status=text,
-            status_kind=kind,
-            legend=tuple(self._legend.values()),
-        )
-
-    def save_html(self, path: str | os.PathLike[str]) -> Path:
-        """Write :meth:`html` to ``path`` and return the path."""
-        out = Path(path)
-        out.write_text(self.html(), encoding="utf-8")
-        return out

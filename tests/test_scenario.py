@@ -425,3 +425,28 @@ def test_result_name_and_loading_forms(tmp_path: Path) -> None:
     assert build_scenario(load_config(path)).status == s.status
     with pytest.raises(GraspError, match="config"):
         build_scenario(42)
+
+
+def test_cone_margin_and_contact_point_control_from_the_config():
+    from handctrl.config import load_config
+    from handctrl.scenario import build_scenario
+
+    base = load_config("allegro_sphere")
+    cfg = base.model_copy(update={"forces": base.forces.model_copy(update={"cone_margin": 0.05})})
+    s = build_scenario(cfg)
+    assert np.all(s.grasp_plan.force_plan.cone_margins >= 0.05 - 1e-9)
+    from handctrl.placement import contact_point_hand
+
+    q, dq = s.placement.q, np.zeros(s.hand.nv)
+    f = s.forces_in_palm
+    # at the planned pose, at rest: gravity plus the planned forces through the Jacobians of the
+    # driven points — the pad centres, or the contact points where the forces really act
+    for point, hand in (("pad", s.hand), ("contact", contact_point_hand(s.hand, s.placement))):
+        ctrl = s.controller(control_point=point)
+        J = hand.fingertip_jacobians(q)
+        want = s.hand.gravity_torques(q) + np.einsum("nav,na->v", J, f)
+        np.testing.assert_allclose(ctrl.step(q, dq), want, atol=1e-9)
+    contact = s.controller(control_point="contact")
+    np.testing.assert_allclose(contact.targets, s.placement.contact_points, atol=1e-12)
+    with pytest.raises(GraspError, match="control_point"):
+        s.controller(control_point="palm")
