@@ -50,7 +50,6 @@ from .planner import ForcePlanner, plan_forces
 from .shapes import Box, Cylinder, Shape, Sphere, SuperEllipse, SuperEllipseContacts
 from .stability import (
     LSV,
-    BatchStabilityReport,
     StabilityReport,
     analyze_stability,
     lsv,
@@ -58,6 +57,7 @@ from .stability import (
     stiffness_center,
     stiffness_tensor,
 )
+from .stability_batch import BatchStabilityReport
 
 __version__ = "0.1.0"
 

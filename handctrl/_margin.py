@@ -33,9 +33,9 @@ def solve_max_margin(
     planner: ForcePlanner, *, t0: float, reference: Any, strict: bool
 ) -> ForcePlan:
     """Solve the max-margin problem for the planner's current grasp (fresh QP per call)."""
-    from .planner import _make_plan, _sym_stiffness
+    from .forceplan import make_plan
     from .qp import make_backend
-    from .stability import single_report
+    from .stability import single_report, sym_stiffness
 
     g = planner.grasp
     finite = np.isfinite(g.f_max)
@@ -94,7 +94,7 @@ def solve_max_margin(
     converged = True
     while status_qp == "optimal" and x is not None and not planner.planar:
         Fc = x[:-1].reshape(n, 3)
-        M, sym_k, sigma = _sym_stiffness(p, Fc)
+        M, sym_k, sigma = sym_stiffness(p, Fc)
         w, U = np.linalg.eigh(sym_k)
         known = (x, M, (w, U), sigma)
         if w[0] >= x[-1] - planner.tol * sigma:
@@ -156,7 +156,7 @@ def solve_max_margin(
             )
         if not converged:
             message += f" (cut loop stopped after {cap} cuts)"
-    plan = _make_plan(
+    plan = make_plan(
         g,
         base,
         forces,

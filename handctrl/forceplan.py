@@ -7,12 +7,13 @@ from typing import Literal
 
 import numpy as np
 
+from ._assembly import Layout
 from ._validation import FloatArray
 from .geometry import _cone_margin
 from .grasp import Grasp
 from .stability import StabilityReport, single_report
 
-__all__ = ["ForcePlan", "PlanCheck", "PlanStatus", "relative_residual"]
+__all__ = ["ForcePlan", "PlanCheck", "PlanStatus", "make_plan", "relative_residual"]
 
 PlanStatus = Literal["stable", "unstable", "infeasible"]
 
@@ -173,3 +174,58 @@ def relative_residual(g: Grasp, f: FloatArray, residual: FloatArray) -> float:
     rf = r[0] ** 2 + r[1] ** 2 + r[2] ** 2
     rm = (r[3] ** 2 + r[4] ** 2 + r[5] ** 2) / reach**2
     return (rf + rm) ** 0.5 / max(scale, 1e-12)
+
+
+def make_plan(
+    g: Grasp,
+    layout: Layout,
+    forces: FloatArray,
+    status: PlanStatus,
+    message: str,
+    report: StabilityReport,
+    iterations: int,
+    cuts: int,
+    elapsed: float,
+    solver: str,
+    margin: float,
+    binding: tuple[str, ...],
+    converged: bool,
+    planar: bool,
+    cone_margin: FloatArray | None = None,
+) -> ForcePlan:
+    """Assemble a ForcePlan from the solver's forces with the layout's precomputed data (the
+    planner's hot path: the residual, cone margins and normal/tangential parts in few numpy ops).
+    """
+    residual = layout.G @ forces.ravel() + g.wrench
+    nrm, mu = g.normals, g.mu
+    ff = (forces * forces).sum(axis=1)
+    fn = (forces * nrm).sum(axis=1)
+    ft = np.sqrt(np.maximum(ff - fn * fn, 0.0))
+    margins = np.where(mu * ft + fn >= 0.0, (mu * fn - ft) / layout.cone_root, -np.sqrt(ff))
+    r = residual.tolist()
+    reach = layout.reach
+    scale = float(np.sqrt(ff).sum()) + layout.wrench_scale
+    res_norm = (
+        r[0] ** 2 + r[1] ** 2 + r[2] ** 2 + (r[3] ** 2 + r[4] ** 2 + r[5] ** 2) / reach**2
+    ) ** 0.5 / max(scale, 1e-12)
+    return ForcePlan(
+        forces=forces,
+        status=status,
+        message=message,
+        report=report,
+        residual=residual,
+        residual_norm=res_norm,
+        cone_margins=margins,
+        normal_forces=fn,
+        tangential_forces=ft,
+        iterations=iterations,
+        cuts=cuts,
+        solve_time=elapsed,
+        solver=solver,
+        margin_target=margin,
+        binding=binding,
+        converged=converged,
+        grasp=g,
+        planar=planar,
+        cone_margin_target=cone_margin,
+    )

@@ -34,12 +34,13 @@ from typing import Any
 
 import numpy as np
 
-from ._validation import FloatArray, as_float_array, as_scalar, as_vectors, same_shape
+from ._validation import FloatArray, as_scalar, as_vectors, same_shape
 from .contact_stability import contact_limits, max_disturbance, translational_limits
 from .damping import suggest_damping
 from .errors import GraspError
-from .geometry import _cone_margin, skew
+from .geometry import _cone_margin
 from .grasp import Grasp
+from .liapunov import least_stabilizing_gain, stiffness_weights
 from .stability import StabilityReport, _check_planar, single_report
 
 __all__ = ["SAFETY", "GainBounds", "gain_bounds"]
@@ -152,101 +153,6 @@ class GainBounds:
         return self.kp * w
 
 
-def _weights(weights: Any, n: int) -> FloatArray:
-    if weights is None:
-        return np.ones(n)
-    w = as_float_array("weights", weights)
-    if w.shape == (n,):
-        if np.any(w <= 0):
-            raise GraspError(
-                "weights: expected positive stiffness weights",
-                argument="weights",
-                expected="> 0",
-                received=str(w),
-            )
-        return w
-    if w.shape == (n, 3, 3):
-        if not np.allclose(w, np.swapaxes(w, 1, 2), atol=1e-9 * np.abs(w).max()):
-            raise GraspError(
-                "weights: expected symmetric (3, 3) stiffness matrices",
-                argument="weights",
-                expected="symmetric",
-                received="asymmetric",
-            )
-        if np.linalg.eigvalsh(w).min() < -1e-9 * np.abs(w).max():
-            raise GraspError(
-                "weights: expected positive semi-definite stiffness matrices",
-                argument="weights",
-                expected="PSD",
-                received="indefinite",
-            )
-        return w
-    raise GraspError(
-        f"weights: expected None, ({n},) or ({n}, 3, 3), got shape {w.shape}",
-        argument="weights",
-        expected=f"({n},) or ({n}, 3, 3)",
-        received=f"shape {w.shape}",
-    )
-
-
-def _gen_eig_max(A: FloatArray, B: FloatArray, what: str) -> float:
-    """Largest λ with det(A − λB) = 0 for symmetric A and SPD B (Cholesky of B); a B that is
-    singular (relative pivot < 1e-12) means collinear contacts: GraspError."""
-    try:
-        Lc = np.linalg.cholesky(B)
-        ok = float(np.min(np.diag(Lc))) ** 2 > 1e-12 * max(float(np.trace(B)), 1e-300)
-    except np.linalg.LinAlgError:
-        ok = False
-    if not ok:
-        raise GraspError(
-            f"points: the contacts are collinear (or too few): the {what} tensor is "
-            "singular, so no finger stiffness can stabilise rotation about their "
-            "common line",
-            argument="points",
-            expected="non-collinear contacts",
-            received="collinear",
-        )
-    Li = np.linalg.inv(Lc)
-    return float(np.linalg.eigvalsh(Li @ A @ Li.T)[-1])
-
-
-def _lower_bound(
-    p: FloatArray, sym_k: FloatArray, w: FloatArray, planar: bool, L0: float
-) -> tuple[float, FloatArray]:
-    """Least stabilising k_p and the stiffness centre (scalar or matrix weights)."""
-    if w.ndim == 1:
-        rho_s = (w @ p) / w.sum()
-        r = p - rho_s
-        if planar:
-            L1 = float(w @ np.einsum("ij,ij->i", r, r))
-            if L1 <= 0.0:
-                raise GraspError(
-                    "points: all contacts coincide: no in-plane stiffness",
-                    argument="points",
-                    expected="distinct contacts",
-                    received="coincident",
-                )
-            return max(0.0, -L0 / L1), rho_s
-        # C = Σ w_i Ω(r_i)ᵀΩ(r_i) = Σ w_i (|r_i|² I − r_i r_iᵀ)
-        wr = w[:, None] * r
-        C = np.eye(3) * float((wr * r).sum()) - r.T @ wr
-        return max(0.0, _gen_eig_max(-sym_k, C, "stiffness-centre")), rho_s
-    # matrix weights: the 6×6 object stiffness diag(0, sym K) + k_p Σ G_iᵀ W_i G_i
-    Gi = np.concatenate([np.broadcast_to(np.eye(3), (len(p), 3, 3)), -skew(p)], axis=2)
-    C6 = np.einsum("iak,iab,ibl->kl", Gi, w, Gi)
-    D = np.zeros((6, 6))
-    D[3:, 3:] = sym_k
-    idx = [0, 1, 5] if planar else list(range(6))  # planar: x, y translation + z rotation
-    sub = C6[np.ix_(idx, idx)]
-    K_sum = np.einsum("iab->ab", w)
-    rho_s = (
-        np.linalg.solve(K_sum, np.einsum("iab,ib->a", w, p))
-        if np.linalg.matrix_rank(K_sum) == 3
-        else (p.mean(axis=0))
-    )
-    return max(0.0, _gen_eig_max(-D[np.ix_(idx, idx)], sub, "finger stiffness")), rho_s
-
-
 def _natural_gain(p: FloatArray, f: FloatArray) -> float:
     """Σ|f_i| / (n R): the force-per-length scale of the grasp (the paper's f_n/a)."""
     reach = max(float(np.sqrt((p * p).sum(axis=1).max())), 1e-12)
@@ -309,7 +215,7 @@ def gain_bounds(
     p, nrm, mu = grasp.points, grasp.normals, grasp.mu
     if planar:
         _check_planar(p, 1e-9)
-    w = _weights(weights, grasp.n)
+    w = stiffness_weights(weights, grasp.n)
     margins = _cone_margin(f, nrm, mu)
     fmax = max(float(np.abs(f).max()), 1e-300)
     if np.any(margins < -1e-9 * fmax):
@@ -325,7 +231,7 @@ def gain_bounds(
     sym_k = -0.5 * (M + M.T)
     sym_k[np.diag_indices(3)] += M[0, 0] + M[1, 1] + M[2, 2]
     report = single_report(p, f, planar=planar, M=M, eig=np.linalg.eigh(sym_k))
-    lower, rho_s = _lower_bound(p, sym_k, w, planar, report.L)
+    lower, rho_s = least_stabilizing_gain(p, sym_k, w, planar, report.L)
 
     def lower_check() -> StabilityReport:  # cross-check by L-S-V of the modified forces (eq. 68)
         if w.ndim != 1:

@@ -29,10 +29,10 @@ from ._assembly import Layout, assemble, reference_forces
 from ._diagnosis import diagnose
 from ._validation import FloatArray, as_per_contact, as_scalar
 from .errors import GraspError, InfeasibleGraspError, SolverError
-from .forceplan import ForcePlan, PlanStatus
+from .forceplan import ForcePlan, PlanStatus, make_plan
 from .grasp import Grasp
 from .qp import QPBackend, make_backend
-from .stability import _check_planar, single_report
+from .stability import _check_planar, single_report, sym_stiffness
 
 __all__ = ["ForcePlanner", "plan_forces"]
 
@@ -247,7 +247,7 @@ class ForcePlanner:
         if qp_status == "optimal" and stability and not self.planar and x is not None:
             while True:
                 F = x.reshape(-1, 3)
-                M, sym_k, sigma = _sym_stiffness(layout.points, F, layout.point_norms)
+                M, sym_k, sigma = sym_stiffness(layout.points, F, layout.point_norms)
                 w, U = np.linalg.eigh(sym_k)
                 known = (x, M, (w, U), sigma)
                 if w[0] >= margin - self.tol * sigma:
@@ -326,7 +326,7 @@ class ForcePlanner:
                     f"stable: equilibrium inside the friction cones, λ_min(sym K) = "
                     f"{report.margin:.4g} N·m/rad ≥ {margin:g}"
                 )
-        plan = _make_plan(
+        plan = make_plan(
             g,
             layout,
             forces,
@@ -359,74 +359,6 @@ class ForcePlanner:
         self._rows_margin = want
         if push:
             self._backend.update(lower=layout.lower)
-
-
-def _sym_stiffness(
-    points: FloatArray, forces: FloatArray, point_norms: FloatArray | None = None
-) -> tuple[FloatArray, FloatArray, float]:
-    """(M = ρᵀf, sym K, σ = Σ|ρ_i||f_i|) of one distribution (the cut loop's inner step)."""
-    M = points.T @ forces
-    L = M[0, 0] + M[1, 1] + M[2, 2]
-    sym_k = -0.5 * (M + M.T)
-    sym_k[0, 0] += L
-    sym_k[1, 1] += L
-    sym_k[2, 2] += L
-    if point_norms is None:
-        point_norms = np.sqrt((points * points).sum(axis=1))
-    sigma = float(point_norms @ np.sqrt((forces * forces).sum(axis=1)))
-    return M, sym_k, sigma
-
-
-def _make_plan(
-    g: Grasp,
-    layout: Layout,
-    forces: FloatArray,
-    status: PlanStatus,
-    message: str,
-    report: Any,
-    iterations: int,
-    cuts: int,
-    elapsed: float,
-    solver: str,
-    margin: float,
-    binding: tuple[str, ...],
-    converged: bool,
-    planar: bool,
-    cone_margin: FloatArray | None = None,
-) -> ForcePlan:
-    residual = layout.G @ forces.ravel() + g.wrench
-    nrm, mu = g.normals, g.mu
-    ff = (forces * forces).sum(axis=1)
-    fn = (forces * nrm).sum(axis=1)
-    ft = np.sqrt(np.maximum(ff - fn * fn, 0.0))
-    margins = np.where(mu * ft + fn >= 0.0, (mu * fn - ft) / layout.cone_root, -np.sqrt(ff))
-    r = residual.tolist()
-    reach = layout.reach
-    scale = float(np.sqrt(ff).sum()) + layout.wrench_scale
-    res_norm = (
-        r[0] ** 2 + r[1] ** 2 + r[2] ** 2 + (r[3] ** 2 + r[4] ** 2 + r[5] ** 2) / reach**2
-    ) ** 0.5 / max(scale, 1e-12)
-    return ForcePlan(
-        forces=forces,
-        status=status,
-        message=message,
-        report=report,
-        residual=residual,
-        residual_norm=res_norm,
-        cone_margins=margins,
-        normal_forces=fn,
-        tangential_forces=ft,
-        iterations=iterations,
-        cuts=cuts,
-        solve_time=elapsed,
-        solver=solver,
-        margin_target=margin,
-        binding=binding,
-        converged=converged,
-        grasp=g,
-        planar=planar,
-        cone_margin_target=cone_margin,
-    )
 
 
 def plan_forces(

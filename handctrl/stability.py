@@ -29,23 +29,23 @@ K, :math:`\tfrac12 |\sum_i \rho_i \times f_i|` (property ii), is at most :math:`
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Any, NamedTuple
+from typing import TYPE_CHECKING, Any, NamedTuple
 
 import numpy as np
 
 from ._validation import FloatArray, as_scalar, as_vectors, same_shape
 
+if TYPE_CHECKING:
+    from .stability_batch import BatchStabilityReport
+
 __all__ = [
     "LSV",
-    "BatchStabilityReport",
     "StabilityReport",
     "analyze_stability",
     "lsv",
     "stiffness_tensor",
+    "sym_stiffness",
 ]
-
-#: Grasps per chunk in the batch form: bounds the temporaries (~100 B per 4-contact grasp).
-BATCH_CHUNK = 1 << 16
 
 
 class LSV(NamedTuple):
@@ -215,26 +215,6 @@ class StabilityReport:
         )
 
 
-@dataclass(frozen=True)
-class BatchStabilityReport:
-    """The batch form of :class:`StabilityReport`: every field an array over B grasps."""
-
-    L: FloatArray  # (B,)
-    S: FloatArray  # (B,)
-    V: FloatArray  # (B,)
-    eigenvalues: FloatArray | None  # (B, 3) ascending, or None if not requested
-    margin: FloatArray | None  # (B,) least eigenvalue (planar: L), or None
-    stable: np.ndarray  # (B,) bool
-    asymmetry: FloatArray  # (B,)
-    in_equilibrium: np.ndarray  # (B,) bool
-    scale: FloatArray  # (B,)
-    planar: bool
-    tol: float
-
-    def __len__(self) -> int:
-        return int(self.L.shape[0])
-
-
 def _scale(p: FloatArray, f: FloatArray) -> Any:
     return np.einsum("...i,...i->...", np.linalg.norm(p, axis=-1), np.linalg.norm(f, axis=-1))
 
@@ -275,14 +255,17 @@ def analyze_stability(
     Returns
     -------
     StabilityReport for (n, 3) input; BatchStabilityReport for (B, n, 3) input (computed in chunks
-    of :data:`BATCH_CHUNK` grasps, so the temporaries stay bounded; works on ``np.memmap`` inputs).
+    of :data:`handctrl.stability_batch.BATCH_CHUNK` grasps, so the temporaries stay bounded;
+    works on ``np.memmap`` inputs).
     """
     tol = as_scalar("tol", tol, minimum=0.0)
     p, f = _check_pair(points, forces)
     if planar:
         _check_planar(p, tol)
     if p.ndim == 3:
-        return _analyze_batch(p, f, planar=planar, tol=tol, want_eig=eigenvalues)
+        from .stability_batch import analyze_batch
+
+        return analyze_batch(p, f, planar=planar, tol=tol, want_eig=eigenvalues)
     return single_report(p, f, planar=planar, tol=tol)
 
 
@@ -353,57 +336,6 @@ def single_report(
     )
 
 
-def _analyze_batch(
-    p: FloatArray, f: FloatArray, *, planar: bool, tol: float, want_eig: bool
-) -> BatchStabilityReport:
-    B = p.shape[0]
-    L = np.empty(B)
-    S = np.empty(B)
-    V = np.empty(B)
-    stable = np.empty(B, dtype=bool)
-    asym = np.empty(B)
-    scale = np.empty(B)
-    eig = np.empty((B, 3)) if want_eig else None
-    for lo in range(0, B, BATCH_CHUNK):
-        hi = min(lo + BATCH_CHUNK, B)
-        pc = np.asarray(p[lo:hi])
-        fc = np.asarray(f[lo:hi])
-        M = _moment_matrix(pc, fc)
-        L[lo:hi], S[lo:hi], V[lo:hi] = _invariants(M)
-        scale[lo:hi] = _scale(pc, fc)
-        delta = tol * scale[lo:hi]
-        mx = M[:, 1, 2] - M[:, 2, 1]
-        my = M[:, 2, 0] - M[:, 0, 2]
-        mz = M[:, 0, 1] - M[:, 1, 0]
-        asym[lo:hi] = 0.5 * np.sqrt(mx * mx + my * my + mz * mz)
-        if planar:
-            stable[lo:hi] = L[lo:hi] >= -delta
-        else:
-            stable[lo:hi] = _shifted_lsv_verdict(*_sym_invariants(M), delta)
-        if eig is not None:
-            K = -0.5 * (M + np.swapaxes(M, -1, -2))
-            K[:, 0, 0] += L[lo:hi]
-            K[:, 1, 1] += L[lo:hi]
-            K[:, 2, 2] += L[lo:hi]
-            eig[lo:hi] = np.linalg.eigvalsh(K)
-    margin = None
-    if eig is not None:
-        margin = L.copy() if planar else eig[:, 0].copy()
-    return BatchStabilityReport(
-        L=L,
-        S=S,
-        V=V,
-        eigenvalues=eig,
-        margin=margin,
-        stable=stable,
-        asymmetry=asym,
-        in_equilibrium=asym <= tol * scale,
-        scale=scale,
-        planar=planar,
-        tol=tol,
-    )
-
-
 def stiffness_center(points: Any, weights: Any = None) -> FloatArray:
     r"""The centre of stiffness :math:`\rho_s = \sum_i k_{pi}\rho_i / \sum_i k_{pi}` (eq. 66).
 
@@ -448,3 +380,19 @@ def modified_forces(points: Any, forces: Any, kp: Any) -> FloatArray:
     k = as_per_contact("kp", kp, p.shape[0], minimum=0.0, strict=True)
     rho_s = (k @ p) / k.sum()
     return f + k[:, None] * (p - rho_s)
+
+
+def sym_stiffness(
+    points: FloatArray, forces: FloatArray, point_norms: FloatArray | None = None
+) -> tuple[FloatArray, FloatArray, float]:
+    """(M = ρᵀf, sym K, σ = Σ|ρ_i||f_i|) of one distribution (the cut loop's inner step)."""
+    M = points.T @ forces
+    L = M[0, 0] + M[1, 1] + M[2, 2]
+    sym_k = -0.5 * (M + M.T)
+    sym_k[0, 0] += L
+    sym_k[1, 1] += L
+    sym_k[2, 2] += L
+    if point_norms is None:
+        point_norms = np.sqrt((points * points).sum(axis=1))
+    sigma = float(point_norms @ np.sqrt((forces * forces).sum(axis=1)))
+    return M, sym_k, sigma

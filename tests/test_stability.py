@@ -215,9 +215,9 @@ def test_batch_equals_single(rng, equilibrate, planar):
 
 
 def test_batch_streams_in_chunks(rng, monkeypatch):
-    from handctrl import stability
+    from handctrl import stability_batch
 
-    monkeypatch.setattr(stability, "BATCH_CHUNK", 7)
+    monkeypatch.setattr(stability_batch, "BATCH_CHUNK", 7)
     P, F = rng.normal(size=(50, 3, 3)), rng.normal(size=(50, 3, 3))
     rep = hc.analyze_stability(P, F)
     np.testing.assert_allclose(rep.L, [hc.lsv(P[b], F[b]).L for b in range(50)])

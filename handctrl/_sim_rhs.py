@@ -1,0 +1,229 @@
+r"""The right-hand side of Newton–Euler for :mod:`handctrl._sim_kernel` (private module).
+
+The forces on the object are the fingers' constant set-points f_i (world) at the material points
+:math:`x_i = p + R\rho_i`, the springs/dampers of eq. 61 anchored at the nominal contact positions
+a_i, :math:`-K_i(x_i - a_i) - D_i\dot x_i` with :math:`\dot x_i = v + R(w\times\rho_i)`, and the
+external wrench (force at O and moment, both constant in the world).
+
+With scalar gains k_i, c_i every sum over the contacts folds into a few constant aggregates, so one
+evaluation costs the same for any number of contacts (ρ_i in body coordinates, f_i, a_i world):
+
+.. math:: F = F_0 + \textstyle\sum k_i a_i - k\,p - c\,v - R(s_k + w\times s_c),\qquad
+   \tau_b = \operatorname{ax}(A R) - s_k\times R^Tp - s_c\times R^Tv - J_c w + R^T w_m,
+
+with :math:`s_k = \sum k_i\rho_i`, :math:`s_c = \sum c_i\rho_i`,
+:math:`A = \sum_i \rho_i (f_i + k_i a_i)^T`,
+:math:`J_c = \sum c_i \Omega(\rho_i)^T\Omega(\rho_i)` and
+:math:`\operatorname{ax}(P) = (P_{yz}-P_{zy}, P_{zx}-P_{xz}, P_{xy}-P_{yx})`
+(:math:`\sum a\times b = \operatorname{ax}(\sum a b^T)`). Matrix gains (K_i, D_i 3×3, world) use a
+loop over the contacts.
+
+A right-hand side takes the position p, the rotation matrix R (row-major, 9 floats), v and w, and
+returns the world linear and the body angular accelerations (6 floats), in pure-Python floats.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+
+import numpy as np
+
+__all__ = ["Rhs", "make_rhs_matrix", "make_rhs_scalar"]
+
+Rhs = Callable[..., tuple[float, float, float, float, float, float]]
+
+
+def make_rhs_scalar(
+    F0: list[float],
+    A: list[list[float]],
+    sk: list[float],
+    sc: list[float],
+    Jc: list[list[float]],
+    ktot: float,
+    ctot: float,
+    inv_m: float,
+    J: list[float],
+    wm: list[float],
+) -> Rhs:
+    """The accelerations (world linear, body angular) for scalar gains, from the aggregates.
+
+    ``F0`` is the constant world force F_0 + Σ k_i a_i; ``J`` the principal moments of inertia.
+    """
+    g0, g1, g2 = F0
+    (a00, a01, a02), (a10, a11, a12), (a20, a21, a22) = A
+    skx, sky, skz = sk
+    scx, scy, scz = sc
+    (c00, c01, c02), (c10, c11, c12), (c20, c21, c22) = Jc
+    j1, j2, j3 = J
+    i1, i2, i3 = 1.0 / j1, 1.0 / j2, 1.0 / j3
+    d1, d2, d3 = j3 - j2, j1 - j3, j2 - j1
+    mx, my, mz = wm
+    moment = mx != 0.0 or my != 0.0 or mz != 0.0
+
+    def rhs(
+        px: float,
+        py: float,
+        pz: float,
+        r0: float,
+        r1: float,
+        r2: float,
+        r3: float,
+        r4: float,
+        r5: float,
+        r6: float,
+        r7: float,
+        r8: float,
+        vx: float,
+        vy: float,
+        vz: float,
+        wx: float,
+        wy: float,
+        wz: float,
+    ) -> tuple[float, float, float, float, float, float]:
+        ux = skx + wy * scz - wz * scy
+        uy = sky + wz * scx - wx * scz
+        uz = skz + wx * scy - wy * scx
+        fx = g0 - ktot * px - ctot * vx - (r0 * ux + r1 * uy + r2 * uz)
+        fy = g1 - ktot * py - ctot * vy - (r3 * ux + r4 * uy + r5 * uz)
+        fz = g2 - ktot * pz - ctot * vz - (r6 * ux + r7 * uy + r8 * uz)
+        qx = r0 * px + r3 * py + r6 * pz  # Rᵀ p
+        qy = r1 * px + r4 * py + r7 * pz
+        qz = r2 * px + r5 * py + r8 * pz
+        bx = r0 * vx + r3 * vy + r6 * vz  # Rᵀ v
+        by = r1 * vx + r4 * vy + r7 * vz
+        bz = r2 * vx + r5 * vy + r8 * vz
+        tx = (
+            a10 * r2
+            + a11 * r5
+            + a12 * r8
+            - a20 * r1
+            - a21 * r4
+            - a22 * r7
+            - (sky * qz - skz * qy)
+            - (scy * bz - scz * by)
+            - (c00 * wx + c01 * wy + c02 * wz)
+        )
+        ty = (
+            a20 * r0
+            + a21 * r3
+            + a22 * r6
+            - a00 * r2
+            - a01 * r5
+            - a02 * r8
+            - (skz * qx - skx * qz)
+            - (scz * bx - scx * bz)
+            - (c10 * wx + c11 * wy + c12 * wz)
+        )
+        tz = (
+            a00 * r1
+            + a01 * r4
+            + a02 * r7
+            - a10 * r0
+            - a11 * r3
+            - a12 * r6
+            - (skx * qy - sky * qx)
+            - (scx * by - scy * bx)
+            - (c20 * wx + c21 * wy + c22 * wz)
+        )
+        if moment:
+            tx += r0 * mx + r3 * my + r6 * mz
+            ty += r1 * mx + r4 * my + r7 * mz
+            tz += r2 * mx + r5 * my + r8 * mz
+        return (
+            fx * inv_m,
+            fy * inv_m,
+            fz * inv_m,
+            (tx - d1 * wy * wz) * i1,
+            (ty - d2 * wz * wx) * i2,
+            (tz - d3 * wx * wy) * i3,
+        )
+
+    return rhs
+
+
+def make_rhs_matrix(
+    f: list[list[float]],
+    rho: list[list[float]],
+    anchors: list[list[float]],
+    K: list[list[list[float]]],
+    D: list[list[list[float]]],
+    Fext: list[float],
+    inv_m: float,
+    J: list[float],
+    wm: list[float],
+) -> Rhs:
+    """The accelerations for per-contact stiffness and damping matrices (world frame), by a loop."""
+    contacts = [  # f_i + K_i a_i (constant), ρ_i (body), K_i, D_i (row-major)
+        (
+            *(np.asarray(fi) + np.asarray(Ki) @ np.asarray(ai)).tolist(),
+            *pi,
+            *(x for row in Ki for x in row),
+            *(x for row in Di for x in row),
+        )
+        for fi, pi, ai, Ki, Di in zip(f, rho, anchors, K, D, strict=True)
+    ]
+    e0, e1, e2 = Fext
+    j1, j2, j3 = J
+    i1, i2, i3 = 1.0 / j1, 1.0 / j2, 1.0 / j3
+    d1, d2, d3 = j3 - j2, j1 - j3, j2 - j1
+    mx, my, mz = wm
+
+    def rhs(
+        px: float,
+        py: float,
+        pz: float,
+        r0: float,
+        r1: float,
+        r2: float,
+        r3: float,
+        r4: float,
+        r5: float,
+        r6: float,
+        r7: float,
+        r8: float,
+        vx: float,
+        vy: float,
+        vz: float,
+        wx: float,
+        wy: float,
+        wz: float,
+    ) -> tuple[float, float, float, float, float, float]:
+        Fx, Fy, Fz = e0, e1, e2
+        Tx, Ty, Tz = mx, my, mz
+        ox = r0 * wx + r1 * wy + r2 * wz  # world angular velocity R w
+        oy = r3 * wx + r4 * wy + r5 * wz
+        oz = r6 * wx + r7 * wy + r8 * wz
+        for (
+            b0, b1, b2, q0, q1, q2,
+            k00, k01, k02, k10, k11, k12, k20, k21, k22,
+            c00, c01, c02, c10, c11, c12, c20, c21, c22,
+        ) in contacts:  # fmt: skip
+            lx = r0 * q0 + r1 * q1 + r2 * q2  # R ρ_i (lever arm, world)
+            ly = r3 * q0 + r4 * q1 + r5 * q2
+            lz = r6 * q0 + r7 * q1 + r8 * q2
+            dx, dy, dz = px + lx, py + ly, pz + lz  # x_i (the anchor is folded into b)
+            sx = vx + oy * lz - oz * ly  # ẋ_i = v + ω × Rρ_i
+            sy = vy + oz * lx - ox * lz
+            sz = vz + ox * ly - oy * lx
+            gx = b0 - (k00 * dx + k01 * dy + k02 * dz) - (c00 * sx + c01 * sy + c02 * sz)
+            gy = b1 - (k10 * dx + k11 * dy + k12 * dz) - (c10 * sx + c11 * sy + c12 * sz)
+            gz = b2 - (k20 * dx + k21 * dy + k22 * dz) - (c20 * sx + c21 * sy + c22 * sz)
+            Fx += gx
+            Fy += gy
+            Fz += gz
+            Tx += ly * gz - lz * gy
+            Ty += lz * gx - lx * gz
+            Tz += lx * gy - ly * gx
+        tx = r0 * Tx + r3 * Ty + r6 * Tz  # body torque Rᵀ τ
+        ty = r1 * Tx + r4 * Ty + r7 * Tz
+        tz = r2 * Tx + r5 * Ty + r8 * Tz
+        return (
+            Fx * inv_m,
+            Fy * inv_m,
+            Fz * inv_m,
+            (tx - d1 * wy * wz) * i1,
+            (ty - d2 * wz * wx) * i2,
+            (tz - d3 * wx * wy) * i3,
+        )
+
+    return rhs

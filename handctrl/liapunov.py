@@ -1,0 +1,118 @@
+r"""The Liapunov lower bound of the finger stiffness (paper §6, eqs. 65–68).
+
+Finger springs :math:`\Delta f_i = -k_{pi}\Delta x_i` (eq. 61) with :math:`k_{pi} = k_p w_i` make
+the object stable iff :math:`\operatorname{sym}K + k_p C \succeq 0` with
+:math:`C = \sum_i w_i\,\Omega(\rho_i-\rho_s)^T\Omega(\rho_i-\rho_s)` about the stiffness centre
+:math:`\rho_s` (eqs. 65–66); the least such gain is the largest generalized eigenvalue of
+:math:`(-\operatorname{sym}K, C)`. With per-contact stiffness matrices :math:`W_i` the 6×6 object
+stiffness :math:`\operatorname{diag}(0, \operatorname{sym}K) + k_p\sum_i G_i^T W_i G_i`,
+:math:`G_i = [I, -\Omega(\rho_i)]`, must be PSD instead (translation included). Planar:
+:math:`k_p \ge -L_0/L_1`, :math:`L_1 = \sum_i w_i |\rho_i - \rho_s|^2`.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+
+from ._validation import FloatArray, as_float_array
+from .errors import GraspError
+from .geometry import skew
+
+__all__ = ["least_stabilizing_gain", "stiffness_weights"]
+
+
+def stiffness_weights(weights: Any, n: int) -> FloatArray:
+    if weights is None:
+        return np.ones(n)
+    w = as_float_array("weights", weights)
+    if w.shape == (n,):
+        if np.any(w <= 0):
+            raise GraspError(
+                "weights: expected positive stiffness weights",
+                argument="weights",
+                expected="> 0",
+                received=str(w),
+            )
+        return w
+    if w.shape == (n, 3, 3):
+        if not np.allclose(w, np.swapaxes(w, 1, 2), atol=1e-9 * np.abs(w).max()):
+            raise GraspError(
+                "weights: expected symmetric (3, 3) stiffness matrices",
+                argument="weights",
+                expected="symmetric",
+                received="asymmetric",
+            )
+        if np.linalg.eigvalsh(w).min() < -1e-9 * np.abs(w).max():
+            raise GraspError(
+                "weights: expected positive semi-definite stiffness matrices",
+                argument="weights",
+                expected="PSD",
+                received="indefinite",
+            )
+        return w
+    raise GraspError(
+        f"weights: expected None, ({n},) or ({n}, 3, 3), got shape {w.shape}",
+        argument="weights",
+        expected=f"({n},) or ({n}, 3, 3)",
+        received=f"shape {w.shape}",
+    )
+
+
+def _gen_eig_max(A: FloatArray, B: FloatArray, what: str) -> float:
+    """Largest λ with det(A − λB) = 0 for symmetric A and SPD B (Cholesky of B); a B that is
+    singular (relative pivot < 1e-12) means collinear contacts: GraspError."""
+    try:
+        Lc = np.linalg.cholesky(B)
+        ok = float(np.min(np.diag(Lc))) ** 2 > 1e-12 * max(float(np.trace(B)), 1e-300)
+    except np.linalg.LinAlgError:
+        ok = False
+    if not ok:
+        raise GraspError(
+            f"points: the contacts are collinear (or too few): the {what} tensor is "
+            "singular, so no finger stiffness can stabilise rotation about their "
+            "common line",
+            argument="points",
+            expected="non-collinear contacts",
+            received="collinear",
+        )
+    Li = np.linalg.inv(Lc)
+    return float(np.linalg.eigvalsh(Li @ A @ Li.T)[-1])
+
+
+def least_stabilizing_gain(
+    p: FloatArray, sym_k: FloatArray, w: FloatArray, planar: bool, L0: float
+) -> tuple[float, FloatArray]:
+    """Least stabilising k_p and the stiffness centre (scalar or matrix weights)."""
+    if w.ndim == 1:
+        rho_s = (w @ p) / w.sum()
+        r = p - rho_s
+        if planar:
+            L1 = float(w @ np.einsum("ij,ij->i", r, r))
+            if L1 <= 0.0:
+                raise GraspError(
+                    "points: all contacts coincide: no in-plane stiffness",
+                    argument="points",
+                    expected="distinct contacts",
+                    received="coincident",
+                )
+            return max(0.0, -L0 / L1), rho_s
+        # C = Σ w_i Ω(r_i)ᵀΩ(r_i) = Σ w_i (|r_i|² I − r_i r_iᵀ)
+        wr = w[:, None] * r
+        C = np.eye(3) * float((wr * r).sum()) - r.T @ wr
+        return max(0.0, _gen_eig_max(-sym_k, C, "stiffness-centre")), rho_s
+    # matrix weights: the 6×6 object stiffness diag(0, sym K) + k_p Σ G_iᵀ W_i G_i
+    Gi = np.concatenate([np.broadcast_to(np.eye(3), (len(p), 3, 3)), -skew(p)], axis=2)
+    C6 = np.einsum("iak,iab,ibl->kl", Gi, w, Gi)
+    D = np.zeros((6, 6))
+    D[3:, 3:] = sym_k
+    idx = [0, 1, 5] if planar else list(range(6))  # planar: x, y translation + z rotation
+    sub = C6[np.ix_(idx, idx)]
+    K_sum = np.einsum("iab->ab", w)
+    rho_s = (
+        np.linalg.solve(K_sum, np.einsum("iab,ib->a", w, p))
+        if np.linalg.matrix_rank(K_sum) == 3
+        else (p.mean(axis=0))
+    )
+    return max(0.0, _gen_eig_max(-D[np.ix_(idx, idx)], sub, "finger stiffness")), rho_s
