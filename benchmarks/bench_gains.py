@@ -10,23 +10,12 @@ Run:  python benchmarks/bench_gains.py [--repeat 200]
 from __future__ import annotations
 
 import argparse
-import time
-from collections.abc import Callable
 
 import numpy as np
 
 import handctrl as hc
+from handctrl.bench import median_time
 from handctrl.shapes import SuperEllipse
-
-
-def median(fn: Callable[[], object], repeat: int) -> float:
-    fn()
-    times = []
-    for _ in range(repeat):
-        t0 = time.perf_counter()
-        fn()
-        times.append(time.perf_counter() - t0)
-    return float(np.median(times))
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -48,14 +37,16 @@ def main(argv: list[str] | None = None) -> int:
     print(f"gain_bounds, 4 contacts: medians over {args.repeat} calls")
     print(f"{'case':<20} {'translation [µs]':>17} {'+ rotation [ms]':>16} {'planar rot. [ms]':>17}")
     for name, (grasp, f) in cases.items():
-        t_tr = median(lambda g=grasp, f=f: hc.gain_bounds(g, f, disturbance=0.005), args.repeat)
-        t_rot = median(
+        t_tr = median_time(
+            lambda g=grasp, f=f: hc.gain_bounds(g, f, disturbance=0.005), args.repeat
+        )
+        t_rot = median_time(
             lambda g=grasp, f=f: hc.gain_bounds(g, f, disturbance=0.003, rotation=0.05),
             max(20, args.repeat // 10),
         )
         planar = "-"
         if name.startswith("sphere"):
-            t_pl = median(
+            t_pl = median_time(
                 lambda g=grasp, f=f: hc.gain_bounds(g, f, rotation=0.05, planar=True),
                 max(20, args.repeat // 10),
             )

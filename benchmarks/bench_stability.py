@@ -11,24 +11,13 @@ from __future__ import annotations
 
 import argparse
 import tempfile
-import time
 import tracemalloc
-from collections.abc import Callable
 from pathlib import Path
 
 import numpy as np
 
 import handctrl as hc
-
-
-def median_time(fn: Callable[[], object], repeat: int) -> float:
-    fn()
-    times = []
-    for _ in range(repeat):
-        t0 = time.perf_counter()
-        fn()
-        times.append(time.perf_counter() - t0)
-    return float(np.median(times))
+from handctrl.bench import median_time
 
 
 def brute_force_s(p: np.ndarray, f: np.ndarray) -> float:

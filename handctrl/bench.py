@@ -14,7 +14,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-__all__ = ["BenchResult", "run_benchmarks"]
+__all__ = ["BenchResult", "median_time", "run_benchmarks"]
 
 
 @dataclass(frozen=True)
@@ -28,7 +28,8 @@ class BenchResult:
     ok: bool
 
 
-def _median(fn: Callable[[], object], repeat: int) -> float:
+def median_time(fn: Callable[[], object], repeat: int) -> float:
+    """Median wall time [s] of ``repeat`` calls of ``fn`` (after one warm-up call)."""
     fn()
     times = []
     for _ in range(repeat):
@@ -68,13 +69,13 @@ def run_benchmarks(*, quick: bool = False, progress: bool = True) -> list[BenchR
             print(f"  {r.name}: {r.value:.4g} {r.unit}", file=sys.stderr)
 
     p, f = rng.normal(size=(100_000, 3)), rng.normal(size=(100_000, 3))
-    t = _median(lambda: lsv_fn(p, f), reps)
+    t = median_time(lambda: lsv_fn(p, f), reps)
     note(BenchResult("lsv, n = 100 000", t * 1e3, "ms", "< 50 ms", t < 0.05))
-    t = _median(lambda: analyze_stability(p, f), reps)
+    t = median_time(lambda: analyze_stability(p, f), reps)
     note(BenchResult("analyze_stability, n = 100 000", t * 1e3, "ms", "< 50 ms", t < 0.05))
     B = 200_000 if quick else 1_000_000
     batch = (rng.normal(size=(B, 4, 3)), rng.normal(size=(B, 4, 3)))
-    t = _median(lambda: analyze_stability(*batch, eigenvalues=False), max(3, reps // 3))
+    t = median_time(lambda: analyze_stability(*batch, eigenvalues=False), max(3, reps // 3))
     note(
         BenchResult("batch screening, 4 contacts", B / t / 1e6, "M grasps/s", ">= 1", B / t >= 1e6)
     )
@@ -83,18 +84,18 @@ def run_benchmarks(*, quick: bool = False, progress: bool = True) -> list[BenchR
     planner = ForcePlanner(g)  # type: ignore[arg-type]
     ws = [g.wrench * (1.0 + 0.1 * np.sin(0.7 * k)) for k in range(300)]  # type: ignore[attr-defined]
     it = iter(ws * 2)
-    t = _median(lambda: planner.solve(wrench=next(it)), 250)
+    t = median_time(lambda: planner.solve(wrench=next(it)), 250)
     note(BenchResult("plan_forces warm re-plan, 4 contacts", t * 1e6, "µs", "<= 80 µs", t <= 80e-6))
 
     c = SuperEllipse(0.1, 0.1, 2.0).contacts(0.6, fn=1.0, ft=0.1)
     grasp = c.grasp(0.2, f_min=0.0)
-    t = _median(lambda: gain_bounds(grasp, c.forces, disturbance=0.01), 5 * reps)
+    t = median_time(lambda: gain_bounds(grasp, c.forces, disturbance=0.01), 5 * reps)
     note(
         BenchResult(
             "gain_bounds, translations, 4 contacts", t * 1e6, "µs", "<= 100 µs", t <= 100e-6
         )
     )
-    t = _median(lambda: gain_bounds(grasp, c.forces, disturbance=0.005, rotation=0.1), reps)
+    t = median_time(lambda: gain_bounds(grasp, c.forces, disturbance=0.005, rotation=0.1), reps)
     note(
         BenchResult("gain_bounds, with rotations, 4 contacts", t * 1e3, "ms", "<= 5 ms", t <= 5e-3)
     )
@@ -123,7 +124,7 @@ def run_benchmarks(*, quick: bool = False, progress: bool = True) -> list[BenchR
         for _ in range(200):
             ctrl.step(q, dq, tau)
 
-    t = _median(ticks, reps * 4) / 200
+    t = median_time(ticks, reps * 4) / 200
     note(BenchResult("HandController.step, Allegro", t * 1e6, "µs", "<= 40 µs", t <= 40e-6))
 
     from .sim import Disturbance, simulate
