@@ -12,6 +12,7 @@ stiffness :math:`\operatorname{diag}(0, \operatorname{sym}K) + k_p\sum_i G_i^T W
 
 from __future__ import annotations
 
+import math
 from typing import Any
 
 import numpy as np
@@ -60,6 +61,62 @@ def stiffness_weights(weights: Any, n: int) -> FloatArray:
     )
 
 
+def _collinear(what: str) -> GraspError:
+    return GraspError(
+        f"points: the contacts are collinear (or too few): the {what} tensor is "
+        "singular, so no finger stiffness can stabilise rotation about their "
+        "common line",
+        argument="points",
+        expected="non-collinear contacts",
+        received="collinear",
+    )
+
+
+def _gen_eig_max3(A: FloatArray, B: FloatArray, what: str) -> float:
+    r""":func:`_gen_eig_max` for 3×3 in plain floats (the scalar-weight hot path).
+
+    Cholesky :math:`B = LL^T` and :math:`L^{-1}` written out, :math:`X = L^{-1} A L^{-T}`, and
+    the largest eigenvalue of the symmetric X by the trigonometric formula
+    :math:`q + 2p\cos(\tfrac13\arccos r)`.
+    """
+    (b00, b01, b02), (_, b11, b12), (_, _, b22) = B.tolist()
+    tiny = 1e-12 * max(b00 + b11 + b22, 1e-300)
+    if b00 <= tiny:
+        raise _collinear(what)
+    l00 = math.sqrt(b00)
+    l10, l20 = b01 / l00, b02 / l00
+    d11 = b11 - l10 * l10
+    if d11 <= tiny:
+        raise _collinear(what)
+    l11 = math.sqrt(d11)
+    l21 = (b12 - l20 * l10) / l11
+    d22 = b22 - l20 * l20 - l21 * l21
+    if d22 <= tiny:
+        raise _collinear(what)
+    l22 = math.sqrt(d22)
+    # rows of L^{-1} (lower triangular)
+    i00, i11, i22 = 1.0 / l00, 1.0 / l11, 1.0 / l22
+    i10 = -l10 * i00 * i11
+    i21 = -l21 * i11 * i22
+    i20 = -(l20 * i00 + l21 * i10) * i22
+    Li = np.array(((i00, 0.0, 0.0), (i10, i11, 0.0), (i20, i21, i22)))
+    (x00, x01, x02), (_, x11, x12), (_, _, x22) = (Li @ A @ Li.T).tolist()
+    off = x01 * x01 + x02 * x02 + x12 * x12
+    q = (x00 + x11 + x22) / 3.0
+    if off == 0.0:
+        return max(x00, x11, x22)
+    p = math.sqrt(((x00 - q) ** 2 + (x11 - q) ** 2 + (x22 - q) ** 2 + 2.0 * off) / 6.0)
+    b_00, b_11, b_22 = (x00 - q) / p, (x11 - q) / p, (x22 - q) / p
+    b_01, b_02, b_12 = x01 / p, x02 / p, x12 / p
+    det = (
+        b_00 * (b_11 * b_22 - b_12 * b_12)
+        - b_01 * (b_01 * b_22 - b_12 * b_02)
+        + b_02 * (b_01 * b_12 - b_11 * b_02)
+    )
+    r = min(1.0, max(-1.0, 0.5 * det))
+    return q + 2.0 * p * math.cos(math.acos(r) / 3.0)
+
+
 def _gen_eig_max(A: FloatArray, B: FloatArray, what: str) -> float:
     """Largest λ with det(A − λB) = 0 for symmetric A and SPD B (Cholesky of B); a B that is
     singular (relative pivot < 1e-12) means collinear contacts: GraspError."""
@@ -69,14 +126,7 @@ def _gen_eig_max(A: FloatArray, B: FloatArray, what: str) -> float:
     except np.linalg.LinAlgError:
         ok = False
     if not ok:
-        raise GraspError(
-            f"points: the contacts are collinear (or too few): the {what} tensor is "
-            "singular, so no finger stiffness can stabilise rotation about their "
-            "common line",
-            argument="points",
-            expected="non-collinear contacts",
-            received="collinear",
-        )
+        raise _collinear(what)
     Li = np.linalg.inv(Lc)
     return float(np.linalg.eigvalsh(Li @ A @ Li.T)[-1])
 
@@ -101,7 +151,7 @@ def least_stabilizing_gain(
         # C = Σ w_i Ω(r_i)ᵀΩ(r_i) = Σ w_i (|r_i|² I − r_i r_iᵀ)
         wr = w[:, None] * r
         C = np.eye(3) * float((wr * r).sum()) - r.T @ wr
-        return max(0.0, _gen_eig_max(-sym_k, C, "stiffness-centre")), rho_s
+        return max(0.0, _gen_eig_max3(-sym_k, C, "stiffness-centre")), rho_s
     # matrix weights: the 6×6 object stiffness diag(0, sym K) + k_p Σ G_iᵀ W_i G_i
     Gi = np.concatenate([np.broadcast_to(np.eye(3), (len(p), 3, 3)), -skew(p)], axis=2)
     C6 = np.einsum("iak,iab,ibl->kl", Gi, w, Gi)

@@ -308,3 +308,20 @@ def test_forces_out_of_equilibrium_are_reported_not_fatal():
     f[0] += 0.02 * np.cross(g.normals[0], [0.0, 0.0, 1.0])  # a tangential push: a net moment
     gb = gain_bounds(g, f)
     assert not gb.in_equilibrium and "not in moment equilibrium" in gb.message
+
+
+def test_fast_generalized_eigenvalue_matches_lapack():
+    from scipy.linalg import eigh
+
+    from handctrl.liapunov import _gen_eig_max3
+
+    rng = np.random.default_rng(17)
+    for _ in range(500):
+        X = rng.normal(size=(3, 3))
+        A = X + X.T
+        Y = rng.normal(size=(3, 3))
+        B = Y @ Y.T + rng.uniform(1e-3, 1.0) * np.eye(3)
+        want = eigh(A, B, eigvals_only=True)[-1]
+        assert _gen_eig_max3(A, B, "test") == pytest.approx(want, rel=1e-9, abs=1e-9)
+    with pytest.raises(hc.GraspError, match="collinear"):
+        _gen_eig_max3(np.eye(3), np.diag([1.0, 1.0, 0.0]), "test")
