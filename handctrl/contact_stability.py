@@ -48,7 +48,7 @@ from .geometry import _tangents_unchecked
 
 __all__ = ["concave_interval", "contact_limits", "max_disturbance", "translational_limits"]
 
-_ESTIMATE = 96  # φ samples of the fast estimate
+_ESTIMATE = 48  # φ samples of the fast estimate
 _ZOOMS = 1  # local re-gridding rounds of the estimate
 _ZOOM_POINTS = 17
 _LEVEL1 = 256  # cells of the certificate's first level
@@ -210,7 +210,7 @@ class _Contacts:
 
 
 Evaluator = Callable[[np.ndarray, FloatArray], FloatArray]
-_SPAN = 33  # log-spaced gains of the first grid of concave_interval
+_SPAN = 21  # log-spaced gains of the first grid of concave_interval
 _GRID = 16  # points of each refining grid
 _REFINE = 6  # refining grids per root (each shrinks the bracket ~17×)
 _STEPS = (1.0, 1 - 1e-4, 1 - 1e-3, 1 - 3e-3, 1 - 1e-2, 1 - 3e-2, 0.9, 0.7, 0.5, 0.25, 0.1, 0.0)
