@@ -145,6 +145,26 @@ def main(argv: list[str] | None = None) -> int:
         if name.startswith("plate"):
             ok &= t_daqp <= 80e-6 and t_ref / t_daqp >= 15.0
 
+    print("\ncut aim trade-off (plate, 4 contacts, warm re-plans; 'exact' = cut aim 1e-12)")
+    print(f"{'cut_aim':>8} {'QP solves':>10} {'time [µs]':>10} {'objective excess':>17}")
+    g = plate()
+    ws = wrenches(g, 200)
+    exact = hc.ForcePlanner(g, cut_aim=1e-12, max_cuts=500)
+    best = [float((exact.solve(wrench=w).forces ** 2).sum()) for w in ws]
+    for aim in (1e-7, 1e-5, 1e-3):
+        planner = hc.ForcePlanner(g, cut_aim=aim)
+        its, times, excess = [], [], []
+        for w, b in zip(ws, best, strict=True):
+            t0 = time.perf_counter()
+            p = planner.solve(wrench=w)
+            times.append(time.perf_counter() - t0)
+            its.append(p.iterations)
+            excess.append(float((p.forces**2).sum()) / b - 1.0)
+        print(
+            f"{aim:8.0e} {np.mean(its):10.2f} {np.median(times) * 1e6:10.1f} "
+            f"{np.median(excess):17.1e}"
+        )
+
     print("\nscaling (plate with n − 1 fingers on top, warm re-plans) [µs]")
     print(f"{'n':>4} {'fresh plan':>11} {'warm re-plan':>13} {'cuts (fresh)':>13}")
     for n in (3, 4, 6, 8, 12, 16):

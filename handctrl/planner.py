@@ -61,8 +61,8 @@ class ForcePlanner:
         Cuts aim at margin + cut_aim·σ (σ = Σ|ρ_i||f_i|), and at least 100× the solver's primal
         tolerance above it, so the certificate λ_min >= margin holds exactly. The price is a
         slightly conservative answer: on a plate pinch the objective exceeds the exact LMI
-        optimum by ~2e-5 (relative) at the default 1e-5, with one QP solve per warm re-plan;
-        1e-7 gives ~2e-7 but ~6 solves (benchmarks/bench_planner.py).
+        optimum by ~1.6e-5 (relative) at the default 1e-5, with ~1.4 QP solves per warm re-plan;
+        1e-7 gives ~1.5e-7 but ~5.7 solves (the table in benchmarks/bench_planner.py).
     tol
         Relative tolerance of the stability verdict (as in :func:`~handctrl.analyze_stability`).
     """
