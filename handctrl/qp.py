@@ -128,8 +128,41 @@ class DaqpBackend(QPBackend):
         return "failed", None
 
 
-class ProxqpBackend(QPBackend):
+class _StoredQP(QPBackend):
+    """A backend that keeps its own copy of the data (H, q, A, bounds, equality flags)."""
+
+    #: Bounds are clipped to ±this ("no bound" for the solver).
+    bound_limit = np.inf
+
+    def _store(
+        self,
+        *,
+        H: FloatArray | None = None,
+        q: FloatArray | None = None,
+        A: FloatArray | None = None,
+        lower: FloatArray | None = None,
+        upper: FloatArray | None = None,
+        eq: np.ndarray | None = None,
+    ) -> None:
+        lim = self.bound_limit
+        if H is not None:
+            self._H = np.array(H, dtype=np.float64)
+        if q is not None:
+            self._q = np.array(q, dtype=np.float64)
+        if A is not None:
+            self._A = np.array(A, dtype=np.float64)
+        if lower is not None:
+            self._lower = np.clip(np.asarray(lower, dtype=np.float64), -lim, lim)
+        if upper is not None:
+            self._upper = np.clip(np.asarray(upper, dtype=np.float64), -lim, lim)
+        if eq is not None:
+            self._eq = np.asarray(eq, dtype=bool)
+
+
+class ProxqpBackend(_StoredQP):
     """proxsuite's dense ProxQP with explicit warm starts (copied x, y, z)."""
+
+    bound_limit = _PROX_INF
 
     name = "proxqp"
     primal_tol = 1e-6  # measured accuracy of x at eps_abs = 1e-9 on this problem class
@@ -146,10 +179,7 @@ class ProxqpBackend(QPBackend):
         from proxsuite import proxqp
 
         self._proxqp = proxqp
-        self._eq = np.asarray(eq, dtype=bool)
-        self._A = np.array(A, dtype=np.float64)
-        self._lower = np.clip(lower, -_PROX_INF, _PROX_INF)
-        self._upper = np.clip(upper, -_PROX_INF, _PROX_INF)
+        self._store(H=H, q=q, A=A, lower=lower, upper=upper, eq=eq)
         n = H.shape[0]
         n_eq = int(self._eq.sum())
         n_in = int((~self._eq).sum())
@@ -160,8 +190,6 @@ class ProxqpBackend(QPBackend):
         s.eps_primal_inf = 1e-8
         s.max_iter = 10_000
         s.initial_guess = proxqp.InitialGuess.WARM_START
-        self._H = np.array(H, dtype=np.float64)
-        self._q = np.array(q, dtype=np.float64)
         self._qp.init(self._H, self._q, *self._split())
         self._x = np.zeros(n)
         self._y = np.zeros(n_eq)
@@ -179,14 +207,7 @@ class ProxqpBackend(QPBackend):
         lower: FloatArray | None = None,
         upper: FloatArray | None = None,
     ) -> None:
-        if q is not None:
-            self._q = np.array(q, dtype=np.float64)
-        if A is not None:
-            self._A = np.array(A, dtype=np.float64)
-        if lower is not None:
-            self._lower = np.clip(lower, -_PROX_INF, _PROX_INF)
-        if upper is not None:
-            self._upper = np.clip(upper, -_PROX_INF, _PROX_INF)
+        self._store(q=q, A=A, lower=lower, upper=upper)
         self._qp.update(self._H, self._q, *self._split(), update_preconditioner=True)
 
     def solve(self) -> tuple[Status, FloatArray | None]:
@@ -211,7 +232,7 @@ class ProxqpBackend(QPBackend):
         return "failed", None
 
 
-class QpsolversBackend(QPBackend):
+class QpsolversBackend(_StoredQP):
     """Any solver known to :mod:`qpsolvers`, rebuilt per solve (no warm start)."""
 
     def __init__(self, name: str) -> None:
@@ -226,12 +247,7 @@ class QpsolversBackend(QPBackend):
         upper: FloatArray,
         eq: np.ndarray,
     ) -> None:
-        self._H = np.array(H, dtype=np.float64)
-        self._q = np.array(q, dtype=np.float64)
-        self._A = np.array(A, dtype=np.float64)
-        self._lower = np.array(lower, dtype=np.float64)
-        self._upper = np.array(upper, dtype=np.float64)
-        self._eq = np.asarray(eq, dtype=bool)
+        self._store(H=H, q=q, A=A, lower=lower, upper=upper, eq=eq)
 
     def update(
         self,
@@ -241,14 +257,7 @@ class QpsolversBackend(QPBackend):
         lower: FloatArray | None = None,
         upper: FloatArray | None = None,
     ) -> None:
-        if q is not None:
-            self._q = np.array(q, dtype=np.float64)
-        if A is not None:
-            self._A = np.array(A, dtype=np.float64)
-        if lower is not None:
-            self._lower = np.array(lower, dtype=np.float64)
-        if upper is not None:
-            self._upper = np.array(upper, dtype=np.float64)
+        self._store(q=q, A=A, lower=lower, upper=upper)
 
     def solve(self) -> tuple[Status, FloatArray | None]:
         import qpsolvers
