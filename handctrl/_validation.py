@@ -55,9 +55,25 @@ def as_float_array(name: str, value: Any, *, ndim: int | None = None) -> FloatAr
     return arr
 
 
-def as_vectors(name: str, value: Any, *, batch: bool = False, min_rows: int = 1) -> FloatArray:
-    """An ``(n, 3)`` array (or ``(B, n, 3)`` when ``batch``) of finite 3-vectors."""
+def as_vectors(
+    name: str,
+    value: Any,
+    *,
+    batch: bool = False,
+    min_rows: int = 1,
+    rows: int | None = None,
+    per: str = "row",
+) -> FloatArray:
+    """An ``(n, 3)`` array (or ``(B, n, 3)`` when ``batch``) of finite 3-vectors; with ``rows``
+    exactly that many (the message says "one ``per`` ...", e.g. per="contact per finger")."""
     arr = as_float_array(name, value)
+    if rows is not None and not batch and arr.shape != (rows, 3):
+        raise GraspError(
+            f"{name}: expected shape ({rows}, 3), one {per}, got {arr.shape}",
+            argument=name,
+            expected=f"({rows}, 3)",
+            received=f"shape {arr.shape}",
+        )
     want = 3 if batch else 2
     if arr.ndim != want or arr.shape[-1] != 3 or arr.shape[-2] < min_rows:
         expected = "(B, n, 3)" if batch else "(n, 3)"

@@ -43,7 +43,6 @@ cross-checks the files, and every model is importable from here.
 from __future__ import annotations
 
 import functools
-import importlib.util
 import os
 from collections.abc import Mapping
 from pathlib import Path
@@ -53,6 +52,7 @@ import yaml
 from pydantic import ValidationError
 
 from ._config_errors import _config_error, _lines, _Loader
+from ._resources import package_data_dir
 from .config_object import (
     BoxObject,
     CylinderObject,
@@ -98,17 +98,9 @@ __all__ = [
 def configs_dir() -> Path:
     """The folder of the shipped scenarios: the package data ``handctrl.configs`` (a wheel
     install), else ``configs/`` next to the package (a source checkout or an editable install)."""
-    candidates = []
-    try:
-        spec = importlib.util.find_spec("handctrl.configs")
-    except (ImportError, ValueError):
-        spec = None
-    if spec is not None and spec.submodule_search_locations:
-        candidates += [Path(p) for p in spec.submodule_search_locations]
-    candidates.append(Path(__file__).resolve().parent.parent / "configs")
-    for path in candidates:
-        if any(path.glob("*.yaml")):
-            return path
+    path, candidates = package_data_dir("handctrl.configs", "configs")
+    if path is not None:
+        return path
     raise ConfigError(
         f"the shipped scenarios (configs/*.yaml) were not found; looked in "
         f"{[str(c) for c in candidates]}",

@@ -209,16 +209,8 @@ class HandController:
         self._tau_work, self._tau_safe = np.zeros(nv), np.zeros(nv)
         self._bind_tips()
         # -- gains and plan ---------------------------------------------------------------
-        self._targets = as_vectors("targets", targets)
-        self._forces = as_vectors("forces", forces)
-        for name, arr in (("targets", self._targets), ("forces", self._forces)):
-            if arr.shape != (n, 3):
-                raise GraspError(
-                    f"{name}: expected shape ({n}, 3), one row per finger, got {arr.shape}",
-                    argument=name,
-                    expected=f"({n}, 3)",
-                    received=f"shape {arr.shape}",
-                )
+        self._targets = as_vectors("targets", targets, rows=n, per="row per finger")
+        self._forces = as_vectors("forces", forces, rows=n, per="row per finger")
         self._Kp = as_finger_stiffness("kp", kp, n)
         self._Kv = as_finger_stiffness("kv", kv, n)
         self._null_kp = as_per_contact("null_kp", null_kp, n, minimum=0.0)
@@ -328,24 +320,10 @@ class HandController:
         if gains is not None:
             kp, kv = gains
         if forces is not None:
-            f = as_vectors("forces", forces)
-            if f.shape != (n, 3):
-                raise GraspError(
-                    f"forces: expected shape ({n}, 3), got {f.shape}",
-                    argument="forces",
-                    expected=f"({n}, 3)",
-                    received=f"shape {f.shape}",
-                )
+            f = as_vectors("forces", forces, rows=n, per="row per finger")
             self._forces = f
         if targets is not None:
-            x = as_vectors("targets", targets)
-            if x.shape != (n, 3):
-                raise GraspError(
-                    f"targets: expected shape ({n}, 3), got {x.shape}",
-                    argument="targets",
-                    expected=f"({n}, 3)",
-                    received=f"shape {x.shape}",
-                )
+            x = as_vectors("targets", targets, rows=n, per="row per finger")
             self._targets = x
         if kp is not None:
             self._Kp = as_finger_stiffness("kp", kp, n)

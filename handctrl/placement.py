@@ -186,24 +186,10 @@ def _contacts(shape: Shape, directions: Any, points: Any, n: int) -> tuple[Float
             received="both" if directions is not None else "neither",
         )
     if directions is not None:
-        d = as_vectors("directions", directions)
-        if d.shape != (n, 3):
-            raise GraspError(
-                f"directions: expected shape ({n}, 3), one ray per finger, got {d.shape}",
-                argument="directions",
-                expected=f"({n}, 3)",
-                received=f"shape {d.shape}",
-            )
+        d = as_vectors("directions", directions, rows=n, per="ray per finger")
         pairs = [shape.surface_point(di) for di in d]
         return np.array([p for p, _ in pairs]), np.array([m for _, m in pairs])
-    p = as_vectors("points", points)
-    if p.shape != (n, 3):
-        raise GraspError(
-            f"points: expected shape ({n}, 3), one contact per finger, got {p.shape}",
-            argument="points",
-            expected=f"({n}, 3)",
-            received=f"shape {p.shape}",
-        )
+    p = as_vectors("points", points, rows=n, per="contact per finger")
     off = np.abs(shape.signed_distance(p))
     if np.any(off > 1e-6):
         k = int(np.argmax(off))

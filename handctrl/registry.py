@@ -22,6 +22,7 @@ import numpy as np
 import pinocchio as pin
 import yaml
 
+from ._resources import package_data_dir
 from ._validation import FloatArray, as_vector3, as_vectors
 from .errors import ConfigError, GraspError
 
@@ -84,17 +85,9 @@ def example_robot_data_share() -> Path:
 def robots_dir() -> Path:
     """The folder of the hand registry: the installed package data ``handctrl.robots`` (a wheel
     install), else ``robots/`` next to the package (a source checkout or an editable install)."""
-    candidates = []
-    try:
-        spec = importlib.util.find_spec("handctrl.robots")
-    except (ImportError, ValueError):
-        spec = None
-    if spec is not None and spec.submodule_search_locations:
-        candidates += [Path(p) for p in spec.submodule_search_locations]
-    candidates.append(Path(__file__).resolve().parent.parent / "robots")
-    for path in candidates:
-        if any(path.glob("*.yaml")):
-            return path
+    path, candidates = package_data_dir("handctrl.robots", "robots")
+    if path is not None:
+        return path
     raise GraspError(
         "the hand registry (robots/*.yaml) was not found next to handctrl nor as "
         "package data 'handctrl.robots'",
