@@ -40,13 +40,6 @@ def central_difference(fun: Callable[[np.ndarray], Any], x: np.ndarray, eps: flo
     return np.stack(cols, axis=-1)
 
 
-def pytest_configure(config: pytest.Config) -> None:
-    """``pytest -m fuzz``: the contract tests run long, with random seeds (HANDCTRL_FUZZ=1,
-    read by tests/test_contract.py)."""
-    if "fuzz" in (config.getoption("markexpr", "") or "").split():
-        os.environ["HANDCTRL_FUZZ"] = "1"
-
-
 @pytest.fixture
 def rng() -> np.random.Generator:
     """A seeded generator (each test gets the same stream)."""

@@ -7,8 +7,9 @@ Inputs: shapes right and wrong, NaN/inf, huge (1e200) and tiny (1e-300) magnitud
 numbers, strings and numeric strings, ragged lists, booleans, zero/one/fifty contacts, non-unit
 normals, and scenario files mutated line by line and byte by byte.
 
-In CI the examples are bounded and seeded (hypothesis ``derandomize``); ``pytest -m fuzz`` runs
-the same properties with thousands of random examples (tests/conftest.py sets HANDCTRL_FUZZ).
+Each property runs twice: ``test_<name>`` in CI, bounded and seeded (hypothesis
+``derandomize``), and ``test_<name>_fuzz`` (marker ``fuzz``: skipped unless ``pytest -m fuzz``)
+with thousands of random examples.
 """
 
 from __future__ import annotations
@@ -17,7 +18,6 @@ import contextlib
 import inspect
 import io
 import math
-import os
 import re
 import warnings
 from collections.abc import Callable
@@ -50,23 +50,22 @@ from handctrl.theory import (
 )
 from handctrl.theory.stability import TINY_SCALE
 
-FUZZ = os.environ.get("HANDCTRL_FUZZ") == "1"
-pytestmark = pytest.mark.fuzz
+HEALTH = [
+    HealthCheck.too_slow,
+    HealthCheck.filter_too_much,
+    HealthCheck.data_too_large,
+    HealthCheck.function_scoped_fixture,
+]
 
 
-def contract(ci: int, fuzz: int = 3000) -> Any:
-    """Hypothesis settings: ``ci`` seeded examples, or ``fuzz`` random ones under -m fuzz."""
-    return settings(
-        max_examples=fuzz if FUZZ else ci,
-        derandomize=not FUZZ,
-        deadline=None,
-        suppress_health_check=[
-            HealthCheck.too_slow,
-            HealthCheck.filter_too_much,
-            HealthCheck.data_too_large,
-            HealthCheck.function_scoped_fixture,
-        ],
-    )
+def contract(ci: int) -> Any:
+    """The CI run of a property: ``ci`` examples, seeded (hypothesis ``derandomize``)."""
+    return settings(max_examples=ci, derandomize=True, deadline=None, suppress_health_check=HEALTH)
+
+
+def fuzzing(examples: int) -> Any:
+    """The long run of a property (``pytest -m fuzz``): ``examples`` random ones."""
+    return settings(max_examples=examples, deadline=None, suppress_health_check=HEALTH)
 
 
 # -- inputs ------------------------------------------------------------------------------------
@@ -250,10 +249,7 @@ def check_report(p: np.ndarray, f: np.ndarray, rep: Any, planar: bool, tol: floa
         assert not rep.moment_balanced and not rep.in_equilibrium
 
 
-@pytest.mark.slow
-@contract(ci=300)
-@given(data=pair(planar=True), planar=FLAGS, tol=TOLS)
-def test_analyze_stability(data, planar, tol):
+def check_analyze_stability(data, planar, tol):
     p, f = data
     rep = outcome(analyze_stability, p, f, planar=planar, tol=tol)
     if rep is not None:
@@ -261,9 +257,20 @@ def test_analyze_stability(data, planar, tol):
 
 
 @pytest.mark.slow
-@contract(ci=200)
-@given(data=pair())
-def test_lsv_and_stiffness_tensor(data):
+@contract(ci=300)
+@given(data=pair(planar=True), planar=FLAGS, tol=TOLS)
+def test_analyze_stability(data, planar, tol):
+    check_analyze_stability(data, planar, tol)
+
+
+@pytest.mark.fuzz
+@fuzzing(3000)
+@given(data=pair(planar=True), planar=FLAGS, tol=TOLS)
+def test_analyze_stability_fuzz(data, planar, tol):
+    check_analyze_stability(data, planar, tol)
+
+
+def check_lsv_and_stiffness_tensor(data):
     p, f = data
     out = outcome(lsv, p, f)
     K = outcome(stiffness_tensor, p, f)
@@ -276,6 +283,20 @@ def test_lsv_and_stiffness_tensor(data):
         np.testing.assert_allclose(K, reference_K(p, f), rtol=0, atol=1e-12 * sigma + 1e-300)
 
 
+@pytest.mark.slow
+@contract(ci=200)
+@given(data=pair())
+def test_lsv_and_stiffness_tensor(data):
+    check_lsv_and_stiffness_tensor(data)
+
+
+@pytest.mark.fuzz
+@fuzzing(3000)
+@given(data=pair())
+def test_lsv_and_stiffness_tensor_fuzz(data):
+    check_lsv_and_stiffness_tensor(data)
+
+
 @st.composite
 def batch(draw: Any) -> tuple[Any, Any]:
     B, n = draw(st.integers(0, 6)), draw(st.sampled_from([1, 2, 3, 4, 50]))
@@ -286,10 +307,7 @@ def batch(draw: Any) -> tuple[Any, Any]:
     return p, f
 
 
-@pytest.mark.slow
-@contract(ci=150)
-@given(data=batch(), planar=FLAGS, tol=TOLS, eig=FLAGS)
-def test_analyze_batch(data, planar, tol, eig):
+def check_analyze_batch(data, planar, tol, eig):
     p, f = data
     rep = outcome(analyze_batch, p, f, planar=planar, tol=tol, eigenvalues=eig)
     if rep is None:
@@ -314,9 +332,20 @@ def test_analyze_batch(data, planar, tol, eig):
 
 
 @pytest.mark.slow
-@contract(ci=200)
-@given(data=pair())
-def test_decompose_forces(data):
+@contract(ci=150)
+@given(data=batch(), planar=FLAGS, tol=TOLS, eig=FLAGS)
+def test_analyze_batch(data, planar, tol, eig):
+    check_analyze_batch(data, planar, tol, eig)
+
+
+@pytest.mark.fuzz
+@fuzzing(3000)
+@given(data=batch(), planar=FLAGS, tol=TOLS, eig=FLAGS)
+def test_analyze_batch_fuzz(data, planar, tol, eig):
+    check_analyze_batch(data, planar, tol, eig)
+
+
+def check_decompose_forces(data):
     p, f = data
     dec = outcome(decompose_forces, p, f)
     if dec is None:
@@ -333,13 +362,20 @@ def test_decompose_forces(data):
 
 
 @pytest.mark.slow
-@contract(ci=150)
-@given(
-    p=st.one_of(good_rows(3), good_rows(4), good_rows(7), rows(2)),
-    force=st.one_of(good_rows(1), bad_rows(1)),
-    moment=st.one_of(st.none(), good_rows(1), bad_rows(1)),
-)
-def test_external_forces_and_gravity_lsv(p, force, moment):
+@contract(ci=200)
+@given(data=pair())
+def test_decompose_forces(data):
+    check_decompose_forces(data)
+
+
+@pytest.mark.fuzz
+@fuzzing(3000)
+@given(data=pair())
+def test_decompose_forces_fuzz(data):
+    check_decompose_forces(data)
+
+
+def check_external_forces_and_gravity_lsv(p, force, moment):
     fc = force[0] if isinstance(force, np.ndarray) and force.shape == (1, 3) else force
     mo = moment[0] if isinstance(moment, np.ndarray) and moment.shape == (1, 3) else moment
     f = outcome(external_forces, p, fc, mo)
@@ -364,6 +400,28 @@ def test_external_forces_and_gravity_lsv(p, force, moment):
             assert close(g.V, V, s, 3, rtol=rtol), (g, V)
 
 
+@pytest.mark.slow
+@contract(ci=150)
+@given(
+    p=st.one_of(good_rows(3), good_rows(4), good_rows(7), rows(2)),
+    force=st.one_of(good_rows(1), bad_rows(1)),
+    moment=st.one_of(st.none(), good_rows(1), bad_rows(1)),
+)
+def test_external_forces_and_gravity_lsv(p, force, moment):
+    check_external_forces_and_gravity_lsv(p, force, moment)
+
+
+@pytest.mark.fuzz
+@fuzzing(3000)
+@given(
+    p=st.one_of(good_rows(3), good_rows(4), good_rows(7), rows(2)),
+    force=st.one_of(good_rows(1), bad_rows(1)),
+    moment=st.one_of(st.none(), good_rows(1), bad_rows(1)),
+)
+def test_external_forces_and_gravity_lsv_fuzz(p, force, moment):
+    check_external_forces_and_gravity_lsv(p, force, moment)
+
+
 def check_min_norm(G: np.ndarray, x: np.ndarray, w: np.ndarray) -> None:
     """x solves G x = w with the least norm: the wrench is met, and where G is well
     conditioned x is pinv(G) w (numpy's SVD)."""
@@ -377,10 +435,7 @@ def check_min_norm(G: np.ndarray, x: np.ndarray, w: np.ndarray) -> None:
         np.testing.assert_allclose(x, np.linalg.pinv(G) @ w, atol=1e-7 * (np.abs(x).max() + 1e-300))
 
 
-@pytest.mark.slow
-@contract(ci=80)
-@given(data=pair())
-def test_virtual_springs_and_internal_lsv(data):
+def check_virtual_springs_and_internal_lsv(data):
     p, f = data
     vs = outcome(virtual_springs, p, f)
     if vs is None:
@@ -413,6 +468,20 @@ def test_virtual_springs_and_internal_lsv(data):
     assert close(out.V, V, sigma, 3, rtol=1e-7), (got, (L, S, V), sigma)
 
 
+@pytest.mark.slow
+@contract(ci=80)
+@given(data=pair())
+def test_virtual_springs_and_internal_lsv(data):
+    check_virtual_springs_and_internal_lsv(data)
+
+
+@pytest.mark.fuzz
+@fuzzing(3000)
+@given(data=pair())
+def test_virtual_springs_and_internal_lsv_fuzz(data):
+    check_virtual_springs_and_internal_lsv(data)
+
+
 @st.composite
 def cone_inputs(draw: Any) -> tuple[Any, Any, Any]:
     n = draw(COUNTS)
@@ -439,10 +508,7 @@ def cone_inputs(draw: Any) -> tuple[Any, Any, Any]:
     return f, nrm, mu
 
 
-@pytest.mark.slow
-@contract(ci=200)
-@given(data=cone_inputs(), tol=TOLS)
-def test_cone_margin_and_in_cone(data, tol):
+def check_cone_margin_and_in_cone(data, tol):
     f, nrm, mu = data
     m = outcome(cone_margin, f, nrm, mu)
     inside = outcome(in_cone, f, nrm, mu, tol=tol)
@@ -466,16 +532,20 @@ def test_cone_margin_and_in_cone(data, tol):
 
 
 @pytest.mark.slow
-@contract(ci=150)
-@given(
-    a=st.one_of(good_rows(1), good_rows(4), bad_rows(1), st.sampled_from([math.nan, 1.0, "x"])),
-    p=rows(3),
-    w=st.one_of(st.none(), st.floats(-1, 2), st.lists(st.floats(-1, 2), min_size=3, max_size=3)),
-    kp=st.one_of(
-        st.floats(-1, 100), st.just(math.nan), st.lists(st.floats(0, 100), min_size=3, max_size=3)
-    ),
-)
-def test_skew_stiffness_center_and_modified_forces(a, p, w, kp):
+@contract(ci=200)
+@given(data=cone_inputs(), tol=TOLS)
+def test_cone_margin_and_in_cone(data, tol):
+    check_cone_margin_and_in_cone(data, tol)
+
+
+@pytest.mark.fuzz
+@fuzzing(3000)
+@given(data=cone_inputs(), tol=TOLS)
+def test_cone_margin_and_in_cone_fuzz(data, tol):
+    check_cone_margin_and_in_cone(data, tol)
+
+
+def check_skew_stiffness_center_and_modified_forces(a, p, w, kp):
     out = outcome(skew, a)
     if out is not None:
         v = np.asarray(a, dtype=float)
@@ -503,6 +573,34 @@ def test_skew_stiffness_center_and_modified_forces(a, p, w, kp):
             f + k[:, None] * (pts - center),
             atol=1e-9 * (1 + np.abs(pts).max() * np.abs(k).max()),
         )
+
+
+@pytest.mark.slow
+@contract(ci=150)
+@given(
+    a=st.one_of(good_rows(1), good_rows(4), bad_rows(1), st.sampled_from([math.nan, 1.0, "x"])),
+    p=rows(3),
+    w=st.one_of(st.none(), st.floats(-1, 2), st.lists(st.floats(-1, 2), min_size=3, max_size=3)),
+    kp=st.one_of(
+        st.floats(-1, 100), st.just(math.nan), st.lists(st.floats(0, 100), min_size=3, max_size=3)
+    ),
+)
+def test_skew_stiffness_center_and_modified_forces(a, p, w, kp):
+    check_skew_stiffness_center_and_modified_forces(a, p, w, kp)
+
+
+@pytest.mark.fuzz
+@fuzzing(3000)
+@given(
+    a=st.one_of(good_rows(1), good_rows(4), bad_rows(1), st.sampled_from([math.nan, 1.0, "x"])),
+    p=rows(3),
+    w=st.one_of(st.none(), st.floats(-1, 2), st.lists(st.floats(-1, 2), min_size=3, max_size=3)),
+    kp=st.one_of(
+        st.floats(-1, 100), st.just(math.nan), st.lists(st.floats(0, 100), min_size=3, max_size=3)
+    ),
+)
+def test_skew_stiffness_center_and_modified_forces_fuzz(a, p, w, kp):
+    check_skew_stiffness_center_and_modified_forces(a, p, w, kp)
 
 
 # -- regressions the contract found ------------------------------------------------------------
@@ -656,10 +754,7 @@ def _hand(name: str | None) -> Any:
     return _HANDS[name]
 
 
-@pytest.mark.slow
-@contract(ci=200, fuzz=4000)
-@given(case=mutated())
-def test_mutated_scenario_files(case, tmp_path_factory):
+def check_mutated_scenario_files(case, tmp_path_factory):
     from handctrl.scenario import build_scenario, load_config
 
     source, data = case
@@ -679,6 +774,20 @@ def test_mutated_scenario_files(case, tmp_path_factory):
     if plan.gains is not None and plan.gains.feasible:
         lo, hi = plan.gains.window
         assert lo <= plan.kp < hi
+
+
+@pytest.mark.slow
+@contract(ci=200)
+@given(case=mutated())
+def test_mutated_scenario_files(case, tmp_path_factory):
+    check_mutated_scenario_files(case, tmp_path_factory)
+
+
+@pytest.mark.fuzz
+@fuzzing(4000)
+@given(case=mutated())
+def test_mutated_scenario_files_fuzz(case, tmp_path_factory):
+    check_mutated_scenario_files(case, tmp_path_factory)
 
 
 # -- the command line --------------------------------------------------------------------------
@@ -826,10 +935,7 @@ def run_cli(argv: list[str]) -> tuple[int, str, str]:
     return code, out.getvalue(), err.getvalue()
 
 
-@pytest.mark.slow
-@contract(ci=120, fuzz=3000)
-@given(data=st.data())
-def test_every_command(data, tmp_path_factory, monkeypatch):
+def check_every_command(data, tmp_path_factory, monkeypatch):
     import json
 
     folder = tmp_path_factory.mktemp("cli")
@@ -849,6 +955,20 @@ def test_every_command(data, tmp_path_factory, monkeypatch):
             assert int(found.group(1)) <= Path(argv[1]).read_bytes().count(b"\n") + 1
     elif "--json" in argv and out.strip():
         json.loads(out, parse_constant=lambda c: pytest.fail(f"{argv}: {c} in the JSON output"))
+
+
+@pytest.mark.slow
+@contract(ci=120)
+@given(data=st.data())
+def test_every_command(data, tmp_path_factory, monkeypatch):
+    check_every_command(data, tmp_path_factory, monkeypatch)
+
+
+@pytest.mark.fuzz
+@fuzzing(3000)
+@given(data=st.data())
+def test_every_command_fuzz(data, tmp_path_factory, monkeypatch):
+    check_every_command(data, tmp_path_factory, monkeypatch)
 
 
 def test_tiny_forces_outside_the_cone_have_a_negative_margin():
