@@ -24,7 +24,7 @@ from __future__ import annotations
 
 from typing import Any
 
-from handctrl._validation import FloatArray, as_choice, as_per_contact, as_scalar
+from handctrl._validation import FloatArray, as_choice, as_per_contact, as_scalar, describe
 from handctrl.control.cartesian import CartesianLaw
 from handctrl.control.guard import SampleGuard, StepInfo
 from handctrl.control.joint import JointLaw
@@ -103,6 +103,8 @@ class HandController:
         dq_max: Any = None,
         null_damping: float = 1e-3,
     ) -> None:
+        if not isinstance(hand, Hand):
+            raise GraspError("hand", "a handctrl Hand", describe(hand))
         self._mode = as_choice("mode", mode, ("cartesian", "joint"))
         self._hand = hand
         if q_target is None and mode == "joint":
@@ -144,6 +146,8 @@ class HandController:
         shorthand. Validated like the constructor; nothing is rebuilt that did not change.
         """
         if gains is not None:
+            if not isinstance(gains, (tuple, list)) or len(gains) != 2:
+                raise GraspError("gains", "a pair (kp, kv)", describe(gains))
             kp, kv = gains
         self._plan = self._plan.replace(
             self._hand,

@@ -12,6 +12,18 @@ limits (± ``q_margin``) and |dq| within ``dq_max``,
 non-finite torque, **rejects** the tick (the last safe command is returned and the reason kept);
 a torque beyond the limits is **saturated** (counted) and accepted. Nothing here raises on a
 sample, nothing logs, and a tick allocates only the command it returns.
+
+What a sample may be: q and dq are arrays (or array-likes) of **real** numbers of shape (nv,):
+float64 arrays take the fast path; other integer or floating dtypes and lists are converted. A
+complex sample (even with zero imaginary parts), booleans, strings, bytes, objects, a ragged list
+or anything whose conversion raises rejects the tick, naming ``q`` or ``dq`` — never a
+``ComplexWarning``, never a silent conversion.
+
+What ``out`` may be: None (a new array is returned) or a writeable float64 ndarray of shape
+(nv,). It is validated once when a new array is bound (the guard remembers the last valid one, so
+a loop that reuses its buffer pays one identity test per tick); anything else — a wrong shape, a
+read-only, integer, float32 or complex array, a list — rejects the tick (reason ``out: …``), is
+never written, and the last safe command comes back as a new array. ``out`` is never truncated.
 """
 
 from __future__ import annotations
@@ -29,6 +41,16 @@ __all__ = ["SampleGuard", "StepInfo"]
 #: Samples are clamped to ±_HUGE on the way in (then rejected by the range check).
 _HUGE = 1e10
 _max = np.maximum.reduce
+_F8 = np.dtype(np.float64)
+#: dtype kinds a sample may have (signed, unsigned integers and floating point).
+_REAL_KINDS = "iuf"
+_KIND_NAMES = {
+    "b": "booleans",
+    "c": "complex numbers",
+    "U": "strings",
+    "S": "bytes",
+    "O": "objects (or a ragged list)",
+}
 
 
 @dataclass(frozen=True)
@@ -72,6 +94,7 @@ class SampleGuard:
         "_check",
         "_dq",
         "_minus_huge",
+        "_out",
         "_plus_huge",
         "_q",
         "_range_rows",
@@ -122,6 +145,7 @@ class SampleGuard:
         self.ticks = self.fault_count = self.saturated = self.saturation_count = 0
         self.fault = False
         self.fault_reason: str | None = None
+        self._out: FloatArray | None = None  # the last ``out`` found valid
 
     @staticmethod
     def _check_rows(
@@ -149,18 +173,28 @@ class SampleGuard:
         """One guarded tick: copy the sample into :attr:`sample` (clamped), let ``law(tau)``
         write the torque into :attr:`tau`, check both at once (module docstring) and return the
         command, saturated if need be, or the last safe one; written to ``out`` when given.
-        Never raises on a bad sample.
+        Never raises on a bad sample or a bad ``out`` (module docstring).
         """
         self.ticks += 1
+        if out is not None and (out is not self._out or out.dtype is not _F8):
+            reason = self._bind_out(out)
+            if reason is not None:
+                return self.reject(reason, None)
         try:
-            if q.shape != self._shape or dq.shape != self._shape:
+            if (
+                q.dtype is not _F8
+                or dq.dtype is not _F8
+                or q.shape != self._shape
+                or dq.shape != self._shape
+            ):
                 raise ValueError
             np.minimum(q, self._plus_huge, out=self._q)
             np.minimum(dq, self._plus_huge, out=self._dq)
         except (AttributeError, ValueError, TypeError):
-            reason = self._load_slow(q, dq)
-            if reason is not None:
-                return self.reject(reason, out)
+            loaded = self._load_slow(q, dq)
+            if isinstance(loaded, str):
+                return self.reject(loaded, out)
+            q, dq = loaded
         np.maximum(self.sample, self._minus_huge, out=self.sample)  # NaN passes, caught below
         tau = self.tau
         law(tau)
@@ -180,7 +214,11 @@ class SampleGuard:
         self._rows, self._safe_rows = self._safe_rows, self._rows
         if out is None:
             return tau.copy()
-        out[...] = tau
+        try:
+            out[...] = tau
+        except (ValueError, TypeError):  # made read-only or reshaped since it was bound
+            self._out = None
+            return self.reject(f"out: {self._out_problem(out)}", None)
         return out
 
     def reject(self, reason: str, out: FloatArray | None) -> FloatArray:
@@ -189,29 +227,62 @@ class SampleGuard:
         self.fault = True
         self.fault_count += 1
         self.saturated = 0
-        if out is None:
-            return self._safe.copy()
-        out[...] = self._safe
-        return out
+        if out is not None:
+            try:
+                out[...] = self._safe
+                return out
+            except (ValueError, TypeError):  # made read-only or reshaped since it was bound
+                self._out = None
+        return self._safe.copy()
 
-    def _load_slow(self, q: Any, dq: Any) -> str | None:
-        """Accept array-likes of the right shape; otherwise the reason to reject the sample."""
+    def _out_problem(self, out: Any) -> str | None:
+        """Why ``out`` cannot receive the command, or None."""
+        expected = f"expected a writeable float64 array of shape {self._shape}"
+        if not isinstance(out, np.ndarray):
+            return f"{expected}, got {type(out).__name__}"
+        if out.dtype != _F8 or out.shape != self._shape:
+            return f"{expected}, got {out.dtype} of shape {out.shape}"
+        if not out.flags.writeable:
+            return f"{expected}, got a read-only array"
+        return None
+
+    def _bind_out(self, out: Any) -> str | None:
+        """Validate a new ``out`` (remembered when valid); the rejection reason, or None."""
+        problem = self._out_problem(out)
+        if problem is not None:
+            self._out = None
+            return f"out: {problem}"
+        self._out = out
+        return None
+
+    def _load_slow(self, q: Any, dq: Any) -> tuple[FloatArray, FloatArray] | str:
+        """Accept arrays of real numbers of the right shape (converted to float64, returned);
+        otherwise the reason to reject the sample. Never raises, whatever the sample is.
+        """
+        arrays = []
         for name, value, buf in (("q", q, self._q), ("dq", dq, self._dq)):
             try:
-                arr = np.asarray(value, dtype=np.float64)
-            except (TypeError, ValueError):
-                return f"{name}: not an array of numbers"
+                raw = np.asarray(value)
+                kind = raw.dtype.kind
+                arr = np.asarray(raw, dtype=np.float64) if kind in _REAL_KINDS else None
+            except Exception:  # a sample from a driver: any failure is a fault, not a crash
+                return f"{name}: not an array of real numbers"
+            if arr is None:
+                what = _KIND_NAMES.get(kind, f"dtype {raw.dtype}")
+                return f"{name}: expected real numbers, got {what}"
             if arr.shape != self._shape:
                 return f"{name}: expected shape {self._shape}, got {arr.shape}"
             np.minimum(arr, self._plus_huge, out=buf)
-        return None
+            arrays.append(arr)
+        return arrays[0], arrays[1]
 
-    def _diagnose(self, q: Any, dq: Any) -> str | None:
-        """After a check failure: the rejection reason, or None after saturating τ in place."""
+    def _diagnose(self, q: FloatArray, dq: FloatArray) -> str | None:
+        """After a check failure: the rejection reason, or None after saturating τ in place
+        (``q``, ``dq``: the sample as float64 arrays, before clamping).
+        """
         nv = self._shape[0]
         s = np.abs(self._range_rows @ self.sample)  # |s|, apart from τ
-        for name, value in (("q", q), ("dq", dq)):
-            raw = np.asarray(value, dtype=np.float64)
+        for name, raw in (("q", q), ("dq", dq)):
             if not np.all(np.isfinite(raw)):
                 return f"{name}[{int(np.flatnonzero(~np.isfinite(raw))[0])}] is not finite"
         if not np.all(s <= 1.0):

@@ -24,6 +24,7 @@ own ``Data``).
 
 from __future__ import annotations
 
+import os
 from typing import Any
 
 import numpy as np
@@ -37,6 +38,7 @@ from handctrl._validation import (
     as_per_contact,
     as_unit_vectors,
     as_vector3,
+    describe,
     read_only,
 )
 from handctrl.errors import ConfigError, GraspError
@@ -53,6 +55,12 @@ def _load_urdf(path: Any, package_dirs: Any) -> tuple[pin.Model, pin.GeometryMod
     """Pinocchio's (model, collision, visual) of a URDF; meshes resolve through ``package_dirs``
     (default: example-robot-data's ``share`` folder).
     """
+    if not isinstance(path, (str, os.PathLike)):
+        raise GraspError("path", "a URDF file path (str or os.PathLike)", describe(path))
+    if not os.path.isfile(path):
+        raise GraspError(
+            "path", "an existing URDF file", str(path), detail=f"no such file {str(path)!r}"
+        )
     if package_dirs is None:
         dirs = [str(example_robot_data_share())]
     else:
@@ -66,6 +74,18 @@ def _load_urdf(path: Any, package_dirs: Any) -> tuple[pin.Model, pin.GeometryMod
             str(path),
             detail=f"cannot load the URDF {str(path)!r}: {exc}",
         ) from None
+
+
+def _names(fingers: Any, n: int) -> tuple[str, ...]:
+    """``fingers`` as n distinct finger names, or a GraspError naming ``fingers``."""
+    if not isinstance(fingers, (list, tuple)) or not all(isinstance(f, str) for f in fingers):
+        raise GraspError("fingers", f"a list of {n} names (strings)", describe(fingers))
+    if len(fingers) != n:
+        raise GraspError("fingers", f"{n} names (one per fingertip)", str(len(fingers)))
+    if len(set(fingers)) != n:
+        repeated = sorted({f for f in fingers if fingers.count(f) > 1})
+        raise GraspError("fingers", "distinct names", f"{repeated} repeated")
+    return tuple(fingers)
 
 
 class Hand:
@@ -115,11 +135,13 @@ class Hand:
                 "only 1-DoF joints (nq == nv)",
                 f"nq = {model.nq}, nv = {model.nv}",
             )
+        if not isinstance(model, pin.Model):
+            raise GraspError("model", "a pinocchio.Model", describe(model))
         tips = fingertip_names(model, fingertips)
         n = len(tips)
-        names = tuple(f"finger{i}" for i in range(n)) if fingers is None else tuple(fingers)
-        if len(names) != n:
-            raise GraspError("fingers", f"{n} names (one per fingertip)", str(len(names)))
+        names = tuple(f"finger{i}" for i in range(n)) if fingers is None else _names(fingers, n)
+        if not isinstance(name, str):
+            raise GraspError("name", "a string", describe(name))
         self._model = model
         self._data = model.createData()
         self._visual_model = visual_model

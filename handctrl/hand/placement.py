@@ -32,6 +32,7 @@ from handctrl._validation import (
     as_transform,
     as_unit_vectors,
     as_vectors,
+    describe,
 )
 from handctrl.errors import GraspError, ReachError
 from handctrl.hand.model import Hand
@@ -287,6 +288,9 @@ def place_grasp(
     grasp_kwargs
         Passed to :class:`~handctrl.Grasp` (e.g. ``f_min``, ``f_max``).
     """
+    _check_hand(hand)
+    if not isinstance(shape, Shape):
+        raise GraspError("shape", "a handctrl Shape (Sphere, Box, …)", describe(shape))
     T = _object_pose(hand, transform_object_to_palm)
     if directions is None and points is None:
         if hand.grasp_hint is None:
@@ -363,8 +367,14 @@ def _grasp(
     )
 
 
+def _check_hand(hand: Any) -> None:
+    if not isinstance(hand, Hand):
+        raise GraspError("hand", "a handctrl Hand", describe(hand))
+
+
 def default_shape(hand: Hand) -> Shape:
     """The object the hand's grasp hint was tuned for (a sphere or a cube, water density)."""
+    _check_hand(hand)
     hint = hand.grasp_hint
     if hint is None:
         raise GraspError(
@@ -391,6 +401,9 @@ def contact_point_hand(hand: Hand, placement: Placement) -> Hand:
     tangential force has about the pad centre, so the pads roll; in MuJoCo driving the contact
     points cut the drift of the Allegro holding a ball about 50× (benchmarks/bench_mujoco.py).
     """
+    _check_hand(hand)
+    if not isinstance(placement, Placement):
+        raise GraspError("placement", "a Placement (place_grasp)", describe(placement))
     model = pin.Model(hand.model)  # a copy: the hand's model is not touched
     data = model.createData()
     pin.framesForwardKinematics(model, data, placement.q)

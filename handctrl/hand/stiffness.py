@@ -33,7 +33,14 @@ from typing import Any
 import numpy as np
 import pinocchio as pin
 
-from handctrl._validation import FloatArray, as_float_array, as_gains, as_per_contact, as_vectors
+from handctrl._validation import (
+    FloatArray,
+    as_float_array,
+    as_gains,
+    as_per_contact,
+    as_scalar,
+    as_vectors,
+)
 from handctrl.errors import GraspError
 from handctrl.hand.model import Hand
 
@@ -120,11 +127,22 @@ def _joint_matrix(hand: Hand, value: Any) -> FloatArray:
     return arr
 
 
-def null_projectors(J: FloatArray, damping: float = 0.0) -> FloatArray:
-    r"""Null-space projectors :math:`N = I - J^+ J` of finger Jacobians J (..., 3, m), (..., m, m);
+def null_projectors(J: Any, damping: float = 0.0) -> FloatArray:
+    r"""Null-space projectors :math:`N = I - J^+ J` of finger Jacobians J (..., k, m), (..., m, m);
     with ``damping`` λ the damped :math:`J^+ = J^T (J J^T + λ^2 I)^{-1}`.
+
+    Without damping the rows of J must be independent (a singular :math:`J J^T` raises a
+    GraspError naming ``J``: give a positive ``damping``).
     """
-    JJt = J @ np.swapaxes(J, -1, -2) + damping**2 * np.eye(J.shape[-2])
+    J = as_float_array("J", J)
+    if J.ndim < 2:
+        raise GraspError("J", "Jacobians of shape (..., k, m)", f"shape {J.shape}")
+    lam = as_scalar("damping", damping, minimum=0.0)
+    JJt = J @ np.swapaxes(J, -1, -2) + lam**2 * np.eye(J.shape[-2])
+    if lam == 0.0 and np.any(np.linalg.matrix_rank(JJt) < J.shape[-2]):
+        raise GraspError(
+            "J", "independent rows (or a positive damping)", "a rank-deficient Jacobian"
+        )
     pinv_J = np.swapaxes(np.linalg.solve(JJt, J), -1, -2)  # (..., m, 3)
     return np.eye(J.shape[-1]) - pinv_J @ J
 
@@ -236,6 +254,7 @@ def cartesian_stiffness(
     rcond
         A compliance eigenvalue below ``rcond`` × the largest counts as zero.
     """
+    rcond = as_scalar("rcond", rcond, minimum=0.0, maximum=1.0)
     Kq = _joint_matrix(hand, joint_stiffness)
     if forces is not None:
         Kq = Kq - geometric_stiffness(hand, q, forces)

@@ -14,6 +14,7 @@ import numpy as np
 import numpy.typing as npt
 import pinocchio as pin
 
+from handctrl._validation import describe
 from handctrl.errors import GraspError
 
 __all__ = ["finger_joint_groups", "fingertip_names"]
@@ -23,9 +24,21 @@ def fingertip_names(model: pin.Model, fingertips: Any) -> tuple[str, ...]:
     """``fingertips`` (a frame name or several) as a tuple of existing frame names, or a
     GraspError naming ``fingertips``.
     """
-    tips = (fingertips,) if isinstance(fingertips, str) else tuple(fingertips)
+    if isinstance(fingertips, str):
+        tips: tuple[Any, ...] = (fingertips,)
+    elif isinstance(fingertips, (list, tuple)):
+        tips = tuple(fingertips)
+    else:
+        raise GraspError(
+            "fingertips", "a frame name or a list of frame names", describe(fingertips)
+        )
     if not tips or not all(isinstance(t, str) for t in tips):
-        raise GraspError("fingertips", "a non-empty list of frame names", repr(tips))
+        raise GraspError("fingertips", "a non-empty list of frame names", describe(tips))
+    repeated = sorted({t for t in tips if tips.count(t) > 1})
+    if repeated:
+        raise GraspError(
+            "fingertips", "distinct frame names (one per finger)", f"{repeated} repeated"
+        )
     for t in tips:
         if not model.existFrame(t):
             near = [f.name for f in model.frames if "tip" in f.name.lower()][:8]

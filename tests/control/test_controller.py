@@ -159,3 +159,21 @@ def test_bad_construction_is_named(allegro: Hand, planned: dict) -> None:
         with pytest.raises(GraspError) as err:
             HandController(allegro, x, f, kp=1.0, **{name: value})
         assert err.value.argument == name
+
+
+@pytest.mark.parametrize("gains", [500.0, (1.0,), (1.0, 2.0, 3.0), "ab", None])
+def test_bad_update_gains_are_named(make, gains: object) -> None:
+    """Issue 13: update(gains=500.0) raised 'cannot unpack non-iterable float object'."""
+    ctrl = make()
+    if gains is None:
+        ctrl.update(gains=None)  # None: unchanged
+        return
+    with pytest.raises(GraspError) as err:
+        ctrl.update(gains=gains)
+    assert err.value.argument == "gains"
+
+
+def test_the_hand_must_be_a_hand(planned: dict) -> None:
+    with pytest.raises(GraspError) as err:
+        HandController("allegro", planned["x"], planned["f"], kp=1.0)  # type: ignore[arg-type]
+    assert err.value.argument == "hand"

@@ -4,8 +4,11 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+from hypothesis.extra import numpy as hnp
 
-from handctrl.control import SampleGuard
+from handctrl.control import HandController, SampleGuard
 from handctrl.hand import Hand
 
 
@@ -110,3 +113,209 @@ def test_the_guard_accepts_exactly_the_range() -> None:
     assert np.array_equal(guard.last_command, [0.5, -1.0])
     status = guard.status("cartesian")
     assert (status.ticks, status.fault_count, status.saturation_count) == (6, 4, 1)
+
+
+# -- out= and the sample's dtype (issue 13, item 10) ---------------------------------------------
+def _read_only(shape: int) -> np.ndarray:
+    arr = np.zeros(shape)
+    arr.setflags(write=False)
+    return arr
+
+
+@pytest.mark.parametrize(
+    ("label", "out"),
+    [
+        ("short", np.empty(3)),
+        ("long", np.empty(17)),
+        ("2-D", np.empty((1, 16))),
+        ("read-only", _read_only(16)),
+        ("integer", np.zeros(16, dtype=np.int64)),
+        ("float32", np.zeros(16, dtype=np.float32)),
+        ("complex", np.zeros(16, dtype=complex)),
+        ("list", [0.0] * 16),
+        ("string", "out"),
+    ],
+)
+def test_a_bad_out_faults_the_tick_and_is_never_written(
+    planned: dict, make, label: str, out: object
+) -> None:
+    """A wrong-shape, read-only, integer or non-array ``out`` never raises, never truncates:
+    the tick is rejected (the reason names ``out``) and the last safe command returned."""
+    ctrl = make()
+    good = ctrl.step(planned["q"], np.zeros(16))
+    before = np.array(out, copy=True) if isinstance(out, np.ndarray) else None
+    tau = ctrl.step(planned["q"], np.zeros(16), out=out)  # type: ignore[arg-type]
+    assert isinstance(tau, np.ndarray) and tau.dtype == np.float64 and tau.shape == (16,)
+    assert tau is not out
+    assert np.array_equal(tau, good)
+    assert ctrl.fault and (ctrl.fault_reason or "").startswith("out:")
+    if before is not None:
+        assert np.array_equal(out, before)  # untouched
+    good_out = np.empty(16)
+    assert ctrl.step(planned["q"], np.zeros(16), out=good_out) is good_out  # recovers
+    assert not ctrl.fault and np.array_equal(good_out, good)
+
+
+def test_an_out_made_read_only_after_use_faults(planned: dict, make) -> None:
+    ctrl = make()
+    out = np.empty(16)
+    ctrl.step(planned["q"], np.zeros(16), out=out)
+    out.setflags(write=False)
+    tau = ctrl.step(planned["q"], np.zeros(16), out=out)
+    assert ctrl.fault and "out" in (ctrl.fault_reason or "")
+    assert np.array_equal(tau, out)
+
+
+@pytest.mark.parametrize(
+    "bad",
+    ["complex", "complex_imag0", "complex_list", "strings", "bools", "objects", "bytes"],
+)
+def test_samples_that_are_not_real_numbers_fault(planned: dict, make, bad: str) -> None:
+    """Complex (even with zero imaginary parts), numeric strings, booleans and objects are not
+    samples: the tick faults without a ComplexWarning or any other warning."""
+    import warnings
+
+    ctrl = make()
+    q = np.array(planned["q"])
+    good = ctrl.step(q, np.zeros(16))
+    sample: object = {
+        "complex": q + 1e-3j,
+        "complex_imag0": q.astype(complex),
+        "complex_list": [complex(v) for v in q],
+        "strings": np.array([str(v) for v in q]),
+        "bools": np.ones(16, dtype=bool),
+        "objects": np.array(list(q), dtype=object),
+        "bytes": [str(v).encode() for v in q],
+    }[bad]
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        tau = ctrl.step(sample, np.zeros(16))
+        assert ctrl.fault and (ctrl.fault_reason or "").startswith("q:")
+        assert np.array_equal(tau, good)
+        ctrl.step(np.zeros(16), sample)
+        assert ctrl.fault and (ctrl.fault_reason or "").startswith("dq:")
+
+
+def test_real_samples_of_other_dtypes_are_accepted(planned: dict, make) -> None:
+    ctrl = make()
+    ref = ctrl.step(planned["q"], np.zeros(16))
+    for q in (planned["q"].astype(np.float32), planned["q"].astype(">f8"), list(planned["q"])):
+        tau = ctrl.step(q, np.zeros(16, dtype=np.int32))
+        assert not ctrl.fault
+        assert np.allclose(tau, ref, atol=1e-5)
+
+
+def test_a_sample_whose_conversion_raises_faults(planned: dict, make) -> None:
+    class Hostile:
+        def __array__(self, *args: object, **kwargs: object) -> np.ndarray:
+            raise RuntimeError("sensor bus down")
+
+        def __len__(self) -> int:
+            raise RuntimeError("sensor bus down")
+
+    ctrl = make()
+    tau = ctrl.step(Hostile(), np.zeros(16))
+    assert ctrl.fault and "q" in (ctrl.fault_reason or "")
+    assert np.all(np.isfinite(tau))
+
+
+def test_a_bad_sample_with_an_out_made_read_only_faults(planned: dict, make) -> None:
+    ctrl = make()
+    out = np.empty(16)
+    good = ctrl.step(planned["q"], np.zeros(16), out=out).copy()
+    out.setflags(write=False)
+    tau = ctrl.step(np.full(16, np.nan), np.zeros(16), out=out)
+    assert ctrl.fault and np.array_equal(tau, good)
+
+
+# -- the property: step() never raises, whatever it is fed ---------------------------------------
+_FLOATS = st.floats(allow_nan=True, allow_infinity=True, width=64)
+_ANY_SCALAR = st.one_of(
+    _FLOATS,
+    st.integers(),
+    st.complex_numbers(),
+    st.booleans(),
+    st.text(max_size=4),
+    st.none(),
+)
+
+
+def _samples(nv: int, lower: np.ndarray, upper: np.ndarray) -> st.SearchStrategy:
+    inside = hnp.arrays(np.float64, nv, elements=st.floats(0.0, 1.0)).map(
+        lambda u: lower + u * (upper - lower)
+    )
+    near = st.tuples(inside, st.integers(0, nv - 1), _FLOATS).map(
+        lambda t: np.where(np.arange(nv) == t[1], t[2], t[0])
+    )
+    return st.one_of(
+        inside,
+        near,
+        hnp.arrays(np.float64, nv, elements=_FLOATS),
+        hnp.arrays(np.float64, hnp.array_shapes(max_dims=3, max_side=18), elements=_FLOATS),
+        hnp.arrays(np.complex128, nv),
+        hnp.arrays(st.sampled_from([np.float32, np.int32, np.int64, np.bool_]), nv),
+        st.lists(_ANY_SCALAR, min_size=nv, max_size=nv),
+        st.lists(st.lists(_FLOATS, max_size=3), max_size=4),
+        st.lists(_FLOATS, max_size=nv + 2),
+        _ANY_SCALAR,
+        inside.map(lambda a: a.astype(">f8")),
+        inside.map(lambda a: a.astype(str)),
+        inside.map(list),
+    )
+
+
+def _outs(nv: int) -> st.SearchStrategy:
+    return st.one_of(
+        st.none(),
+        st.just("buffer"),
+        st.sampled_from(
+            [np.empty(3), np.empty((1, nv)), np.zeros(nv, np.int64), np.zeros(nv, np.float32)]
+        ),
+        st.just([0.0] * nv),
+        st.just("read-only"),
+    )
+
+
+@pytest.fixture(scope="module")
+def fuzzed(allegro: Hand, planned: dict) -> dict:
+    args = {"kp": 500.0, "kv": 5.0, "null_kp": 0.05, "null_kv": 0.002, "q_target": planned["q"]}
+    return {
+        mode: HandController(allegro, planned["x"], planned["f"], mode=mode, **args)
+        for mode in ("cartesian", "joint")
+    }
+
+
+@pytest.mark.slow
+@settings(max_examples=400, deadline=None, derandomize=True)
+@given(data=st.data())
+def test_step_never_raises_and_returns_finite_torques_within_limits(
+    allegro: Hand, fuzzed: dict, data: st.DataObject
+) -> None:
+    import warnings
+
+    nv, lim = allegro.nv, allegro.torque_limits
+    mode = data.draw(st.sampled_from(["cartesian", "joint"]))
+    ctrl = fuzzed[mode]
+    q = data.draw(_samples(nv, allegro.lower, allegro.upper), label="q")
+    dq = data.draw(
+        st.one_of(hnp.arrays(np.float64, nv, elements=st.floats(-1, 1)), _samples(nv, -lim, lim)),
+        label="dq",
+    )
+    out = data.draw(_outs(nv), label="out")
+    if isinstance(out, str):
+        kind, out = out, np.empty(nv)
+        if kind == "read-only":
+            out.setflags(write=False)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")  # no ComplexWarning, no RuntimeWarning
+        tau = ctrl.step(q, dq, out)
+    assert isinstance(tau, np.ndarray) and tau.dtype == np.float64 and tau.shape == (nv,)
+    assert np.all(np.isfinite(tau))
+    assert np.all(np.abs(tau) <= lim)
+    valid_out = isinstance(out, np.ndarray) and out.dtype == np.float64 and out.shape == (nv,)
+    if out is not None and valid_out and out.flags.writeable:
+        assert tau is out
+    else:
+        assert tau is not out
+    if not ctrl.fault:
+        assert np.array_equal(tau, ctrl.last_command)

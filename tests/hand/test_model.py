@@ -193,3 +193,34 @@ def test_bad_finger_index_is_named(allegro: Hand, finger: object) -> None:
     with pytest.raises(GraspError) as err:
         allegro.finger_jacobian(allegro.q_default, finger)  # type: ignore[arg-type]
     assert err.value.argument == "finger"
+
+
+@pytest.mark.parametrize(
+    ("kwargs", "argument"),
+    [
+        ({"fingertips": 3.0}, "fingertips"),
+        ({"fingertips": None}, "fingertips"),
+        ({"fingertips": [TRIFINGER_TIPS[0], TRIFINGER_TIPS[0], TRIFINGER_TIPS[1]]}, "fingertips"),
+        ({"fingers": 1.0}, "fingers"),
+        ({"fingers": ["a", "b"]}, "fingers"),
+        ({"fingers": ["a", "a", "b"]}, "fingers"),
+        ({"fingers": ["a", 2, "b"]}, "fingers"),
+        ({"name": 1.5}, "name"),
+        ({"pad_radius": "0.01"}, "pad_radius"),
+        ({"pad_radius": 1j}, "pad_radius"),
+    ],
+)
+def test_bad_hand_construction_is_named(trifinger: Hand, kwargs: dict, argument: str) -> None:
+    """Issue 13: non-iterables, repeated frames or names, non-string names, strings and complex
+    numbers for numbers — each a GraspError naming the argument (was TypeError or accepted)."""
+    args: dict = {"fingertips": TRIFINGER_TIPS, **kwargs}
+    with pytest.raises(GraspError) as err:
+        Hand(trifinger.model, args.pop("fingertips"), **args)
+    assert err.value.argument == argument
+
+
+@pytest.mark.parametrize("path", [None, 3.0, ["a.urdf"], "/nonexistent/x.urdf"])
+def test_a_bad_urdf_path_is_named(path: object) -> None:
+    with pytest.raises(GraspError) as err:
+        Hand.from_urdf(path, TRIFINGER_TIPS)
+    assert err.value.argument == "path"

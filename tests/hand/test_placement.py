@@ -203,3 +203,19 @@ def test_contact_point_hand_tracks_the_contact_points(allegro: Hand) -> None:
     np.testing.assert_allclose(
         np.linalg.norm(moved, axis=1), np.linalg.norm(base, axis=1), atol=1e-12
     )
+
+
+def test_wrong_types_are_named(allegro: Hand, allegro_placement) -> None:
+    """Issue 13: a non-shape, non-hand or non-placement argument is a GraspError naming it
+    (was an AttributeError)."""
+    for call, argument in (
+        (lambda: place_grasp(allegro, 0.04), "shape"),
+        (lambda: place_grasp("allegro", Sphere(0.04)), "hand"),
+        (lambda: default_shape(None), "hand"),
+        (lambda: contact_point_hand(allegro, allegro_placement.q), "placement"),
+        (lambda: place_grasp(allegro, Sphere(0.04), with_gravity="no"), "with_gravity"),
+        (lambda: place_grasp(allegro, Sphere(0.04), tol=np.nan), "tol"),
+    ):
+        with pytest.raises(GraspError) as err:
+            call()
+        assert err.value.argument == argument

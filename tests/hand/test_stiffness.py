@@ -218,3 +218,31 @@ def test_finger_stiffness_shapes(trifinger: Hand) -> None:
     assert not np.allclose(per_finger, joint_stiffness(trifinger, q, 2.0))
     K = np.diag([1.0, 2.0, 3.0])
     assert np.allclose(joint_stiffness(trifinger, q, K), joint_stiffness(trifinger, q, [K, K, K]))
+
+
+@pytest.mark.parametrize("rcond", [np.nan, -1.0, 2.0, "1e-8", 1e-8j, None])
+def test_bad_rcond_is_named(trifinger: Hand, rcond: object) -> None:
+    """Issue 13 (tol/nan): rcond = nan was accepted (and made every direction singular)."""
+    with pytest.raises(GraspError) as err:
+        cartesian_stiffness(trifinger, trifinger.q_default, 1.0, rcond=rcond)  # type: ignore[arg-type]
+    assert err.value.argument == "rcond"
+
+
+@pytest.mark.parametrize(
+    ("J", "damping", "argument"),
+    [
+        (3.0, 0.0, "J"),
+        ([[1.0, 2.0], [3.0]], 0.0, "J"),
+        (np.full((3, 4), np.nan), 0.0, "J"),
+        (np.ones((3, 4)), 0.0, "J"),  # rank 1: J Jᵀ singular without damping
+        (np.eye(3, 4), np.nan, "damping"),
+        (np.eye(3, 4), -1e-3, "damping"),
+        (np.eye(3, 4), 1e300, "damping"),
+        (np.eye(3, 4), "0.1", "damping"),
+    ],
+)
+def test_bad_null_projector_input_is_named(J: object, damping: object, argument: str) -> None:
+    with pytest.raises(GraspError) as err:
+        null_projectors(J, damping)  # type: ignore[arg-type]
+    assert err.value.argument == argument
+    assert np.allclose(null_projectors(np.ones((3, 4)), 1e-3) @ np.ones(4), 0.0, atol=1e-5)
