@@ -8,6 +8,11 @@ urdf:
   path: allegro_hand_description/urdf/allegro_left_hand.urdf
 pad_radius: 0.012                     # [m] the tip frames are the centres of 12 mm pad spheres
 torque_limit: 0.7                     # [N·m] realistic actuator range (the URDF says 15)
+# The Allegro driver (allegro_hand_ros, the Wonik SDK) publishes and expects joint_0.0 … joint_15.0
+# in this order: index 0–3, middle 4–7, ring 8–11, thumb 12–15. Pinocchio's q is index, thumb,
+# middle, ring; hand.joint_order() maps one to the other (HandController(..., joint_order=...)).
+driver_joints: [joint_0.0, joint_1.0, joint_2.0, joint_3.0, joint_4.0, joint_5.0, joint_6.0, joint_7.0,
+                joint_8.0, joint_9.0, joint_10.0, joint_11.0, joint_12.0, joint_13.0, joint_14.0, joint_15.0]
 fingers:
   - name: index
     tip: link_3.0_tip

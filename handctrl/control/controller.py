@@ -12,6 +12,11 @@ r"""The hand control loop: fingertip springs around planned contact forces, tick
   saturation to the hand's limits (counted), the fault bookkeeping and the last safe command;
   its :meth:`~handctrl.control.SampleGuard.run` is the tick, around the law.
 
+Fingers and joints: ``fingers=`` runs the fingertip law on a subset of the hand's fingers (the
+others idle, held in joint space with zero contact force); ``joint_order=`` makes the tick read
+and write the driver's joint order (e.g. the Allegro driver's ``joint_0.0 … joint_15.0``, where
+Pinocchio orders index, thumb, middle, ring). Everything else is in the model's order.
+
 Safety: a non-finite, mis-shaped or out-of-range sample (q beyond the joint limits by
 ``q_margin``, |dq| above ``dq_max``) never raises: the tick returns the last safe command (gravity
 compensation at the planned configuration before the first good tick) and records the reason
@@ -24,19 +29,51 @@ from __future__ import annotations
 
 from typing import Any
 
+import numpy as np
+
 from handctrl._validation import FloatArray, as_choice, as_per_contact, as_scalar, describe
 from handctrl.control.cartesian import CartesianLaw
 from handctrl.control.guard import SampleGuard, StepInfo
 from handctrl.control.joint import JointLaw
-from handctrl.control.plan import ImpedancePlan
+from handctrl.control.plan import IDLE_KP, IDLE_KV, ImpedancePlan
 from handctrl.errors import GraspError
 from handctrl.hand.model import Hand
 
 __all__ = ["HandController"]
 
 
+def _joint_order(hand: Hand, joint_order: Any) -> Any:
+    """``joint_order`` validated: None, joint names (:meth:`Hand.joint_order`) or an index
+    array that is a permutation of range(nv).
+    """
+    if joint_order is None:
+        return None
+    if isinstance(joint_order, str) and joint_order == "driver":
+        return hand.joint_order(None, "joint_order")
+    if isinstance(joint_order, (list, tuple)) and all(isinstance(j, str) for j in joint_order):
+        return hand.joint_order(joint_order, "joint_order")
+    try:
+        arr = np.asarray(joint_order)
+    except (TypeError, ValueError):
+        arr = np.zeros(0, dtype=np.float64)
+    if arr.dtype.kind == "U" and arr.ndim == 1:
+        return hand.joint_order(arr.tolist(), "joint_order")
+    if arr.dtype.kind not in "iu" or sorted(arr.tolist()) != list(range(hand.nv)):
+        raise GraspError(
+            "joint_order",
+            f"a permutation of 0 … {hand.nv - 1} (hand.joint_order(names)), joint names or 'driver'",
+            describe(joint_order),
+        )
+    return arr.astype(np.int64)
+
+
 def _build_guard(
-    hand: Hand, q_safe: FloatArray, torque_limits: Any, q_margin: Any, dq_max: Any
+    hand: Hand,
+    q_safe: FloatArray,
+    torque_limits: Any,
+    q_margin: Any,
+    dq_max: Any,
+    order: Any,
 ) -> SampleGuard:
     """The guard of a controller for ``hand``, validating the constructor's safety arguments."""
     nv = hand.nv
@@ -49,7 +86,15 @@ def _build_guard(
         else as_per_contact("dq_max", dq_max, nv, minimum=0.0, strict=True, allow_inf=True)
     )
     safe = hand.gravity_torques(q_safe)
-    return SampleGuard(hand.lower - margin, hand.upper + margin, vmax, limits, safe)
+    return SampleGuard(
+        hand.lower - margin,
+        hand.upper + margin,
+        vmax,
+        limits,
+        safe,
+        order=order,
+        joint_names=hand.joint_names,
+    )
 
 
 class HandController:
@@ -81,9 +126,39 @@ class HandController:
         Largest accepted |dq| [rad/s], scalar or (nv,); default twice the model's velocity limits.
     null_damping
         λ [m] of the damped pseudo-inverse in N.
+    fingers
+        The fingers in contact, in the order of ``targets`` and ``forces`` (e.g. ``["thumb",
+        "index", "middle"]``); default every finger of ``hand``. The others are **idle**: no
+        fingertip law, no contact force, no torque through their Jacobians — gravity
+        compensation and a joint-space posture law (``idle_kp``, ``idle_kv``) towards
+        ``q_posture`` hold them. The controller runs on ``hand.subset(fingers)``
+        (:attr:`hand`).
+    idle_kp, idle_kv
+        Joint stiffness [N·m/rad] and damping [N·m·s/rad] of the idle fingers' joints, scalar or
+        one per idle joint (``hand.subset(fingers).idle_joints``).
+    joint_order
+        The driver's joint order: ``hand.joint_order(names)`` (an index array), the names
+        themselves, or ``"driver"`` (the registry's ``driver_joints``, e.g. the Allegro's
+        ``joint_0.0 … joint_15.0``). Then :meth:`step` reads q, dq and writes τ in that order
+        (and :attr:`last_command` is in it); every other argument and property stays in the
+        model's order (``hand.joint_names``). Default: the model's order.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from handctrl.hand import Hand, default_placement
+    >>> hand = Hand.allegro()
+    >>> placed = default_placement(hand, fingers=["thumb", "index", "middle"])
+    >>> ctrl = HandController(hand, placed.fingertip_positions, 0.5 * placed.contact_normals,
+    ...                       kp=300.0, kv=2.0, q_target=placed.q, fingers=placed.fingers,
+    ...                       joint_order="driver")
+    >>> order = hand.joint_order()  # the driver's joint_0.0 … joint_15.0
+    >>> tau = ctrl.step(placed.q[order], np.zeros(16))  # driver order in, driver order out
+    >>> ctrl.hand.idle_fingers, tau.shape
+    (('ring',), (16,))
     """
 
-    __slots__ = ("_compute", "_guard", "_hand", "_law", "_mode", "_plan")
+    __slots__ = ("_compute", "_guard", "_hand", "_law", "_mode", "_order", "_plan")
 
     def __init__(
         self,
@@ -102,11 +177,18 @@ class HandController:
         q_margin: float = 0.1,
         dq_max: Any = None,
         null_damping: float = 1e-3,
+        fingers: Any = None,
+        idle_kp: Any = IDLE_KP,
+        idle_kv: Any = IDLE_KV,
+        joint_order: Any = None,
     ) -> None:
         if not isinstance(hand, Hand):
             raise GraspError("hand", "a handctrl Hand", describe(hand))
         self._mode = as_choice("mode", mode, ("cartesian", "joint"))
+        if fingers is not None and hand.finger_indices(fingers) != tuple(range(hand.n)):
+            hand = hand.subset(fingers)
         self._hand = hand
+        self._order = _joint_order(hand, joint_order)
         if q_target is None and mode == "joint":
             raise GraspError("q_target", f"a ({hand.nv},) configuration in joint mode", "None")
         qd = None if q_target is None else hand.check_q(q_target, "q_target")
@@ -120,8 +202,10 @@ class HandController:
             q_posture=q_planned if q_posture is None else q_posture,
             null_kp=null_kp,
             null_kv=null_kv,
+            idle_kp=idle_kp,
+            idle_kv=idle_kv,
         )
-        self._guard = _build_guard(hand, q_planned, torque_limits, q_margin, dq_max)
+        self._guard = _build_guard(hand, q_planned, torque_limits, q_margin, dq_max, self._order)
         sample = self._guard.sample
         self._law: CartesianLaw | JointLaw
         if qd is not None and mode == "joint":
@@ -141,9 +225,12 @@ class HandController:
         q_posture: Any = None,
         null_kp: Any = None,
         null_kv: Any = None,
+        idle_kp: Any = None,
+        idle_kv: Any = None,
     ) -> None:
         """Change the plan or the gains between ticks (re-planning hook); ``gains=(kp, kv)`` is
-        shorthand. Validated like the constructor; nothing is rebuilt that did not change.
+        shorthand. Validated like the constructor (model order, the contact fingers' order);
+        nothing is rebuilt that did not change.
         """
         if gains is not None:
             if not isinstance(gains, (tuple, list)) or len(gains) != 2:
@@ -158,6 +245,8 @@ class HandController:
             q_posture=q_posture,
             null_kp=null_kp,
             null_kv=null_kv,
+            idle_kp=idle_kp,
+            idle_kv=idle_kv,
         )
         self._law.set_plan(self._plan)
 
@@ -165,8 +254,9 @@ class HandController:
     def step(self, q: Any, dq: Any, out: FloatArray | None = None) -> FloatArray:
         r"""One control tick: the joint torque τ (nv,) [N·m] for the measured q, dq.
 
-        Never raises on a bad sample (see the module docstring); ``out`` receives the torque
-        when given (and is returned).
+        q, dq and τ are in the driver's order when ``joint_order`` was given, else the model's.
+        Never raises on a bad sample or a bad ``out`` (module docstring); ``out``, a writeable
+        float64 (nv,) array, receives the torque when given (and is returned).
         """
         return self._guard.run(q, dq, out, self._compute)
 
@@ -192,8 +282,20 @@ class HandController:
 
     @property
     def hand(self) -> Hand:
-        """The hand."""
+        """The hand the law runs on: the given one, or its :meth:`~handctrl.hand.Hand.subset`
+        of the contact fingers (``hand.fingers``; ``hand.idle_fingers`` are idle).
+        """
         return self._hand
+
+    @property
+    def fingers(self) -> tuple[str, ...]:
+        """The fingers in contact (the rows of :attr:`targets` and :attr:`forces`)."""
+        return self._hand.fingers
+
+    @property
+    def joint_order(self) -> Any:
+        """The driver's joint order of :meth:`step` (an index array, a copy), or None."""
+        return None if self._order is None else self._order.copy()
 
     @property
     def plan(self) -> ImpedancePlan:
@@ -217,7 +319,7 @@ class HandController:
 
     @property
     def last_command(self) -> FloatArray:
-        """The last safe command (nv,) [N·m] (a copy)."""
+        """The last safe command (nv,) [N·m] (a copy), in :meth:`step`'s joint order."""
         return self._guard.last_command
 
     def __repr__(self) -> str:

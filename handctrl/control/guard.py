@@ -24,6 +24,11 @@ What ``out`` may be: None (a new array is returned) or a writeable float64 ndarr
 a loop that reuses its buffer pays one identity test per tick); anything else — a wrong shape, a
 read-only, integer, float32 or complex array, a list — rejects the tick (reason ``out: …``), is
 never written, and the last safe command comes back as a new array. ``out`` is never truncated.
+
+Joint order: with ``order`` (``Hand.joint_order``: ``order[k]`` is the model index of the
+driver's k-th joint) the guard reads q and dq in the driver's order, hands the law the model's
+order (:math:`q_{model}[order] = q_{driver}`) and returns :math:`\tau_{model}[order]`; the
+reasons name the driver's index and the joint.
 """
 
 from __future__ import annotations
@@ -80,6 +85,11 @@ class SampleGuard:
         |τ| limits (nv,) [N·m] (inf: none).
     safe_command
         The command (nv,) [N·m] returned by a rejected tick before the first accepted one.
+    order
+        The driver's joint order (nv,) (``Hand.joint_order``), or None: samples and commands
+        in the model's order. The other arguments are in the model's order.
+    joint_names
+        The model's joint names (nv,), for the reasons; default ``joint k``.
 
     Attributes
     ----------
@@ -94,7 +104,10 @@ class SampleGuard:
         "_check",
         "_dq",
         "_minus_huge",
+        "_names",
+        "_order",
         "_out",
+        "_perm",
         "_plus_huge",
         "_q",
         "_range_rows",
@@ -122,9 +135,19 @@ class SampleGuard:
         dq_max: FloatArray,
         torque_limits: FloatArray,
         safe_command: FloatArray,
+        *,
+        order: Any = None,
+        joint_names: Any = None,
     ) -> None:
         nv = len(lower)
         self._shape = (nv,)
+        self._names = (
+            tuple(f"joint {k}" for k in range(nv)) if joint_names is None else tuple(joint_names)
+        )
+        self._order = self._perm = None
+        if order is not None:
+            self._order = np.array(order, dtype=np.intp)
+            self._perm = np.argsort(self._order)  # model → driver index: q_model = q[perm]
         # u = [τ_b; q; dq; 1; τ_a]: two command slots around the sample, the one a law writes
         # (tau) and the last safe one, swapped when a command is accepted (no copy). The check of
         # slot a reads the view [q; dq; 1; τ_a], of slot b the view [τ_b; q; dq; 1].
@@ -188,8 +211,14 @@ class SampleGuard:
                 or dq.shape != self._shape
             ):
                 raise ValueError
-            np.minimum(q, self._plus_huge, out=self._q)
-            np.minimum(dq, self._plus_huge, out=self._dq)
+            if self._perm is None:
+                np.minimum(q, self._plus_huge, out=self._q)
+                np.minimum(dq, self._plus_huge, out=self._dq)
+            else:
+                np.take(q, self._perm, out=self._q)
+                np.take(dq, self._perm, out=self._dq)
+                np.minimum(self._q, self._plus_huge, out=self._q)
+                np.minimum(self._dq, self._plus_huge, out=self._dq)
         except (AttributeError, ValueError, TypeError):
             loaded = self._load_slow(q, dq)
             if isinstance(loaded, str):
@@ -213,9 +242,12 @@ class SampleGuard:
         self._view, self._safe_view = self._safe_view, self._view
         self._rows, self._safe_rows = self._safe_rows, self._rows
         if out is None:
-            return tau.copy()
+            return tau.copy() if self._order is None else tau[self._order]
         try:
-            out[...] = tau
+            if self._order is None:
+                out[...] = tau
+            else:
+                np.take(tau, self._order, out=out)
         except (ValueError, TypeError):  # made read-only or reshaped since it was bound
             self._out = None
             return self.reject(f"out: {self._out_problem(out)}", None)
@@ -229,11 +261,11 @@ class SampleGuard:
         self.saturated = 0
         if out is not None:
             try:
-                out[...] = self._safe
+                out[...] = self.last_command
                 return out
             except (ValueError, TypeError):  # made read-only or reshaped since it was bound
                 self._out = None
-        return self._safe.copy()
+        return self.last_command
 
     def _out_problem(self, out: Any) -> str | None:
         """Why ``out`` cannot receive the command, or None."""
@@ -272,7 +304,7 @@ class SampleGuard:
                 return f"{name}: expected real numbers, got {what}"
             if arr.shape != self._shape:
                 return f"{name}: expected shape {self._shape}, got {arr.shape}"
-            np.minimum(arr, self._plus_huge, out=buf)
+            np.minimum(arr if self._perm is None else arr[self._perm], self._plus_huge, out=buf)
             arrays.append(arr)
         return arrays[0], arrays[1]
 
@@ -284,12 +316,16 @@ class SampleGuard:
         s = np.abs(self._range_rows @ self.sample)  # |s|, apart from τ
         for name, raw in (("q", q), ("dq", dq)):
             if not np.all(np.isfinite(raw)):
-                return f"{name}[{int(np.flatnonzero(~np.isfinite(raw))[0])}] is not finite"
+                k = int(np.flatnonzero(~np.isfinite(raw))[0])  # the sample's own index
+                joint = self._names[k if self._order is None else int(self._order[k])]
+                return f"{name}[{k}] ({joint}) is not finite"
         if not np.all(s <= 1.0):
             k = int(np.argmax(s))
+            j = k % nv  # the model's index
+            at = f"[{j if self._perm is None else int(self._perm[j])}] ({self._names[j]})"
             if k < nv:
-                return f"q[{k}] = {self.sample[k]:.4g} rad is outside the joint limits (+ margin)"
-            return f"dq[{k - nv}] = {self.sample[k]:.4g} rad/s exceeds dq_max"
+                return f"q{at} = {self.sample[k]:.4g} rad is outside the joint limits (+ margin)"
+            return f"dq{at} = {self.sample[k]:.4g} rad/s exceeds dq_max"
         tau = self.tau
         if not np.all(np.isfinite(tau)):
             return "the torque is not finite"
@@ -303,8 +339,8 @@ class SampleGuard:
     # -- introspection ------------------------------------------------------------------------
     @property
     def last_command(self) -> FloatArray:
-        """The last safe command (nv,) [N·m] (a copy)."""
-        return self._safe.copy()
+        """The last safe command (nv,) [N·m] (a copy), in the driver's order if one is set."""
+        return self._safe.copy() if self._order is None else self._safe[self._order]
 
     def status(self, mode: str) -> StepInfo:
         """The counters and the last tick's verdict, for a controller in ``mode``."""

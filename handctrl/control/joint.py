@@ -8,8 +8,9 @@ included):
 
 .. math:: K_q = J^T K J + k_n N + K_g(F_d), \qquad D_q = J^T D J + d_n N
 
-(:math:`J`, :math:`N = I - J^+ J` at :math:`q_d`, block-diagonal by finger; joints of no finger
-get :math:`k_n`, :math:`d_n`). A tick is one matrix product and Pinocchio's gravity.
+(:math:`J`, :math:`N = I - J^+ J` at :math:`q_d`, block-diagonal by finger; joints shared by
+fingers get :math:`k_n`, :math:`d_n`; idle joints their idle gains). A tick is one matrix product
+and Pinocchio's gravity.
 """
 
 from __future__ import annotations
@@ -76,6 +77,8 @@ class JointLaw:
         x = hand.fingertip_positions(qd)
         Fd = plan.forces + np.einsum("nab,nb->na", plan.kp, plan.targets - x)
         Kq = joint_stiffness(hand, qd, plan.kp, Fd, null_stiffness=plan.null_kp)
+        idle = list(hand.idle_joints)
+        Kq[idle, idle] = plan.idle_kp  # idle fingers: their own joint stiffness, no K_g
         Dq = np.diag(plan.joint_null_gains(hand)[1])  # joints of no finger keep d_n
         for i, cols in enumerate(hand.finger_joints):
             Ji = J[i][:, cols]

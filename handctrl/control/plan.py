@@ -5,6 +5,12 @@ The fingertip law it parametrises (paper eq. 61 at the fingertips, :mod:`handctr
 
 .. math:: F_i = f_{d,i} + K_i (x_{d,i} - x_i) - D_i \dot x_i ,
           \qquad y = K_n (q_p - q) - D_n \dot q \ \text{(posture, in the null space)}.
+
+Idle fingers (the joints of a hand on no fingertip's chain, :attr:`Hand.idle_joints
+<handctrl.hand.Hand.idle_joints>`, e.g. the ring finger of a thumb–index–middle grasp) carry no
+fingertip law and no contact force: the posture term holds them, with their own gains
+``idle_kp``, ``idle_kv`` (there :math:`N = I` exactly, since no fingertip Jacobian has a column
+on them).
 """
 
 from __future__ import annotations
@@ -17,7 +23,14 @@ import numpy as np
 from handctrl._validation import FloatArray, as_gains, as_per_contact, as_vectors, read_only
 from handctrl.hand.model import Hand
 
-__all__ = ["ImpedancePlan"]
+__all__ = ["IDLE_KP", "IDLE_KV", "ImpedancePlan"]
+
+#: Default joint stiffness of idle fingers [N·m/rad]: 0.1 rad off the posture costs 0.05 N·m, a
+#: 16th of the Allegro's 0.7 N·m actuator range.
+IDLE_KP = 0.5
+#: Default joint damping of idle fingers [N·m·s/rad]: ζ ≈ 0.2–0.9 on the Allegro's joints
+#: (inertias 1.7e-5–9e-4 kg·m²) with IDLE_KP, and k_v·dt/I ≤ 0.3 at 1 kHz.
+IDLE_KV = 0.005
 
 
 def _checked(hand: Hand, name: str, value: Any) -> FloatArray:
@@ -29,6 +42,8 @@ def _checked(hand: Hand, name: str, value: Any) -> FloatArray:
         return read_only(as_gains(name, value, n, matrix=True))
     if name in ("null_kp", "null_kv"):
         return read_only(as_per_contact(name, value, n, minimum=0.0))
+    if name in ("idle_kp", "idle_kv"):
+        return read_only(as_per_contact(name, value, len(hand.idle_joints), minimum=0.0))
     return read_only(hand.check_q(value, name))  # q_posture
 
 
@@ -51,6 +66,9 @@ class ImpedancePlan:
         The null-space posture q_p (nq,) [rad].
     null_kp, null_kv
         Posture stiffness [N·m/rad] and damping [N·m·s/rad] per finger (n,).
+    idle_kp, idle_kv
+        Joint stiffness [N·m/rad] and damping [N·m·s/rad] of the idle joints, one per
+        ``hand.idle_joints`` (empty when every finger is in contact).
     """
 
     targets: FloatArray
@@ -60,6 +78,8 @@ class ImpedancePlan:
     q_posture: FloatArray
     null_kp: FloatArray
     null_kv: FloatArray
+    idle_kp: FloatArray
+    idle_kv: FloatArray
 
     # The keywords of HandController, deliberately: the plan is what they describe.
     @classmethod
@@ -74,9 +94,12 @@ class ImpedancePlan:
         q_posture: Any = None,
         null_kp: Any = 0.0,
         null_kv: Any = 0.0,
+        idle_kp: Any = IDLE_KP,
+        idle_kv: Any = IDLE_KV,
     ) -> ImpedancePlan:
         """A validated plan for ``hand``: gains as a scalar, (n,), (3, 3) or (n, 3, 3); null
-        gains scalar or (n,); ``q_posture`` default ``hand.q_default``.
+        gains scalar or (n,); idle gains scalar or one per idle joint; ``q_posture`` default
+        ``hand.q_default``.
         """
         posture = hand.q_default if q_posture is None else q_posture
         values = {
@@ -87,6 +110,8 @@ class ImpedancePlan:
             "q_posture": posture,
             "null_kp": null_kp,
             "null_kv": null_kv,
+            "idle_kp": idle_kp,
+            "idle_kv": idle_kv,
         }
         return cls(**{name: _checked(hand, name, v) for name, v in values.items()})
 
@@ -97,19 +122,22 @@ class ImpedancePlan:
 
     @property
     def has_posture(self) -> bool:
-        """Whether a null-space posture term acts (some posture gain is positive)."""
-        return bool(np.any(self.null_kp > 0.0) or np.any(self.null_kv > 0.0))
+        """Whether a posture term acts (some null-space or idle gain is positive)."""
+        gains = (self.null_kp, self.null_kv, self.idle_kp, self.idle_kv)
+        return bool(any(np.any(g > 0.0) for g in gains))
 
     def fingertip_bias(self) -> FloatArray:
         """The constant part of the fingertip law, :math:`K_i x_{d,i} + f_{d,i}` stacked (3n,)."""
         return (np.einsum("nab,nb->na", self.kp, self.targets) + self.forces).ravel()
 
     def joint_null_gains(self, hand: Hand) -> tuple[FloatArray, FloatArray]:
-        """The posture gains per joint (nv,), (nv,): each finger's on its own joints, the
-        largest on the joints of no finger (e.g. a wrist).
+        """The posture gains per joint (nv,), (nv,): each finger's on its own joints, the idle
+        gains on the idle joints, the largest null gain on joints shared by fingers (a wrist).
         """
         kn = np.full(hand.nv, self.null_kp.max(initial=0.0))
         dn = np.full(hand.nv, self.null_kv.max(initial=0.0))
         for i, cols in enumerate(hand.finger_joints):
             kn[cols], dn[cols] = self.null_kp[i], self.null_kv[i]
+        idle = list(hand.idle_joints)
+        kn[idle], dn[idle] = self.idle_kp, self.idle_kv
         return kn, dn

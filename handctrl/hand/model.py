@@ -14,6 +14,22 @@ Frames and conventions
 - Finger i's joints are read from the kinematic tree (the chain from its fingertip frame to the
   root). Only 1-DoF joints (nq = nv) are supported, so index groups are valid in q and in v.
 
+Three orders
+------------
+- **Model order** (:attr:`Hand.joint_names`, Pinocchio's depth-first order of the URDF tree):
+  every q, dq, τ and per-joint array of the library. For the Allegro: index ``joint_0.0 … 3.0``,
+  **thumb** ``joint_12.0 … 15.0``, middle ``joint_4.0 … 7.0``, ring ``joint_8.0 … 11.0``.
+- **Finger order** (:attr:`Hand.fingers`, the registry's): fingertips, targets, forces, contacts.
+  For the Allegro: index, middle, ring, thumb.
+- **Driver order** (:attr:`Hand.driver_joints`, the registry's ``driver_joints``): what the
+  hand's driver publishes; the Allegro driver sends ``joint_0.0 … joint_15.0`` (index, middle,
+  ring, thumb). :meth:`Hand.joint_order` maps it: ``order[k]`` is the model index of the
+  driver's k-th joint, :math:`q_{driver} = q_{model}[order]`; the controller takes it as
+  ``joint_order=`` (:class:`~handctrl.control.HandController`).
+
+Fingers in contact: :meth:`Hand.subset` keeps some fingers (in a given order) on the same model;
+the joints of the others are :attr:`Hand.idle_joints` (held in joint space by the controller).
+
 Hands ship in ``robots/`` as a registry (one YAML file per hand, read by
 :mod:`handctrl.hand.registry` into a :class:`~handctrl.hand.HandSpec`, which
 :meth:`Hand.from_spec` turns into a hand); a hand from elsewhere is built with
@@ -25,9 +41,11 @@ own ``Data``).
 from __future__ import annotations
 
 import os
+from dataclasses import replace
 from typing import Any
 
 import numpy as np
+import numpy.typing as npt
 import pinocchio as pin
 
 from handctrl._validation import (
@@ -112,6 +130,9 @@ class Hand:
         A label.
     grasp_hint
         An optional :class:`~handctrl.hand.GraspHint`.
+    driver_joints
+        The joint names in the order the hand's driver publishes and expects them (all of
+        :attr:`joint_names`, once each), or None; :meth:`joint_order` with no argument maps it.
     """
 
     def __init__(
@@ -128,15 +149,16 @@ class Hand:
         torque_limits: Any = None,
         name: str = "hand",
         grasp_hint: GraspHint | None = None,
+        driver_joints: Any = None,
     ) -> None:
+        if not isinstance(model, pin.Model):
+            raise GraspError("model", "a pinocchio.Model", describe(model))
         if model.nq != model.nv:
             raise GraspError(
                 "model",
                 "only 1-DoF joints (nq == nv)",
                 f"nq = {model.nq}, nv = {model.nv}",
             )
-        if not isinstance(model, pin.Model):
-            raise GraspError("model", "a pinocchio.Model", describe(model))
         tips = fingertip_names(model, fingertips)
         n = len(tips)
         names = tuple(f"finger{i}" for i in range(n)) if fingers is None else _names(fingers, n)
@@ -151,6 +173,9 @@ class Hand:
         self._fingers = names
         self._tip_ids = tuple(int(model.getFrameId(t)) for t in tips)
         self._finger_joints, self._common_joints = finger_joint_groups(model, self._tip_ids, tips)
+        on_chains = {int(k) for g in self._finger_joints for k in g} | set(self._common_joints)
+        self._idle_joints = tuple(k for k in range(model.nv) if k not in on_chains)
+        self._idle_fingers: tuple[str, ...] = ()
         self._pad_radius = read_only(as_per_contact("pad_radius", pad_radius, n, minimum=0.0))
         self._lower = read_only(model.lowerPositionLimit)
         self._upper = read_only(model.upperPositionLimit)
@@ -168,6 +193,10 @@ class Hand:
             )
         )
         self.grasp_hint = grasp_hint
+        self._driver_joints: tuple[str, ...] | None = None
+        if driver_joints is not None:
+            self.joint_order(driver_joints, "driver_joints")  # validated
+            self._driver_joints = tuple(driver_joints)
 
     def _pose(self, label: str, q: Any) -> FloatArray:
         """A configuration within the joint limits, read-only, or a GraspError naming the joint."""
@@ -187,14 +216,63 @@ class Hand:
     # -- construction -----------------------------------------------------------------------
     @classmethod
     def from_urdf(
-        cls, path: Any, fingertips: Any, *, package_dirs: Any = None, **kwargs: Any
+        cls,
+        path: Any,
+        fingertips: Any = None,
+        *,
+        tips: Any = None,
+        package_dirs: Any = None,
+        **kwargs: Any,
     ) -> Hand:
-        """A hand from a URDF file; meshes resolve through ``package_dirs`` (default: the
-        ``share`` folder of example-robot-data, so ``package://example-robot-data/...`` works);
-        ``kwargs`` are the constructor's keywords.
+        r"""A hand from a URDF file: one fingertip frame per finger, the constructor's keywords.
+
+        Parameters
+        ----------
+        path
+            The URDF file (str or path).
+        fingertips
+            Fingertip frame names, one per finger (the original spelling; positional).
+        tips
+            The same, or a mapping ``{finger name: fingertip frame}`` that names the fingers
+            too (then ``fingers=`` must not be given). Give ``tips`` or ``fingertips``.
+        package_dirs
+            Where ``package://`` mesh URIs resolve (default: the ``share`` folder of
+            example-robot-data, so ``package://example-robot-data/...`` works).
+        kwargs
+            The constructor's keywords: ``pad_radius`` [m] (the tip frame is the pad centre),
+            ``fingers``, ``q_default``, ``q_pregrasp``, ``torque_limits`` [N·m], ``name``,
+            ``grasp_hint``, ``driver_joints``.
+
+        Examples
+        --------
+        The three-finger hand of ``robots/`` (robots/README.md has the full walk-through):
+
+        >>> from handctrl.hand import Hand, robots_dir
+        >>> hand = Hand.from_urdf(
+        ...     robots_dir() / "trifinger.urdf",
+        ...     tips={"f0": "finger0_tip_link", "f120": "finger120_tip_link",
+        ...           "f240": "finger240_tip_link"},
+        ...     pad_radius=0.0095,
+        ... )
+        >>> hand.fingers, hand.nv
+        (('f0', 'f120', 'f240'), 9)
         """
+        if (tips is None) == (fingertips is None):
+            raise GraspError(
+                "tips",
+                "the fingertip frames, as tips= (or the positional fingertips)",
+                "both" if tips is not None else "neither",
+            )
+        frames = fingertips if tips is None else tips
+        if isinstance(frames, dict):
+            if "fingers" in kwargs:
+                raise GraspError(
+                    "fingers", "no fingers= when tips is a mapping (it names them)", "both"
+                )
+            kwargs["fingers"] = list(frames)
+            frames = list(frames.values())
         model, collision, visual = _load_urdf(path, package_dirs)
-        return cls(model, fingertips, visual_model=visual, collision_model=collision, **kwargs)
+        return cls(model, frames, visual_model=visual, collision_model=collision, **kwargs)
 
     @classmethod
     def from_spec(cls, spec: HandSpec) -> Hand:
@@ -202,6 +280,15 @@ class Hand:
         each finger's joints against the kinematic tree and set the entry's poses and limits.
         """
         model, collision, visual = _load_urdf(spec.urdf, None)
+        if spec.driver_joints is not None:
+            names = [model.names[j] for j in range(1, model.njoints)]
+            if sorted(spec.driver_joints) != sorted(names):
+                raise ConfigError(
+                    f"expected each of the model's joints {names} once, "
+                    f"got {list(spec.driver_joints)}",
+                    file=spec.file,
+                    field="driver_joints",
+                )
         tips = fingertip_names(model, [f.tip for f in spec.fingers])
         groups, _ = finger_joint_groups(model, tuple(int(model.getFrameId(t)) for t in tips), tips)
         joint_names = [model.names[j] for j in range(1, model.njoints)]
@@ -231,6 +318,7 @@ class Hand:
             torque_limits=spec.torque_limit,
             name=spec.name,
             grasp_hint=spec.grasp,
+            driver_joints=spec.driver_joints,
         )
 
     @classmethod
@@ -295,8 +383,144 @@ class Hand:
 
     @property
     def joint_names(self) -> tuple[str, ...]:
-        """Joint names in q order (nq,)."""
+        """Joint names in the model's (Pinocchio's) q order (nq,): the order of every q, dq,
+        τ and per-joint array of this library. For the Allegro: index, thumb, middle, ring
+        (``joint_0.0 … 3.0, joint_12.0 … 15.0, joint_4.0 … 11.0``), while its fingers are
+        listed index, middle, ring, thumb and its driver publishes ``joint_0.0 … joint_15.0``
+        (:meth:`joint_order`).
+        """
         return tuple(self._model.names[j] for j in range(1, self._model.njoints))
+
+    @property
+    def driver_joints(self) -> tuple[str, ...] | None:
+        """The joint names in the driver's order (from the registry's ``driver_joints``), or
+        None when the hand does not declare one.
+        """
+        return self._driver_joints
+
+    def joint_order(self, names: Any = None, argument: str = "names") -> npt.NDArray[np.int64]:
+        r"""The index array mapping a driver's joint order to the model's q order.
+
+        ``order[k]`` is the position in the model's q of the driver's k-th joint
+        (``names[k] == joint_names[order[k]]``), so
+
+        .. math:: q_{driver} = q_{model}[\text{order}], \qquad
+                  q_{model}[\text{order}] = q_{driver}
+
+        (and the same for dq and τ). :class:`~handctrl.control.HandController` takes it as
+        ``joint_order=`` so that ``step(q, dq)`` reads and returns the driver's order.
+
+        Parameters
+        ----------
+        names
+            Every joint name of :attr:`joint_names`, once each, in the driver's order; None:
+            :attr:`driver_joints` (the registry's, e.g. the Allegro's ``joint_0.0 …
+            joint_15.0``).
+        argument
+            The argument name error messages use.
+
+        Raises
+        ------
+        GraspError
+            Naming an unknown, repeated or missing joint.
+        """
+        if names is None:
+            if self._driver_joints is None:
+                raise GraspError(
+                    argument,
+                    "the driver's joint names (the hand declares no driver_joints)",
+                    "None",
+                )
+            names = self._driver_joints
+        if isinstance(names, str) or not isinstance(names, (list, tuple, np.ndarray)):
+            raise GraspError(argument, f"a list of {self.nq} joint names", describe(names))
+        given = list(names)
+        if not all(isinstance(j, str) for j in given):
+            raise GraspError(argument, "joint names (strings)", describe(names))
+        index = {j: k for k, j in enumerate(self.joint_names)}
+        unknown = [j for j in given if j not in index]
+        if unknown:
+            raise GraspError(
+                argument,
+                f"joint names of {self._name}",
+                repr(unknown[0]),
+                detail=f"no joint named {unknown[0]!r} in {self._name} "
+                f"(joints: {', '.join(self.joint_names)})",
+            )
+        repeated = sorted({j for j in given if given.count(j) > 1})
+        if repeated:
+            raise GraspError(argument, "each joint once", f"{repeated[0]!r} repeated")
+        missing = [j for j in self.joint_names if j not in set(given)]
+        if missing:
+            raise GraspError(argument, f"all {self.nq} joints", f"{missing} missing")
+        order = np.array([index[j] for j in given], dtype=np.int64)
+        order.setflags(write=False)
+        return order
+
+    # -- fingers ------------------------------------------------------------------------------
+    @property
+    def idle_joints(self) -> tuple[int, ...]:
+        """Joints on no fingertip's chain (nq indices): the fingers left out by :meth:`subset`
+        (or by a URDF read with fewer tips than fingers). The controller holds them with a
+        joint-space posture law; no fingertip law acts on them.
+        """
+        return self._idle_joints
+
+    @property
+    def idle_fingers(self) -> tuple[str, ...]:
+        """Names of the fingers :meth:`subset` left out (their joints are :attr:`idle_joints`)."""
+        return self._idle_fingers
+
+    def finger_indices(self, fingers: Any, argument: str = "fingers") -> tuple[int, ...]:
+        """Indices into :attr:`fingers` of a non-empty list of distinct finger names (a
+        GraspError naming ``argument`` and the unknown or repeated finger otherwise).
+        """
+        if isinstance(fingers, str) or not isinstance(fingers, (list, tuple)):
+            raise GraspError(
+                argument, f"a list of finger names of {self._fingers}", describe(fingers)
+            )
+        given = list(fingers)
+        if not given or not all(isinstance(f, str) for f in given):
+            raise GraspError(
+                argument, f"a non-empty list of names of {self._fingers}", describe(fingers)
+            )
+        for f in given:
+            if f not in self._fingers:
+                raise GraspError(argument, f"fingers of {self._name} {self._fingers}", repr(f))
+        repeated = sorted({f for f in given if given.count(f) > 1})
+        if repeated:
+            raise GraspError(argument, "each finger once", f"{repeated[0]!r} repeated")
+        return tuple(self._fingers.index(f) for f in given)
+
+    def subset(self, fingers: Any) -> Hand:
+        """The hand with only ``fingers`` in contact, in that order (e.g. ``["thumb", "index",
+        "middle"]``): same Pinocchio model (so the same gravity), pad radii, poses and limits;
+        the other fingers' joints become :attr:`idle_joints` (:attr:`idle_fingers` names them)
+        and the grasp hint keeps the chosen fingers' directions.
+        """
+        idx = self.finger_indices(fingers)
+        hint = self.grasp_hint
+        if hint is not None:
+            hint = replace(hint, directions=read_only(hint.directions[list(idx)]))
+        sub = Hand(
+            self._model,
+            [self._fingertips[i] for i in idx],
+            fingers=[self._fingers[i] for i in idx],
+            pad_radius=self._pad_radius[list(idx)],
+            visual_model=self._visual_model,
+            collision_model=self._collision_model,
+            q_default=self._q_default,
+            q_pregrasp=self._q_pregrasp,
+            torque_limits=self._torque_limits,
+            name=self._name,
+            grasp_hint=hint,
+            driver_joints=self._driver_joints,
+        )
+        chosen = set(idx)
+        sub._idle_fingers = self._idle_fingers + tuple(
+            f for i, f in enumerate(self._fingers) if i not in chosen
+        )
+        return sub
 
     @property
     def velocity_limits(self) -> FloatArray:
@@ -382,4 +606,5 @@ class Hand:
         groups = ", ".join(
             f"{f}:{len(g)}" for f, g in zip(self._fingers, self._finger_joints, strict=True)
         )
-        return f"Hand({self._name!r}, nq={self.nq}, fingers=[{groups}])"
+        idle = f", idle={list(self._idle_fingers)}" if self._idle_fingers else ""
+        return f"Hand({self._name!r}, nq={self.nq}, fingers=[{groups}]{idle})"

@@ -13,6 +13,13 @@ from random restarts; a solution that puts a joint or link point of the finger i
 is rejected. A finger whose best residual stays above ``tol`` raises
 :class:`~handctrl.errors.ReachError`. Collisions between fingers, and of the palm with the object,
 are not checked.
+
+Any subset of the fingers may make the grasp (``fingers=["thumb", "index", "middle"]`` on the
+Allegro): the Grasp then has one contact per listed finger, labelled by them, in that order, and
+the other fingers are **idle**: they keep a pose clear of the object (the start pose if it is
+clear, else the default pose, a straight finger, the joint limits or seeded random poses, the
+first whose joints and frames stay one pad radius outside the object) and the controller holds
+them in joint space with zero contact force (:class:`~handctrl.control.HandController`).
 """
 
 from __future__ import annotations
@@ -71,6 +78,10 @@ class Placement:
         (4, 4) homogeneous matrix.
     restarts
         Per finger, how many restarts were needed (0: the pre-grasp start converged).
+    fingers
+        The fingers in contact, in the order of the rows above (the grasp's labels).
+    idle_fingers
+        The hand's other fingers: in ``q`` at a pose clear of the object, no contact.
     """
 
     q: FloatArray
@@ -84,6 +95,7 @@ class Placement:
     transform_object_to_palm: FloatArray
     restarts: tuple[int, ...]
     fingers: tuple[str, ...]
+    idle_fingers: tuple[str, ...] = ()
 
     @property
     def max_residual(self) -> float:
@@ -91,8 +103,9 @@ class Placement:
         return float(self.residual.max())
 
     def __repr__(self) -> str:
+        idle = f", idle_fingers={self.idle_fingers}" if self.idle_fingers else ""
         return (
-            f"Placement(fingers={self.fingers}, max_residual={self.max_residual:.3g} m, "
+            f"Placement(fingers={self.fingers}{idle}, max_residual={self.max_residual:.3g} m, "
             f"restarts={self.restarts})"
         )
 
@@ -255,6 +268,7 @@ def place_grasp(
     max_iter: int = 200,
     seed: int = 0,
     with_gravity: bool = True,
+    fingers: Any = None,
     **grasp_kwargs: Any,
 ) -> Placement:
     r"""Solve the hand IK that puts each fingertip pad on its contact (module docstring).
@@ -285,12 +299,17 @@ def place_grasp(
     with_gravity
         Give the Grasp the object's weight (``shape.mass``, ``hand.gravity`` rotated into the
         object frame) as its external wrench.
+    fingers
+        The fingers that make the grasp, in contact order (default: all of ``hand.fingers``);
+        ``directions``/``points`` then have one row per listed finger (default: the hint's
+        rows of those fingers) and the others are idle (module docstring).
     grasp_kwargs
         Passed to :class:`~handctrl.Grasp` (e.g. ``f_min``, ``f_max``).
     """
     _check_hand(hand)
     if not isinstance(shape, Shape):
         raise GraspError("shape", "a handctrl Shape (Sphere, Box, …)", describe(shape))
+    full, hand = hand, (hand if fingers is None else hand.subset(fingers))
     T = _object_pose(hand, transform_object_to_palm)
     if directions is None and points is None:
         if hand.grasp_hint is None:
@@ -324,12 +343,81 @@ def place_grasp(
             rng=rng,
         )
         used.append(tries)
+    if hand.idle_joints:
+        q = _place_idle(full, hand, shape, q, T, restarts=restarts, rng=rng)
     tips = hand.fingertip_positions(q)
     residual = np.linalg.norm(tips - targets, axis=1)
     gravity = R.T @ hand.gravity if with_gravity else None  # the object's weight, object frame
     grasp = _grasp(hand, shape, rho, nrm, mu, gravity, grasp_kwargs)
     return Placement(
-        q, rho, nrm, grasp, tips, c_palm, n_palm, residual, T, tuple(used), hand.fingers
+        q,
+        rho,
+        nrm,
+        grasp,
+        tips,
+        c_palm,
+        n_palm,
+        residual,
+        T,
+        tuple(used),
+        hand.fingers,
+        hand.idle_fingers,
+    )
+
+
+def _idle_points(hand: Hand) -> FloatArray:
+    """The palm-frame origins of the idle joints and of every frame they carry (tips
+    included); requires the frame placements on ``hand.data``.
+    """
+    model, data = hand.model, hand.data
+    idle = {int(model.joints[j].idx_v) for j in range(1, model.njoints)} & set(hand.idle_joints)
+    joints = [j for j in range(1, model.njoints) if int(model.joints[j].idx_v) in idle]
+    pts = [data.oMi[j].translation for j in joints]
+    pts += [
+        data.oMf[f].translation
+        for f in range(model.nframes)
+        if model.frames[f].parentJoint in joints
+    ]
+    return np.array(pts)
+
+
+def _place_idle(
+    full: Hand,
+    hand: Hand,
+    shape: Shape,
+    q: FloatArray,
+    T: FloatArray,
+    *,
+    restarts: int,
+    rng: np.random.Generator,
+) -> FloatArray:
+    """``q`` with the idle joints at the first clear candidate pose (module docstring): every
+    idle joint origin and frame one pad radius (the hand's largest) outside the object.
+    """
+    cols = np.array(hand.idle_joints)
+    lo, hi = hand.lower[cols], hand.upper[cols]
+    candidates = [q[cols], full.q_default[cols], np.clip(0.0, lo, hi), lo, hi]
+    candidates += [rng.uniform(lo, hi) for _ in range(restarts)]
+    margin = float(full.pad_radius.max(initial=0.0))
+    R, t = T[:3, :3], T[:3, 3]
+    best, best_clear = q, -np.inf
+    for values in candidates:
+        trial = np.array(q)
+        trial[cols] = values
+        pin.framesForwardKinematics(hand.model, hand.data, trial)
+        clear = float(shape.signed_distance((_idle_points(hand) - t) @ R).min())
+        if clear > margin:
+            return trial
+        if clear > best_clear:
+            best, best_clear = trial, clear
+    idle = ", ".join(hand.idle_fingers) or f"joints {list(hand.idle_joints)}"
+    raise GraspError(
+        "fingers",
+        "idle fingers that can stay clear of the object",
+        f"{best_clear:.3g} m clearance",
+        detail=f"the idle finger(s) {idle} cannot be kept {margin:g} m clear of the object "
+        f"(best clearance {best_clear:.3g} m over {len(candidates)} poses); "
+        f"best pose {np.round(best[cols], 3).tolist()}",
     )
 
 

@@ -88,6 +88,9 @@ class HandSpec:
         The suggested grasp, or None.
     file
         The YAML file it was read from (for error messages).
+    driver_joints
+        The joint names in the order the hand's driver publishes them, or None (checked by
+        the Hand against the model's joints).
     """
 
     name: str
@@ -97,6 +100,7 @@ class HandSpec:
     torque_limit: Any
     grasp: GraspHint | None
     file: str
+    driver_joints: tuple[str, ...] | None = None
 
 
 @functools.lru_cache(maxsize=1)
@@ -212,6 +216,11 @@ def hand_spec(name: str) -> HandSpec:
         raise ConfigError("expected a mapping", file=file)
     fingers = tuple(_finger(f, k, file) for k, f in enumerate(_field(entry, "fingers", file)))
     grasp = entry.get("grasp")
+    driver = entry.get("driver_joints")
+    if driver is not None and not (
+        isinstance(driver, list) and all(isinstance(j, str) for j in driver)
+    ):
+        raise ConfigError("expected a list of joint names", file=file, field="driver_joints")
     return HandSpec(
         name=str(entry.get("name", name)),
         urdf=_urdf_path(_field(entry, "urdf", file), file),
@@ -220,4 +229,5 @@ def hand_spec(name: str) -> HandSpec:
         torque_limit=entry.get("torque_limit"),
         grasp=None if grasp is None else _grasp_hint(grasp, file),
         file=file,
+        driver_joints=None if driver is None else tuple(driver),
     )

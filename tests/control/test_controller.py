@@ -177,3 +177,211 @@ def test_the_hand_must_be_a_hand(planned: dict) -> None:
     with pytest.raises(GraspError) as err:
         HandController("allegro", planned["x"], planned["f"], kp=1.0)  # type: ignore[arg-type]
     assert err.value.argument == "hand"
+
+
+# -- driver joint order (issue 12, item 1) -------------------------------------------------------
+DRIVER = [f"joint_{k}.0" for k in range(16)]
+
+
+@pytest.mark.parametrize("mode", ["cartesian", "joint"])
+@pytest.mark.parametrize("spelling", ["indices", "names", "driver"])
+def test_a_driver_ordered_sample_gives_the_same_torques_reordered(
+    allegro: Hand, planned: dict, make, mode: str, spelling: str
+) -> None:
+    order = allegro.joint_order(DRIVER)
+    given = {"indices": order, "names": DRIVER, "driver": "driver"}[spelling]
+    model_ctrl = make(mode=mode)
+    driver_ctrl = make(mode=mode, joint_order=given)
+    assert np.array_equal(driver_ctrl.joint_order, order)
+    rng = np.random.default_rng(3)
+    out = np.empty(16)
+    for _ in range(5):
+        q = planned["q"] + 0.02 * rng.normal(size=16)
+        dq = 0.2 * rng.normal(size=16)
+        tau_model = model_ctrl.step(q, dq)
+        tau_driver = driver_ctrl.step(q[order], dq[order])
+        assert np.array_equal(tau_driver, tau_model[order])
+        assert driver_ctrl.step(list(q[order]), dq[order], out=out) is out
+        assert np.array_equal(out, tau_model[order])
+        assert np.array_equal(driver_ctrl.last_command, tau_model[order])
+    # the thumb's first joint is driver index 12, model index 4
+    assert allegro.joint_names[4] == "joint_12.0" and order[12] == 4
+    bad = planned["q"][order].copy()
+    bad[12] = 10.0
+    tau = driver_ctrl.step(bad, np.zeros(16))
+    assert driver_ctrl.fault
+    assert "q[12] (joint_12.0)" in (driver_ctrl.fault_reason or "")
+    assert np.array_equal(tau, driver_ctrl.last_command)
+    bad[12] = np.nan
+    driver_ctrl.step(bad, np.zeros(16))
+    assert "q[12] (joint_12.0) is not finite" in (driver_ctrl.fault_reason or "")
+
+
+@pytest.mark.parametrize(
+    ("joint_order", "needle"),
+    [
+        ([*DRIVER[:15], "joint_16.0"], "joint_16.0"),
+        ([*DRIVER[:15], "joint_2.0"], "joint_2.0"),
+        (DRIVER[:15], "joint_15.0"),
+        (np.arange(15), "permutation"),
+        (np.zeros(16, dtype=int), "permutation"),
+        (np.arange(16) + 0.0, "permutation"),
+        ("joints", "permutation"),
+    ],
+)
+def test_a_wrong_joint_order_is_named(make, joint_order: object, needle: str) -> None:
+    with pytest.raises(GraspError) as err:
+        make(joint_order=joint_order)
+    assert err.value.argument == "joint_order"
+    assert needle in str(err.value)
+
+
+# -- a subset of fingers: idle fingers held in joint space (issue 12, item 1) --------------------
+def _subset_reference(
+    hand: Hand, active: list[str], q, dq, x_d, f_d, kp, kv, q_p, kn, dn, ikp, ikv, lam=1e-3
+) -> np.ndarray:
+    """τ = g + Σ_active J_iᵀ F_i + Nᵀ y with N from the active Jacobians only and the idle
+    joints' posture gains ikp, ikv (numpy only, no controller code)."""
+    rows = [hand.fingers.index(f) for f in active]
+    J = hand.fingertip_jacobians(q)[rows]
+    x = hand.fingertip_positions(q)[rows]
+    tau = hand.gravity_torques(q)
+    for k in range(len(rows)):
+        tau += J[k].T @ (f_d[k] + kp * (x_d[k] - x[k]) - kv * (J[k] @ dq))
+    idle = [j for i, c in enumerate(hand.finger_joints) if i not in rows for j in c]
+    k_joint, d_joint = np.full(hand.nv, kn), np.full(hand.nv, dn)
+    k_joint[idle], d_joint[idle] = ikp, ikv
+    y = k_joint * (q_p - q) - d_joint * dq
+    Ja = J.reshape(-1, hand.nv)
+    pinv = Ja.T @ np.linalg.inv(Ja @ Ja.T + lam**2 * np.eye(Ja.shape[0]))
+    return tau + (np.eye(hand.nv) - pinv @ Ja).T @ y
+
+
+def test_idle_fingers_get_gravity_and_posture_only(allegro: Hand, allegro_placement) -> None:
+    fingers = ["thumb", "index", "middle"]
+    from handctrl.hand import default_placement
+
+    placed = default_placement(allegro, fingers=fingers)
+    f_d = 0.6 * placed.contact_normals
+    ctrl = HandController(
+        allegro,
+        placed.fingertip_positions,
+        f_d,
+        kp=400.0,
+        kv=2.0,
+        null_kp=0.05,
+        null_kv=0.002,
+        q_target=placed.q,
+        fingers=fingers,
+        idle_kp=0.4,
+        idle_kv=0.004,
+        torque_limits=np.inf,
+    )
+    assert ctrl.fingers == tuple(fingers) and ctrl.hand.idle_fingers == ("ring",)
+    ring = list(allegro.finger_joints[allegro.fingers.index("ring")])
+    rng = np.random.default_rng(11)
+    for _ in range(5):
+        q = placed.q + 0.03 * rng.normal(size=16)
+        dq = 0.3 * rng.normal(size=16)
+        tau = ctrl.step(q, dq)
+        ref = _subset_reference(
+            allegro,
+            fingers,
+            q,
+            dq,
+            placed.fingertip_positions,
+            f_d,
+            400.0,
+            2.0,
+            placed.q,
+            0.05,
+            0.002,
+            0.4,
+            0.004,
+        )
+        np.testing.assert_allclose(tau, ref, atol=1e-10)
+        # the idle finger: gravity + joint PD, exactly; no contact force through its Jacobian
+        idle_pd = 0.4 * (placed.q[ring] - q[ring]) - 0.004 * dq[ring]
+        g = allegro.gravity_torques(q)
+        np.testing.assert_allclose(tau[ring], g[ring] + idle_pd, atol=1e-13)
+        # moving the idle finger changes nothing on the contact fingers
+        q2 = q.copy()
+        q2[ring] += 0.1
+        tau2 = ctrl.step(q2, dq)
+        others = [k for k in range(16) if k not in ring]
+        np.testing.assert_allclose(tau2[others], tau[others], atol=1e-13)
+
+
+def test_the_joint_mode_holds_idle_fingers_too(allegro: Hand) -> None:
+    from handctrl.hand import default_placement
+
+    placed = default_placement(allegro, fingers=["thumb", "index", "middle"])
+    ctrl = HandController(
+        allegro,
+        placed.fingertip_positions,
+        0.6 * placed.contact_normals,
+        kp=400.0,
+        q_target=placed.q,
+        mode="joint",
+        fingers=placed.fingers,
+        idle_kp=0.3,
+        idle_kv=0.01,
+    )
+    ring = list(allegro.finger_joints[allegro.fingers.index("ring")])
+    q = placed.q.copy()
+    q[ring] += 0.05
+    dq = np.zeros(16)
+    dq[ring] = 0.2
+    tau = ctrl.step(q, dq)
+    g = allegro.gravity_torques(q)
+    np.testing.assert_allclose(tau[ring], g[ring] - 0.3 * 0.05 - 0.01 * 0.2, atol=1e-12)
+
+
+def test_no_idle_gain_means_a_limp_gravity_compensated_finger(allegro: Hand) -> None:
+    from handctrl.hand import default_placement
+
+    placed = default_placement(allegro, fingers=["thumb", "index"])
+    ctrl = HandController(
+        allegro,
+        placed.fingertip_positions,
+        0.5 * placed.contact_normals,
+        kp=300.0,
+        q_target=placed.q,
+        fingers=placed.fingers,
+        idle_kp=0.0,
+        idle_kv=0.0,
+    )
+    idle = list(ctrl.hand.idle_joints)
+    assert len(idle) == 8
+    q = placed.q.copy()
+    q[idle] += 0.05
+    tau = ctrl.step(q, np.zeros(16))
+    np.testing.assert_allclose(tau[idle], allegro.gravity_torques(q)[idle], atol=1e-13)
+    with pytest.raises(GraspError) as err:
+        HandController(
+            allegro,
+            placed.fingertip_positions,
+            np.zeros((2, 3)),
+            kp=1.0,
+            fingers=placed.fingers,
+            idle_kp=np.ones(3),
+        )
+    assert err.value.argument == "idle_kp"
+    with pytest.raises(GraspError) as err:
+        HandController(
+            allegro,
+            placed.fingertip_positions,
+            np.zeros((2, 3)),
+            kp=1.0,
+            fingers=["thumb", "pinky"],
+        )
+    assert err.value.argument == "fingers"
+
+
+def test_the_docstring_examples_run() -> None:
+    import doctest
+
+    import handctrl.control.controller
+
+    result = doctest.testmod(handctrl.control.controller)
+    assert result.attempted >= 4 and result.failed == 0

@@ -125,9 +125,9 @@ def _read_only(shape: int) -> np.ndarray:
 @pytest.mark.parametrize(
     ("label", "out"),
     [
-        ("short", np.empty(3)),
-        ("long", np.empty(17)),
-        ("2-D", np.empty((1, 16))),
+        ("short", np.zeros(3)),
+        ("long", np.zeros(17)),
+        ("2-D", np.zeros((1, 16))),
         ("read-only", _read_only(16)),
         ("integer", np.zeros(16, dtype=np.int64)),
         ("float32", np.zeros(16, dtype=np.float32)),

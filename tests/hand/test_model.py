@@ -224,3 +224,118 @@ def test_a_bad_urdf_path_is_named(path: object) -> None:
     with pytest.raises(GraspError) as err:
         Hand.from_urdf(path, TRIFINGER_TIPS)
     assert err.value.argument == "path"
+
+
+# -- joint order and drivers (issue 12, item 1) --------------------------------------------------
+ALLEGRO_DRIVER = [f"joint_{k}.0" for k in range(16)]  # index, middle, ring, thumb
+
+
+def test_allegro_model_order_is_index_thumb_middle_ring(allegro: Hand) -> None:
+    by_finger = {
+        f: [allegro.joint_names[k] for k in c]
+        for f, c in zip(allegro.fingers, allegro.finger_joints, strict=True)
+    }
+    assert by_finger["thumb"] == ["joint_12.0", "joint_13.0", "joint_14.0", "joint_15.0"]
+    assert list(allegro.joint_names[4:8]) == by_finger["thumb"]  # thumb second in q
+    assert allegro.driver_joints == tuple(ALLEGRO_DRIVER)
+
+
+def test_joint_order_maps_the_driver_to_the_model(allegro: Hand, rng) -> None:
+    order = allegro.joint_order(ALLEGRO_DRIVER)
+    assert np.array_equal(order, allegro.joint_order())  # the registry's driver_joints
+    assert [allegro.joint_names[k] for k in order] == ALLEGRO_DRIVER
+    assert order.tolist() == [0, 1, 2, 3, 8, 9, 10, 11, 12, 13, 14, 15, 4, 5, 6, 7]
+    q_model = rng.normal(size=16)
+    q_driver = q_model[order]
+    back = np.empty(16)
+    back[order] = q_driver
+    assert np.array_equal(back, q_model)
+    # a random driver order round-trips too
+    shuffled = list(rng.permutation(allegro.joint_names))
+    perm = allegro.joint_order(shuffled)
+    assert [allegro.joint_names[k] for k in perm] == shuffled
+
+
+@pytest.mark.parametrize(
+    ("names", "needle"),
+    [
+        ([*ALLEGRO_DRIVER[:15], "joint_16.0"], "joint_16.0"),  # unknown
+        ([*ALLEGRO_DRIVER[:15], "joint_3.0"], "joint_3.0"),  # repeated
+        (ALLEGRO_DRIVER[:15], "joint_15.0"),  # missing
+        ("joint_0.0", "list"),
+        ([0, 1, 2], "strings"),
+    ],
+)
+def test_a_wrong_joint_name_is_named(allegro: Hand, names: object, needle: str) -> None:
+    with pytest.raises(GraspError) as err:
+        allegro.joint_order(names)
+    assert err.value.argument == "names"
+    assert needle in str(err.value)
+
+
+def test_a_hand_without_a_driver_order_says_so(trifinger: Hand) -> None:
+    assert trifinger.driver_joints is None
+    with pytest.raises(GraspError) as err:
+        trifinger.joint_order()
+    assert err.value.argument == "names"
+    with pytest.raises(GraspError) as err:
+        Hand(trifinger.model, TRIFINGER_TIPS, driver_joints=["a"] * 9)
+    assert err.value.argument == "driver_joints"
+
+
+def test_from_urdf_takes_tips_as_a_mapping_and_a_pad_radius() -> None:
+    tips = dict(zip(["f0", "f120", "f240"], TRIFINGER_TIPS, strict=True))
+    hand = Hand.from_urdf(robots_dir() / "trifinger.urdf", tips=tips, pad_radius=0.0095)
+    assert hand.fingers == ("f0", "f120", "f240")
+    assert np.allclose(hand.pad_radius, 0.0095)
+    old = Hand.from_urdf(robots_dir() / "trifinger.urdf", TRIFINGER_TIPS)  # original spelling
+    assert old.fingertips == hand.fingertips
+    same = Hand.from_urdf(robots_dir() / "trifinger.urdf", fingertips=TRIFINGER_TIPS)
+    assert same.fingertips == hand.fingertips
+    for kwargs in ({}, {"tips": TRIFINGER_TIPS, "fingertips": TRIFINGER_TIPS}):
+        with pytest.raises(GraspError) as err:
+            Hand.from_urdf(robots_dir() / "trifinger.urdf", **kwargs)
+        assert err.value.argument == "tips"
+    with pytest.raises(GraspError) as err:
+        Hand.from_urdf(robots_dir() / "trifinger.urdf", tips=tips, fingers=["a", "b", "c"])
+    assert err.value.argument == "fingers"
+
+
+def test_the_robots_readme_examples_run() -> None:
+    """Every ```python block of robots/README.md runs (its asserts included)."""
+    import re
+
+    text = (robots_dir() / "README.md").read_text(encoding="utf-8")
+    blocks = re.findall(r"```python\n(.*?)```", text, flags=re.S)
+    assert len(blocks) >= 2
+    for block in blocks:
+        exec(compile(block, "robots/README.md", "exec"), {})
+
+
+# -- finger subsets ------------------------------------------------------------------------------
+def test_a_subset_keeps_the_chosen_fingers_and_idles_the_others(allegro: Hand) -> None:
+    sub = allegro.subset(["thumb", "index", "middle"])
+    assert sub.fingers == ("thumb", "index", "middle")
+    assert sub.idle_fingers == ("ring",)
+    ring = allegro.finger_joints[allegro.fingers.index("ring")]
+    assert sub.idle_joints == tuple(int(k) for k in ring)
+    assert allegro.idle_joints == ()
+    assert sub.model is allegro.model  # same hand, same gravity
+    q = allegro.q_pregrasp
+    assert np.array_equal(sub.fingertip_positions(q), allegro.fingertip_positions(q)[[3, 0, 1]])
+    assert sub.grasp_hint is not None and allegro.grasp_hint is not None
+    assert np.array_equal(sub.grasp_hint.directions, allegro.grasp_hint.directions[[3, 0, 1]])
+    assert "idle=['ring']" in repr(sub)
+    for bad in (["thumb", "pinky"], ["thumb", "thumb"], [], "thumb"):
+        with pytest.raises(GraspError) as err:
+            allegro.subset(bad)
+        assert err.value.argument == "fingers"
+
+
+def test_the_docstring_examples_run() -> None:
+    import doctest
+
+    import handctrl.hand.model
+
+    result = doctest.testmod(handctrl.hand.model)
+    assert result.attempted >= 2 and result.failed == 0

@@ -219,3 +219,66 @@ def test_wrong_types_are_named(allegro: Hand, allegro_placement) -> None:
         with pytest.raises(GraspError) as err:
             call()
         assert err.value.argument == argument
+
+
+# -- subsets of fingers (issue 12, item 1) -------------------------------------------------------
+@pytest.mark.parametrize(
+    "fingers", [["thumb", "index", "middle"], ["index", "ring", "thumb"], ["thumb", "middle"]]
+)
+def test_any_subset_of_fingers_is_placed(allegro: Hand, fingers: list[str]) -> None:
+    ball = Sphere.with_mass(0.04, 0.2)
+    placed = default_placement(allegro, ball, fingers=fingers)
+    full = default_placement(allegro, ball)
+    assert placed.fingers == tuple(fingers)
+    assert placed.grasp.n == len(fingers)
+    assert tuple(placed.grasp.labels) == tuple(fingers)
+    assert set(placed.idle_fingers) == set(allegro.fingers) - set(fingers)
+    assert placed.max_residual < 1e-9
+    # the contacts are the full placement's rows of those fingers
+    rows = [allegro.fingers.index(f) for f in fingers]
+    np.testing.assert_allclose(placed.points, full.points[rows], atol=1e-12)
+    tips = allegro.fingertip_positions(placed.q)[rows]
+    np.testing.assert_allclose(tips, placed.fingertip_positions, atol=1e-12)
+    # idle fingers: clear of the ball by a pad radius (every joint origin and frame)
+    T = placed.transform_object_to_palm
+    pin.framesForwardKinematics(allegro.model, allegro.data, placed.q)
+    for f in placed.idle_fingers:
+        cols = set(allegro.finger_joints[allegro.fingers.index(f)].tolist())
+        frames = [
+            fr
+            for fr in allegro.model.frames
+            if fr.parentJoint > 0 and allegro.model.joints[fr.parentJoint].idx_v in cols
+        ]
+        for fr in frames:
+            x = allegro.data.oMf[allegro.model.getFrameId(fr.name)].translation
+            assert ball.signed_distance([(x - T[:3, 3]) @ T[:3, :3]])[0] > 0.012
+    assert "idle_fingers" in repr(placed)
+
+
+def test_subset_directions_are_one_per_listed_finger(allegro: Hand) -> None:
+    with pytest.raises(GraspError) as err:
+        default_placement(allegro, fingers=["thumb", "index"], directions=np.ones((4, 3)))
+    assert err.value.argument == "directions"
+    with pytest.raises(GraspError) as err:
+        default_placement(allegro, fingers=["thumb", "pinky"])
+    assert err.value.argument == "fingers"
+
+
+def test_an_idle_finger_is_moved_clear_of_the_object(allegro: Hand) -> None:
+    """A start pose that curls the idle ring finger into the ball: the ring is moved out of it
+    (to the first clear candidate), the contact fingers are placed as usual."""
+    from handctrl.hand.placement import _idle_points
+
+    ball = Sphere(0.04)
+    ring = allegro.finger_joints[allegro.fingers.index("ring")]
+    q0 = np.array(allegro.q_pregrasp)
+    q0[ring] = [0.3, 0.8, 0.8, 0.8]
+    sub = allegro.subset(["index", "middle", "thumb"])
+    T = pose(allegro.grasp_hint.position)  # type: ignore[union-attr]
+    pin.framesForwardKinematics(allegro.model, sub.data, q0)
+    assert ball.signed_distance(_idle_points(sub) - T[:3, 3]).min() < -0.01  # inside at start
+    placed = place_grasp(allegro, ball, T, fingers=["index", "middle", "thumb"], q0=q0)
+    assert not np.allclose(placed.q[ring], q0[ring])
+    pin.framesForwardKinematics(allegro.model, sub.data, placed.q)
+    assert ball.signed_distance(_idle_points(sub) - T[:3, 3]).min() > 0.012
+    assert placed.max_residual < 1e-9
