@@ -6,7 +6,9 @@ May import: ``errors``, ``_validation``, ``theory``, ``planning``, ``gains``, ``
 Inside, one job each: ``plan`` (:class:`ImpedancePlan`: targets, forces, gains, posture) →
 ``cartesian`` (:class:`CartesianLaw`, with :class:`FingertipJacobians` read from Pinocchio's Data)
 and ``joint`` (:class:`JointLaw`) → ``guard`` (:class:`SampleGuard`: range checks, saturation,
-faults) → ``controller`` (:class:`HandController` composes them).
+faults) → ``controller`` (:class:`HandController` composes them); ``setpoint``
+(:func:`palm_setpoint`: a plan in the object frame as the palm-frame targets and forces, the one
+home of that conversion, used by :meth:`HandController.from_plan`).
 """
 
 from handctrl.control.cartesian import CartesianLaw, FingertipJacobians
@@ -14,13 +16,18 @@ from handctrl.control.controller import HandController
 from handctrl.control.guard import SampleGuard, StepInfo
 from handctrl.control.joint import JointLaw
 from handctrl.control.plan import ImpedancePlan
+from handctrl.control.setpoint import CONTROL_POINTS, PalmSetpoint, palm_setpoint, plan_damping
 
 __all__ = [
+    "CONTROL_POINTS",
     "CartesianLaw",
     "FingertipJacobians",
     "HandController",
     "ImpedancePlan",
     "JointLaw",
+    "PalmSetpoint",
     "SampleGuard",
     "StepInfo",
+    "palm_setpoint",
+    "plan_damping",
 ]

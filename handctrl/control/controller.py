@@ -36,6 +36,7 @@ from handctrl.control.cartesian import CartesianLaw
 from handctrl.control.guard import SampleGuard, StepInfo
 from handctrl.control.joint import JointLaw
 from handctrl.control.plan import IDLE_KP, IDLE_KV, ImpedancePlan
+from handctrl.control.setpoint import palm_setpoint, plan_damping
 from handctrl.errors import GraspError
 from handctrl.hand.model import Hand
 
@@ -249,6 +250,76 @@ class HandController:
             idle_kv=idle_kv,
         )
         self._law.set_plan(self._plan)
+
+    @classmethod
+    def from_plan(
+        cls,
+        hand: Hand,
+        plan: Any,
+        placement: Any = None,
+        *,
+        frame: str = "palm",
+        transform_object_to_palm: Any = None,
+        control_point: str = "pad",
+        kp: Any = None,
+        kv: Any = None,
+        **kwargs: Any,
+    ) -> HandController:
+        r"""A controller for a plan: the object-frame plan converted to the palm frame
+        (:func:`~handctrl.control.palm_setpoint`: :math:`f_{palm} = R f`, targets
+        :math:`R \rho + t - r R \hat n` or the placed fingertips), on the plan's fingers.
+
+        Parameters
+        ----------
+        hand
+            The hand.
+        plan
+            A :class:`~handctrl.GraspPlan` or :class:`~handctrl.ForcePlan` (object frame).
+        placement
+            The :class:`~handctrl.hand.Placement` of the plan's grasp (targets, ``q_target``,
+            the object pose and the fingers); or None with ``transform_object_to_palm``.
+        frame, transform_object_to_palm, control_point
+            As in :func:`~handctrl.control.palm_setpoint`.
+        kp, kv
+            Fingertip stiffness [N/m] and damping [N·s/m] (palm frame). Default: the plan's
+            (:attr:`GraspPlan.kp <handctrl.GraspPlan.kp>`, ``.kv``); a given ``kp`` without
+            ``kv`` gets the damping that critically damps the object at that gain
+            (:func:`~handctrl.control.plan_damping`, 0 without mass and inertia).
+        kwargs
+            The constructor's other keywords (``null_kp``, ``mode``, ``joint_order``, …);
+            ``q_target`` defaults to the placement's q.
+
+        Raises
+        ------
+        GraspError
+            An infeasible plan, fingers that do not match, no gain (a ForcePlan, or a
+            GraspPlan with no compatible gain, without ``kp``).
+        """
+        sp = palm_setpoint(
+            hand,
+            plan,
+            placement,
+            transform_object_to_palm=transform_object_to_palm,
+            frame=frame,
+            control_point=control_point,
+        )
+        if kp is None:
+            kp = float(getattr(plan, "kp", np.nan))
+            if not np.isfinite(kp):
+                status = getattr(plan, "status", type(plan).__name__)
+                raise GraspError(
+                    "kp", "a fingertip stiffness (the plan selects none)", f"plan {status}"
+                )
+            if kv is None and np.isfinite(getattr(plan, "kv", np.nan)):
+                kv = float(plan.kv)
+        if kv is None:
+            if np.ndim(kp) != 0:
+                raise GraspError("kv", "a damping (k_p is not one number: give k_v)", "None")
+            kv = plan_damping(plan.grasp, plan.forces, as_scalar("kp", kp, minimum=0.0))
+            kv = float(kv) if np.isfinite(kv) else 0.0
+        if sp.q_target is not None:
+            kwargs.setdefault("q_target", sp.q_target)
+        return cls(sp.hand, sp.targets, sp.forces, kp=kp, kv=kv, **kwargs)
 
     # -- the tick -----------------------------------------------------------------------------
     def step(self, q: Any, dq: Any, out: FloatArray | None = None) -> FloatArray:

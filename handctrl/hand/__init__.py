@@ -14,6 +14,7 @@ from handctrl.hand.placement import (
     contact_point_hand,
     default_placement,
     default_shape,
+    pad_targets,
     place_grasp,
 )
 from handctrl.hand.registry import (
@@ -50,6 +51,7 @@ __all__ = [
     "joint_stiffness",
     "known_hands",
     "null_projectors",
+    "pad_targets",
     "place_grasp",
     "robots_dir",
 ]

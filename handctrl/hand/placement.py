@@ -45,12 +45,14 @@ from handctrl.errors import GraspError, ReachError
 from handctrl.hand.model import Hand
 from handctrl.planning.grasp import Grasp
 from handctrl.shapes import Box, Shape, Sphere
+from handctrl.theory.spatial import rotate_vectors, transform_points
 
 __all__ = [
     "Placement",
     "contact_point_hand",
     "default_placement",
     "default_shape",
+    "pad_targets",
     "place_grasp",
 ]
 
@@ -323,9 +325,8 @@ def place_grasp(
     rng = np.random.default_rng(as_int("seed", seed, minimum=0))
     with_gravity = as_bool("with_gravity", with_gravity)
     rho, nrm = _contacts(shape, directions, points, hand.n)
-    R, t = T[:3, :3], T[:3, 3]
-    c_palm, n_palm = rho @ R.T + t, nrm @ R.T
-    targets = c_palm - hand.pad_radius[:, None] * n_palm  # x_i^* = R c_i + t − r_i R n_i
+    R = T[:3, :3]
+    c_palm, n_palm, targets = pad_targets(hand, T, rho, nrm)
     q = hand.clip(hand.q_pregrasp if q0 is None else hand.check_q(q0, "q0"))
     used = []
     for i in range(hand.n):
@@ -363,6 +364,23 @@ def place_grasp(
         hand.fingers,
         hand.idle_fingers,
     )
+
+
+def pad_targets(
+    hand: Hand, transform_object_to_palm: Any, points: Any, normals: Any
+) -> tuple[FloatArray, FloatArray, FloatArray]:
+    r"""Contacts given in the object frame, in the palm frame, and the pad centres that touch
+    them: :math:`c_i = R \rho_i + t`, :math:`n_i = R \hat n_i` and
+    :math:`x_i^* = c_i - r_i n_i` (module docstring), each (n, 3), one row per finger of
+    ``hand`` (``points`` [m] from the object's centre, inward unit ``normals``).
+    """
+    T = as_transform("transform_object_to_palm", transform_object_to_palm)
+    rho = as_vectors("points", points, rows=hand.n, per="contact per finger")
+    nrm = as_unit_vectors("normals", normals)
+    if nrm.shape != rho.shape:
+        raise GraspError("normals", f"shape {rho.shape}, one per point", f"shape {nrm.shape}")
+    c_palm, n_palm = transform_points(T, rho), rotate_vectors(T, nrm)
+    return c_palm, n_palm, c_palm - hand.pad_radius[:, None] * n_palm
 
 
 def _idle_points(hand: Hand) -> FloatArray:
@@ -488,28 +506,42 @@ def contact_point_hand(hand: Hand, placement: Placement) -> Hand:
     rather than the pad centres. The pad-centre law cannot exert the moment r_pad·(n × f) a
     tangential force has about the pad centre, so the pads roll; in MuJoCo driving the contact
     points cut the drift of the Allegro holding a ball about 50× (benchmarks/bench_mujoco.py).
+
+    ``placement`` is a :class:`Placement` (or any object with its ``q`` (nq,) and
+    ``contact_points`` (k, 3), palm frame, and optionally ``fingers``: the k fingers in contact,
+    default every finger of ``hand``). With fewer contacts than fingers the copy has only the
+    contact fingers; the others are idle (:meth:`Hand.subset <handctrl.hand.Hand.subset>`).
     """
     _check_hand(hand)
-    if not isinstance(placement, Placement):
+    if not (hasattr(placement, "q") and hasattr(placement, "contact_points")):
         raise GraspError("placement", "a Placement (place_grasp)", describe(placement))
+    fingers = getattr(placement, "fingers", None)
+    sub = hand if fingers is None or tuple(fingers) == hand.fingers else hand.subset(fingers)
+    q = hand.check_q(placement.q, "placement.q")
+    points = as_vectors(
+        "placement.contact_points", placement.contact_points, rows=sub.n, per="contact per finger"
+    )
     model = pin.Model(hand.model)  # a copy: the hand's model is not touched
     data = model.createData()
-    pin.framesForwardKinematics(model, data, placement.q)
+    pin.framesForwardKinematics(model, data, q)
     names = []
-    for i, fid in enumerate(hand.tip_frame_ids):
+    for i, fid in enumerate(sub.tip_frame_ids):
         frame = model.frames[fid]
-        local = pin.SE3(np.eye(3), data.oMf[fid].actInv(placement.contact_points[i]))
-        name = f"{hand.fingertips[i]}_contact"
+        local = pin.SE3(np.eye(3), data.oMf[fid].actInv(points[i]))
+        name = f"{sub.fingertips[i]}_contact"
         model.addFrame(
             pin.Frame(name, frame.parentJoint, fid, frame.placement * local, pin.FrameType.OP_FRAME)
         )
         names.append(name)
-    return Hand(
+    at = Hand(
         model,
         names,
-        fingers=hand.fingers,
+        fingers=sub.fingers,
         q_default=hand.q_default,
         q_pregrasp=hand.q_pregrasp,
         torque_limits=hand.torque_limits,
         name=f"{hand.name}@contacts",
+        driver_joints=hand.driver_joints,
     )
+    at._idle_fingers = sub.idle_fingers
+    return at

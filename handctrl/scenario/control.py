@@ -7,9 +7,10 @@ the window between the Liapunov and the contact-stability bounds). When that win
 the contacts may slip under the full disturbance — with the damping that critically damps the
 object's slowest mode at that gain (eq. 62).
 
-:func:`hand_controller` builds the :class:`~handctrl.HandController` of a hand scenario:
-fingertip springs around the placement's fingertips, the planned forces in the palm frame and
-the null-space posture at the placement's q.
+:func:`hand_controller` builds the :class:`~handctrl.HandController` of a hand scenario
+(:meth:`HandController.from_plan <handctrl.HandController.from_plan>`: fingertip springs around
+the placement's fingertips, the planned forces in the palm frame, the null-space posture at the
+placement's q, the placement's fingers).
 """
 
 from __future__ import annotations
@@ -20,10 +21,9 @@ import numpy as np
 
 from handctrl._validation import as_choice
 from handctrl.errors import GraspError
-from handctrl.gains import SAFETY, GraspPlan, suggest_damping
+from handctrl.gains import SAFETY, GraspPlan
 from handctrl.scenario.data import ScenarioData
 from handctrl.scenario.schema import ControllerConfig
-from handctrl.theory.stability import moment_matrix, sym_stiffness
 
 if TYPE_CHECKING:
     from handctrl.control import HandController
@@ -81,9 +81,9 @@ def controller_gains(
     if controller is not None and controller.kv is not None:
         kv = controller.kv
     elif not np.isfinite(kv):
-        g = plan.grasp
-        sym_k = sym_stiffness(moment_matrix(g.points, plan.forces))  # eq. 3
-        kv = suggest_damping(g, g.points, sym_k, np.ones(g.n), kp)[0]
+        from handctrl.control import plan_damping
+
+        kv = plan_damping(plan.grasp, plan.forces, kp)  # critical damping at k_p (eq. 62)
     return ControllerGains(float(kp), float(kv), why)
 
 
@@ -104,7 +104,6 @@ def hand_controller(
         Passed to HandController (e.g. ``mode="joint"``, ``kp=...``).
     """
     from handctrl.control import HandController
-    from handctrl.hand import contact_point_hand
 
     hand, placement = scenario.hand, scenario.placement
     if hand is None or placement is None:
@@ -119,7 +118,6 @@ def hand_controller(
     kwargs: dict[str, Any] = {
         "kp": kp,
         "kv": kv,
-        "q_target": placement.q,
         "null_kp": 0.05 if ctl is None else ctl.null_kp,
         "null_kv": 0.002 if ctl is None else ctl.null_kv,
         "mode": "cartesian" if ctl is None else ctl.mode,
@@ -127,8 +125,7 @@ def hand_controller(
     kwargs.update(overrides)
     default = "pad" if ctl is None else ctl.control_point
     point = as_choice("control_point", control_point or default, CONTROL_POINTS)
-    if point == "contact":
-        at_contacts = contact_point_hand(hand, placement)
-        targets = at_contacts.fingertip_positions(placement.q)
-        return HandController(at_contacts, targets, scenario.forces_in_palm, **kwargs)
-    return HandController(hand, placement.fingertip_positions, scenario.forces_in_palm, **kwargs)
+    # the frames (object → palm), the fingers and the control point: one home, from_plan
+    return HandController.from_plan(
+        hand, scenario.grasp_plan, placement, control_point=point, **kwargs
+    )

@@ -16,6 +16,7 @@ C_6 = Σ G_iᵀ W_i G_i (§6)      :func:`.spatial.grasp_stiffness`
 rotations, one convention      :func:`.spatial.rotation_matrix` (Rodrigues),
                                :func:`.spatial.quaternion_to_matrix` (x, y, z, w),
                                :func:`.spatial.matrix_to_quaternion`, :func:`.spatial.rpy_to_matrix`
+p_A = R p_B + t, v_A = R v_B   :func:`.spatial.transform_points`, :func:`.spatial.rotate_vectors`
 Coulomb cone (eq. 46)          :func:`.friction.cone_distance` (checked: :func:`cone_margin`,
                                :func:`in_cone`); f_n, |f_t|: :func:`.friction.normal_parts`
 inner pyramid                  :func:`.friction.pyramid_rows` (checked: :func:`friction_pyramid`)

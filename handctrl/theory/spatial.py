@@ -30,11 +30,13 @@ __all__ = [
     "grasp_stiffness",
     "matrix_to_quaternion",
     "quaternion_to_matrix",
+    "rotate_vectors",
     "rotation_matrix",
     "rpy_to_matrix",
     "skew",
     "tangent_basis",
     "tangents",
+    "transform_points",
 ]
 
 
@@ -231,3 +233,21 @@ def rpy_to_matrix(rpy: ArrayLike) -> FloatArray:
             [-sp, cp * sr, cp * cr],
         ]
     )
+
+
+def transform_points(transform: FloatArray, points: ArrayLike) -> FloatArray:
+    r"""Points (n, 3) of frame B in frame A: :math:`p_A = R p_B + t` with ``transform`` the
+    (4, 4) homogeneous matrix of B in A (e.g. ``transform_object_to_palm``: object → palm).
+    """
+    T = np.asarray(transform, dtype=np.float64)
+    out: FloatArray = np.asarray(points, dtype=np.float64) @ T[:3, :3].T + T[:3, 3]
+    return out
+
+
+def rotate_vectors(transform: FloatArray, vectors: ArrayLike) -> FloatArray:
+    r"""Free vectors (n, 3) of frame B (normals, forces, directions) in frame A:
+    :math:`v_A = R v_B` with ``transform`` the (4, 4) matrix of B in A (its translation unused).
+    """
+    T = np.asarray(transform, dtype=np.float64)
+    out: FloatArray = np.asarray(vectors, dtype=np.float64) @ T[:3, :3].T
+    return out

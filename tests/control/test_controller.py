@@ -385,3 +385,81 @@ def test_the_docstring_examples_run() -> None:
 
     result = doctest.testmod(handctrl.control.controller)
     assert result.attempted >= 4 and result.failed == 0
+
+
+# -- from_plan (issue 12, item 2) ----------------------------------------------------------------
+@pytest.fixture(scope="module")
+def planned_ball(allegro: Hand) -> dict:
+    import pinocchio as pin
+
+    from handctrl import plan_grasp
+    from handctrl.hand import place_grasp
+    from handctrl.shapes import Sphere
+
+    assert allegro.grasp_hint is not None
+    R = pin.rpy.rpyToMatrix(0.2, 0.1, 0.7)
+    T = np.eye(4)
+    T[:3, :3], T[:3, 3] = R, allegro.grasp_hint.position
+    placed = place_grasp(
+        allegro, Sphere.with_mass(0.04, 0.2), T, allegro.grasp_hint.directions @ R, f_min=1.0
+    )
+    return {"placed": placed, "plan": plan_grasp(placed.grasp, disturbance=0.0005), "R": R}
+
+
+@pytest.mark.parametrize("mode", ["cartesian", "joint"])
+@pytest.mark.parametrize("control_point", ["pad", "contact"])
+def test_from_plan_is_the_controller_built_by_hand(
+    allegro: Hand, planned_ball: dict, mode: str, control_point: str
+) -> None:
+    """from_plan = HandController(hand, targets, R f, kp=plan.kp, kv=plan.kv, q_target=q)
+    with the frames converted by hand (numpy), tick for tick."""
+    from handctrl.hand import contact_point_hand
+
+    placed, plan, R = planned_ball["placed"], planned_ball["plan"], planned_ball["R"]
+    ctrl = HandController.from_plan(
+        allegro, plan, placed, control_point=control_point, mode=mode, null_kp=0.05
+    )
+    hand = allegro if control_point == "pad" else contact_point_hand(allegro, placed)
+    targets = placed.fingertip_positions if control_point == "pad" else placed.contact_points
+    manual = HandController(
+        hand,
+        targets,
+        np.einsum("ab,nb->na", R, plan.forces),
+        kp=plan.kp,
+        kv=plan.kv,
+        q_target=placed.q,
+        mode=mode,
+        null_kp=0.05,
+    )
+    rng = np.random.default_rng(5)
+    for _ in range(4):
+        q, dq = placed.q + 0.01 * rng.normal(size=16), 0.1 * rng.normal(size=16)
+        np.testing.assert_allclose(ctrl.step(q, dq), manual.step(q, dq), atol=1e-11)
+    np.testing.assert_allclose(ctrl.plan.kp[0], plan.kp * np.eye(3))
+
+
+def test_from_plan_gains(allegro: Hand, planned_ball: dict) -> None:
+    from handctrl.control import plan_damping
+
+    placed, plan = planned_ball["placed"], planned_ball["plan"]
+    ctrl = HandController.from_plan(allegro, plan, placed, kp=300.0)
+    kv = plan_damping(plan.grasp, plan.forces, 300.0)
+    np.testing.assert_allclose(ctrl.plan.kv[0], kv * np.eye(3))
+    ctrl = HandController.from_plan(allegro, plan, placed, kp=300.0, kv=1.5)
+    np.testing.assert_allclose(ctrl.plan.kv[0], 1.5 * np.eye(3))
+    with pytest.raises(GraspError) as err:
+        HandController.from_plan(allegro, plan.force_plan, placed)  # a ForcePlan has no gain
+    assert err.value.argument == "kp"
+    ctrl = HandController.from_plan(allegro, plan.force_plan, placed, kp=200.0)
+    assert np.isfinite(ctrl.plan.kv).all()
+    with pytest.raises(GraspError) as err:
+        HandController.from_plan(allegro, plan, placed, kp=np.full(4, 200.0))
+    assert err.value.argument == "kv"
+    ctrl = HandController.from_plan(
+        allegro, plan, placed, joint_order="driver", q_target=placed.q + 0.0
+    )
+    order = allegro.joint_order()
+    ref = HandController.from_plan(allegro, plan, placed)
+    np.testing.assert_array_equal(
+        ctrl.step(placed.q[order], np.zeros(16)), ref.step(placed.q, np.zeros(16))[order]
+    )
