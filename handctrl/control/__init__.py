@@ -8,7 +8,9 @@ Inside, one job each: ``plan`` (:class:`ImpedancePlan`: targets, forces, gains, 
 and ``joint`` (:class:`JointLaw`) → ``guard`` (:class:`SampleGuard`: range checks, saturation,
 faults) → ``controller`` (:class:`HandController` composes them); ``setpoint``
 (:func:`palm_setpoint`: a plan in the object frame as the palm-frame targets and forces, the one
-home of that conversion, used by :meth:`HandController.from_plan`).
+home of that conversion, used by :meth:`HandController.from_plan`); ``stiffness`` (the joint and
+6 × 6 fingertip stiffness a controller realises: :func:`realised_joint_stiffness`,
+:func:`realised_compliance`).
 """
 
 from handctrl.control.cartesian import CartesianLaw, FingertipJacobians
@@ -17,6 +19,11 @@ from handctrl.control.guard import SampleGuard, StepInfo
 from handctrl.control.joint import JointLaw
 from handctrl.control.plan import ImpedancePlan
 from handctrl.control.setpoint import CONTROL_POINTS, PalmSetpoint, palm_setpoint, plan_damping
+from handctrl.control.stiffness import (
+    commanded_forces,
+    realised_compliance,
+    realised_joint_stiffness,
+)
 
 __all__ = [
     "CONTROL_POINTS",
@@ -28,6 +35,9 @@ __all__ = [
     "PalmSetpoint",
     "SampleGuard",
     "StepInfo",
+    "commanded_forces",
     "palm_setpoint",
     "plan_damping",
+    "realised_compliance",
+    "realised_joint_stiffness",
 ]

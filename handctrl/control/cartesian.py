@@ -193,6 +193,7 @@ class CartesianLaw:
         "_w",
         "_xdot",
         "_y",
+        "null_damping",
         "tips",
     )
 
@@ -226,6 +227,7 @@ class CartesianLaw:
         self._Fy = np.zeros(m3 + nv)
         self._F, self._y = self._Fy[:m3], self._Fy[m3:]
         self._S = np.zeros((m3, m3))
+        self.null_damping = lam  # λ [m] of the damped pseudo-inverse
         self._damp = lam**2 * np.eye(m3)
         self._r = np.zeros(m3)
         self._llt = _llt(np.eye(m3))

@@ -31,7 +31,14 @@ from typing import Any
 
 import numpy as np
 
-from handctrl._validation import FloatArray, as_choice, as_per_contact, as_scalar, describe
+from handctrl._validation import (
+    FloatArray,
+    as_choice,
+    as_per_contact,
+    as_scalar,
+    describe,
+    read_only,
+)
 from handctrl.control.cartesian import CartesianLaw
 from handctrl.control.guard import SampleGuard, StepInfo
 from handctrl.control.joint import JointLaw
@@ -159,7 +166,7 @@ class HandController:
     (('ring',), (16,))
     """
 
-    __slots__ = ("_compute", "_guard", "_hand", "_law", "_mode", "_order", "_plan")
+    __slots__ = ("_compute", "_guard", "_hand", "_law", "_mode", "_order", "_plan", "_q_target")
 
     def __init__(
         self,
@@ -192,7 +199,8 @@ class HandController:
         self._order = _joint_order(hand, joint_order)
         if q_target is None and mode == "joint":
             raise GraspError("q_target", f"a ({hand.nv},) configuration in joint mode", "None")
-        qd = None if q_target is None else hand.check_q(q_target, "q_target")
+        qd = None if q_target is None else read_only(hand.check_q(q_target, "q_target"))
+        self._q_target = qd
         q_planned = hand.q_default if qd is None else qd
         self._plan = ImpedancePlan.build(
             hand,
@@ -357,6 +365,16 @@ class HandController:
         of the contact fingers (``hand.fingers``; ``hand.idle_fingers`` are idle).
         """
         return self._hand
+
+    @property
+    def law(self) -> CartesianLaw | JointLaw:
+        """The law the tick runs (:class:`CartesianLaw` or :class:`JointLaw`)."""
+        return self._law
+
+    @property
+    def q_target(self) -> FloatArray | None:
+        """The planned configuration q_d (nq,) [rad] (read-only), or None."""
+        return self._q_target
 
     @property
     def fingers(self) -> tuple[str, ...]:

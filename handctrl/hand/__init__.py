@@ -4,10 +4,11 @@ r"""Multi-finger hands on Pinocchio: the model and its fingers, the registry in 
 May import: ``errors``, ``_validation``, ``_resources``, ``theory``, ``planning``, ``gains``, ``shapes``.
 
 Inside, left to right: ``tree`` (fingers of a kinematic tree) and ``registry`` (YAML entries as a
-:class:`HandSpec`) → ``model`` (:class:`Hand`) → ``stiffness`` and ``placement`` (functions of a
-Hand).
+:class:`HandSpec`) → ``model`` (:class:`Hand`) → ``stiffness`` (joint ↔ fingertip, 3-D and the
+full 6 × 6), ``dynamics`` (apparent inertia) and ``placement`` (functions of a Hand).
 """
 
+from handctrl.hand.dynamics import ApparentInertia, apparent_inertia
 from handctrl.hand.model import Hand
 from handctrl.hand.placement import (
     Placement,
@@ -28,24 +29,33 @@ from handctrl.hand.registry import (
 )
 from handctrl.hand.stiffness import (
     CartesianStiffness,
+    FingertipCompliance,
     cartesian_stiffness,
+    fingertip_compliance,
+    fingertip_hessians,
     geometric_stiffness,
     joint_stiffness,
     null_projectors,
+    scaled_inverse,
 )
 
 __all__ = [
+    "ApparentInertia",
     "CartesianStiffness",
     "FingerSpec",
+    "FingertipCompliance",
     "GraspHint",
     "Hand",
     "HandSpec",
     "Placement",
+    "apparent_inertia",
     "cartesian_stiffness",
     "contact_point_hand",
     "default_placement",
     "default_shape",
     "example_robot_data_share",
+    "fingertip_compliance",
+    "fingertip_hessians",
     "geometric_stiffness",
     "hand_spec",
     "joint_stiffness",
@@ -54,4 +64,5 @@ __all__ = [
     "pad_targets",
     "place_grasp",
     "robots_dir",
+    "scaled_inverse",
 ]

@@ -56,6 +56,7 @@ from handctrl._validation import (
     as_per_contact,
     as_unit_vectors,
     as_vector3,
+    as_vectors,
     describe,
     read_only,
 )
@@ -339,6 +340,47 @@ class Hand:
     def trifinger(cls) -> Hand:
         """The three-finger, 3-DoF-per-finger hand of ``robots/trifinger.urdf``."""
         return cls.from_registry("trifinger")
+
+    def with_tips_at(
+        self, q: Any, points: Any, *, suffix: str = "_point", name: str | None = None
+    ) -> Hand:
+        r"""A copy of this hand whose fingertip frames are the given points, fixed to the distal
+        links (the frames' parent joints), with pad radius 0.
+
+        ``points`` (n, 3) [m] are palm-frame positions at the configuration ``q`` (e.g. the
+        contact points :math:`x_i + r_i n_i`, or any point of a pad); the new frames, named
+        ``<tip><suffix>``, ride with the pads as q changes. The model is copied (this hand's is
+        untouched); fingers, poses, limits and the driver order are kept; ``name`` defaults to
+        ``<name>@points``.
+        """
+        qq = self.check_q(q)
+        pts = as_vectors("points", points, rows=self.n, per="point per finger")
+        model = pin.Model(self._model)
+        data = model.createData()
+        pin.framesForwardKinematics(model, data, qq)
+        names = []
+        for i, fid in enumerate(self._tip_ids):
+            frame = model.frames[fid]
+            local = pin.SE3(np.eye(3), data.oMf[fid].actInv(pts[i]))
+            tip = f"{self._fingertips[i]}{suffix}"
+            model.addFrame(
+                pin.Frame(
+                    tip, frame.parentJoint, fid, frame.placement * local, pin.FrameType.OP_FRAME
+                )
+            )
+            names.append(tip)
+        out = Hand(
+            model,
+            names,
+            fingers=self._fingers,
+            q_default=self._q_default,
+            q_pregrasp=self._q_pregrasp,
+            torque_limits=self._torque_limits,
+            name=f"{self._name}@points" if name is None else name,
+            driver_joints=self._driver_joints,
+        )
+        out._idle_fingers = self._idle_fingers
+        return out
 
     # -- read-only description ----------------------------------------------------------------
     model = property(lambda self: self._model, doc="The Pinocchio model.")

@@ -521,27 +521,4 @@ def contact_point_hand(hand: Hand, placement: Placement) -> Hand:
     points = as_vectors(
         "placement.contact_points", placement.contact_points, rows=sub.n, per="contact per finger"
     )
-    model = pin.Model(hand.model)  # a copy: the hand's model is not touched
-    data = model.createData()
-    pin.framesForwardKinematics(model, data, q)
-    names = []
-    for i, fid in enumerate(sub.tip_frame_ids):
-        frame = model.frames[fid]
-        local = pin.SE3(np.eye(3), data.oMf[fid].actInv(points[i]))
-        name = f"{sub.fingertips[i]}_contact"
-        model.addFrame(
-            pin.Frame(name, frame.parentJoint, fid, frame.placement * local, pin.FrameType.OP_FRAME)
-        )
-        names.append(name)
-    at = Hand(
-        model,
-        names,
-        fingers=sub.fingers,
-        q_default=hand.q_default,
-        q_pregrasp=hand.q_pregrasp,
-        torque_limits=hand.torque_limits,
-        name=f"{hand.name}@contacts",
-        driver_joints=hand.driver_joints,
-    )
-    at._idle_fingers = sub.idle_fingers
-    return at
+    return sub.with_tips_at(q, points, suffix="_contact", name=f"{hand.name}@contacts")

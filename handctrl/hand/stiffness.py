@@ -22,6 +22,28 @@ stiffness to the stiffness felt at the fingertip under the same load, is
 (unloaded: :math:`K_x = (J K_q^{-1} J^T)^{-1}`, docs/design.md, "Fingers"). A finger with more joints than
 3 has a null space that :math:`J^T K_x J` does not stiffen; ``null_stiffness`` adds
 :math:`k_n (I - J^+ J)` there, and with it the two maps are exact inverses.
+
+The full 6 × 6 fingertip stiffness (:func:`fingertip_compliance`)
+-----------------------------------------------------------------
+At a control point p_i fixed to pad i (its centre, or a contact point) the 6 × n_i frame
+Jacobian :math:`J_i = [J_{v,i}; J_{\omega,i}]` (LOCAL_WORLD_ALIGNED: the point's velocity and the
+pad's angular velocity, palm frame) maps the joint stiffness to the **compliance**
+
+.. math:: C_i = J_i\,(K_{q,i} - K_{g,i})^{-1} J_i^T \quad (6 \times 6),
+          \qquad K_{g,i} = -\frac{\partial (J_i^T w_i)}{\partial q},\ w_i = [f_i; m_i]
+
+(derivation: the joint law :math:`\tau = \tau_0 - K_q \delta q` holds the finger against the
+load :math:`J^T w` it carries; perturbing the load by :math:`-\delta w_{ext}` and linearising,
+:math:`(K_q - K_g)\,\delta q = J^T \delta w_{ext}`, and :math:`[\delta x; \delta\theta] = J
+\delta q`). :math:`K_g` comes from Pinocchio's kinematic Hessians at the control point (the
+Hessian of :math:`-p\cdot f` for the force, symmetric; a moment fixed in space adds a
+non-symmetric part). The compliance always exists; the stiffness does not: a finger with n_i < 6
+joints moves its control point in an n_i-dimensional space of twists (the **motions**, the range
+of :math:`J_i`) and holds the 6 − n_i complementary wrenches rigidly (the **constraints**,
+:math:`J_i^T w = 0`: infinite stiffness, no deflection). :attr:`FingertipCompliance.stiffness` is
+the pseudo-inverse :math:`C_i^\dagger` (:func:`scaled_inverse`, unit-consistent through a length
+scale): exact on the motions, zero on the constraints — a rolling-contact model must eliminate
+the constraint directions as kinematic constraints, not read them as missing springs.
 """
 
 from __future__ import annotations
@@ -46,10 +68,14 @@ from handctrl.hand.model import Hand
 
 __all__ = [
     "CartesianStiffness",
+    "FingertipCompliance",
     "cartesian_stiffness",
+    "fingertip_compliance",
+    "fingertip_hessians",
     "geometric_stiffness",
     "joint_stiffness",
     "null_projectors",
+    "scaled_inverse",
 ]
 
 
@@ -94,26 +120,64 @@ def _frame_hessian(hand: Hand, frame_id: int) -> FloatArray:
     return raw.reshape(6, nv, nv)
 
 
+def fingertip_hessians(hand: Hand, q: Any) -> FloatArray:
+    r"""The kinematic Hessians of the fingertip frames, :math:`H_{i,a,j,k} = \partial J_{i,aj} /
+    \partial q_k` (n, 6, nv, nv), of the 6 × nv frame Jacobians (LOCAL_WORLD_ALIGNED; rows
+    [v; ω]), from Pinocchio's ``computeJointKinematicHessians``.
+    """
+    qq = hand.check_q(q)
+    pin.computeJointJacobians(hand.model, hand.data, qq)
+    pin.updateFramePlacements(hand.model, hand.data)
+    pin.computeJointKinematicHessians(hand.model, hand.data, qq)
+    return np.array([_frame_hessian(hand, fid) for fid in hand.tip_frame_ids])
+
+
 def _loads(hand: Hand, forces: Any) -> FloatArray:
     return as_vectors("forces", forces, rows=hand.n, per="force per finger")
 
 
-def geometric_stiffness(hand: Hand, q: Any, forces: Any) -> FloatArray:
-    r"""The geometric stiffness :math:`K_g = -\partial (\sum_i J_i^T f_i)/\partial q` (nv, nv)
-    [N·m/rad] for fingertip forces f_i (n, 3) applied **on the object** (module docstring).
+def geometric_stiffness(hand: Hand, q: Any, forces: Any, *, moments: Any = None) -> FloatArray:
+    r"""The geometric stiffness :math:`K_g = -\partial (\sum_i J_i^T w_i)/\partial q` (nv, nv)
+    [N·m/rad] for fingertip loads applied **on the object** at the fingertip frames (module
+    docstring), with :math:`J_i` the 6 × nv frame Jacobian (LOCAL_WORLD_ALIGNED) and
+    :math:`w_i = [f_i; m_i]` held fixed in the palm frame.
+
+    Parameters
+    ----------
+    forces
+        f_i (n, 3) [N].
+    moments
+        m_i (n, 3) [N·m] about the fingertip frames' origins, or None (no moment).
+
+    Returns
+    -------
+    K_g (nv, nv): row j, column k is :math:`-\partial \tau_j / \partial q_k`, from Pinocchio's
+    kinematic Hessians :math:`H_{ajk} = \partial J_{aj}/\partial q_k`. The force part is the
+    Hessian of :math:`-\sum_i x_i(q)\cdot f_i`, symmetric; the moment part is not symmetric in
+    general (a moment fixed in space is not a conservative load: finite rotations do not
+    commute), and is returned as computed.
     """
     qq = hand.check_q(q)
     f = _loads(hand, forces)
+    m = (
+        None
+        if moments is None
+        else as_vectors("moments", moments, rows=hand.n, per="moment per finger")
+    )
     pin.computeJointJacobians(hand.model, hand.data, qq)
     pin.updateFramePlacements(hand.model, hand.data)
     pin.computeJointKinematicHessians(hand.model, hand.data, qq)
     Kg = np.zeros((hand.nv, hand.nv))
+    Km = np.zeros((hand.nv, hand.nv))
     for i, fid in enumerate(hand.tip_frame_ids):
-        Kg -= np.tensordot(f[i], _frame_hessian(hand, fid)[:3], axes=1)
-    return 0.5 * (Kg + Kg.T)  # exact symmetry (a Hessian); removes round-off only
+        H = _frame_hessian(hand, fid)
+        Kg -= np.tensordot(f[i], H[:3], axes=1)
+        if m is not None:
+            Km -= np.tensordot(m[i], H[3:], axes=1)
+    return 0.5 * (Kg + Kg.T) + Km  # the force part: exact symmetry (round-off only)
 
 
-def _joint_matrix(hand: Hand, value: Any) -> FloatArray:
+def _joint_matrix(hand: Hand, value: Any, *, symmetric: bool = True) -> FloatArray:
     arr = as_float_array("joint_stiffness", value)
     nv = hand.nv
     if arr.ndim <= 1:
@@ -122,7 +186,7 @@ def _joint_matrix(hand: Hand, value: Any) -> FloatArray:
         raise GraspError(
             "joint_stiffness", f"a scalar, ({nv},) or ({nv}, {nv})", f"shape {arr.shape}"
         )
-    if not np.allclose(arr, arr.T, atol=1e-9 * (1.0 + np.abs(arr).max())):
+    if symmetric and not np.allclose(arr, arr.T, atol=1e-9 * (1.0 + np.abs(arr).max())):
         raise GraspError("joint_stiffness", "a symmetric matrix", "a non-symmetric matrix")
     return arr
 
@@ -273,16 +337,7 @@ def cartesian_stiffness(
     K, C, rank, dirs, cond = [], [], [], [], []
     for i, cols in enumerate(hand.finger_joints):
         Ji, block = J[i][:, cols], Kq[np.ix_(cols, cols)]
-        lam = np.linalg.eigvalsh(0.5 * (block + block.T))
-        if lam[0] <= 1e-12 * max(lam[-1], 1e-300):
-            what = "K_q − K_g" if forces is not None else "K_q"
-            raise GraspError(
-                "joint_stiffness",
-                "positive definite blocks",
-                f"least eigenvalue {lam[0]:.3g}",
-                detail=f"{what} of finger {hand.fingers[i]!r} is not "
-                f"positive definite (least eigenvalue {lam[0]:.3g} N·m/rad)",
-            )
+        _check_positive(hand, i, block, loaded=forces is not None)
         Ci = Ji @ np.linalg.solve(block, Ji.T)
         Ci = 0.5 * (Ci + Ci.T)
         w, V = np.linalg.eigh(Ci)
@@ -295,3 +350,256 @@ def cartesian_stiffness(
     return CartesianStiffness(
         np.array(K), np.array(C), np.array(rank), tuple(dirs), np.array(cond), hand.fingers
     )
+
+
+# -- the full 6 × 6 fingertip stiffness ----------------------------------------------------------
+def scaled_inverse(
+    matrix: FloatArray, length: float, rcond: float
+) -> tuple[FloatArray, int, FloatArray, FloatArray]:
+    r"""The rank-aware inverse of a 6 × 6 twist-from-wrench map A (a compliance, or the
+    inverse inertia :math:`J M^{-1} J^T`), unit-consistent through a length scale L.
+
+    Twists :math:`[\delta x; \delta\theta]` and wrenches :math:`[f; m]` are made dimensionless
+    by :math:`P = \operatorname{diag}(I/L, I)` (twists) and :math:`w = P \tilde w` (wrenches:
+    :math:`\tilde w = [L f; m]`), :math:`\tilde A = P A P`; its SVD
+    :math:`\tilde A = U \Sigma V^T` with singular values below ``rcond`` × the largest counted as
+    zero (rank r) gives
+
+    - the inverse :math:`A^\dagger = P \tilde A^+ P` (6 × 6): exact on the twists A can produce,
+      zero on the others;
+    - the **motions** :math:`P^{-1} U_r` (6, r): a basis of the range of A (the twists the point
+      can make);
+    - the **constraints** :math:`P V_{r:}` (6, 6 − r): a basis of the wrenches A maps to no
+      motion (held by the structure, with no joint torque and no deflection: infinitely stiff).
+
+    The quadratic form of :math:`A^\dagger` on the motions is independent of L; only its
+    representation on the constraint directions (zero) depends on the metric.
+    """
+    P = np.diag([1.0 / length] * 3 + [1.0] * 3)
+    U, sig, Vt = np.linalg.svd(P @ matrix @ P)
+    keep = sig > rcond * max(float(sig[0]), 1e-300)
+    r = int(keep.sum())
+    inv = P @ ((Vt[:r].T / sig[:r]) @ U[:, :r].T) @ P
+    motions = np.linalg.solve(P, U[:, :r])
+    constraints = P @ Vt[r:].T
+    return inv, r, motions, constraints
+
+
+@dataclass(frozen=True)
+class FingertipCompliance:
+    r"""The full 6 × 6 compliance and stiffness of each finger at a control point
+    (:func:`fingertip_compliance`), palm frame, with its rank structure.
+
+    Sign and units: a change :math:`\delta w_{ext} = [\delta f; \delta m]` [N, N·m] of the
+    wrench the object exerts **on the finger** at the control point moves it by
+    :math:`[\delta x; \delta\theta] = C\,\delta w_{ext}` [m, rad] (δθ a small rotation
+    vector, palm frame); :math:`\delta w_{ext} = K [\delta x; \delta\theta]` on the motions.
+
+    Attributes
+    ----------
+    compliance
+        C (n, 6, 6): :math:`C_i = J_i (K_{q,i} - K_{g,i})^{-1} J_i^T` (rows/cols [x; θ]).
+        Symmetric unless a moment load makes :math:`K_g` non-symmetric.
+    stiffness
+        K (n, 6, 6): :math:`C_i^\dagger` (:func:`scaled_inverse`): the stiffness on the
+        motions the finger can make; zero on its constraint directions, where the true stiffness
+        is **infinite** (the finger cannot move there) — not zero.
+    rank
+        (n,) rank of each C_i (= rank J_i ≤ joints of the finger: 4 for the Allegro, 3 for the
+        three-finger hand).
+    motions
+        Per finger, (6, rank): a basis of the twists [v; ω] the control point can make.
+    constraints
+        Per finger, (6, 6 − rank): a basis of the wrenches [f; m] the finger holds rigidly
+        (:math:`J_i^T w = 0`): the directions a rolling-contact model must treat as kinematic
+        constraints, not as springs.
+    points
+        Control points (n, 3) [m], palm frame, at the configuration used.
+    pad_radius
+        (n,) [m] pad radius of each finger (the hand's; the centre of curvature of the pad is the
+        pad centre, which is the control point only when ``points`` is None).
+    length
+        (n,) [m] the length scale L of :func:`scaled_inverse` per finger.
+    jacobians
+        (n, 6, nv) the control points' frame Jacobians (LOCAL_WORLD_ALIGNED), each finger's on its
+        own joints only.
+    symmetric
+        Whether every C_i is symmetric (no moment load).
+    fingers
+        Finger names.
+    """
+
+    compliance: FloatArray
+    stiffness: FloatArray
+    rank: np.ndarray
+    motions: tuple[FloatArray, ...]
+    constraints: tuple[FloatArray, ...]
+    points: FloatArray
+    pad_radius: FloatArray
+    length: FloatArray
+    jacobians: FloatArray
+    symmetric: bool
+    fingers: tuple[str, ...]
+
+    @property
+    def translational_compliance(self) -> FloatArray:
+        """(n, 3, 3) [m/N]: the force → displacement block of C (rotations free)."""
+        out: FloatArray = self.compliance[:, :3, :3]
+        return out
+
+    @property
+    def translational_stiffness(self) -> FloatArray:
+        """(n, 3, 3) [N/m]: the inverse of :attr:`translational_compliance` (pseudo-inverse
+        where singular), i.e. :func:`cartesian_stiffness` ``.K`` at the control point.
+        """
+        out = []
+        for C in self.translational_compliance:
+            Cs = 0.5 * (C + C.T)
+            w, V = np.linalg.eigh(Cs)
+            keep = w > 1e-9 * max(float(w[-1]), 0.0)
+            out.append((V[:, keep] / w[keep]) @ V[:, keep].T)
+        return np.array(out)
+
+    def in_frame(self, transform: Any) -> FingertipCompliance:
+        r"""The same compliance expressed in another frame B, with ``transform`` the (4, 4) pose
+        of B in the palm frame (e.g. ``transform_object_to_palm``): twists and wrenches at the
+        same points rotate by :math:`\operatorname{blkdiag}(R^T, R^T)`, the points map to
+        :math:`R^T (p - t)`.
+        """
+        T = np.asarray(transform, dtype=np.float64)
+        R, t = T[:3, :3], T[:3, 3]
+        B = np.zeros((6, 6))
+        B[:3, :3] = B[3:, 3:] = R.T
+        rot = np.einsum("ab,nbc,dc->nad", B, self.compliance, B)
+        stiff = np.einsum("ab,nbc,dc->nad", B, self.stiffness, B)
+        return FingertipCompliance(
+            rot,
+            stiff,
+            self.rank,
+            tuple(B @ m for m in self.motions),
+            tuple(B @ c for c in self.constraints),
+            (self.points - t) @ R,
+            self.pad_radius,
+            self.length,
+            np.einsum("ab,nbv->nav", B, self.jacobians),
+            self.symmetric,
+            self.fingers,
+        )
+
+
+def _finger_lengths(hand: Hand, points: FloatArray) -> FloatArray:
+    """Per finger, the distance from its first own joint to its control point (≥ 1 mm);
+    requires the joint placements on ``hand.data``.
+    """
+    out = []
+    for i, cols in enumerate(hand.finger_joints):
+        j = next(j for j in range(1, hand.model.njoints) if hand.model.idx_vs[j] == cols[0])
+        out.append(max(float(np.linalg.norm(points[i] - hand.data.oMi[j].translation)), 1e-3))
+    return np.array(out)
+
+
+def fingertip_compliance(
+    hand: Hand,
+    q: Any,
+    joint_stiffness: Any,
+    *,
+    forces: Any = None,
+    moments: Any = None,
+    points: Any = None,
+    length: Any = None,
+    rcond: float = 1e-9,
+) -> FingertipCompliance:
+    r"""The full 6 × 6 fingertip compliance and stiffness at a control point, translational and
+    rotational (:class:`FingertipCompliance`), from a joint stiffness, under a load.
+
+    .. math:: C_i = J_i\,(K_{q,i} - K_{g,i})^{-1} J_i^T, \qquad K_i = C_i^\dagger
+
+    with :math:`J_i` the 6 × n_i frame Jacobian of the control point (LOCAL_WORLD_ALIGNED, on
+    finger i's own joints) and :math:`K_{g,i}` the geometric stiffness of the load (the 6-D
+    :func:`geometric_stiffness`, from Pinocchio's kinematic Hessians at the control point).
+
+    Parameters
+    ----------
+    hand, q
+        The hand and its configuration (nq,) [rad].
+    joint_stiffness
+        :math:`K_q = -\partial\tau/\partial q` [N·m/rad]: scalar, (nv,) diagonal or (nv, nv)
+        (each finger's diagonal block is used; the symmetric part of :math:`K_q - K_g` must be
+        positive definite — a finger that buckles under its load raises). E.g. the
+        controller's, :func:`handctrl.control.realised_joint_stiffness`.
+    forces, moments
+        The load each finger applies **on the object** at its control point, f_i (n, 3) [N]
+        and m_i (n, 3) [N·m], fixed in the palm frame; None: unloaded / no moment. A force at a
+        contact point of a pad is a pure force there (give the contact points as ``points``).
+    points
+        Control points (n, 3) [m], palm frame at ``q``, fixed to the pads (e.g. the contact
+        points :math:`x_i + r_i n_i`); None: the fingertip frames (the pad centres).
+    length
+        The length scale L [m] of the rank decision and of the pseudo-inverse
+        (:func:`scaled_inverse`), scalar or (n,); default: each finger's length from its first
+        joint to the control point.
+    rcond
+        Relative singular-value threshold of the rank decision.
+    """
+    qq = hand.check_q(q)
+    Kq = _joint_matrix(hand, joint_stiffness, symmetric=False)
+    rc = as_scalar("rcond", rcond, minimum=0.0, maximum=1.0)
+    ctl = hand if points is None else hand.with_tips_at(qq, points)
+    Kg = geometric_stiffness(
+        ctl, qq, np.zeros((hand.n, 3)) if forces is None else forces, moments=moments
+    )
+    J = np.array(
+        [
+            pin.getFrameJacobian(ctl.model, ctl.data, f, pin.LOCAL_WORLD_ALIGNED)
+            for f in ctl.tip_frame_ids
+        ]
+    )  # (n, 6, nv): the kinematics of geometric_stiffness are on ctl.data
+    x = np.array([ctl.data.oMf[f].translation for f in ctl.tip_frame_ids])
+    L = (
+        _finger_lengths(ctl, x)
+        if length is None
+        else as_per_contact("length", length, hand.n, minimum=0.0, strict=True)
+    )
+    A = Kq - Kg
+    C, K, rank, motions, constraints = [], [], [], [], []
+    Jmask = np.zeros_like(J)
+    for i, cols in enumerate(hand.finger_joints):
+        block = A[np.ix_(cols, cols)]
+        _check_positive(hand, i, block, loaded=forces is not None or moments is not None)
+        Ji = J[i][:, cols]
+        Jmask[i][:, cols] = Ji
+        Ci = Ji @ np.linalg.solve(block, Ji.T)
+        Ki, r, mot, con = scaled_inverse(Ci, float(L[i]), rc)
+        C.append(Ci)
+        K.append(Ki)
+        rank.append(r)
+        motions.append(mot)
+        constraints.append(con)
+    Carr = np.array(C)
+    return FingertipCompliance(
+        Carr,
+        np.array(K),
+        np.array(rank),
+        tuple(motions),
+        tuple(constraints),
+        x,
+        np.array(hand.pad_radius),
+        np.asarray(L, dtype=np.float64),
+        Jmask,
+        bool(np.allclose(Carr, np.swapaxes(Carr, 1, 2), atol=1e-12 * (1.0 + np.abs(Carr).max()))),
+        hand.fingers,
+    )
+
+
+def _check_positive(hand: Hand, i: int, block: FloatArray, *, loaded: bool) -> None:
+    """A GraspError when the symmetric part of finger i's K_q − K_g is not positive definite."""
+    lam = np.linalg.eigvalsh(0.5 * (block + block.T))
+    if lam[0] <= 1e-12 * max(float(lam[-1]), 1e-300):
+        what = "K_q − K_g" if loaded else "K_q"
+        raise GraspError(
+            "joint_stiffness",
+            "positive definite blocks",
+            f"least eigenvalue {lam[0]:.3g}",
+            detail=f"{what} of finger {hand.fingers[i]!r} is not "
+            f"positive definite (least eigenvalue {lam[0]:.3g} N·m/rad)",
+        )

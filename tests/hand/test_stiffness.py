@@ -246,3 +246,205 @@ def test_bad_null_projector_input_is_named(J: object, damping: object, argument:
         null_projectors(J, damping)  # type: ignore[arg-type]
     assert err.value.argument == argument
     assert np.allclose(null_projectors(np.ones((3, 4)), 1e-3) @ np.ones(4), 0.0, atol=1e-5)
+
+
+# -- the full 6 × 6 fingertip stiffness (issue 14) -----------------------------------------------
+def frame_jacobians6(hand: Hand, q: np.ndarray) -> np.ndarray:
+    """(n, 6, nv) LOCAL_WORLD_ALIGNED frame Jacobians, straight from Pinocchio."""
+    import pinocchio as pin
+
+    data = hand.model.createData()
+    pin.computeJointJacobians(hand.model, data, q)
+    pin.updateFramePlacements(hand.model, data)
+    return np.array(
+        [
+            pin.getFrameJacobian(hand.model, data, f, pin.LOCAL_WORLD_ALIGNED)
+            for f in hand.tip_frame_ids
+        ]
+    )
+
+
+def tip_poses(hand: Hand, q: np.ndarray) -> list:
+    import pinocchio as pin
+
+    data = hand.model.createData()
+    pin.framesForwardKinematics(hand.model, data, q)
+    return [data.oMf[f].copy() for f in hand.tip_frame_ids]
+
+
+@pytest.mark.parametrize("name", ["allegro", "trifinger"])
+def test_the_6d_geometric_stiffness_matches_finite_differences(
+    name: str, request: pytest.FixtureRequest, fd_jacobian
+) -> None:
+    """K_g = −∂(Σ J_iᵀ [f_i; m_i])/∂q with the 6 × nv Jacobians, forces and moments."""
+    hand = request.getfixturevalue(name)
+    rng = np.random.default_rng(12)
+    q = random_q(hand, rng) if name == "allegro" else trifinger_q(rng)
+    f, m = rng.normal(size=(hand.n, 3)), 0.05 * rng.normal(size=(hand.n, 3))
+
+    def jt_w(qq: np.ndarray) -> np.ndarray:
+        J = frame_jacobians6(hand, qq)
+        return np.einsum("nav,na->v", J, np.hstack([f, m]))
+
+    fd = fd_jacobian(jt_w, q)
+    Kg = geometric_stiffness(hand, q, f, moments=m)
+    assert np.abs(fd).max() > 1e-3
+    np.testing.assert_allclose(Kg, -fd, atol=1e-8)
+    assert not np.allclose(Kg, Kg.T, atol=1e-6)  # a moment fixed in space is not conservative
+    np.testing.assert_allclose(
+        geometric_stiffness(hand, q, f, moments=np.zeros((hand.n, 3))),
+        geometric_stiffness(hand, q, f),
+        atol=1e-15,
+    )
+
+
+def _equilibrium_twist(hand: Hand, q0, Kq, load, dw, finger: int) -> np.ndarray:
+    """The nonlinear static answer (scipy root, no Hessians): the finger's joints settle where
+    τ0 − K_q (q − q0) = J(q)ᵀ (w − δw_ext); returns [δx; δθ] of its control point."""
+    import pinocchio as pin
+    from scipy.optimize import root
+
+    cols = hand.finger_joints[finger]
+    tau0 = frame_jacobians6(hand, q0)[finger][:, cols].T @ load
+
+    def residual(qc: np.ndarray) -> np.ndarray:
+        q = np.array(q0)
+        q[cols] = qc
+        J = frame_jacobians6(hand, q)[finger][:, cols]
+        return tau0 - Kq @ (qc - q0[cols]) - J.T @ (load - dw)
+
+    sol = root(residual, q0[cols], tol=1e-15, method="lm")
+    assert sol.success
+    q = np.array(q0)
+    q[cols] = sol.x
+    a, b = tip_poses(hand, q0)[finger], tip_poses(hand, q)[finger]
+    return np.concatenate([b.translation - a.translation, pin.log3(b.rotation @ a.rotation.T)])
+
+
+@pytest.mark.parametrize(
+    ("name", "loaded"), [("allegro", False), ("allegro", True), ("trifinger", True)]
+)
+def test_the_6d_compliance_is_the_loaded_fingers_static_answer(
+    name: str, loaded: bool, request: pytest.FixtureRequest
+) -> None:
+    """C_i from fingertip_compliance = ∂[δx; δθ]/∂δw_ext of the nonlinear equilibrium (central
+    differences over a root solve), column by column."""
+    from handctrl.hand import fingertip_compliance
+
+    hand = request.getfixturevalue(name)
+    rng = np.random.default_rng(13)
+    q0 = random_q(hand, rng) if name == "allegro" else trifinger_q(rng)
+    ni = len(hand.finger_joints[0])
+    Kq = np.zeros((hand.nv, hand.nv))
+    blocks = [random_spd(rng, ni, 0.2) for _ in range(hand.n)]
+    for cols, B in zip(hand.finger_joints, blocks, strict=True):
+        Kq[np.ix_(cols, cols)] = B
+    f = 0.5 * rng.normal(size=(hand.n, 3)) if loaded else np.zeros((hand.n, 3))
+    report = fingertip_compliance(hand, q0, Kq, forces=f)
+    eps = 1e-5
+    for finger in (0, hand.n - 1):
+        load = np.concatenate([f[finger], np.zeros(3)])
+        cols = []
+        for a in range(6):
+            e = np.zeros(6)
+            e[a] = eps
+            plus = _equilibrium_twist(hand, q0, blocks[finger], load, e, finger)
+            minus = _equilibrium_twist(hand, q0, blocks[finger], load, -e, finger)
+            cols.append((plus - minus) / (2 * eps))
+        C_fd = np.array(cols).T
+        C = report.compliance[finger]
+        assert np.abs(C_fd - C).max() <= 1e-6 * np.abs(C).max()
+    assert report.symmetric
+    assert list(report.rank) == [ni] * hand.n
+
+
+def test_the_rank_structure_of_four_joint_fingers(allegro: Hand, allegro_placement) -> None:
+    """Rank 4 of 6: the motions span the Jacobian's range, the constraints are the wrenches
+    Jᵀ w = 0, K is the pseudo-inverse (C K C = C, K C K = K) and its form on the motions does
+    not depend on the length scale; the 3-D block is cartesian_stiffness."""
+    from handctrl.hand import fingertip_compliance
+
+    q, f = allegro_placement.q, 1.2 * allegro_placement.contact_normals
+    Kq = joint_stiffness(allegro, q, 400.0, f, null_stiffness=0.05)
+    fc = fingertip_compliance(allegro, q, Kq, forces=f)
+    other = fingertip_compliance(allegro, q, Kq, forces=f, length=0.02)
+    for i, cols in enumerate(allegro.finger_joints):
+        J = fc.jacobians[i][:, cols]
+        C, K = fc.compliance[i], fc.stiffness[i]
+        assert fc.rank[i] == 4
+        M, W = fc.motions[i], fc.constraints[i]
+        assert M.shape == (6, 4) and W.shape == (6, 2)
+        assert np.linalg.matrix_rank(np.hstack([J, M]), tol=1e-9) == 4  # same span
+        np.testing.assert_allclose(J.T @ W, 0.0, atol=1e-12)
+        np.testing.assert_allclose(C @ W, 0.0, atol=1e-15)
+        np.testing.assert_allclose(C @ K @ C, C, atol=1e-9 * np.abs(C).max())
+        np.testing.assert_allclose(K @ C @ K, K, atol=1e-9 * np.abs(K).max())
+        form = M.T @ K @ M
+        np.testing.assert_allclose(M.T @ other.stiffness[i] @ M, form, rtol=1e-8, atol=1e-9)
+    ref = cartesian_stiffness(allegro, q, Kq, forces=f).K
+    np.testing.assert_allclose(fc.translational_stiffness, ref, rtol=1e-8, atol=1e-6)
+    np.testing.assert_allclose(
+        fc.translational_stiffness, 400.0 * np.tile(np.eye(3), (4, 1, 1)), rtol=1e-9, atol=1e-6
+    )  # the law's K at the fingertip
+
+
+def test_a_control_point_on_the_pad(allegro: Hand, allegro_placement, fd_jacobian) -> None:
+    """At the contact points (fixed to the pads), J is the point's Jacobian and a force there
+    has the geometric term of that point."""
+    from handctrl.hand import fingertip_compliance
+
+    q, c = allegro_placement.q, allegro_placement.contact_points
+    f = 1.0 * allegro_placement.contact_normals
+    at = allegro.with_tips_at(q, c)
+    np.testing.assert_allclose(at.fingertip_positions(q), c, atol=1e-15)
+    fc = fingertip_compliance(allegro, q, 0.5, forces=f, points=c)
+    np.testing.assert_allclose(fc.points, c, atol=1e-15)
+
+    def jt_f(qq: np.ndarray) -> np.ndarray:
+        return np.einsum("nav,na->v", at.fingertip_jacobians(qq), f)
+
+    Kg = -fd_jacobian(jt_f, q)
+    A = 0.5 * np.eye(16) - Kg
+    i, cols = 2, allegro.finger_joints[2]
+    J = frame_jacobians6(at, q)[i][:, cols]
+    ref = J @ np.linalg.solve(A[np.ix_(cols, cols)], J.T)
+    np.testing.assert_allclose(fc.compliance[i], ref, rtol=1e-6, atol=1e-9)
+
+
+def test_the_compliance_in_the_object_frame(allegro: Hand, allegro_placement) -> None:
+    import pinocchio as pin
+
+    from handctrl.hand import fingertip_compliance
+
+    q = allegro_placement.q
+    fc = fingertip_compliance(allegro, q, 0.5)
+    T = np.eye(4)
+    T[:3, :3], T[:3, 3] = pin.rpy.rpyToMatrix(0.3, -0.2, 0.9), [0.09, 0.0, 0.02]
+    obj = fc.in_frame(T)
+    R = T[:3, :3]
+    B = np.kron(np.eye(2), R.T)
+    rng = np.random.default_rng(3)
+    for i in range(4):
+        w = rng.normal(size=6)  # a wrench in the palm frame
+        np.testing.assert_allclose(
+            obj.compliance[i] @ (B @ w), B @ (fc.compliance[i] @ w), atol=1e-15
+        )
+    np.testing.assert_allclose(obj.points, (fc.points - T[:3, 3]) @ R, atol=1e-15)
+
+
+def test_bad_6d_input_is_named(allegro: Hand) -> None:
+    from handctrl.hand import fingertip_compliance
+
+    q = allegro.q_pregrasp
+    for kwargs, argument in (
+        ({"moments": np.zeros((3, 3))}, "moments"),
+        ({"points": np.zeros((4, 2))}, "points"),
+        ({"length": -1.0}, "length"),
+        ({"rcond": np.nan}, "rcond"),
+    ):
+        with pytest.raises(GraspError) as err:
+            fingertip_compliance(allegro, q, 1.0, **kwargs)
+        assert err.value.argument == argument
+    with pytest.raises(GraspError) as err:  # a finger that buckles under its load
+        fingertip_compliance(allegro, q, 1e-4, forces=np.full((4, 3), 5.0))
+    assert err.value.argument == "joint_stiffness"
