@@ -54,6 +54,24 @@ def _cross_rows(n: int) -> FloatArray:
     return P.reshape(18 * n, 3 * n + 1)
 
 
+def _frames_view(data: Any, nframes: int) -> FloatArray | None:
+    """A read-only (nframes, 3) view of every frame's translation in ``data.oMf``, when the
+    bindings hand out references into one evenly strided vector (eigenpy does); else None.
+    Checked against the frames' values by :class:`FingertipJacobians`.
+    """
+    first = data.oMf[0].translation
+    if nframes < 2 or first.strides != (8,) or first.flags.owndata:
+        return None
+    addresses = [data.oMf[k].translation.__array_interface__["data"][0] for k in range(nframes)]
+    steps = np.diff(addresses)
+    if not np.all(steps == steps[0]) or steps[0] <= 0 or steps[0] % 8:
+        return None
+    view: FloatArray = np.lib.stride_tricks.as_strided(
+        first, shape=(nframes, 3), strides=(int(steps[0]), 8), writeable=False
+    )
+    return view
+
+
 class FingertipJacobians:
     r"""Fingertip positions x (3n,) and the stacked translational Jacobian J (3n, nv) of a hand,
     read from a Pinocchio ``Data`` after each :meth:`update` (LOCAL_WORLD_ALIGNED, palm frame;
@@ -88,6 +106,7 @@ class FingertipJacobians:
         "_model",
         "_w1x",
         "_x_views",
+        "frames",
         "views_are_live",
         "x",
     )
@@ -117,7 +136,13 @@ class FingertipJacobians:
         self._x_views = [data.oMf[f].translation for f in self._fids]
         self._J_world = data.J
         copy = as_bool("copy", copy)
+        self.frames = None if copy else _frames_view(data, hand.model.nframes)
         self.views_are_live = not copy and self._views_follow(hand)
+
+    @property
+    def J_world(self) -> FloatArray:
+        """Pinocchio's world-frame joint Jacobian ``Data.J`` (6, nv), a live view."""
+        return self._J_world
 
     def _views_follow(self, hand: Hand) -> bool:
         """Whether the views into Data (eigenpy returns references) follow the kinematics:
@@ -133,6 +158,12 @@ class FingertipJacobians:
                 for v, f in zip(self._x_views, self._fids, strict=True)
             )
             live &= bool(np.array_equal(self._J_world, d.J))
+            if self.frames is not None and not all(
+                np.array_equal(self.frames[k], d.oMf[k].translation) for k in range(m.nframes)
+            ):
+                self.frames = None
+        if not live:
+            self.frames = None
         return bool(live)
 
     def update(self, q: FloatArray) -> None:
@@ -193,6 +224,7 @@ class CartesianLaw:
         "_w",
         "_xdot",
         "_y",
+        "gravity_view",
         "null_damping",
         "tips",
     )
@@ -235,11 +267,27 @@ class CartesianLaw:
         self._Y = np.zeros((nv, 2 * nv + 1))
         self._plan = plan
         self.set_plan(plan, rebuild=True)
+        self.gravity_view = live_gravity(hand, self._data)
 
     @property
     def plan(self) -> ImpedancePlan:
         """The plan the law follows."""
         return self._plan
+
+    @property
+    def data(self) -> Any:
+        """The law's own Pinocchio ``Data``."""
+        return self._data
+
+    @property
+    def fingertip_rows(self) -> FloatArray:
+        """KD (3n, 6n + 1) = [K x_d + f_d, −K, −D]: F = KD [1; x; ẋ] (the law's matrix)."""
+        return self._KD
+
+    @property
+    def affine_rows(self) -> FloatArray:
+        """Y (nv, 2nv + 1) = [−K_n, −D_n, K_n q_p]: y = Y [q; dq; 1] (the law's matrix)."""
+        return self._Y
 
     def set_plan(self, plan: ImpedancePlan, *, rebuild: bool = False) -> None:
         """Follow ``plan``; only the constant term is recomputed when only the targets and the
@@ -280,6 +328,19 @@ class CartesianLaw:
         np.dot(self._GT, self._Fy, out=tau)  # Jᵀ F + y (y = 0 without a posture term)
         tau += g
         return tau
+
+
+def live_gravity(hand: Hand, data: Any) -> FloatArray | None:
+    """``data.g`` as a live view (what computeGeneralizedGravity writes), checked at two
+    configurations; None when the bindings copy.
+    """
+    view = data.g
+    for q in (hand.q_default, hand.q_pregrasp):
+        g = pin.computeGeneralizedGravity(hand.model, data, np.array(q))
+        if view.shape != g.shape or not np.array_equal(view, g):
+            return None
+    out: FloatArray = view
+    return out
 
 
 def _llt(S: FloatArray) -> Any:

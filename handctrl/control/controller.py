@@ -75,6 +75,48 @@ def _joint_order(hand: Hand, joint_order: Any) -> Any:
     return arr.astype(np.int64)
 
 
+#: Environment variable choosing the default backend: "auto" (default), "numba" or "numpy".
+BACKEND_VARIABLE = "HANDCTRL_CONTROL_BACKEND"
+BACKENDS = ("auto", "numba", "numpy")
+
+
+def _compiled_tick(
+    hand: Hand, law: CartesianLaw | JointLaw, guard: SampleGuard, backend: str | None
+) -> tuple[str, Any]:
+    """The backend in use and its compiled tick (None for NumPy): ``backend`` or the
+    environment's :data:`BACKEND_VARIABLE`, ``"auto"`` meaning Numba when it imports.
+    """
+    import os
+
+    chosen = as_choice(
+        "backend",
+        os.environ.get(BACKEND_VARIABLE, "auto") if backend is None else backend,
+        BACKENDS,
+    )
+    if chosen == "numpy":
+        return "numpy", None
+    try:
+        from handctrl.control.kernels import CompiledTick
+    except ImportError as exc:
+        if chosen == "numba":
+            raise GraspError(
+                "backend",
+                "Numba installed (pip install 'handctrl[fast]')",
+                "not importable",
+                detail=f"backend 'numba' needs Numba (pip install 'handctrl[fast]'): {exc}",
+            ) from None
+        return "numpy", None
+    if not CompiledTick.supports(law):
+        if chosen == "numba":
+            raise GraspError(
+                "backend",
+                "Pinocchio bindings that hand out live views of Data",
+                "copies",
+            )
+        return "numpy", None
+    return "numba", CompiledTick(hand, law, guard)
+
+
 def _build_guard(
     hand: Hand,
     q_safe: FloatArray,
@@ -144,6 +186,11 @@ class HandController:
     idle_kp, idle_kv
         Joint stiffness [N·m/rad] and damping [N·m·s/rad] of the idle fingers' joints, scalar or
         one per idle joint (``hand.subset(fingers).idle_joints``).
+    backend
+        ``"numba"`` (the compiled tick, :mod:`handctrl.control.kernels`; needs the ``fast``
+        extra), ``"numpy"``, or ``"auto"``: Numba when it imports. Default: the environment
+        variable ``HANDCTRL_CONTROL_BACKEND``, else ``"auto"``. Both give the same torques (to
+        round-off) and verdicts; :attr:`backend` says which runs.
     joint_order
         The driver's joint order: ``hand.joint_order(names)`` (an index array), the names
         themselves, or ``"driver"`` (the registry's ``driver_joints``, e.g. the Allegro's
@@ -166,7 +213,19 @@ class HandController:
     (('ring',), (16,))
     """
 
-    __slots__ = ("_compute", "_guard", "_hand", "_law", "_mode", "_order", "_plan", "_q_target")
+    __slots__ = (
+        "_backend",
+        "_compiled",
+        "_compute",
+        "_guard",
+        "_hand",
+        "_law",
+        "_mode",
+        "_order",
+        "_plan",
+        "_q_target",
+        "_tick",
+    )
 
     def __init__(
         self,
@@ -189,6 +248,7 @@ class HandController:
         idle_kp: Any = IDLE_KP,
         idle_kv: Any = IDLE_KV,
         joint_order: Any = None,
+        backend: str | None = None,
     ) -> None:
         if not isinstance(hand, Hand):
             raise GraspError("hand", "a handctrl Hand", describe(hand))
@@ -222,6 +282,8 @@ class HandController:
         else:
             self._law = CartesianLaw(hand, self._plan, sample, null_damping=null_damping)
         self._compute = self._law.compute  # bound once: the tick's law
+        self._backend, self._compiled = _compiled_tick(hand, self._law, self._guard, backend)
+        self._tick = self._numpy_tick if self._compiled is None else self._compiled.step
 
     def update(
         self,
@@ -258,6 +320,8 @@ class HandController:
             idle_kv=idle_kv,
         )
         self._law.set_plan(self._plan)
+        if self._compiled is not None:
+            self._compiled.refresh()
 
     @classmethod
     def from_plan(
@@ -337,6 +401,9 @@ class HandController:
         Never raises on a bad sample or a bad ``out`` (module docstring); ``out``, a writeable
         float64 (nv,) array, receives the torque when given (and is returned).
         """
+        return self._tick(q, dq, out)
+
+    def _numpy_tick(self, q: Any, dq: Any, out: FloatArray | None) -> FloatArray:
         return self._guard.run(q, dq, out, self._compute)
 
     # -- introspection ------------------------------------------------------------------------
@@ -365,6 +432,11 @@ class HandController:
         of the contact fingers (``hand.fingers``; ``hand.idle_fingers`` are idle).
         """
         return self._hand
+
+    @property
+    def backend(self) -> str:
+        """``"numba"`` (the compiled tick of :mod:`handctrl.control.kernels`) or ``"numpy"``."""
+        return self._backend
 
     @property
     def law(self) -> CartesianLaw | JointLaw:

@@ -121,6 +121,8 @@ class SampleGuard:
         "fault_count",
         "fault_reason",
         "limits",
+        "range_offset",
+        "range_scale",
         "sample",
         "saturated",
         "saturation_count",
@@ -159,7 +161,8 @@ class SampleGuard:
         self._view, self._safe_view = u[nv:], u[: 3 * nv + 1]
         self._plus_huge, self._minus_huge = np.full(nv, _HUGE), np.full(2 * nv + 1, -_HUGE)
         self.limits = np.array(torque_limits, dtype=np.float64)
-        rows = self._check_rows(lower, upper, dq_max, self.limits)
+        self.range_scale, self.range_offset = self._range(lower, upper, dq_max)
+        rows = self._check_rows(self.range_scale, self.range_offset, self.limits)
         self._rows = rows  # for [sample; τ]
         self._range_rows = rows[: 2 * nv, : 2 * nv + 1]  # s of the sample alone
         self._safe_rows = np.hstack([rows[:, 2 * nv + 1 :], rows[:, : 2 * nv + 1]])  # [τ; sample]
@@ -171,16 +174,20 @@ class SampleGuard:
         self._out: FloatArray | None = None  # the last ``out`` found valid
 
     @staticmethod
-    def _check_rows(
-        lower: FloatArray, upper: FloatArray, dq_max: FloatArray, limits: FloatArray
-    ) -> FloatArray:
-        """The rows (6nv, 3nv + 1) mapping [q; dq; 1; τ] to [s; τ/τ_max; −s; −τ/τ_max]."""
-        nv = len(lower)
+    def _range(
+        lower: FloatArray, upper: FloatArray, dq_max: FloatArray
+    ) -> tuple[FloatArray, FloatArray]:
+        """(a, b) (2nv,) with s = a ∘ [q; dq] + b in [−1, 1] exactly on the accepted range."""
         # an infinite bound is the clamp ±1e10 (a one-sided range is still checked on its side)
         lo = np.maximum(np.concatenate([lower, -dq_max]), -_HUGE)
         hi = np.minimum(np.concatenate([upper, dq_max]), _HUGE)
         half = np.maximum(0.5 * (hi - lo), 1e-12)
-        a, b = 1.0 / half, -0.5 * (hi + lo) / half  # s = a z + b
+        return 1.0 / half, -0.5 * (hi + lo) / half
+
+    @staticmethod
+    def _check_rows(a: FloatArray, b: FloatArray, limits: FloatArray) -> FloatArray:
+        """The rows (6nv, 3nv + 1) mapping [q; dq; 1; τ] to [s; τ/τ_max; −s; −τ/τ_max]."""
+        nv = len(limits)
         rows = np.zeros((6 * nv, 3 * nv + 1))
         rows[: 2 * nv, : 2 * nv], rows[: 2 * nv, 2 * nv] = np.diag(a), b
         rows[2 * nv : 3 * nv, 2 * nv + 1 :] = np.diag(
@@ -235,9 +242,25 @@ class SampleGuard:
                 return self.reject(reason, out)
         else:
             self.saturated = 0
+        return self._accept(out)
+
+    def accept(self, saturated: int, out: FloatArray | None) -> FloatArray:
+        """Record an accepted tick whose command a compiled law wrote into :attr:`tau` (already
+        checked and clipped: ``saturated`` joints); the command, as :meth:`run` returns it.
+        ``out`` must be None or the buffer bound by an earlier :meth:`run`.
+        """
+        self.ticks += 1
+        self.saturated = saturated
+        if saturated:
+            self.saturation_count += 1
+        return self._accept(out)
+
+    def _accept(self, out: FloatArray | None) -> FloatArray:
+        """The accepted command in :attr:`tau` becomes the last safe one; returned or written."""
         if self.fault:
             self.fault, self.fault_reason = False, None
-        # accepted: the new safe command; the law writes the other slot next tick
+        tau = self.tau
+        # the new safe command; the law writes the other slot next tick
         self.tau, self._safe = self._safe, tau
         self._view, self._safe_view = self._safe_view, self._view
         self._rows, self._safe_rows = self._safe_rows, self._rows
@@ -252,6 +275,16 @@ class SampleGuard:
             self._out = None
             return self.reject(f"out: {self._out_problem(out)}", None)
         return out
+
+    @property
+    def perm(self) -> Any:
+        """The model → driver index map (q_model = q_driver[perm]), or None."""
+        return self._perm
+
+    def out_is_bound(self, out: Any) -> bool:
+        """Whether ``out`` is None or the buffer already validated (no check needed)."""
+        bound = self._out
+        return out is None or (bound is not None and out is bound and bound.dtype is _F8)
 
     def reject(self, reason: str, out: FloatArray | None) -> FloatArray:
         """Record a rejected tick; the last safe command (written to ``out`` when given)."""

@@ -15,10 +15,13 @@ and Pinocchio's gravity.
 
 from __future__ import annotations
 
+from typing import Any
+
 import numpy as np
 import pinocchio as pin
 
 from handctrl._validation import FloatArray, read_only
+from handctrl.control.cartesian import live_gravity
 from handctrl.control.plan import ImpedancePlan
 from handctrl.hand.model import Hand
 from handctrl.hand.stiffness import joint_stiffness, null_projectors
@@ -42,7 +45,17 @@ class JointLaw:
         The planned configuration :math:`q_d` (nq,) [rad].
     """
 
-    __slots__ = ("_Y", "_data", "_hand", "_model", "_plan", "_q", "_q_target", "_sample")
+    __slots__ = (
+        "_Y",
+        "_data",
+        "_hand",
+        "_model",
+        "_plan",
+        "_q",
+        "_q_target",
+        "_sample",
+        "gravity_view",
+    )
 
     def __init__(
         self, hand: Hand, plan: ImpedancePlan, sample: FloatArray, *, q_target: FloatArray
@@ -54,11 +67,22 @@ class JointLaw:
         self._Y = np.zeros((hand.nv, 2 * hand.nv + 1))
         self._plan = plan
         self.set_plan(plan)
+        self.gravity_view = live_gravity(hand, self._data)
 
     @property
     def plan(self) -> ImpedancePlan:
         """The plan the law follows."""
         return self._plan
+
+    @property
+    def data(self) -> Any:
+        """The law's own Pinocchio ``Data``."""
+        return self._data
+
+    @property
+    def affine_rows(self) -> FloatArray:
+        """Y (nv, 2nv + 1) = [−K_q, −D_q, Jᵀ F_d + K_q q_d]: τ − g = Y [q; dq; 1]."""
+        return self._Y
 
     @property
     def stiffness(self) -> FloatArray:

@@ -1,4 +1,5 @@
-"""Fixtures of the control tests: a planned Allegro configuration and a controller factory."""
+"""Fixtures of the control tests: a planned Allegro configuration and a controller factory;
+every control test runs on both backends (the compiled Numba tick and the NumPy fallback)."""
 
 from __future__ import annotations
 
@@ -30,3 +31,10 @@ def make(allegro: Hand, planned: dict[str, np.ndarray]) -> Callable[..., HandCon
         return HandController(allegro, planned["x"], planned["f"], **args)
 
     return build
+
+
+@pytest.fixture(autouse=True, params=["numba", "numpy"])
+def backend(request: pytest.FixtureRequest, monkeypatch: pytest.MonkeyPatch) -> str:
+    """The controller backend of the test (HANDCTRL_CONTROL_BACKEND): each test runs twice."""
+    monkeypatch.setenv("HANDCTRL_CONTROL_BACKEND", request.param)
+    return str(request.param)

@@ -202,8 +202,9 @@ def test_a_driver_ordered_sample_gives_the_same_torques_reordered(
         tau_driver = driver_ctrl.step(q[order], dq[order])
         assert np.array_equal(tau_driver, tau_model[order])
         assert driver_ctrl.step(list(q[order]), dq[order], out=out) is out
-        assert np.array_equal(out, tau_model[order])
-        assert np.array_equal(driver_ctrl.last_command, tau_model[order])
+        # a list takes the NumPy path on either backend: equal to round-off
+        np.testing.assert_allclose(out, tau_model[order], rtol=0, atol=1e-14)
+        np.testing.assert_allclose(driver_ctrl.last_command, tau_model[order], rtol=0, atol=1e-14)
     # the thumb's first joint is driver index 12, model index 4
     assert allegro.joint_names[4] == "joint_12.0" and order[12] == 4
     bad = planned["q"][order].copy()
@@ -463,3 +464,91 @@ def test_from_plan_gains(allegro: Hand, planned_ball: dict) -> None:
     np.testing.assert_array_equal(
         ctrl.step(placed.q[order], np.zeros(16)), ref.step(placed.q, np.zeros(16))[order]
     )
+
+
+# -- backends (issue 11, item 5) -----------------------------------------------------------------
+@pytest.mark.parametrize("mode", ["cartesian", "joint"])
+@pytest.mark.parametrize("variant", ["plain", "no_posture", "subset", "driver", "saturating"])
+def test_the_compiled_tick_is_the_numpy_tick(
+    allegro: Hand, planned: dict, mode: str, variant: str
+) -> None:
+    """backend="numba" and backend="numpy": the same torques (to round-off), saturation counts
+    and verdicts, sample after sample; the compiled tick really runs (no fallback)."""
+    from handctrl.hand import default_placement
+
+    args: dict = {"kp": 500.0, "kv": 5.0, "null_kp": 0.05, "null_kv": 0.002, "mode": mode}
+    x, f, q0 = planned["x"], planned["f"], planned["q"]
+    if variant == "no_posture":
+        args.update(null_kp=0.0, null_kv=0.0)
+    if variant == "subset":
+        placed = default_placement(allegro, fingers=["thumb", "index", "middle"])
+        x, f, q0 = placed.fingertip_positions, placed.contact_normals, placed.q
+        args["fingers"] = placed.fingers
+    if variant == "driver":
+        args["joint_order"] = "driver"
+    if variant == "saturating":
+        f = 40.0 * f
+    fast = HandController(allegro, x, f, q_target=q0, backend="numba", **args)
+    slow = HandController(allegro, x, f, q_target=q0, backend="numpy", **args)
+    assert (fast.backend, slow.backend) == ("numba", "numpy")
+    order = allegro.joint_order() if variant == "driver" else np.arange(16)
+    rng = np.random.default_rng(17)
+    out_fast, out_slow = np.empty(16), np.empty(16)
+    for k in range(30):
+        q = (q0 + 0.03 * rng.normal(size=16))[order]
+        dq = (0.3 * rng.normal(size=16))[order]
+        if k == 7:
+            q[3] = np.nan  # a bad sample: both reject it, with the same reason
+        a, b = fast.step(q, dq, out_fast), slow.step(q, dq, out_slow)
+        np.testing.assert_allclose(a, b, rtol=0, atol=1e-13)
+        assert fast.status == slow.status
+    assert fast.status.fault_count == 1
+    if variant == "saturating":
+        assert fast.status.saturation_count > 20
+    # one tick binds the out buffer, one rejects a NaN: every other tick was compiled
+    assert fast._compiled is not None and fast._compiled.fallbacks == 2
+
+
+def test_the_backend_is_chosen_and_checked(allegro: Hand, planned: dict, monkeypatch) -> None:
+    import sys
+
+    x, f = planned["x"], planned["f"]
+    monkeypatch.setenv("HANDCTRL_CONTROL_BACKEND", "numpy")
+    assert HandController(allegro, x, f, kp=1.0).backend == "numpy"
+    monkeypatch.setenv("HANDCTRL_CONTROL_BACKEND", "auto")
+    assert HandController(allegro, x, f, kp=1.0).backend == "numba"
+    assert HandController(allegro, x, f, kp=1.0, backend="numpy").backend == "numpy"
+    monkeypatch.setenv("HANDCTRL_CONTROL_BACKEND", "fortran")
+    with pytest.raises(GraspError) as err:
+        HandController(allegro, x, f, kp=1.0)
+    assert err.value.argument == "backend"
+    monkeypatch.setenv("HANDCTRL_CONTROL_BACKEND", "auto")
+    monkeypatch.setitem(sys.modules, "handctrl.control.kernels", None)  # Numba missing
+    assert HandController(allegro, x, f, kp=1.0).backend == "numpy"
+    with pytest.raises(GraspError) as err:
+        HandController(allegro, x, f, kp=1.0, backend="numba")
+    assert err.value.argument == "backend" and "handctrl[fast]" in str(err.value)
+
+
+def test_update_refreshes_the_compiled_tick(allegro: Hand, planned: dict) -> None:
+    q, dq = planned["q"] + 0.01, np.full(16, 0.1)
+    fast = HandController(
+        allegro,
+        planned["x"],
+        planned["f"],
+        kp=500.0,
+        null_kp=0.05,
+        q_target=planned["q"],
+        backend="numba",
+    )
+    fast.update(forces=2 * planned["f"], gains=(300.0, 1.0), null_kp=0.0, null_kv=0.0)
+    fresh = HandController(
+        allegro,
+        planned["x"],
+        2 * planned["f"],
+        kp=300.0,
+        kv=1.0,
+        q_target=planned["q"],
+        backend="numpy",
+    )
+    np.testing.assert_allclose(fast.step(q, dq), fresh.step(q, dq), rtol=0, atol=1e-13)

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from hypothesis import given, settings
+from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 from hypothesis.extra import numpy as hnp
 
@@ -153,7 +153,8 @@ def test_a_bad_out_faults_the_tick_and_is_never_written(
         assert np.array_equal(out, before)  # untouched
     good_out = np.empty(16)
     assert ctrl.step(planned["q"], np.zeros(16), out=good_out) is good_out  # recovers
-    assert not ctrl.fault and np.array_equal(good_out, good)
+    assert not ctrl.fault
+    np.testing.assert_allclose(good_out, good, rtol=0, atol=1e-14)  # a new out: NumPy path
 
 
 def test_an_out_made_read_only_after_use_faults(planned: dict, make) -> None:
@@ -163,7 +164,7 @@ def test_an_out_made_read_only_after_use_faults(planned: dict, make) -> None:
     out.setflags(write=False)
     tau = ctrl.step(planned["q"], np.zeros(16), out=out)
     assert ctrl.fault and "out" in (ctrl.fault_reason or "")
-    assert np.array_equal(tau, out)
+    np.testing.assert_allclose(tau, out, rtol=0, atol=1e-14)  # out holds the previous tick
 
 
 @pytest.mark.parametrize(
@@ -280,22 +281,30 @@ def _outs(nv: int) -> st.SearchStrategy:
 def fuzzed(allegro: Hand, planned: dict) -> dict:
     args = {"kp": 500.0, "kv": 5.0, "null_kp": 0.05, "null_kv": 0.002, "q_target": planned["q"]}
     return {
-        mode: HandController(allegro, planned["x"], planned["f"], mode=mode, **args)
+        (mode, backend): HandController(
+            allegro, planned["x"], planned["f"], mode=mode, backend=backend, **args
+        )
         for mode in ("cartesian", "joint")
+        for backend in ("numba", "numpy")
     }
 
 
 @pytest.mark.slow
-@settings(max_examples=400, deadline=None, derandomize=True)
+@settings(
+    max_examples=400,
+    deadline=None,
+    derandomize=True,
+    suppress_health_check=[HealthCheck.function_scoped_fixture],  # backend: fixed per test
+)
 @given(data=st.data())
 def test_step_never_raises_and_returns_finite_torques_within_limits(
-    allegro: Hand, fuzzed: dict, data: st.DataObject
+    allegro: Hand, fuzzed: dict, backend: str, data: st.DataObject
 ) -> None:
     import warnings
 
     nv, lim = allegro.nv, allegro.torque_limits
     mode = data.draw(st.sampled_from(["cartesian", "joint"]))
-    ctrl = fuzzed[mode]
+    ctrl = fuzzed[mode, backend]
     q = data.draw(_samples(nv, allegro.lower, allegro.upper), label="q")
     dq = data.draw(
         st.one_of(hnp.arrays(np.float64, nv, elements=st.floats(-1, 1)), _samples(nv, -lim, lim)),
