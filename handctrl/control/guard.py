@@ -351,14 +351,17 @@ class SampleGuard:
             if not np.all(np.isfinite(raw)):
                 k = int(np.flatnonzero(~np.isfinite(raw))[0])  # the sample's own index
                 joint = self._names[k if self._order is None else int(self._order[k])]
-                return f"{name}[{k}] ({joint}) is not finite"
+                return f"{name}[{k}] is not finite ({joint})"
         if not np.all(s <= 1.0):
             k = int(np.argmax(s))
             j = k % nv  # the model's index
-            at = f"[{j if self._perm is None else int(self._perm[j])}] ({self._names[j]})"
+            at, joint = j if self._perm is None else int(self._perm[j]), self._names[j]
             if k < nv:
-                return f"q{at} = {self.sample[k]:.4g} rad is outside the joint limits (+ margin)"
-            return f"dq{at} = {self.sample[k]:.4g} rad/s exceeds dq_max"
+                return (
+                    f"q[{at}] = {self.sample[k]:.4g} rad is outside the joint limits (+ margin) "
+                    f"({joint})"
+                )
+            return f"dq[{at}] = {self.sample[k]:.4g} rad/s exceeds dq_max ({joint})"
         tau = self.tau
         if not np.all(np.isfinite(tau)):
             return "the torque is not finite"

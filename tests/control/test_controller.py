@@ -211,11 +211,12 @@ def test_a_driver_ordered_sample_gives_the_same_torques_reordered(
     bad[12] = 10.0
     tau = driver_ctrl.step(bad, np.zeros(16))
     assert driver_ctrl.fault
-    assert "q[12] (joint_12.0)" in (driver_ctrl.fault_reason or "")
+    reason = driver_ctrl.fault_reason or ""
+    assert reason.startswith("q[12] = 10 rad") and reason.endswith("(joint_12.0)")
     assert np.array_equal(tau, driver_ctrl.last_command)
     bad[12] = np.nan
     driver_ctrl.step(bad, np.zeros(16))
-    assert "q[12] (joint_12.0) is not finite" in (driver_ctrl.fault_reason or "")
+    assert driver_ctrl.fault_reason == "q[12] is not finite (joint_12.0)"
 
 
 @pytest.mark.parametrize(
