@@ -23,6 +23,7 @@ from handctrl.control.stiffness import (
     commanded_forces,
     realised_compliance,
     realised_joint_stiffness,
+    stiffness_split,
 )
 
 __all__ = [
@@ -40,4 +41,5 @@ __all__ = [
     "plan_damping",
     "realised_compliance",
     "realised_joint_stiffness",
+    "stiffness_split",
 ]

@@ -39,7 +39,12 @@ from handctrl.hand.stiffness import FingertipCompliance, fingertip_compliance, f
 if TYPE_CHECKING:
     from handctrl.control.controller import HandController
 
-__all__ = ["commanded_forces", "realised_compliance", "realised_joint_stiffness"]
+__all__ = [
+    "commanded_forces",
+    "realised_compliance",
+    "realised_joint_stiffness",
+    "stiffness_split",
+]
 
 
 def _configuration(controller: HandController, q: Any) -> FloatArray:
@@ -139,3 +144,46 @@ def realised_compliance(
     Kq = realised_joint_stiffness(controller, qq)
     F = commanded_forces(controller, qq)
     return fingertip_compliance(hand, qq, Kq, forces=F, length=length, rcond=rcond)
+
+
+def stiffness_split(
+    controller: HandController, *, length: Any = None
+) -> tuple[FloatArray, FloatArray]:
+    r"""The controller's 6 × 6 fingertip stiffness at the plan split as
+    :math:`K_i = k_{p,i} W_i + K_{0,i}` (n, 6, 6) each, palm frame (rows [x; θ]) — the
+    ``weights`` and ``Pads.base_stiffness`` of the rolling contact model of
+    :func:`~handctrl.gain_bounds` (after ``FingertipCompliance.in_frame``-style rotation into
+    the object frame: :math:`B K B^T`, :math:`B = \operatorname{blkdiag}(R^T, R^T)`).
+
+    At the plan the commanded force is :math:`f_d` whatever k_p, so :math:`A = K_q - K_g` is
+    affine in k_p: :math:`A_i = k_{p,i} J_i^T J_{x,i} + A_{0,i}` (the posture and the
+    null-space projector's terms in :math:`A_0`), and on the motions of the control point
+    (:func:`~handctrl.hand.scaled_inverse`: :math:`C^\dagger = P \tilde J^{+T} A \tilde J^{+} P`,
+    :math:`\tilde J = P J_i` of full column rank) so is the stiffness:
+    :math:`W_i = P\tilde J^{+T} J_i^T J_{x,i} \tilde J^{+} P`, :math:`K_{0,i} = C_i^\dagger -
+    k_{p,i} W_i`. Like :attr:`FingertipCompliance.stiffness`, they describe the stiffness on the
+    motions only: along the constraint wrenches (``FingertipCompliance.constraints``) the finger
+    is rigid, and a model must treat those as kinematic constraints, not as zero stiffness.
+
+    Needs isotropic fingertip gains (``kp`` scalar or one per finger) and the Cartesian mode.
+    """
+    from handctrl.errors import GraspError
+
+    plan, hand = controller.plan, controller.hand
+    if isinstance(controller.law, JointLaw):
+        raise GraspError("controller", "a Cartesian-mode controller", "joint mode")
+    kp = np.array([float(np.trace(k)) / 3.0 for k in plan.kp])
+    if not np.allclose(plan.kp, kp[:, None, None] * np.eye(3), atol=1e-12 * (1 + kp.max())):
+        raise GraspError("kp", "isotropic fingertip gains (a scalar or one per finger)", "matrices")
+    q = _configuration(controller, None)
+    rc = realised_compliance(controller, q, length=length)
+    Jx = hand.fingertip_jacobians(q)  # (n, 3, nv) translational, at the control points
+    W = np.zeros((hand.n, 6, 6))
+    for i, cols in enumerate(hand.finger_joints):
+        J = rc.jacobians[i][:, cols]
+        P = np.diag([1.0 / rc.length[i]] * 3 + [1.0] * 3)
+        pinv = np.linalg.pinv(P @ J)  # (m, 6): P J has full column rank (rank = m)
+        A1 = J[:3].T @ Jx[i][:, cols]  # ∂A/∂k_p of finger i: Jᵀ J_x
+        W[i] = P @ pinv.T @ (0.5 * (A1 + A1.T)) @ pinv @ P
+    K0 = rc.stiffness - kp[:, None, None] * W
+    return W, K0

@@ -109,3 +109,44 @@ def test_the_realised_fingertip_stiffness(allegro: Hand, allegro_placement, fd_j
         assert ratio > 1.0  # a stiffer posture stiffens the pad's free motion
         rot = rc.compliance[i][3:, 3:]
         assert np.trace(rs.compliance[i][3:, 3:]) < np.trace(rot)
+
+
+@pytest.mark.parametrize("control_point", ["pad", "contact"])
+def test_the_stiffness_splits_into_kp_times_weights_plus_a_base(
+    allegro: Hand, allegro_placement, control_point: str
+) -> None:
+    """K(k_p) = k_p W + K_0 at the plan: the split from one controller predicts another's 6×6
+    fingertip stiffness at other gains exactly; W has rank 3 (k_p stiffens translations)."""
+    from handctrl.control import stiffness_split
+
+    placed = allegro_placement
+    hand = allegro if control_point == "pad" else contact_point_hand(allegro, placed)
+    targets = placed.fingertip_positions if control_point == "pad" else placed.contact_points
+
+    def controller(kp: object) -> HandController:
+        return HandController(
+            hand,
+            targets,
+            1.2 * placed.contact_normals,
+            kp=kp,
+            null_kp=0.08,
+            q_target=placed.q,
+            torque_limits=np.inf,
+        )
+
+    W, K0 = stiffness_split(controller(300.0))
+    for kp in (150.0, np.array([200.0, 400.0, 600.0, 800.0])):
+        rc = realised_compliance(controller(kp))
+        k = np.broadcast_to(kp, (4,))
+        np.testing.assert_allclose(
+            k[:, None, None] * W + K0,
+            rc.stiffness,
+            rtol=1e-8,
+            atol=1e-8 * np.abs(rc.stiffness).max(),
+        )
+    K = k[:, None, None] * W + K0
+    for i in range(4):
+        M = rc.motions[i]  # on the motions the split stiffness inverts the compliance
+        np.testing.assert_allclose(rc.compliance[i] @ K[i] @ M, M, atol=1e-9)
+        w = np.linalg.eigvalsh(0.5 * (W[i] + W[i].T))
+        assert w.min() > -1e-9 * w.max() and np.count_nonzero(w > 1e-9 * w.max()) == 3
