@@ -727,7 +727,8 @@ class ControllerSettings:
     hand
         The hand's name (:attr:`~handctrl.Hand.name`), checked by :meth:`check_hand`; or None.
     fingers
-        The finger driven by each row of ``targets`` (n names), or None.
+        The finger driven by each row of ``targets`` (n names: all the hand's fingers, or a
+        subset whose other fingers the controller holds idle), or None.
     joint_names
         The joint order of ``q_target`` and ``q_posture`` (the hand's model order), or None.
     control_point
@@ -801,16 +802,19 @@ class ControllerSettings:
 
     def check_hand(self, hand: Any) -> None:
         """Raise a GraspError when ``hand`` (a :class:`~handctrl.Hand`) is not the one these
-        settings were made for: its name, finger count and names, and configuration size.
+        settings were made for: its name, the contact fingers (all of them, or a subset held
+        with the others idle) and the configuration size.
         """
         name = getattr(hand, "name", None)
         if self.hand is not None and name != self.hand:
             raise GraspError("hand", f"the hand {self.hand!r} of the settings", repr(name))
         fingers = tuple(getattr(hand, "fingers", ()))
-        if self.fingers is not None and fingers and fingers != self.fingers:
-            raise GraspError("hand", f"the fingers {list(self.fingers)}", str(list(fingers)))
+        if self.fingers is not None and fingers and not set(self.fingers) <= set(fingers):
+            raise GraspError(
+                "hand", f"a hand with the fingers {list(self.fingers)}", str(list(fingers))
+            )
         n = int(getattr(hand, "n", self.n))
-        if n != self.n:
+        if self.fingers is None and n != self.n:
             raise GraspError("hand", f"a hand with {self.n} fingers", f"{n} fingers")
         nq = getattr(hand, "nq", None)
         for q_name in ("q_target", "q_posture"):
@@ -832,6 +836,8 @@ class ControllerSettings:
             "null_kv": self.null_kv,
             "q_target": self.q_target,
         }
+        if self.fingers is not None:
+            out["fingers"] = self.fingers  # the contact fingers; the others are held idle
         if self.q_posture is not None:
             out["q_posture"] = self.q_posture
         return out

@@ -13,6 +13,13 @@ from random restarts; a solution that puts a joint or link point of the finger i
 is rejected. A finger whose best residual stays above ``tol`` raises
 :class:`~handctrl.errors.ReachError`. Collisions between fingers, and of the palm with the object,
 are not checked.
+
+Any subset of the fingers may make the grasp (``fingers=["thumb", "index", "middle"]`` on the
+Allegro): the Grasp then has one contact per listed finger, labelled by them, in that order, and
+the other fingers are **idle**: they keep a pose clear of the object (the start pose if it is
+clear, else the default pose, a straight finger, the joint limits or seeded random poses, the
+first whose joints and frames stay one pad radius outside the object) and the controller holds
+them in joint space with zero contact force (:class:`~handctrl.control.HandController`).
 """
 
 from __future__ import annotations
@@ -32,17 +39,20 @@ from handctrl._validation import (
     as_transform,
     as_unit_vectors,
     as_vectors,
+    describe,
 )
 from handctrl.errors import GraspError, ReachError
 from handctrl.hand.model import Hand
 from handctrl.planning.grasp import Grasp
 from handctrl.shapes import Box, Shape, Sphere
+from handctrl.theory.spatial import rotate_vectors, transform_points
 
 __all__ = [
     "Placement",
     "contact_point_hand",
     "default_placement",
     "default_shape",
+    "pad_targets",
     "place_grasp",
 ]
 
@@ -70,6 +80,10 @@ class Placement:
         (4, 4) homogeneous matrix.
     restarts
         Per finger, how many restarts were needed (0: the pre-grasp start converged).
+    fingers
+        The fingers in contact, in the order of the rows above (the grasp's labels).
+    idle_fingers
+        The hand's other fingers: in ``q`` at a pose clear of the object, no contact.
     """
 
     q: FloatArray
@@ -83,6 +97,7 @@ class Placement:
     transform_object_to_palm: FloatArray
     restarts: tuple[int, ...]
     fingers: tuple[str, ...]
+    idle_fingers: tuple[str, ...] = ()
 
     @property
     def max_residual(self) -> float:
@@ -90,8 +105,9 @@ class Placement:
         return float(self.residual.max())
 
     def __repr__(self) -> str:
+        idle = f", idle_fingers={self.idle_fingers}" if self.idle_fingers else ""
         return (
-            f"Placement(fingers={self.fingers}, max_residual={self.max_residual:.3g} m, "
+            f"Placement(fingers={self.fingers}{idle}, max_residual={self.max_residual:.3g} m, "
             f"restarts={self.restarts})"
         )
 
@@ -254,6 +270,7 @@ def place_grasp(
     max_iter: int = 200,
     seed: int = 0,
     with_gravity: bool = True,
+    fingers: Any = None,
     **grasp_kwargs: Any,
 ) -> Placement:
     r"""Solve the hand IK that puts each fingertip pad on its contact (module docstring).
@@ -284,9 +301,17 @@ def place_grasp(
     with_gravity
         Give the Grasp the object's weight (``shape.mass``, ``hand.gravity`` rotated into the
         object frame) as its external wrench.
+    fingers
+        The fingers that make the grasp, in contact order (default: all of ``hand.fingers``);
+        ``directions``/``points`` then have one row per listed finger (default: the hint's
+        rows of those fingers) and the others are idle (module docstring).
     grasp_kwargs
         Passed to :class:`~handctrl.Grasp` (e.g. ``f_min``, ``f_max``).
     """
+    _check_hand(hand)
+    if not isinstance(shape, Shape):
+        raise GraspError("shape", "a handctrl Shape (Sphere, Box, …)", describe(shape))
+    full, hand = hand, (hand if fingers is None else hand.subset(fingers))
     T = _object_pose(hand, transform_object_to_palm)
     if directions is None and points is None:
         if hand.grasp_hint is None:
@@ -300,9 +325,8 @@ def place_grasp(
     rng = np.random.default_rng(as_int("seed", seed, minimum=0))
     with_gravity = as_bool("with_gravity", with_gravity)
     rho, nrm = _contacts(shape, directions, points, hand.n)
-    R, t = T[:3, :3], T[:3, 3]
-    c_palm, n_palm = rho @ R.T + t, nrm @ R.T
-    targets = c_palm - hand.pad_radius[:, None] * n_palm  # x_i^* = R c_i + t − r_i R n_i
+    R = T[:3, :3]
+    c_palm, n_palm, targets = pad_targets(hand, T, rho, nrm)
     q = hand.clip(hand.q_pregrasp if q0 is None else hand.check_q(q0, "q0"))
     used = []
     for i in range(hand.n):
@@ -320,12 +344,98 @@ def place_grasp(
             rng=rng,
         )
         used.append(tries)
+    if hand.idle_joints:
+        q = _place_idle(full, hand, shape, q, T, restarts=restarts, rng=rng)
     tips = hand.fingertip_positions(q)
     residual = np.linalg.norm(tips - targets, axis=1)
     gravity = R.T @ hand.gravity if with_gravity else None  # the object's weight, object frame
     grasp = _grasp(hand, shape, rho, nrm, mu, gravity, grasp_kwargs)
     return Placement(
-        q, rho, nrm, grasp, tips, c_palm, n_palm, residual, T, tuple(used), hand.fingers
+        q,
+        rho,
+        nrm,
+        grasp,
+        tips,
+        c_palm,
+        n_palm,
+        residual,
+        T,
+        tuple(used),
+        hand.fingers,
+        hand.idle_fingers,
+    )
+
+
+def pad_targets(
+    hand: Hand, transform_object_to_palm: Any, points: Any, normals: Any
+) -> tuple[FloatArray, FloatArray, FloatArray]:
+    r"""Contacts given in the object frame, in the palm frame, and the pad centres that touch
+    them: :math:`c_i = R \rho_i + t`, :math:`n_i = R \hat n_i` and
+    :math:`x_i^* = c_i - r_i n_i` (module docstring), each (n, 3), one row per finger of
+    ``hand`` (``points`` [m] from the object's centre, inward unit ``normals``).
+    """
+    T = as_transform("transform_object_to_palm", transform_object_to_palm)
+    rho = as_vectors("points", points, rows=hand.n, per="contact per finger")
+    nrm = as_unit_vectors("normals", normals)
+    if nrm.shape != rho.shape:
+        raise GraspError("normals", f"shape {rho.shape}, one per point", f"shape {nrm.shape}")
+    c_palm, n_palm = transform_points(T, rho), rotate_vectors(T, nrm)
+    return c_palm, n_palm, c_palm - hand.pad_radius[:, None] * n_palm
+
+
+def _idle_points(hand: Hand) -> FloatArray:
+    """The palm-frame origins of the idle joints and of every frame they carry (tips
+    included); requires the frame placements on ``hand.data``.
+    """
+    model, data = hand.model, hand.data
+    idle = {int(model.joints[j].idx_v) for j in range(1, model.njoints)} & set(hand.idle_joints)
+    joints = [j for j in range(1, model.njoints) if int(model.joints[j].idx_v) in idle]
+    pts = [data.oMi[j].translation for j in joints]
+    pts += [
+        data.oMf[f].translation
+        for f in range(model.nframes)
+        if model.frames[f].parentJoint in joints
+    ]
+    return np.array(pts)
+
+
+def _place_idle(
+    full: Hand,
+    hand: Hand,
+    shape: Shape,
+    q: FloatArray,
+    T: FloatArray,
+    *,
+    restarts: int,
+    rng: np.random.Generator,
+) -> FloatArray:
+    """``q`` with the idle joints at the first clear candidate pose (module docstring): every
+    idle joint origin and frame one pad radius (the hand's largest) outside the object.
+    """
+    cols = np.array(hand.idle_joints)
+    lo, hi = hand.lower[cols], hand.upper[cols]
+    candidates = [q[cols], full.q_default[cols], np.clip(0.0, lo, hi), lo, hi]
+    candidates += [rng.uniform(lo, hi) for _ in range(restarts)]
+    margin = float(full.pad_radius.max(initial=0.0))
+    R, t = T[:3, :3], T[:3, 3]
+    best, best_clear = q, -np.inf
+    for values in candidates:
+        trial = np.array(q)
+        trial[cols] = values
+        pin.framesForwardKinematics(hand.model, hand.data, trial)
+        clear = float(shape.signed_distance((_idle_points(hand) - t) @ R).min())
+        if clear > margin:
+            return trial
+        if clear > best_clear:
+            best, best_clear = trial, clear
+    idle = ", ".join(hand.idle_fingers) or f"joints {list(hand.idle_joints)}"
+    raise GraspError(
+        "fingers",
+        "idle fingers that can stay clear of the object",
+        f"{best_clear:.3g} m clearance",
+        detail=f"the idle finger(s) {idle} cannot be kept {margin:g} m clear of the object "
+        f"(best clearance {best_clear:.3g} m over {len(candidates)} poses); "
+        f"best pose {np.round(best[cols], 3).tolist()}",
     )
 
 
@@ -363,8 +473,14 @@ def _grasp(
     )
 
 
+def _check_hand(hand: Any) -> None:
+    if not isinstance(hand, Hand):
+        raise GraspError("hand", "a handctrl Hand", describe(hand))
+
+
 def default_shape(hand: Hand) -> Shape:
     """The object the hand's grasp hint was tuned for (a sphere or a cube, water density)."""
+    _check_hand(hand)
     hint = hand.grasp_hint
     if hint is None:
         raise GraspError(
@@ -390,25 +506,19 @@ def contact_point_hand(hand: Hand, placement: Placement) -> Hand:
     rather than the pad centres. The pad-centre law cannot exert the moment r_pad·(n × f) a
     tangential force has about the pad centre, so the pads roll; in MuJoCo driving the contact
     points cut the drift of the Allegro holding a ball about 50× (benchmarks/bench_mujoco.py).
+
+    ``placement`` is a :class:`Placement` (or any object with its ``q`` (nq,) and
+    ``contact_points`` (k, 3), palm frame, and optionally ``fingers``: the k fingers in contact,
+    default every finger of ``hand``). With fewer contacts than fingers the copy has only the
+    contact fingers; the others are idle (:meth:`Hand.subset <handctrl.hand.Hand.subset>`).
     """
-    model = pin.Model(hand.model)  # a copy: the hand's model is not touched
-    data = model.createData()
-    pin.framesForwardKinematics(model, data, placement.q)
-    names = []
-    for i, fid in enumerate(hand.tip_frame_ids):
-        frame = model.frames[fid]
-        local = pin.SE3(np.eye(3), data.oMf[fid].actInv(placement.contact_points[i]))
-        name = f"{hand.fingertips[i]}_contact"
-        model.addFrame(
-            pin.Frame(name, frame.parentJoint, fid, frame.placement * local, pin.FrameType.OP_FRAME)
-        )
-        names.append(name)
-    return Hand(
-        model,
-        names,
-        fingers=hand.fingers,
-        q_default=hand.q_default,
-        q_pregrasp=hand.q_pregrasp,
-        torque_limits=hand.torque_limits,
-        name=f"{hand.name}@contacts",
+    _check_hand(hand)
+    if not (hasattr(placement, "q") and hasattr(placement, "contact_points")):
+        raise GraspError("placement", "a Placement (place_grasp)", describe(placement))
+    fingers = getattr(placement, "fingers", None)
+    sub = hand if fingers is None or tuple(fingers) == hand.fingers else hand.subset(fingers)
+    q = hand.check_q(placement.q, "placement.q")
+    points = as_vectors(
+        "placement.contact_points", placement.contact_points, rows=sub.n, per="contact per finger"
     )
+    return sub.with_tips_at(q, points, suffix="_contact", name=f"{hand.name}@contacts")

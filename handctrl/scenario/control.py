@@ -9,9 +9,10 @@ object's slowest mode at that gain (eq. 62).
 
 :func:`controller_settings` gathers what the :class:`~handctrl.HandController` of a hand
 scenario needs, in the palm frame (a :class:`~handctrl.files.ControllerSettings`, which a
-planning process saves and a control process loads): fingertip springs around the placement's
-fingertips, the planned forces in the palm frame, the gains and the null-space posture at the
-placement's q. :func:`hand_controller` builds the controller from them, and
+planning process saves and a control process loads): the plan converted by
+:func:`~handctrl.control.palm_setpoint` (fingertip springs around the placement's fingertips,
+the planned forces in the palm frame, the contact fingers), the gains and the null-space posture
+at the placement's q. :func:`hand_controller` builds the controller from them, and
 :func:`settings_controller` from settings loaded from a file.
 """
 
@@ -25,10 +26,9 @@ import numpy as np
 from handctrl._validation import as_choice
 from handctrl.errors import GraspError
 from handctrl.files import ControllerSettings
-from handctrl.gains import SAFETY, GraspPlan, suggest_damping
+from handctrl.gains import SAFETY, GraspPlan
 from handctrl.scenario.data import ScenarioData
 from handctrl.scenario.schema import ControllerConfig
-from handctrl.theory.stability import moment_matrix, sym_stiffness
 
 if TYPE_CHECKING:
     from handctrl.control import HandController
@@ -93,9 +93,9 @@ def controller_gains(
     if controller is not None and controller.kv is not None:
         kv = controller.kv
     elif not np.isfinite(kv):
-        g = plan.grasp
-        sym_k = sym_stiffness(moment_matrix(g.points, plan.forces))  # eq. 3
-        kv = suggest_damping(g, g.points, sym_k, np.ones(g.n), kp)[0]
+        from handctrl.control import plan_damping
+
+        kv = plan_damping(plan.grasp, plan.forces, kp)  # critical damping at k_p (eq. 62)
     return ControllerGains(float(kp), float(kv), why)
 
 
@@ -117,7 +117,7 @@ def controller_settings(
     overrides
         Fields of the settings to replace (e.g. ``mode="joint"``, ``kp=...``).
     """
-    from handctrl.hand import contact_point_hand
+    from handctrl.control import palm_setpoint
 
     hand, placement = scenario.hand, scenario.placement
     if hand is None or placement is None:
@@ -128,24 +128,22 @@ def controller_settings(
     kp, kv, _ = controller_gains(scenario.grasp_plan, ctl, name=scenario.source or scenario.name)
     default = "pad" if ctl is None else ctl.control_point
     point = as_choice("control_point", control_point or default, CONTROL_POINTS)
-    if point == "contact":
-        targets = contact_point_hand(hand, placement).fingertip_positions(placement.q)
-    else:
-        targets = placement.fingertip_positions
+    # the frames (object → palm), the contact fingers and the control point: one home
+    sp = palm_setpoint(hand, scenario.grasp_plan, placement, control_point=point)
     fields: dict[str, Any] = {
-        "targets": targets,
-        "forces": scenario.forces_in_palm,
+        "targets": sp.targets,
+        "forces": sp.forces,
         "kp": kp,
         "kv": kv,
         "mode": "cartesian" if ctl is None else ctl.mode,
         "null_kp": 0.05 if ctl is None else ctl.null_kp,
         "null_kv": 0.002 if ctl is None else ctl.null_kv,
-        "q_target": placement.q,
+        "q_target": placement.q if sp.q_target is None else sp.q_target,
         "hand": hand.name,
-        "fingers": tuple(hand.fingers),
+        "fingers": tuple(sp.fingers),
         "joint_names": tuple(hand.joint_names),
         "control_point": point,
-        "transform_object_to_palm": scenario.transform_object_to_palm,
+        "transform_object_to_palm": sp.transform_object_to_palm,
     }
     fields.update(overrides)
     return ControllerSettings(**fields)
@@ -190,6 +188,8 @@ def settings_controller(
             raise GraspError("q_target", "the planned configuration (contact points)", "None")
         # contact_point_hand reads the placement's q and contact points (palm frame): here the
         # settings' planned q and targets, which are the contact points at that q
-        at = SimpleNamespace(q=settings.q_target, contact_points=settings.targets)
+        at = SimpleNamespace(
+            q=settings.q_target, contact_points=settings.targets, fingers=settings.fingers
+        )
         hand = contact_point_hand(hand, cast("Placement", at))
     return HandController(hand, **{**settings.arguments(), **overrides})

@@ -16,6 +16,7 @@ C_6 = Σ G_iᵀ W_i G_i (§6)      :func:`.spatial.grasp_stiffness`
 rotations, one convention      :func:`.spatial.rotation_matrix` (Rodrigues),
                                :func:`.spatial.quaternion_to_matrix` (x, y, z, w),
                                :func:`.spatial.matrix_to_quaternion`, :func:`.spatial.rpy_to_matrix`
+p_A = R p_B + t, v_A = R v_B   :func:`.spatial.transform_points`, :func:`.spatial.rotate_vectors`
 Coulomb cone (eq. 46)          :func:`.friction.cone_distance` (checked: :func:`cone_margin`,
                                :func:`in_cone`); f_n, |f_t|: :func:`.friction.normal_parts`
 inner pyramid                  :func:`.friction.pyramid_rows` (checked: :func:`friction_pyramid`)
@@ -27,6 +28,7 @@ L, S, V (eqs. 10–12)           :func:`.stability.invariants` (checked: :func:`
 vᵀK(f)v linear in f            :func:`.stability.directional_stiffness_row`
 ρ_s (eq. 66), ρ_d (eq. 64)     :func:`.stability.weighted_center` (checked: :func:`stiffness_center`)
 f + k(ρ − ρ_s) (eqs. 67–68)    :func:`modified_forces`
+eigen of a symmetric 3×3      :func:`.eigen.eigh3` (closed form; arrays: :func:`.eigen.sym3_eigen`)
 report (eqs. 3, 10–18)         :func:`.stability.stability_report` (checked:
                                :func:`analyze_stability`; batches: :func:`analyze_batch`)
 ρ_c (eq. 19), J_c (eq. 24)     :func:`geometric_center`, :func:`contact_tensor`

@@ -15,8 +15,9 @@ gravity compensation uses it (``hand.gravity`` is set for the run and restored a
 fixed to the distal links at the planned contact points, so that :math:`J_c^T f` also supplies the
 moment :math:`r_i\,n_i\times f_i` a tangential force exerts about the pad centre (the paper's
 material-point contact). Each tick records the object pose, the force of each finger on the object,
-its use of the friction cone :math:`|f_t|/(\mu f_n)` (1 = sliding) and the sliding speed; the
-:class:`~handctrl.sim.mujoco.MujocoResult` measures the run from them.
+its use of the friction cone :math:`|f_t|/(\mu f_n)` and the sliding velocity of each pad on the
+object; the :class:`~handctrl.sim.mujoco.MujocoResult` measures the run from them (slip from the
+slide of the pads, the fall, the response after the settle time and after a push).
 """
 
 from __future__ import annotations
@@ -170,11 +171,30 @@ def run_mujoco(
         noslip_iterations=opt.noslip_iterations,
         joint_damping=opt.joint_damping,
         armature=opt.armature,
+        urdf_joint_dynamics=opt.urdf_joint_dynamics,
+        pinned=opt.pinned,
+        object_mass=opt.object_mass,
+        object_offset=opt.object_offset,
     )
+    step = None if opt.target_step is None else np.asarray(opt.target_step)
+    if step is not None and step.ndim == 2 and step.shape != (hand.n, 3):
+        raise GraspError("target_step", f"(3,) or ({hand.n}, 3) [m]", str(step.shape))
+    if step is not None:
+        step = np.broadcast_to(step, (hand.n, 3))
     old = hand.gravity
     try:
         ctrl = _controller(hand, placement, plan, opt, g, kp, kv)
-        rec = control_loop(scene, ctrl, opt.duration, opt.push)
+        rec = control_loop(
+            scene,
+            ctrl,
+            opt.duration,
+            opt.push,
+            sensor_noise=opt.sensor_noise,
+            latency=round(opt.latency / opt.timestep),
+            seed=opt.seed,
+            target_step=step,
+            step_time=opt.step_time,
+        )
     finally:
         hand.gravity = old
     status = ctrl.status
