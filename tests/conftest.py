@@ -124,3 +124,13 @@ def _browser_available(request: pytest.FixtureRequest) -> None:
             f"{missing} (${REQUIRE_BROWSER} is set: the browser is required)", pytrace=False
         )
     pytest.skip(f"{missing} (set ${REQUIRE_BROWSER}=1 to make this a failure)")
+
+
+def pytest_collection_modifyitems(config: pytest.Config, items: list[pytest.Item]) -> None:
+    """The long property-based runs (marker ``fuzz``) run only when asked: ``pytest -m fuzz``."""
+    if "fuzz" in (config.getoption("-m") or ""):
+        return
+    skip = pytest.mark.skip(reason="the long property-based run: pytest -m fuzz")
+    for item in items:
+        if "fuzz" in item.keywords:
+            item.add_marker(skip)

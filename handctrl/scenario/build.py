@@ -175,7 +175,7 @@ def build_scenario(
     _check_fingers(cfg, hand)
     t_hand = time.perf_counter() - t0
     T = _pose(cfg, hand)
-    spec = _contacts(cfg, shape, hand)
+    spec = _contacts(cfg, shape, _contact_hand(cfg, hand))
     t0 = time.perf_counter()
     placement, grasp = _place(cfg, shape, hand, T, spec)
     t_place = time.perf_counter() - t0
@@ -279,11 +279,10 @@ def _hand(cfg: ScenarioConfig, hand: Hand | None) -> Hand | None:
 
 
 def _check_fingers(cfg: ScenarioConfig, hand: Hand | None) -> None:
-    """``fingers``: names of the hand's fingers, each once (the schema), every finger.
+    """``fingers``: names of the hand's fingers, each once (the schema), in contact order.
 
-    A proper subset (idle fingers held by a posture law) needs placement and controller support
-    for idle fingers that this version of the hand stage does not have: it is refused with the
-    reason rather than planned for the wrong hand.
+    A subset grasps with those fingers; the others are idle, kept clear of the object by the
+    placement and held by the controller's joint-space posture law with zero contact force.
     """
     names = cfg.fingers
     if names is None or hand is None:  # no hand: the loader refused fingers
@@ -294,14 +293,13 @@ def _check_fingers(cfg: ScenarioConfig, hand: Hand | None) -> None:
                 f"fingers[{i}]",
                 f"expected a finger of {hand.name} ({', '.join(hand.fingers)}), got {name!r}",
             )
-    if tuple(names) != tuple(hand.fingers):
-        raise cfg.error(
-            "fingers",
-            f"a subset or another order of the fingers of {hand.name} "
-            f"({', '.join(hand.fingers)}) needs idle-finger support in the placement and the "
-            f"controller, which this version of handctrl does not have; list every finger in "
-            f"the hand's order, or remove fingers",
-        )
+
+
+def _contact_hand(cfg: ScenarioConfig, hand: Hand | None) -> Hand | None:
+    """The hand of the contacts: ``hand``, or its subset of the scenario's ``fingers``."""
+    if hand is None or cfg.fingers is None or tuple(cfg.fingers) == hand.fingers:
+        return hand
+    return hand.subset(cfg.fingers)
 
 
 def gain_options(cfg: ScenarioConfig, hand: Hand | None) -> dict[str, Any]:
@@ -339,7 +337,7 @@ def _pose(cfg: ScenarioConfig, hand: Hand | None) -> FloatArray:
 
 
 def _contacts(cfg: ScenarioConfig, shape: Shape, hand: Hand | None) -> ContactSpec:
-    """The contacts of the ``contacts`` section (one per finger of a hand)."""
+    """The contacts of the ``contacts`` section (one per contact finger of a hand)."""
     c = cfg.contacts
     spec: ContactSpec
     if c == "default":
@@ -367,7 +365,7 @@ def _contacts(cfg: ScenarioConfig, shape: Shape, hand: Hand | None) -> ContactSp
     if hand is not None and spec.n != hand.n:
         raise cfg.error(
             spec.field,
-            f"expected {hand.n} contacts, one per finger of {hand.name} "
+            f"expected {hand.n} contacts, one per contact finger of {hand.name} "
             f"({', '.join(hand.fingers)}), got {spec.n}",
         )
     check_per_contact(cfg, spec.n)
@@ -441,6 +439,7 @@ def _place(
                 points=None if isinstance(spec, ContactRays) else spec.points,
                 mu=mu,
                 with_gravity=True,
+                fingers=cfg.fingers,
                 f_min=f_min,
                 f_max=f_max,
             )

@@ -31,13 +31,3 @@ def check_plan() -> Callable[[Any, Any], None]:
     """``check_plan(plan, grasp)``: admissible forces (true cones, bounds, equilibrium) and, for
     a "stable" plan, the L-S-V conditions (eqs. 14–16), all checked from scratch."""
     return _check_plan
-
-
-def pytest_collection_modifyitems(config: pytest.Config, items: list[pytest.Item]) -> None:
-    """The long property-based runs (marker ``fuzz``) run only when asked: ``pytest -m fuzz``."""
-    if "fuzz" in (config.getoption("-m") or ""):
-        return
-    skip = pytest.mark.skip(reason="the long property-based run: pytest -m fuzz")
-    for item in items:
-        if "fuzz" in item.keywords:
-            item.add_marker(skip)

@@ -27,6 +27,7 @@ from handctrl.scenario import (
     load_config,
     plan_options,
 )
+from handctrl.scenario.control import settings_controller
 from handctrl.viewer import GraspViewer
 
 SHIPPED = sorted(configs_dir().glob("*.yaml"))
@@ -34,6 +35,7 @@ SHIPPED = sorted(configs_dir().glob("*.yaml"))
 EXPECTED_STATUS = {
     "allegro_box": "stabilized",
     "allegro_sphere": "stabilized",
+    "allegro_sphere_three": "stabilized",
     "paper_sphere_spatial": "stabilized",
     "paper_superellipse_planar": "stable",
     "trifinger_cube": "stabilized",
@@ -122,6 +124,56 @@ def test_hand_scenarios_put_the_pads_on_the_contacts() -> None:
         pads = s.points_in_palm - s.hand.pad_radius[:, None] * s.normals_in_palm
         assert np.abs(tips - pads).max() < 1e-4  # place_grasp's tolerance
         assert s.grasp.labels == s.hand.fingers
+
+
+def test_a_three_finger_scenario_grasps_with_its_fingers_and_idles_the_other(
+    tmp_path: Path,
+) -> None:
+    """``fingers: [thumb, index, middle]`` on the four-finger Allegro (issue 12): the contacts,
+    the placement, the plan and the controller are the three fingers'; the ring finger is idle,
+    clear of the ball, and the controller applies no contact force with it."""
+    s = _shipped("allegro_sphere_three")
+    assert s.hand is not None and s.placement is not None
+    fingers = ("thumb", "index", "middle")
+    assert s.grasp.labels == fingers and s.placement.fingers == fingers and s.grasp.n == 3
+    assert s.placement.idle_fingers == ("ring",)
+    contact = s.hand.subset(fingers)
+    tips = contact.fingertip_positions(s.placement.q)
+    pads = s.points_in_palm - contact.pad_radius[:, None] * s.normals_in_palm
+    assert np.abs(tips - pads).max() < 1e-4
+    # the idle fingertip pad stays clear of the ball (radius 4 cm)
+    ring = s.hand.fingertip_positions(s.placement.q)[s.hand.fingers.index("ring")]
+    centre = s.transform_object_to_palm[:3, 3]
+    assert np.linalg.norm(ring - centre) > 0.04 + s.hand.pad_radius[3] + 1e-3
+    # at the placement, at rest, the idle joints get their gravity torque only (zero force)
+    ctrl = s.controller()
+    assert ctrl.hand.idle_fingers == ("ring",)
+    tau = ctrl.step(s.placement.q, np.zeros(s.hand.nv))
+    idle = list(contact.idle_joints)
+    assert len(idle) == 4
+    np.testing.assert_allclose(tau[idle], s.hand.gravity_torques(s.placement.q)[idle], atol=1e-9)
+    # the contact fingers push with the planned forces: τ = Jᵀ f + g at the targets
+    J = contact.fingertip_jacobians(s.placement.q)  # (3, 3, nv)
+    expected = np.einsum("ikv,ik->v", J, s.forces_in_palm) + s.hand.gravity_torques(s.placement.q)
+    busy = [j for j in range(s.hand.nv) if j not in idle]
+    np.testing.assert_allclose(tau[busy], expected[busy], atol=1e-6)
+    # saved and loaded, the settings drive the same torques
+    settings = s.controller_settings()
+    assert settings.fingers == fingers
+    loaded = type(settings).load(settings.save(tmp_path / "three.json"))
+    again = settings_controller(s.hand, loaded).step(s.placement.q, np.zeros(s.hand.nv))
+    np.testing.assert_array_equal(again, tau)
+
+
+def test_fingers_set_the_number_of_contacts() -> None:
+    config = load_config("allegro_sphere_three").model_dump(mode="json", exclude_none=True)
+    config["contacts"] = {"directions": [[0.0, 0.0, 1.0], [0.0, 1.0, 0.0]]}
+    with pytest.raises(ConfigError, match=r"contacts\.directions.*expected 3 contacts"):
+        build_scenario(config)
+    config = load_config("allegro_sphere_three").model_dump(mode="json", exclude_none=True)
+    config["fingers"] = ["thumb", "pinky"]
+    with pytest.raises(ConfigError, match=r"fingers\[1\]"):
+        build_scenario(config)
 
 
 # -- gravity in the object frame -------------------------------------------------------------

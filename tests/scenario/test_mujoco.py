@@ -24,6 +24,19 @@ def test_run_scenario_uses_the_config() -> None:
     assert hc.run_scenario is run_scenario  # the top-level name
 
 
+@pytest.mark.mujoco
+@pytest.mark.slow
+@pytest.mark.parametrize("control_point", ["pad", "contact"])
+def test_a_three_finger_scenario_holds_the_ball_in_mujoco(control_point: str) -> None:
+    """Issue 12: three fingers of the Allegro plan, place and hold the ball; the idle ring
+    finger touches nothing (the scene has pads only for the contact fingers)."""
+    scenario = build_scenario("allegro_sphere_three")
+    r = run_scenario(scenario, duration=3.0, control_point=control_point)
+    assert r.fingers == ("thumb", "index", "middle")
+    assert r.held and not r.dropped and r.max_drift < 3e-3 and r.fault_count == 0
+    assert r.saturation_count == 0
+
+
 def test_scenario_options_follow_the_controller_section() -> None:
     scenario = build_scenario("allegro_sphere")
     options = scenario_options(scenario)

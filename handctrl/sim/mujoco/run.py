@@ -127,7 +127,8 @@ def run_mujoco(
     Parameters
     ----------
     hand, placement, plan, shape
-        The hand, where its fingers touch (:func:`~handctrl.place_grasp`), the forces and gains
+        The hand, where its fingers touch (:func:`~handctrl.place_grasp`; with a subset of the
+        fingers, the others are idle: no pads, held in joint space), the forces and gains
         (:func:`~handctrl.plan_grasp`, with the weight for ``palm``: :func:`prepare_grasp`), the
         object (a Sphere or a Box).
     options
@@ -145,6 +146,10 @@ def run_mujoco(
     """
     opt = MujocoOptions.resolve(options, overrides)
     g = palm_gravity(opt.palm)
+    if tuple(placement.fingers) != hand.fingers:
+        # fewer contacts than fingers: the contact fingers get pads in the scene, the idle ones
+        # are held by the controller's posture law (Hand.subset)
+        hand = hand.subset(placement.fingers)
     _check_weight(plan, placement, shape, g)
     kp = plan.kp if opt.kp is None else opt.kp
     kv = plan.kv if opt.kv is None else opt.kv
