@@ -244,5 +244,11 @@ def test_fingers_are_checked_against_the_hand(tmp_path, capsys):
     path.write_text(base + "fingers: [index, middle, ring, thumb]\n", encoding="utf-8")
     assert run(capsys, "plan", str(path))[0] == 0  # every finger: as without the key
     path.write_text(base + "fingers: [thumb, index, middle]\n", encoding="utf-8")
-    err = one_error(capsys, "plan", str(path))  # a subset: refused with the reason
-    assert "fingers" in err and "idle" in err
+    assert run(capsys, "plan", str(path))[0] == 0  # a subset: the ring finger idle
+    path.write_text(
+        base.replace("contacts: default", "contacts:\n  directions: [[0, 0, 1], [0, 1, 0]]")
+        + "fingers: [thumb, index, middle]\n",
+        encoding="utf-8",
+    )
+    err = one_error(capsys, "plan", str(path))  # 2 rays for 3 fingers
+    assert "contacts.directions" in err and "expected 3 contacts" in err
