@@ -46,7 +46,7 @@ from handctrl._validation import FloatArray
 from handctrl.errors import ConfigError, GraspError
 from handctrl.gains import GraspPlan, GraspStatus, gain_bounds, plan_grasp
 from handctrl.planning import ForcePlan, Grasp, PlanOptions, evaluate_forces
-from handctrl.scenario.loader import load_config, parse_config
+from handctrl.scenario.loader import check_per_contact, load_config, parse_config
 from handctrl.scenario.result import Scenario
 from handctrl.scenario.schema import (
     BoxObject,
@@ -70,6 +70,7 @@ __all__ = [
     "ContactPoints",
     "ContactRays",
     "build_scenario",
+    "gain_options",
     "plan_options",
 ]
 
@@ -171,15 +172,17 @@ def build_scenario(
         shape = _shape(cfg)
     t0 = time.perf_counter()
     hand = _hand(cfg, hand)
+    _check_fingers(cfg, hand)
     t_hand = time.perf_counter() - t0
     T = _pose(cfg, hand)
-    spec = _contacts(cfg, shape, hand)
+    spec = _contacts(cfg, shape, _contact_hand(cfg, hand))
     t0 = time.perf_counter()
     placement, grasp = _place(cfg, shape, hand, T, spec)
     t_place = time.perf_counter() - t0
     t0 = time.perf_counter()
     options = plan_options(cfg)
-    plan = _plan(cfg, grasp, spec, options)
+    gains = gain_options(cfg, hand)
+    plan = _plan(cfg, grasp, spec, options, gains)
     t_plan = time.perf_counter() - t0
     timings = {
         "hand": t_hand,
@@ -189,7 +192,7 @@ def build_scenario(
     }
     T.setflags(write=False)
     given = isinstance(spec, ContactPoints) and spec.forces is not None
-    return Scenario(cfg, shape, hand, placement, grasp, T, plan, given, timings, options)
+    return Scenario(cfg, shape, hand, placement, grasp, T, plan, given, timings, options, gains)
 
 
 def plan_options(config: ScenarioConfig) -> PlanOptions:
@@ -275,6 +278,51 @@ def _hand(cfg: ScenarioConfig, hand: Hand | None) -> Hand | None:
     return hand
 
 
+def _check_fingers(cfg: ScenarioConfig, hand: Hand | None) -> None:
+    """``fingers``: names of the hand's fingers, each once (the schema), in contact order.
+
+    A subset grasps with those fingers; the others are idle, kept clear of the object by the
+    placement and held by the controller's joint-space posture law with zero contact force.
+    """
+    names = cfg.fingers
+    if names is None or hand is None:  # no hand: the loader refused fingers
+        return
+    for i, name in enumerate(names):
+        if name not in hand.fingers:
+            raise cfg.error(
+                f"fingers[{i}]",
+                f"expected a finger of {hand.name} ({', '.join(hand.fingers)}), got {name!r}",
+            )
+
+
+def _contact_hand(cfg: ScenarioConfig, hand: Hand | None) -> Hand | None:
+    """The hand of the contacts: ``hand``, or its subset of the scenario's ``fingers``."""
+    if hand is None or cfg.fingers is None or tuple(cfg.fingers) == hand.fingers:
+        return hand
+    return hand.subset(cfg.fingers)
+
+
+def gain_options(cfg: ScenarioConfig, hand: Hand | None) -> dict[str, Any]:
+    """The keywords of :func:`~handctrl.gain_bounds` (and :func:`~handctrl.plan_grasp`) for the
+    scenario's ``contact_model`` (default ``"point"``, the paper's).
+
+    ``"rolling"`` is refused with the reason: its pads need the fingers' rotational stiffness
+    at the pads (6×6 fingertip stiffness from the joint stiffness), which the hand stage does
+    not provide yet; a rolling window computed without it would be the wrong window.
+    """
+    model = cfg.contact_model or "point"
+    if model != "point":
+        why = "set hand, and " if hand is None else ""
+        raise cfg.error(
+            "contact_model",
+            f"{model!r} needs the fingers' 6×6 fingertip stiffness at the pads (their rotational "
+            f"stiffness), which this version of the hand stage does not give; {why}use "
+            f"contact_model: point (the paper's), or size the gains in Python with "
+            f"gain_bounds(..., contact_model={model!r}, pads=..., weights=6×6)",
+        )
+    return {"contact_model": "point"}
+
+
 def _pose(cfg: ScenarioConfig, hand: Hand | None) -> FloatArray:
     """transform_object_to_palm (4, 4): ``object.pose``, else the hand's grasp hint."""
     pose = cfg.object.pose
@@ -289,7 +337,7 @@ def _pose(cfg: ScenarioConfig, hand: Hand | None) -> FloatArray:
 
 
 def _contacts(cfg: ScenarioConfig, shape: Shape, hand: Hand | None) -> ContactSpec:
-    """The contacts of the ``contacts`` section (one per finger of a hand)."""
+    """The contacts of the ``contacts`` section (one per contact finger of a hand)."""
     c = cfg.contacts
     spec: ContactSpec
     if c == "default":
@@ -317,9 +365,10 @@ def _contacts(cfg: ScenarioConfig, shape: Shape, hand: Hand | None) -> ContactSp
     if hand is not None and spec.n != hand.n:
         raise cfg.error(
             spec.field,
-            f"expected {hand.n} contacts, one per finger of {hand.name} "
+            f"expected {hand.n} contacts, one per contact finger of {hand.name} "
             f"({', '.join(hand.fingers)}), got {spec.n}",
         )
+    check_per_contact(cfg, spec.n)
     return spec
 
 
@@ -390,6 +439,7 @@ def _place(
                 points=None if isinstance(spec, ContactRays) else spec.points,
                 mu=mu,
                 with_gravity=True,
+                fingers=cfg.fingers,
                 f_min=f_min,
                 f_max=f_max,
             )
@@ -424,8 +474,16 @@ def _place(
     return placement, grasp
 
 
-def _plan(cfg: ScenarioConfig, grasp: Grasp, spec: ContactSpec, options: PlanOptions) -> GraspPlan:
-    """The plan: planned forces (:func:`~handctrl.plan_grasp`) or the given ones analysed."""
+def _plan(
+    cfg: ScenarioConfig,
+    grasp: Grasp,
+    spec: ContactSpec,
+    options: PlanOptions,
+    gains: Mapping[str, Any],
+) -> GraspPlan:
+    """The plan: planned forces (:func:`~handctrl.plan_grasp`) or the given ones analysed;
+    ``gains`` are the contact model's keywords (:func:`gain_options`).
+    """
     disturbance = cfg.disturbance
     given = spec.forces if isinstance(spec, ContactPoints) else None
     if given is None:
@@ -435,6 +493,7 @@ def _plan(cfg: ScenarioConfig, grasp: Grasp, spec: ContactSpec, options: PlanOpt
                 options,
                 disturbance=disturbance.translation,
                 rotation=disturbance.rotation,
+                **gains,
             )
     assert isinstance(spec, ContactPoints)  # only explicit points carry given forces
     fp = _given_plan(grasp, given, options.planar, options.margin)
@@ -446,7 +505,7 @@ def _plan(cfg: ScenarioConfig, grasp: Grasp, spec: ContactSpec, options: PlanOpt
             f"[0, 0, 0] or let the forces be planned",
         )
     with _named(cfg):
-        return _analyse(grasp, fp, cfg)
+        return _analyse(grasp, fp, cfg, gains)
 
 
 # -- given forces ------------------------------------------------------------------------------
@@ -455,7 +514,9 @@ def _given_plan(grasp: Grasp, forces: FloatArray, planar: bool, margin: float) -
     return evaluate_forces(grasp, forces, planar=planar, margin=margin)
 
 
-def _analyse(grasp: Grasp, fp: ForcePlan, cfg: ScenarioConfig) -> GraspPlan:
+def _analyse(
+    grasp: Grasp, fp: ForcePlan, cfg: ScenarioConfig, gains: Mapping[str, Any]
+) -> GraspPlan:
     """The GraspPlan of given forces (the status rules of :func:`~handctrl.plan_grasp`)."""
     if fp.status == "infeasible":
         return GraspPlan(grasp, fp, None, "infeasible", fp.message)
@@ -465,6 +526,7 @@ def _analyse(grasp: Grasp, fp: ForcePlan, cfg: ScenarioConfig) -> GraspPlan:
         disturbance=cfg.disturbance.translation,
         rotation=cfg.disturbance.rotation,
         planar=cfg.planar,
+        **gains,
     )
     status: GraspStatus
     if not gb.feasible:
