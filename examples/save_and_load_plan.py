@@ -7,11 +7,6 @@ nor the scenario: it loads the settings (re-validated, digest-checked), builds t
 HandController for its hand and runs its loop. Loading the plan re-checks it from scratch
 (equilibrium, true cones, L-S-V, the window re-computed).
 
-NOTE: written against the plans-as-files API of issue 12 item 2 (``GraspPlan.save/load``,
-``Scenario.controller_settings``, ``ControllerSettings.load``,
-``handctrl.scenario.control.settings_controller``), which lands with that work; until then
-tests/test_examples.py marks this example as an expected failure (strict).
-
 Run:  python examples/save_and_load_plan.py [--out handctrl-out] [--ticks 1000]
 """
 

@@ -12,8 +12,6 @@ from pathlib import Path
 
 import pytest
 
-import handctrl as hc
-
 EXAMPLES = Path(__file__).resolve().parents[1] / "examples"
 
 
@@ -88,12 +86,6 @@ def test_view_grasp(tmp_path, monkeypatch, capsys):
     assert "astroid: stable for in-plane rotation" in out
 
 
-@pytest.mark.xfail(
-    not hasattr(hc.ForcePlan, "save"),
-    reason="the plans-as-files API (GraspPlan.save/load, ControllerSettings) is not on main yet",
-    raises=AttributeError,
-    strict=True,
-)
 def test_save_and_load_plan(tmp_path, monkeypatch, capsys):
     code, out = run(
         "save_and_load_plan.py",
