@@ -11,18 +11,18 @@ fingers:
   - name: finger0
     tip: finger0_tip_link
     joints: [finger0_base_to_upper_joint, finger0_upper_to_middle_joint, finger0_middle_to_lower_joint]
-    q_default: [0.0, -0.6, 1.3]
-    q_pregrasp: [-0.2, -0.8, 1.2]
+    q_default: [0.0, 0.9, -1.7]       # [rad] knee out (the TriFinger platform's rest pose)
+    q_pregrasp: [0.0, 0.7, -1.4]      # [rad] knee out: the IK keeps this branch
   - name: finger120
     tip: finger120_tip_link
     joints: [finger120_base_to_upper_joint, finger120_upper_to_middle_joint, finger120_middle_to_lower_joint]
-    q_default: [0.0, -0.6, 1.3]
-    q_pregrasp: [-0.2, -0.8, 1.2]
+    q_default: [0.0, 0.9, -1.7]       # [rad] knee out (the TriFinger platform's rest pose)
+    q_pregrasp: [0.0, 0.7, -1.4]      # [rad] knee out: the IK keeps this branch
   - name: finger240
     tip: finger240_tip_link
     joints: [finger240_base_to_upper_joint, finger240_upper_to_middle_joint, finger240_middle_to_lower_joint]
-    q_default: [0.0, -0.6, 1.3]
-    q_pregrasp: [-0.2, -0.8, 1.2]
+    q_default: [0.0, 0.9, -1.7]       # [rad] knee out (the TriFinger platform's rest pose)
+    q_pregrasp: [0.0, 0.7, -1.4]      # [rad] knee out: the IK keeps this branch
 # Suggested grasp (handctrl.placement.default_placement): a 6 cm cube held 2 cm above the floor,
 # each finger on the face it looks at (rays from the centre towards the fingers at 0°, 120°, 240°).
 grasp:

@@ -136,6 +136,22 @@ def test_trifinger_pads_touch_the_cube_faces(trifinger: Hand) -> None:
     assert np.allclose(placement.normals, [[-1, 0, 0], [0, -1, 0], [0, 1, 0]])
 
 
+def test_trifinger_fingers_reach_the_cube_knee_out(trifinger: Hand) -> None:
+    """Issue 12: the placement takes the natural knee-out IK branch: each knee (the middle-to-
+    lower joint) lies outside its own fingertip, seen from the cube's vertical axis, so the links
+    do not cross above the cube."""
+    placement = default_placement(trifinger)
+    model = trifinger.model
+    data = model.createData()
+    pin.framesForwardKinematics(model, data, placement.q)
+    axis = placement.transform_object_to_palm[:2, 3]
+    tips = placement.fingertip_positions
+    for i, finger in enumerate(trifinger.fingers):
+        knee = data.oMf[model.getFrameId(f"{finger}_lower_link")].translation
+        out = (tips[i, :2] - axis) / np.linalg.norm(tips[i, :2] - axis)  # horizontal, outward
+        assert (knee[:2] - axis) @ out > np.linalg.norm(tips[i, :2] - axis) + 0.05
+
+
 # -- refusals and bad input ----------------------------------------------------------------------
 def test_an_object_out_of_reach_is_refused(allegro: Hand) -> None:
     with pytest.raises(ReachError) as err:

@@ -63,7 +63,7 @@ def test_a_spec_is_a_frozen_reading_of_the_yaml_entry() -> None:
     assert spec.torque_limit == pytest.approx(0.36)
     assert [f.name for f in spec.fingers] == ["finger0", "finger120", "finger240"]
     assert all(isinstance(f, FingerSpec) for f in spec.fingers)
-    assert spec.fingers[0].q_pregrasp == (-0.2, -0.8, 1.2)
+    assert spec.fingers[0].q_pregrasp == (0.0, 0.7, -1.4)  # knee out
     assert spec.grasp is not None
     assert spec.grasp.shape == "cube"
     assert np.allclose(np.linalg.norm(spec.grasp.directions, axis=1), 1.0)
