@@ -35,6 +35,7 @@ __all__ = [
     "as_vectors",
     "as_wrench",
     "describe",
+    "known_options",
     "read_only",
     "same_shape",
 ]
@@ -258,6 +259,17 @@ def as_choice(name: str, value: Any, choices: Collection[str]) -> str:
         listed = ", ".join(repr(c) for c in choices)
         raise GraspError(name, f"one of {listed}", describe(value))
     return value
+
+
+def known_options(changes: dict[str, Any], fields: Collection[str], what: str) -> dict[str, Any]:
+    """``changes`` (keyword overrides of an options object) when every name is one of
+    ``fields``; else a GraspError naming the first unknown one and listing ``fields``
+    (``what``: e.g. "a planner option").
+    """
+    unknown = sorted(set(changes) - set(fields))
+    if unknown:
+        raise GraspError(unknown[0], f"{what}: one of {', '.join(fields)}", f"{unknown[0]!r}")
+    return changes
 
 
 def as_transform(name: str, value: Any) -> FloatArray:

@@ -26,6 +26,7 @@ from handctrl._validation import (
     as_per_contact,
     as_real_array,
     as_scalar,
+    known_options,
     read_only,
 )
 from handctrl.errors import GraspError
@@ -179,14 +180,7 @@ FIELDS = tuple(f.name for f in dataclasses.fields(PlanOptions))
 
 
 def _known(changes: dict[str, Any]) -> dict[str, Any]:
-    unknown = sorted(set(changes) - set(FIELDS))
-    if unknown:
-        raise GraspError(
-            unknown[0],
-            f"a planner option: one of {', '.join(FIELDS)}",
-            f"{unknown[0]!r}",
-        )
-    return changes
+    return known_options(changes, FIELDS, "a planner option")
 
 
 def _per_contact(

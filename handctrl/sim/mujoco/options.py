@@ -28,6 +28,7 @@ from handctrl._validation import (
     as_scalar,
     as_vector3,
     describe,
+    known_options,
     read_only,
 )
 from handctrl.errors import GraspError
@@ -247,14 +248,7 @@ FIELDS = tuple(f.name for f in dataclasses.fields(MujocoOptions))
 
 
 def _known(changes: dict[str, Any]) -> dict[str, Any]:
-    unknown = sorted(set(changes) - set(FIELDS))
-    if unknown:
-        raise GraspError(
-            unknown[0],
-            f"a MuJoCo run option: one of {', '.join(FIELDS)}",
-            f"{unknown[0]!r}",
-        )
-    return changes
+    return known_options(changes, FIELDS, "a MuJoCo run option")
 
 
 def _numbers(name: str, value: Any, *, inf: bool = False) -> float | FloatArray:
