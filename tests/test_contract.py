@@ -460,7 +460,12 @@ def check_virtual_springs_and_internal_lsv(data):
     if out is None:  # β beyond the accepted magnitudes: refused, naming beta
         return
     fs = vs.spring_forces
-    sigma = scale_of(p, fs)
+    # eq. 39 sums β_k |r̄_k|² terms: with near-coincident contacts β is large and r̄ small, and
+    # the rounding is relative to those terms, not to the (cancelling) spring forces
+    pairs = np.asarray(vs.pairs)
+    rbar = p[pairs[:, 0]] - p[pairs[:, 1]] if len(pairs) else np.zeros((0, 3))
+    terms = float(np.sum(np.abs(vs.beta) * np.sum(rbar * rbar, axis=1)))
+    sigma = max(scale_of(p, fs), terms)
     L, S, V = reference_lsv(p, fs)
     got = (out.L, out.S, out.V)
     assert close(out.L, L, sigma, rtol=1e-7), (got, (L, S, V), sigma, p.tolist(), f.tolist())

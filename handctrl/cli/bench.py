@@ -1,8 +1,11 @@
-"""``handctrl bench``: the speed budgets of docs/design.md, measured on this machine.
+"""``handctrl bench``: the speed budgets of issue 11, measured on this machine.
 
-The scripts in ``benchmarks/`` go further (side-by-side comparisons with cvxpy + Clarabel and
-the bare Pinocchio calls, scaling tables, memory); this is the quick self-check a user runs after
-installing.
+Each row is a median against its budget; where the budget is a ratio to an anchor (the
+controller tick against the bare Pinocchio calls it makes, the MuJoCo loop against real time,
+two processes against one) the anchor is measured in the same run. The scripts in
+``benchmarks/`` go further (side-by-side comparisons with cvxpy + Clarabel, scaling tables,
+memory); this is the quick self-check a user runs after installing. Absolute times depend on
+the machine and its load: read the ratios.
 """
 
 from __future__ import annotations
@@ -98,12 +101,30 @@ def _planning(reps: int) -> list[BenchResult]:
         ),
         BenchResult("warm re-plan growth, n = 4 → 32", growth, "×", "<= 2.5×", growth <= 2.5),
         BenchResult(
-            "gain_bounds, translations, 4 contacts", t_tr * 1e6, "µs", "<= 100 µs", t_tr <= 100e-6
+            "gain_bounds, translations, 4 contacts", t_tr * 1e6, "µs", "<= 60 µs", t_tr <= 60e-6
         ),
         BenchResult(
-            "gain_bounds, with rotations, 4 contacts", t_rot * 1e3, "ms", "<= 5 ms", t_rot <= 5e-3
+            "gain_bounds, with rotations, 4 contacts", t_rot * 1e3, "ms", "<= 2 ms", t_rot <= 2e-3
         ),
+        _gain_batch(),
     ]
+
+
+def _gain_batch() -> BenchResult:
+    """gain_bounds_batch over 100 000 4-contact grasps (the paper's sphere at random ψ)."""
+    from handctrl.cases import paper_sphere
+    from handctrl.gains import gain_bounds_batch
+
+    rng = np.random.default_rng(3)
+    cases = [paper_sphere(psi, fn=1.0, ft=0.1) for psi in rng.uniform(0.3, 1.2, 64)]
+    B = 100_000
+    pick = rng.integers(0, len(cases), B)
+    points = np.stack([cases[k].points for k in pick])
+    normals = np.stack([cases[k].normals for k in pick])
+    forces = np.stack([cases[k].forces for k in pick])
+    t = median_time(lambda: gain_bounds_batch(points, normals, forces, 0.2, disturbance=0.01), 3)
+    rate = B / t
+    return BenchResult("gain_bounds_batch, 4 contacts", rate, "grasps/s", ">= 200 000", rate >= 2e5)
 
 
 def _batches(quick: bool) -> list[BenchResult]:
@@ -134,8 +155,13 @@ def _batches(quick: bool) -> list[BenchResult]:
     ]
 
 
-def _controller(reps: int) -> BenchResult:
-    """HandController.step on the Allegro hand (16 joints), null-space term included."""
+def _controller(reps: int) -> list[BenchResult]:
+    """HandController.step on the Allegro hand (16 joints), null-space term included, against
+    the three bare Pinocchio calls a tick makes (computeJointJacobians, updateFramePlacements,
+    computeGeneralizedGravity) timed in the same run.
+    """
+    import pinocchio as pin
+
     from handctrl.control import HandController
     from handctrl.hand import Hand
 
@@ -155,35 +181,88 @@ def _controller(reps: int) -> BenchResult:
     )
     dq = np.zeros(hand.nv)
     tau = np.empty(hand.nv)
+    model, data = hand.model, hand.model.createData()
 
     def ticks() -> None:
         for _ in range(200):
             ctrl.step(q, dq, tau)
 
-    t = median_time(ticks, reps * 4) / 200
-    return BenchResult("HandController.step, Allegro", t * 1e6, "µs", "<= 40 µs", t <= 40e-6)
+    def bare() -> None:
+        for _ in range(200):
+            pin.computeJointJacobians(model, data, q)
+            pin.updateFramePlacements(model, data)
+            pin.computeGeneralizedGravity(model, data, q)
+
+    t, t_bare = [], []
+    for _ in range(reps * 4):  # interleaved: both see the same load
+        t.append(median_time(ticks, 1) / 200)
+        t_bare.append(median_time(bare, 1) / 200)
+    step, anchor = float(np.median(t)), float(np.median(t_bare))
+    return [
+        BenchResult("HandController.step, Allegro", step * 1e6, "µs", "<= 20 µs", step <= 20e-6),
+        BenchResult(
+            "HandController.step vs bare Pinocchio", step / anchor, "×", "<= 3×", step <= 3 * anchor
+        ),
+    ]
 
 
-def _simulation(quick: bool) -> BenchResult:
-    """The object simulator at dt = 1 ms against real time."""
+def _simulation(quick: bool) -> list[BenchResult]:
+    """The object simulator at dt = 1 ms against real time: the compiled kernel (extra
+    ``fast``; budget 100×) and the pure-Python integrator it falls back to (budget: real time).
+    """
     from handctrl.cases import paper_sphere
     from handctrl.sim import Disturbance, simulate
+    from handctrl.sim.compiled import available
 
     c = paper_sphere(0.6, fn=1.0, ft=0.1)
     sph = c.grasp(0.2, f_min=0.0, mass=0.2, inertia=1e-4 * np.eye(3))
     duration = 1.0 if quick else 5.0
-    t0 = time.perf_counter()
-    simulate(
-        sph,
-        Disturbance(translation=np.array([1e-3, 0.0, 0.0])),
-        duration,
-        1e-3,
-        forces=c.forces,
-        kp=15.0,
-        kv=1.0,
+    kick = Disturbance(translation=np.array([1e-3, 0.0, 0.0]))
+
+    def factor(backend: str) -> float:
+        def run() -> object:
+            return simulate(
+                sph, kick, duration, 1e-3, forces=c.forces, kp=15.0, kv=1.0, backend=backend
+            )
+
+        return duration / median_time(run, 3)  # after a warm-up run (the kernel loads)
+
+    out = []
+    if available():
+        fast = factor("compiled")
+        out.append(
+            BenchResult(
+                "handctrl.sim compiled, dt = 1 ms", fast, "× real time", ">= 100×", fast >= 100
+            )
+        )
+    slow = factor("python")
+    out.append(
+        BenchResult("handctrl.sim pure Python, dt = 1 ms", slow, "× real time", ">= 1×", slow >= 1)
     )
-    factor = duration / (time.perf_counter() - t0)
-    return BenchResult("handctrl.sim, dt = 1 ms", factor, "× real time", ">= 50×", factor >= 50)
+    return out
+
+
+def _mujoco(quick: bool) -> list[BenchResult]:
+    """The MuJoCo closed loop of allegro_sphere against real time (when the extra 'sim' is
+    installed; otherwise no row).
+    """
+    from importlib.util import find_spec
+
+    if find_spec("mujoco") is None:
+        return []
+    from handctrl.scenario import build_scenario
+    from handctrl.scenario.mujoco import run_scenario
+
+    scenario = build_scenario("allegro_sphere")
+    duration = 1.0 if quick else 3.0
+    run_scenario(scenario, duration=0.6)  # warm-up: the scene compiles
+    factors = [run_scenario(scenario, duration=duration).real_time_factor for _ in range(3)]
+    factor = float(np.median(factors))
+    return [
+        BenchResult(
+            "MuJoCo closed loop, allegro_sphere", factor, "× real time", ">= 15×", factor >= 15
+        )
+    ]
 
 
 def run_benchmarks(
@@ -213,6 +292,7 @@ SECTIONS: tuple[tuple[str, Callable[[int, bool], list[BenchResult]]], ...] = (
     ("stability analysis", _analysis),
     ("planning and gains", lambda reps, quick: _planning(reps)),
     ("batches", lambda reps, quick: _batches(quick)),
-    ("controller", lambda reps, quick: [_controller(reps)]),
-    ("object simulation", lambda reps, quick: [_simulation(quick)]),
+    ("controller", lambda reps, quick: _controller(reps)),
+    ("object simulation", lambda reps, quick: _simulation(quick)),
+    ("MuJoCo closed loop", lambda reps, quick: _mujoco(quick)),
 )
