@@ -982,13 +982,8 @@ def test_tiny_forces_outside_the_cone_have_a_negative_margin():
     assert m[0] == pytest.approx(-7e-274, rel=1e-12) and m[0] < 0
 
 
-@pytest.mark.xfail(
-    strict=True,
-    raises=RuntimeWarning,
-    reason="gains/contact.py translational_limits: margin / (w d) overflows for a subnormal "
-    "disturbance d (the gains stage's; found by test_mutated_scenario_files under -m fuzz)",
-)
 def test_a_subnormal_disturbance_is_refused_or_answered():
+    """translational_limits: margin / (w d) overflowed (a RuntimeWarning) for d = 5e-324 m."""
     from handctrl.cases import paper_sphere
 
     c = paper_sphere(np.pi / 4, fn=1.0, ft=0.0)

@@ -140,7 +140,8 @@ def translational_limits(
         return np.full(len(forces), np.inf)
     if cone_margins is None:
         cone_margins = cone_distance(*normal_parts(forces, normals), mu)
-    out: FloatArray = np.maximum(cone_margins, 0.0) / (w * disturbance)  # on the surface: 0
+    with np.errstate(over="ignore"):  # a subnormal d: the limit exceeds float64, i.e. inf
+        out: FloatArray = np.maximum(cone_margins, 0.0) / w / disturbance  # on the surface: 0
     return out
 
 
