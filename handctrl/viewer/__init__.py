@@ -8,6 +8,15 @@ scene and its HTML) → ``scene`` (hand, object, camera, legend, export) → ``a
 ``grasp_viewer`` (:class:`GraspViewer`); ``browser`` drives headless Chromium.
 """
 
+import warnings
+
+with warnings.catch_warnings():
+    # meshcat imports pyzmq's zmq.eventloop.ioloop, deprecated since pyzmq 17: a warning about
+    # meshcat's code, not the caller's (under -W error it broke `handctrl view`); import it once
+    # here, quietly, before the modules that use it
+    warnings.filterwarnings("ignore", "zmq.eventloop.ioloop is deprecated", DeprecationWarning)
+    import meshcat  # noqa: F401
+
 from handctrl.viewer.browser import PageResult, chromium_path, load_page, render_screenshot
 from handctrl.viewer.grasp_viewer import ContactsShown, GraspViewer, cone_colors, force_scale
 from handctrl.viewer.nodes import BLUE, GREEN, GREY, RED, YELLOW

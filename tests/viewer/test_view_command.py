@@ -80,3 +80,21 @@ def test_view_png_defaults_to_the_output_folder(no_stray_temp, capsys):
     assert main(["view", NAME, "--png"]) == 0
     png = no_stray_temp / "handctrl-out" / f"{NAME}.png"
     assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+
+
+def test_view_runs_with_warnings_as_errors(tmp_path):
+    """meshcat imports pyzmq's deprecated zmq.eventloop.ioloop: under ``-W error`` that
+    DeprecationWarning made ``handctrl view`` an internal error (found by the contract fuzz)."""
+    import subprocess
+    import sys
+
+    page = tmp_path / "page.html"
+    done = subprocess.run(
+        [sys.executable, "-W", "error", "-m", "handctrl", "view", NAME, "--html", str(page)],
+        capture_output=True,
+        text=True,
+        timeout=300,
+        check=False,
+    )
+    assert done.returncode == 0, done.stderr
+    assert page.stat().st_size > 100_000
