@@ -252,6 +252,8 @@ def _integrate(
     hh, h6 = 0.5 * h, h / 6.0
     R, qs, a = np.empty(9), np.empty(4), np.empty((4, 6))
     _qmat(q, R)
+    # Stages 2–4 below repeat one pattern on purpose, as in the pure-Python kernel
+    # (integrator.py): the RK4 tableau unrolled into floats, so Numba keeps them in registers.
     for n in range(steps):
         _rhs(
             px,
