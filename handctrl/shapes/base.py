@@ -24,6 +24,7 @@ does); with neither the density is :data:`DEFAULT_DENSITY` (water).
 
 from __future__ import annotations
 
+import math
 from abc import ABC, abstractmethod
 from typing import Any, NamedTuple
 
@@ -37,6 +38,9 @@ __all__ = ["DEFAULT_DENSITY", "Shape", "SurfaceCurvature"]
 
 #: Density [kg/m³] of a shape given neither its mass nor its density: water.
 DEFAULT_DENSITY = 1000.0
+#: Smallest accepted volume [m³] (a 1 µm cube is 1e-18 m³): below it the mass and the inertia
+#: of a dense solid underflow, and a mass given in kg divides by ~0.
+TINY_VOLUME = 1e-30
 
 
 class SurfaceCurvature(NamedTuple):
@@ -58,12 +62,21 @@ class Shape(ABC):
 
     density: float
 
-    def _set_density(self, density: Any, mass: Any) -> None:
+    def _set_density(self, density: Any, mass: Any, size: str) -> None:
         """Set ``density`` [kg/m³] from exactly one of ``density`` or ``mass`` [kg] (neither:
-        :data:`DEFAULT_DENSITY`); the geometry (hence ``volume``) must be set already.
+        :data:`DEFAULT_DENSITY`); the geometry (hence ``volume``) must be set already, and
+        ``size`` names the constructor argument that sets it (for an error).
         """
         if density is not None and mass is not None:
             raise GraspError("mass", "exactly one of mass [kg] or density [kg/m³]", "both")
+        volume = self.volume
+        if not (math.isfinite(volume) and volume >= TINY_VOLUME):
+            raise GraspError(
+                size,
+                f"dimensions of a solid of at least {TINY_VOLUME:g} m³ (mass and inertia "
+                "underflow below it)",
+                f"a volume of {volume:g} m³",
+            )
         if mass is not None:
             value = as_scalar("mass", mass, minimum=0.0, strict=True) / self.volume
         elif density is not None:

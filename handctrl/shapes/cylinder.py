@@ -57,7 +57,7 @@ class Cylinder(ExtrudedSuperellipse):
     ) -> None:
         self._set_section(a, b, m)
         object.__setattr__(self, "height", as_scalar("height", height, minimum=0.0, strict=True))
-        self._set_density(density, mass)
+        self._set_density(density, mass, "height")
 
     @classmethod
     def with_mass(cls, a: float, b: float, m: float, height: float, mass: float) -> Cylinder:

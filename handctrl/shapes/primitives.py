@@ -37,7 +37,7 @@ class Sphere(Shape):
         self, radius: float, density: float | None = None, *, mass: float | None = None
     ) -> None:
         object.__setattr__(self, "radius", as_scalar("radius", radius, minimum=0.0, strict=True))
-        self._set_density(density, mass)
+        self._set_density(density, mass, "radius")
 
     @classmethod
     def with_mass(cls, radius: float, mass: float) -> Sphere:
@@ -140,7 +140,7 @@ class Box(Shape):
         if np.any(edges <= 0.0):
             raise GraspError("size", "three edge lengths > 0", str(edges.tolist()))
         object.__setattr__(self, "size", (float(edges[0]), float(edges[1]), float(edges[2])))
-        self._set_density(density, mass)
+        self._set_density(density, mass, "size")
 
     @classmethod
     def with_mass(cls, size: Any, mass: float) -> Box:

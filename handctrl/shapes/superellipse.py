@@ -409,7 +409,7 @@ class SuperEllipse(ExtrudedSuperellipse):
         self._set_section(a, b, m)
         t = 0.1 * min(self.a, self.b) if thickness is None else thickness
         object.__setattr__(self, "thickness", as_scalar("thickness", t, minimum=0.0, strict=True))
-        self._set_density(density, mass)
+        self._set_density(density, mass, "thickness")
 
     @classmethod
     def with_mass(

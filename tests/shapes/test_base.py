@@ -192,6 +192,11 @@ def test_surface_point_on_ray_with_normal(shape, d):
         (lambda: Cylinder(1, 1, 2, 1).normal([[0.0, 0.0, 0.0]]), "points"),
         (lambda: Cylinder(1, 1, 2, 1).surface_point([0.0, 0.0, 0.0]), "direction"),
         (lambda: Box((1, 1, 1)).signed_distance([1.0, 2.0]), "points"),
+        # a volume that underflows (each dimension > 0): a mass divided by 0 (contract fuzz)
+        (lambda: Box((1e-200, 1e-200, 0.01), mass=0.1), "size"),
+        (lambda: Sphere(1e-120, mass=0.1), "radius"),
+        (lambda: Cylinder(1e-200, 1e-200, 2.0, 0.1), "height"),
+        (lambda: SuperEllipse(1e-200, 1e-200, 2.0, thickness=0.01), "thickness"),
     ],
 )
 def test_bad_input(make, name):
