@@ -98,6 +98,17 @@ class Pads:
         :math:`|\tau_i| \le \gamma_i f_{n,i}` (the pad cannot spin on the object: its spin is
         locked, the torsion it transmits is checked against the limit). ``None``: hard contacts
         (free spin), the default of ``"rolling"``; ``"soft"`` needs it.
+    constraints
+        The wrenches each finger holds **rigidly** at its control point: per finger a (6, c_i)
+        array (c_i <= 3; [force; moment] columns, the grasp's frame), or one (n, 6, c) array;
+        ``None``: none. A finger with fewer than six joints cannot move its control point along
+        :math:`J_i^T w = 0` (the ``constraints`` of
+        :func:`~handctrl.hand.fingertip_compliance`: two for the Allegro's four-joint fingers);
+        there its stiffness is infinite, not the zero of the pseudo-inverse ``K_i``. The model
+        then keeps the control frame's displacement on the finger's motions,
+        :math:`N_i^T\mathcal G_i z = 0`, which fixes c_i of the pad's three rotations in terms
+        of the object's motion (:mod:`handctrl.gains.rolling`, step 8), and the contact force
+        includes the reaction :math:`N_i\lambda_i`.
     """
 
     radius: Any
@@ -106,6 +117,7 @@ class Pads:
     control: Any = "centre"
     base_stiffness: Any = None
     torsional_friction: Any = None
+    constraints: Any = None
 
 
 @dataclass(frozen=True, eq=False)
@@ -130,6 +142,9 @@ class ContactKinematics:
         (n, 3, 2) tangents [t1 t2] of the normals (the soft contacts' rolling coordinates).
     control
         The control point as given (a name, or "offsets").
+    constraints
+        Per finger the (6, c_i) orthonormal basis of the wrenches it holds rigidly (c_i = 0:
+        a (6, 0) array), or None (no finger has any).
     """
 
     radius: FloatArray
@@ -141,6 +156,7 @@ class ContactKinematics:
     gamma: FloatArray | None
     tangent_basis: FloatArray
     control: str
+    constraints: tuple[FloatArray, ...] | None = None
 
     @property
     def soft(self) -> bool:
@@ -219,6 +235,35 @@ def _base(value: Any, n: int) -> FloatArray:
     return np.array(K0)
 
 
+def _constraints(value: Any, n: int) -> tuple[FloatArray, ...] | None:
+    """Per finger an orthonormal (6, c_i) basis of its rigid wrenches (None: no finger has any)."""
+    if value is None:
+        return None
+    if isinstance(value, np.ndarray) or not isinstance(value, (list, tuple)):
+        arr = as_float_array("pads.constraints", value)
+        if arr.ndim != 3 or arr.shape[:2] != (n, 6):
+            raise GraspError(
+                "pads.constraints", f"({n}, 6, c) or {n} arrays (6, c_i)", f"shape {arr.shape}"
+            )
+        value = list(arr)
+    if len(value) != n:
+        raise GraspError("pads.constraints", f"{n} arrays (6, c_i), one per finger", len(value))
+    out = []
+    for i, v in enumerate(value):
+        N = as_float_array(f"pads.constraints[{i}]", v)
+        if N.ndim != 2 or N.shape[0] != 6 or N.shape[1] > 3:
+            raise GraspError(f"pads.constraints[{i}]", "shape (6, c) with c <= 3", f"{N.shape}")
+        if N.shape[1]:
+            U, sv, _ = np.linalg.svd(N, full_matrices=False)
+            if sv[-1] <= 1e-9 * sv[0]:
+                raise GraspError(
+                    f"pads.constraints[{i}]", "linearly independent wrenches", "dependent ones"
+                )
+            N = U
+        out.append(read_only(np.array(N)))
+    return tuple(out) if any(N.shape[1] for N in out) else None
+
+
 def check_stiffness6(name: str, K: FloatArray) -> None:
     """GraspError unless every (6, 6) matrix of ``K`` (n, 6, 6) is symmetric PSD."""
     scale = 1.0 + float(np.abs(K).max())
@@ -280,6 +325,7 @@ def contact_kinematics(
         gamma=None if gamma is None else read_only(gamma),
         tangent_basis=read_only(np.stack([t1, t2], axis=2)),
         control=name,
+        constraints=_constraints(pads.constraints, n),
     )
 
 

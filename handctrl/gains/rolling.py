@@ -53,6 +53,17 @@ stability"). In the paper's letters:
    :math:`\mp\tau_{0,i}\,\delta n_i` (object, pad). The ``"soft"`` model is this with r_i = 0 at
    the contact (point contacts whose spin the finger's rotational stiffness holds: a two-finger
    pinch is no longer free to spin about its axis).
+8. **Fingers with rigid directions** (fewer than six joints: the Allegro's four-joint finger
+   cannot move its control point along the two wrenches :math:`N_i` with :math:`J_i^TN_i = 0`,
+   the ``constraints`` of :func:`~handctrl.hand.fingertip_compliance`; there the finger is
+   infinitely stiff, and :math:`K_i` — the pseudo-inverse of its compliance — is zero): the
+   control frame keeps to the finger's motions, :math:`N_i^T\mathcal G_i z = 0`, c_i conditions
+   that fix c_i of the pad's rotations by the object's motion,
+   :math:`\varphi_i = \Phi_{q,i}q + Z_i\xi_i`, and :math:`H' = P^THP` as for soft contacts (the
+   reactions :math:`N_i\lambda_i` do no work on these motions). The reactions follow from the
+   pad's equilibrium in the fixed directions, :math:`\mathcal G_{\varphi,i}^TN_i\lambda_i =
+   H_{\varphi_i z}z` (least squares), and enter the contact force: the finger's wrench on the
+   pad is :math:`-K_i\mathcal G_i z + N_i\lambda_i`.
 
 Checks of the result: glued pads (φ_i = θ) give the paper's K_o at any control point; control at
 the pad's material contact point with a pad free to rotate gives :math:`K_{roll} = K_o` exactly;
@@ -128,7 +139,9 @@ class PadGeometry:
     (q, φ_i) and :math:`\Gamma_i = [\Omega(a_i), I]` (n, 3, 6), the rolling maps of the contact
     point and the normal (:func:`~handctrl.gains.pads.rolling_maps`), the force-induced blocks
     (n, 9, 9) (the :math:`\mathcal K_i` of step 5 with the torsion terms), the turning term
-    :math:`\Omega(f_i)\Omega(n_i)` and the soft contacts' coordinate map P (n, 9, 8).
+    :math:`\Omega(f_i)\Omega(n_i)`, the coordinate map P (n, 9, 6 + m) of soft contacts and of
+    fingers with rigid directions (steps 7, 8; None otherwise) and, for the latter, the reactions'
+    wrench bases and solve maps (:func:`constrained_coordinates`).
     """
 
     points: FloatArray
@@ -146,6 +159,8 @@ class PadGeometry:
     skew_forces: FloatArray
     skew_offset: FloatArray
     P: FloatArray | None
+    reaction: FloatArray | None = None
+    react_solve: FloatArray | None = None
 
     @classmethod
     def create(
@@ -175,16 +190,77 @@ class PadGeometry:
             N = np.concatenate([Nq, Np], axis=2) * torsions[:, None, None]  # τ0 ∂δn/∂z
             geo[:, 3:6, :] -= N  # the object feels +τ0 δn
             geo[:, 6:, :] += N  # the pad −τ0 δn
-        P = None
-        if kin.soft:  # φ = n nᵀ θ + T ξ
+        P, reaction, react_solve = None, None, None
+        if kin.constraints is not None:
+            P, reaction, react_solve = constrained_coordinates(G, normals, kin)
+        elif kin.soft:  # φ = n nᵀ θ + T ξ
             P = np.zeros((n_c, 9, 8))
             P[:, :6, :6] = np.eye(6)
             P[:, 6:, 3:6] = np.einsum("ni,nj->nij", normals, normals)
             P[:, 6:, 6:] = np.asarray(kin.tangent_basis)
         return cls(
             points, normals, forces, kin, G, G[:, :, 6:].transpose(0, 2, 1), Dq, Dp, Nq, Np,
-            geo, Of @ On, Of, skew(np.asarray(kin.offset)), P,
+            geo, Of @ On, Of, skew(np.asarray(kin.offset)), P, reaction, react_solve,
         )  # fmt: skip
+
+
+def constrained_coordinates(
+    G: FloatArray, normals: FloatArray, kin: ContactKinematics
+) -> tuple[FloatArray, FloatArray, FloatArray]:
+    r"""The coordinates of step 8 (module doc) for fingers rigid along the wrenches
+    :math:`N_i` (``kin.constraints``), with the soft contacts' no-spin condition where it applies.
+
+    Per pad the conditions :math:`A_i z_i = 0` on :math:`z_i = (q, \varphi_i)` are
+    :math:`N_i^T\mathcal G_i z_i = 0` (and :math:`n_i\cdot(\varphi_i - \theta) = 0` for soft
+    contacts); with :math:`A_i = [A_q, A_\varphi]` of full row rank in φ they give
+    :math:`\varphi_i = -A_\varphi^+A_q q + Z_i\xi_i` (:math:`Z_i` a basis of the null space of
+    :math:`A_\varphi`). Returns P (n, 9, 6 + m) (m the largest free count; unused columns
+    zero), the reactions' wrench bases (n, 6, c) (zero-padded) and the least-squares maps
+    (n, c + 1, 3) from the pad's unbalanced generalised force to the reactions (and the
+    torsion of a soft contact, the last row).
+    """
+    n_c = G.shape[0]
+    Ns = kin.constraints or tuple(np.zeros((6, 0)) for _ in range(n_c))
+    c_max = max(N.shape[1] for N in Ns)
+    rows, frees = [], []
+    for i, N in enumerate(Ns):
+        A = N.T @ G[i]  # (c, 9)
+        if kin.soft:
+            spin = np.zeros((1, 9))
+            spin[0, 3:6], spin[0, 6:] = -normals[i], normals[i]
+            A = np.vstack([A, spin])
+        Aq, Ap = A[:, :6], A[:, 6:]
+        if A.shape[0]:
+            _, sv, Vt = np.linalg.svd(Ap)
+        else:
+            sv, Vt = np.zeros(0), np.eye(3)
+        r = int((sv > 1e-9 * max(float(np.abs(Ap).max(initial=0.0)), 1e-300)).sum())
+        if r < A.shape[0]:
+            raise GraspError(
+                "pads.constraints",
+                "rigid finger directions that the pad's rotation can satisfy",
+                f"finger {i}: {A.shape[0]} conditions of rank {r} in the pad's rotation",
+                detail=f"finger {i} is rigid along directions that lock the object's own motion "
+                "(the pad cannot roll to keep them): not supported by the rolling model",
+            )
+        rows.append(-np.linalg.pinv(Ap) @ Aq if A.shape[0] else np.zeros((3, 6)))
+        frees.append(Vt[r:].T)
+    m = max(Z.shape[1] for Z in frees)
+    P = np.zeros((n_c, 9, 6 + m))
+    P[:, :6, :6] = np.eye(6)
+    reaction = np.zeros((n_c, 6, c_max))
+    react_solve = np.zeros((n_c, c_max + 1, 3))
+    for i, N in enumerate(Ns):
+        P[i, 6:, :6] = rows[i]
+        P[i, 6:, 6 : 6 + frees[i].shape[1]] = frees[i]
+        c = N.shape[1]
+        reaction[i, :, :c] = N
+        M = np.zeros((3, c_max + 1))
+        M[:, :c] = G[i, :, 6:].T @ N
+        if kin.soft:
+            M[:, c_max] = normals[i]
+        react_solve[i] = np.linalg.pinv(M, rcond=1e-10)
+    return P, reaction, react_solve
 
 
 def pad_stiffness(
@@ -206,7 +282,7 @@ def pad_stiffness(
     if geom.P is not None:  # soft: H' = Pᵀ H P
         P = geom.P
         H = np.einsum("nia,...nij,njb->...nab", P, H, P)
-        phi_q, phi_x, m = P[:, 6:, :6], P[:, 6:, 6:], 2
+        phi_q, phi_x, m = P[:, 6:, :6], P[:, 6:, 6:], P.shape[2] - 6
     else:
         phi_q = np.zeros((n_c, 3, 6))
         phi_x = np.broadcast_to(np.eye(3), (n_c, 3, 3))
@@ -273,6 +349,8 @@ def _pad_solve(pp: FloatArray, pq: FloatArray, qp: FloatArray) -> FloatArray:
     scale = np.abs(pp).max(axis=(-1, -2))
     det = np.linalg.det(pp)
     m = pp.shape[-1]
+    if m == 0:  # every pad rotation fixed by the constraints
+        return np.zeros((*pq.shape[:-2], 0, pq.shape[-1]))
     singular = np.abs(det) <= 1e-10 * np.maximum(scale, 1e-300) ** m
     if not np.any(singular):
         return np.asarray(-np.linalg.solve(pp, pq), dtype=np.float64)
@@ -323,6 +401,11 @@ def contact_response(geom: PadGeometry, K: FloatArray, blocks: PadStiffness) -> 
     dn = geom.Nq + geom.Np @ Phi
     e = geom.G[:, :, :6] + geom.G[:, :, 6:] @ Phi  # (..., n, 6, 6): control-frame displacement
     Ke = K @ e
+    if geom.reaction is not None and geom.react_solve is not None:  # step 8: the reactions
+        Z = np.concatenate([np.broadcast_to(np.eye(6), Phi.shape[:-2] + (6, 6)), Phi], axis=-2)
+        Hp = np.swapaxes(geom.G[:, :, 6:], -1, -2) @ K @ geom.G + geom.geometric[:, 6:, :]
+        lam = (geom.react_solve @ (Hp @ Z))[..., : geom.reaction.shape[-1], :]
+        Ke = Ke - geom.reaction @ lam  # the finger's wrench on the pad is −K e + N λ
     dF = -Ke[..., :3, :]
     if geom.kin.soft:
         da = -geom.skew_offset @ Phi - np.asarray(geom.kin.radius)[:, None, None] * dn

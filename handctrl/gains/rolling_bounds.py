@@ -223,14 +223,19 @@ def _margin_fn(grasp: RollingGrasp, neutral: FloatArray, scale: float) -> Score:
 
 
 def _hurwitz_margin(A: FloatArray) -> FloatArray:
-    r"""A continuous margin (...,) that is > 0 iff every eigenvalue of each A (..., m, m), m = 2
-    or 3, has a positive real part: the Routh–Hurwitz conditions on :math:`\det(sI + A)`,
+    r"""A continuous margin (...,) that is > 0 iff every eigenvalue of each A (..., m, m), m <= 3,
+    has a positive real part: the Routh–Hurwitz conditions on :math:`\det(sI + A)`,
     :math:`s^3 + a_2s^2 + a_1s + a_0` (:math:`a_2 = \operatorname{tr}A`, :math:`a_1` the principal
     2×2 minors, :math:`a_0 = \det A`): :math:`a_2, a_0 > 0` and :math:`a_2a_1 > a_0` (m = 2:
     tr A, det A > 0), each made dimensionless by |A|. No eigen-solver: the pads' rolling
     equilibria checked in closed form.
     """
+    if A.shape[-1] == 0:  # no free pad rotation (fixed by the fingers' rigid directions)
+        return np.full(A.shape[:-2], np.inf)
     size = np.maximum(np.sqrt((A * A).sum(axis=(-1, -2))), 1e-300)
+    if A.shape[-1] == 1:
+        out1: FloatArray = A[..., 0, 0] / size
+        return out1
     if A.shape[-1] == 2:
         tr = A[..., 0, 0] + A[..., 1, 1]
         det = A[..., 0, 0] * A[..., 1, 1] - A[..., 0, 1] * A[..., 1, 0]
