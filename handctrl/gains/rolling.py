@@ -402,7 +402,7 @@ def contact_response(geom: PadGeometry, K: FloatArray, blocks: PadStiffness) -> 
     e = geom.G[:, :, :6] + geom.G[:, :, 6:] @ Phi  # (..., n, 6, 6): control-frame displacement
     Ke = K @ e
     if geom.reaction is not None and geom.react_solve is not None:  # step 8: the reactions
-        Z = np.concatenate([np.broadcast_to(np.eye(6), Phi.shape[:-2] + (6, 6)), Phi], axis=-2)
+        Z = np.concatenate([np.broadcast_to(np.eye(6), (*Phi.shape[:-2], 6, 6)), Phi], axis=-2)
         Hp = np.swapaxes(geom.G[:, :, 6:], -1, -2) @ K @ geom.G + geom.geometric[:, 6:, :]
         lam = (geom.react_solve @ (Hp @ Z))[..., : geom.reaction.shape[-1], :]
         Ke = Ke - geom.reaction @ lam  # the finger's wrench on the pad is −K e + N λ

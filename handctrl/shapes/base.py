@@ -131,6 +131,7 @@ class Shape(ABC):
         control: Any = "centre",
         base_stiffness: Any = None,
         torsional_friction: Any = None,
+        constraints: Any = None,
     ) -> Pads:
         """The :class:`~handctrl.gains.Pads` of fingertip pads of ``radius`` [m] touching this
         shape at ``points`` (n, 3) (its curvature there; the other arguments as in ``Pads``).
@@ -143,4 +144,5 @@ class Shape(ABC):
             control=control,
             base_stiffness=base_stiffness,
             torsional_friction=torsional_friction,
+            constraints=constraints,
         )

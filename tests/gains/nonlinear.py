@@ -168,6 +168,7 @@ class NonlinearGrasp:
         glued=False,
         steps=2,
         select_spin=False,
+        constraints=None,
     ):
         self.shape = shape
         self.rho = np.asarray(points, float)
@@ -180,6 +181,10 @@ class NonlinearGrasp:
         # stiffness) has a family of equilibria; pick the one without relative spin and check
         # afterwards that the spin moment vanishes (else the problem is really indeterminate)
         self.select_spin = select_spin
+        # constraints: per finger (6, c) wrenches it holds rigidly (N^T e = 0, reaction N lam)
+        self.N = (
+            [np.zeros((6, 0))] * n if constraints is None else [np.asarray(c) for c in constraints]
+        )
         self.tau = np.zeros(n) if torsion is None else np.broadcast_to(torsion, (n,)).astype(float)
         self.L = float(np.max(np.linalg.norm(self.rho, axis=1)))
         self.n0 = np.array([_normal_at(shape, p, r) for p, r in zip(self.rho, self.r, strict=True)])
@@ -203,9 +208,11 @@ class NonlinearGrasp:
                 raise ValueError("nominal contact not on the surface")
 
     # finger law at the control point
-    def _finger(self, i, x, Rp):
+    def _finger(self, i, x, Rp, lam=None):
         e = np.r_[x - self.x0[i], logso3(Rp)]
         w = -self.K[i] @ e
+        if lam is not None and lam.size:
+            w = w + self.N[i] @ lam
         return self.f[i] + w[:3], self.m0[i] + w[3:]
 
     def _residual(self, i, z, pose1, pose0, prev):
@@ -227,12 +234,17 @@ class NonlinearGrasp:
         pc = p1 + R1 @ rc
         nw = R1 @ nobj
         x = pc if self.tracking else c + Rp @ self.s0[i]
-        F, M = self._finger(i, x, Rp)
+        fs = max(np.linalg.norm(self.f[i]), 1e-12)
+        lam = fs * np.asarray(z[6:])
+        F, M = self._finger(i, x, Rp, lam)
         Mpc = M + np.cross(x - pc, F)
-        ms = max(np.linalg.norm(self.f[i]) * L, 1e-12)
+        ms = fs * L
         spin = self.soft or self.select_spin
         res3 = np.r_[_tangents(nw).T @ Mpc / ms, logso3(dR) @ nm] if spin else Mpc / ms
-        return np.r_[res1, res2, res3], (c, Rp, rc, nobj, pc, nw, F, Mpc)
+        e = np.r_[(x - self.x0[i]) / L, logso3(Rp)]
+        S = np.r_[[L] * 3, [1.0] * 3]
+        res4 = (self.N[i] * S[:, None]).T @ e  # N^T e, every row in m
+        return np.r_[res1, res2, res3, res4 / L], (c, Rp, rc, nobj, pc, nw, F, Mpc)
 
     def solve(self, q):
         """Pad states after moving the object by q = (dx, theta) along the straight path.
@@ -267,6 +279,7 @@ class NonlinearGrasp:
         ]
         pose0 = (np.zeros(3), np.eye(3))
         out = [None] * n
+        state_z = [None] * n
         for k in range(1, self.steps + 1):
             s = k / self.steps
             pose1 = (s * q[:3], expso3(s * q[3:]))
@@ -275,16 +288,18 @@ class NonlinearGrasp:
                 def fun(z, i=i, pose1=pose1, pose0=pose0):
                     return self._residual(i, z, pose1, pose0, state[i])[0]
 
-                sol = root(fun, np.zeros(6), method="hybr", options={"xtol": 1e-15})
+                nz = 6 + self.N[i].shape[1]
+                z0 = np.zeros(nz) if state_z[i] is None else state_z[i]
+                sol = root(fun, z0, method="hybr", options={"xtol": 1e-15})
                 z = sol.x
                 # Newton polish with a central-difference Jacobian
                 for _ in range(8):
                     r0 = fun(z)
                     if np.abs(r0).max() < 1e-15:
                         break
-                    J = np.empty((6, 6))
-                    for j in range(6):
-                        h = np.zeros(6)
+                    J = np.empty((nz, nz))
+                    for j in range(nz):
+                        h = np.zeros(nz)
                         h[j] = 1e-7
                         J[:, j] = (fun(z + h) - fun(z - h)) / 2e-7
                     # min-norm Gauss-Newton step: also for a free pad spin (rank-deficient J)
@@ -298,6 +313,7 @@ class NonlinearGrasp:
                     if abs(nw @ Mpc) > 1e-10 * ms:
                         raise RuntimeError(f"pad {i}: spin indeterminate and loaded")
                 state[i] = (c, Rp, rc, nobj)
+                state_z[i] = np.r_[np.zeros(6), z[6:]]
                 out[i] = (pc, nw, F, (nw @ Mpc) if self.soft else 0.0)
             pose0 = pose1
         p1, R1 = pose0

@@ -197,3 +197,39 @@ def test_symmetry_under_normal_forces_and_not_under_tangential_ones():
     Kr = _response(sh, P, N, F, K).stiffness
     S = np.diag([L] * 3 + [1.0] * 3)
     assert np.abs(S @ (Kr - Kr.T) @ S).max() > 1e-4 * np.abs(S @ Kr @ S).max()
+
+
+def _rigid_directions(rng, n, K, c=2):
+    """Per finger c random wrench directions it holds rigidly (as the Allegro's four-joint
+    fingers hold two), and its stiffness K_i projected onto the motions that keep them."""
+    L = 0.05
+    S = np.diag([1.0] * 3 + [L] * 3)  # wrench rows [N, N·m] on a common scale
+    Ns, Kp = [], []
+    for i in range(n):
+        N = np.linalg.qr(S @ rng.normal(size=(6, c)))[0]
+        Pm = np.eye(6) - N @ N.T  # motions e with Nᵀe = 0 (orthonormal N)
+        Ns.append(N)
+        Kp.append(Pm @ K[i] @ Pm)
+    return Ns, np.array(Kp)
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize(("shape", "control"), [("ball", "centre"), ("box", "contact")])
+def test_fingers_with_rigid_directions_match_the_nonlinear_model(shape, control):
+    """A finger rigid along two wrenches (Pads.constraints: the control frame keeps to its
+    motions, the reactions do the rest) against the nonlinear model with the same hard
+    constraints (its own reactions as unknowns): stiffness and contact forces. The check fails
+    when the rigid directions are treated as free (the pseudo-inverse stiffness alone)."""
+    sh, nsh, P, N, F, K, L = rc.grasp(shape, 3, seed=21)
+    Ns, Kc = _rigid_directions(np.random.default_rng(4), 3, K)
+    pads = sh.pads(P, rc.PAD, control=control, constraints=Ns)
+    kin = contact_kinematics(pads, N, 3)
+    geom = PadGeometry.create(P, N, F, kin)
+    r = contact_response(geom, Kc, pad_stiffness(geom, Kc))
+    g = nl.NonlinearGrasp(nsh, P, rc.PAD, F, Kc, control=control, constraints=Ns)
+    assert rc.scaled_error(rc.fd_stiffness(g, L), r.stiffness, L) < TOL
+    J = nl.fd_jacobian(lambda q: g.solve(q)["F"], L)
+    S = np.diag([L] * 3 + [1.0] * 3)
+    assert np.abs((J - r.force) @ S).max() < TOL * np.abs(r.force @ S).max()
+    free = _response(sh, P, N, F, Kc + 1e-6 * K, control)  # rigid directions ~free
+    assert rc.scaled_error(rc.fd_stiffness(g, L), free.stiffness, L) > 1e-2
