@@ -6,6 +6,7 @@ static and dynamic upper bounds, and the robustness of the holds.
 Run (CPU-heavy: ~30-60 min on a loaded 2-core machine; parts with --only):
 
     python -m benchmarks.mujoco_proof [--only transition,creep,slip,robust] [--quick]
+    python -m benchmarks.mujoco_proof --predictions-only   # the models' columns only, seconds
 
 Writes docs/results/mujoco_proof.json (every run's numbers), docs/results/mujoco_proof.md (the
 tables) and docs/results/mujoco_proof.png (the figure).
@@ -336,8 +337,31 @@ def run_transitions(
                 save(path, data)
 
 
+def update_predictions(hand: Hand, data: dict[str, Any], path: Path) -> None:
+    """Recompute the models' columns (point, realised point, rolling) of every measured case,
+    keeping the measurements (k*, brackets, probes): no MuJoCo run."""
+    data["rolling_source"] = rolling_source()
+    for key, case in data.get("transition", {}).items():
+        name, palm, point = key.split("|")
+        placement, plan = grasp(hand, name, palm)
+        fresh = models(hand, name, palm, point, placement, plan)
+        for f in ("point_bound", "point_bound_realised", "rolling_bound", "rolling_note"):
+            case[f] = getattr(fresh, f)
+        print(
+            f"  {key}: point {fresh.point_bound:.4g} (realised {fresh.point_bound_realised:.4g}), "
+            f"rolling {fresh.rolling_bound:.4g} N/m; measured k* {case['k_star']:.4g}",
+            flush=True,
+        )
+    save(path, data)
+
+
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument(
+        "--predictions-only",
+        action="store_true",
+        help="recompute the models' predictions of the cases in the JSON, keep the measurements",
+    )
     ap.add_argument("--only", default="transition,slip,robust")
     ap.add_argument("--quick", action="store_true")
     ap.add_argument("--iters", type=int, default=7, help="bisection steps of k*")
@@ -347,6 +371,9 @@ def main(argv: list[str] | None = None) -> int:
     path = Path(args.out)
     data = load(path)
     hand = Hand.allegro()
+    if args.predictions_only:
+        update_predictions(hand, data, path)
+        return 0
     parts = set(args.only.split(","))
     if "transition" in parts:
         skip = tuple(x for x in args.skip.split(",") if x)

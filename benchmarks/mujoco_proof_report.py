@@ -73,6 +73,27 @@ def transition_table(data: dict[str, Any]) -> list[str]:
     return lines
 
 
+def transition_summary(data: dict[str, Any]) -> list[str]:
+    """The closing counts of the lower-bound table, from the data."""
+    cases = [c for c in data.get("transition", {}).values() if c["transition"] == "measured"]
+    if not cases:
+        return []
+    pt = [c["k_star"] / c["point_bound"] for c in cases]
+    ro = [c["k_star"] / c["rolling_bound"] for c in cases]
+    n = len(cases)
+    within = sum(abs(r - 1) <= 0.15 for r in ro)
+    return [
+        f"Of {n} measured transitions: the rolling bound is within ±15 % of k* in {within}; "
+        f"k* lies below the point bound in {sum(r <= 1 for r in pt)} (k*/point "
+        f"{min(pt):.2g}–{max(pt):.2g}) and below the rolling bound in "
+        f"{sum(r <= 1 for r in ro)} (k*/rolling {min(ro):.2g}–{max(ro):.2g}). Both are static "
+        "linearisations with rigid pads (the rolling model's roll without slipping and spin "
+        "freely); the scene's contacts are soft and carry torsional friction (condim 4), and the "
+        "fingers have inertia: none of that is in the models, and the measured grasps are more "
+        "stable than either predicts, most of all with the controller on the contact points.",
+    ]
+
+
 def slip_table(data: dict[str, Any]) -> list[str]:
     lines = [
         "| grasp | control point | static upper [N/m] | measured onset, pinned [N/m] (ratio) | "
@@ -192,6 +213,8 @@ def main() -> int:
         "## Lower bound: measured k* against the point and the rolling model",
         "",
         *transition_table(data),
+        "",
+        *transition_summary(data),
         "",
         "## Upper bound: slip onset after a 1 mm target step along the worst direction",
         "",

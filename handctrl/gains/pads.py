@@ -247,7 +247,9 @@ def _constraints(value: Any, n: int) -> tuple[FloatArray, ...] | None:
             )
         value = list(arr)
     if len(value) != n:
-        raise GraspError("pads.constraints", f"{n} arrays (6, c_i), one per finger", len(value))
+        raise GraspError(
+            "pads.constraints", f"{n} arrays (6, c_i), one per finger", f"{len(value)}"
+        )
     out = []
     for i, v in enumerate(value):
         N = as_float_array(f"pads.constraints[{i}]", v)
