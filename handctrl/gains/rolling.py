@@ -346,11 +346,11 @@ def _pad_solve(pp: FloatArray, pq: FloatArray, qp: FloatArray) -> FloatArray:
     block (a rotation the finger does not restrain) is solved in the least-squares sense and must
     be consistent and unloaded, otherwise the model has no equilibrium or is indeterminate.
     """
-    scale = np.abs(pp).max(axis=(-1, -2))
-    det = np.linalg.det(pp)
     m = pp.shape[-1]
     if m == 0:  # every pad rotation fixed by the constraints
         return np.zeros((*pq.shape[:-2], 0, pq.shape[-1]))
+    scale = np.abs(pp).max(axis=(-1, -2))
+    det = np.linalg.det(pp)
     singular = np.abs(det) <= 1e-10 * np.maximum(scale, 1e-300) ** m
     if not np.any(singular):
         return np.asarray(-np.linalg.solve(pp, pq), dtype=np.float64)

@@ -46,6 +46,7 @@ from handctrl._validation import FloatArray
 from handctrl.errors import ConfigError, GraspError
 from handctrl.gains import GraspPlan, GraspStatus, gain_bounds, plan_grasp
 from handctrl.planning import ForcePlan, Grasp, PlanOptions, evaluate_forces
+from handctrl.scenario.data import ScenarioData
 from handctrl.scenario.loader import check_per_contact, load_config, parse_config
 from handctrl.scenario.result import Scenario
 from handctrl.scenario.schema import (
@@ -72,6 +73,7 @@ __all__ = [
     "build_scenario",
     "gain_options",
     "plan_options",
+    "rolling_options",
 ]
 
 #: Largest distance [m] of an explicit contact point from the object's surface.
@@ -183,6 +185,12 @@ def build_scenario(
     options = plan_options(cfg)
     gains = gain_options(cfg, hand)
     plan = _plan(cfg, grasp, spec, options, gains)
+    given = isinstance(spec, ContactPoints) and spec.forces is not None
+    if cfg.contact_model == "rolling" and plan.gains is not None:
+        # the point plan's forces first, then the controller's fingertip stiffness at them
+        first = Scenario(cfg, shape, hand, placement, grasp, T, plan, given, {}, options, gains)
+        gains = rolling_options(first)
+        plan = _plan(cfg, grasp, spec, options, gains)
     t_plan = time.perf_counter() - t0
     timings = {
         "hand": t_hand,
@@ -191,7 +199,6 @@ def build_scenario(
         "total": time.perf_counter() - t_start,
     }
     T.setflags(write=False)
-    given = isinstance(spec, ContactPoints) and spec.forces is not None
     return Scenario(cfg, shape, hand, placement, grasp, T, plan, given, timings, options, gains)
 
 
@@ -304,23 +311,64 @@ def _contact_hand(cfg: ScenarioConfig, hand: Hand | None) -> Hand | None:
 
 def gain_options(cfg: ScenarioConfig, hand: Hand | None) -> dict[str, Any]:
     """The keywords of :func:`~handctrl.gain_bounds` (and :func:`~handctrl.plan_grasp`) for the
-    scenario's ``contact_model`` (default ``"point"``, the paper's).
+    scenario's ``contact_model`` (default ``"point"``, the paper's) before the forces are known.
 
-    ``"rolling"`` is refused with the reason: its pads need the fingers' rotational stiffness
-    at the pads (6×6 fingertip stiffness from the joint stiffness), which the hand stage does
-    not provide yet; a rolling window computed without it would be the wrong window.
+    ``"rolling"`` needs a hand (its pads, and the controller's fingertip stiffness at them): a
+    bare grasp refuses it with the reason. With a hand the forces are planned with the point
+    keywords returned here, then :func:`rolling_options` gives the rolling model's (which depend
+    on those forces through the loaded fingers' stiffness).
     """
     model = cfg.contact_model or "point"
-    if model != "point":
-        why = "set hand, and " if hand is None else ""
+    if model != "point" and hand is None:
         raise cfg.error(
             "contact_model",
-            f"{model!r} needs the fingers' 6×6 fingertip stiffness at the pads (their rotational "
-            f"stiffness), which this version of the hand stage does not give; {why}use "
-            f"contact_model: point (the paper's), or size the gains in Python with "
-            f"gain_bounds(..., contact_model={model!r}, pads=..., weights=6×6)",
+            f"{model!r} models the hand's fingertip pads rolling on the object, driven by the "
+            "controller's 6×6 fingertip stiffness: it needs a hand (this is a bare grasp, "
+            "hand: null); use contact_model: point (the paper's), or set hand",
         )
     return {"contact_model": "point"}
+
+
+def rolling_options(scenario: ScenarioData) -> dict[str, Any]:
+    r"""The keywords of :func:`~handctrl.gain_bounds` for ``contact_model: rolling`` of a hand
+    scenario planned with the point model: the controller of the config (its ``controller``
+    section: mode, null-space gains, ``control_point``; :func:`~handctrl.scenario.control.
+    hand_controller`) at the plan, its fingertip stiffness :math:`K_i = k_pW_i + K_{0,i}` and
+    the fingers' rigid directions turned into the object frame, the contact fingers' pad radii
+    and the object's curvature at the contacts (:func:`~handctrl.control.fingertip_pads`).
+
+    Raises
+    ------
+    ConfigError
+        A joint-mode controller (``controller.mode``: the split of the fingertip stiffness needs
+        the Cartesian law), or a hand stiffness the rolling model cannot take.
+    """
+    from handctrl.control import fingertip_pads
+    from handctrl.scenario.control import hand_controller
+
+    cfg, hand, placement = scenario.config, scenario.hand, scenario.placement
+    if hand is None or placement is None:
+        raise cfg.error("contact_model", "'rolling' needs a hand (this is a bare grasp)")
+    point = "pad" if cfg.controller is None else cfg.controller.control_point
+    if cfg.controller is not None and cfg.controller.mode != "cartesian":
+        raise cfg.error(
+            "controller.mode",
+            f"contact_model: rolling sizes the gains of the Cartesian law's fingertip springs, "
+            f"got mode {cfg.controller.mode!r}; use mode: cartesian or contact_model: point",
+        )
+    sub = _contact_hand(cfg, hand)
+    assert sub is not None  # a hand scenario
+    with _named(cfg, "contact_model"):
+        ctrl = hand_controller(scenario, control_point=point, kp=1.0)  # W, K_0: any k_p
+        fp = fingertip_pads(
+            ctrl,
+            scenario.shape,
+            scenario.grasp.points,
+            scenario.transform_object_to_palm,
+            radius=sub.pad_radius,
+            control_point=point,
+        )
+    return {"contact_model": "rolling", "weights": fp.weights, "pads": fp.pads}
 
 
 def _pose(cfg: ScenarioConfig, hand: Hand | None) -> FloatArray:

@@ -214,14 +214,18 @@ def _rigid_directions(rng, n, K, c=2):
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize(("shape", "control"), [("ball", "centre"), ("box", "contact")])
-def test_fingers_with_rigid_directions_match_the_nonlinear_model(shape, control):
-    """A finger rigid along two wrenches (Pads.constraints: the control frame keeps to its
-    motions, the reactions do the rest) against the nonlinear model with the same hard
-    constraints (its own reactions as unknowns): stiffness and contact forces. The check fails
+@pytest.mark.parametrize(
+    ("shape", "control", "rigid"),
+    [("ball", "centre", 2), ("box", "contact", 2), ("cylinder", "centre", 3)],
+)
+def test_fingers_with_rigid_directions_match_the_nonlinear_model(shape, control, rigid):
+    """A finger rigid along two wrenches (three: no free pad rotation left) (Pads.constraints:
+    the control frame keeps to its motions, the reactions do the rest) against the nonlinear
+    model with the same hard constraints (its own reactions as unknowns): stiffness and contact
+    forces. The check fails
     when the rigid directions are treated as free (the pseudo-inverse stiffness alone)."""
     sh, nsh, P, N, F, K, L = rc.grasp(shape, 3, seed=21)
-    Ns, Kc = _rigid_directions(np.random.default_rng(4), 3, K)
+    Ns, Kc = _rigid_directions(np.random.default_rng(4), 3, K, rigid)
     pads = sh.pads(P, rc.PAD, control=control, constraints=Ns)
     kin = contact_kinematics(pads, N, 3)
     geom = PadGeometry.create(P, N, F, kin)
