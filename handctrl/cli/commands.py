@@ -106,10 +106,18 @@ def _detail(exc: GraspError) -> str:
 
 
 # -- plan / gains -----------------------------------------------------------------------------
-def _scenario(name: str) -> Scenario:
+def _scenario(name: str, contact_model: str | None = None) -> Scenario:
+    """The built scenario of a file or shipped name; ``contact_model`` (``--contact-model``)
+    overrides the file's ``contact_model``.
+    """
     from handctrl.scenario import build_scenario
 
-    return build_scenario(name)
+    if contact_model is None:
+        return build_scenario(name)
+    from handctrl.scenario.loader import load_config
+
+    cfg = load_config(name)
+    return build_scenario(cfg.model_copy(update={"contact_model": contact_model}))
 
 
 def _replanned(scenario: Scenario, **changes: Any) -> Scenario:
@@ -146,7 +154,7 @@ def cmd_plan(args: argparse.Namespace) -> int:
         if args.controller is None
         else output_file("--controller", args.controller, (".json", ".npz"))
     )
-    scenario = _scenario(args.config)
+    scenario = _scenario(args.config, args.contact_model)
     changes = {
         name: value
         for name, value in (
@@ -176,7 +184,7 @@ def cmd_gains(args: argparse.Namespace) -> int:
     from handctrl.gains import gain_bounds
     from handctrl.scenario.report import gains_summary
 
-    scenario = _scenario(args.config)
+    scenario = _scenario(args.config, args.contact_model)
     plan = scenario.grasp_plan
     if plan.status == "infeasible":
         say(f"{scenario.name}: {plan.message}", file=sys.stderr)

@@ -215,4 +215,13 @@ def gain_lines(name: str, gb: GainBounds) -> list[str]:
         f"largest disturbance with a compatible gain: {fmt(gb.max_disturbance)} m "
         f"(disturbance {fmt(gb.disturbance)} m, rotation {fmt(gb.rotation)} rad)",
         f"policy: {gb.policy}",
+        f"contact model: {_MODEL_NAMES.get(gb.contact_model, gb.contact_model)}",
     ]
+
+
+#: How gain_lines names each contact model.
+_MODEL_NAMES = {
+    "point": "point (the paper's: springs at the contact points, forces fixed in space)",
+    "rolling": "rolling (the hand's pads rolling on the surface, the controller's 6×6 stiffness)",
+    "soft": "soft (point contacts with torsional friction)",
+}

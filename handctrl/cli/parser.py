@@ -130,6 +130,7 @@ def _analysis_commands(add: Callable[[str, str, Command], argparse.ArgumentParse
 
     p = add("plan", "plan contact forces inside the friction cones (stably if possible)", cmd_plan)
     p.add_argument("config", help="scenario YAML path or shipped name")
+    _contact_model_option(p)
     p.add_argument("--solver", help="QP solver: daqp (default), proxqp or a qpsolvers name")
     p.add_argument("--margin", type=finite, help="least stiffness eigenvalue [N·m/rad]")
     p.add_argument(
@@ -147,9 +148,25 @@ def _analysis_commands(add: Callable[[str, str, Command], argparse.ArgumentParse
 
     p = add("gains", "finger stiffness window between the Liapunov and contact bounds", cmd_gains)
     p.add_argument("config", help="scenario YAML path or shipped name")
+    _contact_model_option(p)
     p.add_argument("--disturbance", type=finite, help="translation radius [m] (default: config)")
     p.add_argument(
         "--rotation", type=finite, help="rotation about any axis [rad] (default: config)"
+    )
+
+
+#: The values of ``--contact-model`` (scenario.schema.CONTACT_MODELS; not imported: pydantic
+#: would slow every command's start-up).
+CONTACT_MODELS = ("point", "rolling")
+
+
+def _contact_model_option(p: argparse.ArgumentParser) -> None:
+    """``--contact-model``: the gain window's contact model, overriding the file's."""
+    p.add_argument(
+        "--contact-model",
+        choices=CONTACT_MODELS,
+        help="contact model of the gain window: point (the paper's) or rolling (the hand's "
+        "pads; needs a hand) (default: the file's contact_model, else point)",
     )
 
 

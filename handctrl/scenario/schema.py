@@ -468,7 +468,11 @@ class ScenarioConfig(_Model):
         None,
         description="how a finger touches the object in the gain window: 'point' (the paper's "
         "point contacts, eqs. 61–80; the default) or 'rolling' (the hand's fingertip pads "
-        "rolling on the curved surface; needs a hand)",
+        "rolling on the curved surface, driven by the controller's 6×6 fingertip stiffness; "
+        "needs a hand). Point stays the default: in the MuJoCo proof (docs/results/"
+        "mujoco_proof.md, Allegro, 18 grasps) the measured transition k* lay below the point "
+        "bound in every case (k* <= 0.73× of it) and below the rolling bound too (<= 0.99×), "
+        "the rolling bound within ±15 % of k* in 3 of 18",
     )
     forces: ForcesConfig = Field(
         default_factory=ForcesConfig,  # type: ignore[arg-type]

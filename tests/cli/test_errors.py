@@ -213,13 +213,17 @@ def test_no_mujoco_exits_2_with_the_install_command(capsys, monkeypatch):
 
 # -- the scenario side of contact models and finger subsets ----------------------------------
 def test_an_unavailable_contact_model_is_refused_not_computed_as_point(tmp_path, capsys):
-    for name in ("paper_sphere_spatial", "allegro_sphere"):
-        text = shipped(name) + "contact_model: rolling\n"
-        path = tmp_path / f"{name}_rolling.yaml"
-        path.write_text(text, encoding="utf-8")
-        err = one_error(capsys, "plan", str(path))
-        assert f"{path}: contact_model (line {text.count(chr(10))}): " in err
-        assert "6×6 fingertip stiffness" in err
+    text = shipped("paper_sphere_spatial") + "contact_model: rolling\n"
+    path = tmp_path / "paper_sphere_spatial_rolling.yaml"
+    path.write_text(text, encoding="utf-8")
+    err = one_error(capsys, "plan", str(path))  # a bare grasp has no pads
+    assert f"{path}: contact_model (line {text.count(chr(10))}): " in err
+    assert "it needs a hand" in err and "hand: null" in err
+    err = one_error(capsys, "gains", "paper_sphere_spatial", "--contact-model", "rolling")
+    assert "contact_model" in err and "it needs a hand" in err
+    hand = tmp_path / "allegro_sphere_rolling.yaml"  # a hand scenario computes it
+    hand.write_text(shipped("allegro_sphere") + "contact_model: rolling\n", encoding="utf-8")
+    assert run(capsys, "plan", str(hand), "--json")[0] == 0
     path.write_text(shipped("paper_sphere_spatial") + "contact_model: sticky\n", encoding="utf-8")
     err = one_error(capsys, "plan", str(path))
     assert "contact_model" in err and "'point'" in err
