@@ -49,6 +49,7 @@ from pydantic import (
 
 from handctrl._validation import MAGNITUDE, UNIT_TOL, FloatArray
 from handctrl.errors import ConfigError
+from handctrl.shapes.superellipse import M_RANGE
 from handctrl.theory.spatial import quaternion_to_matrix, rpy_to_matrix
 
 __all__ = [
@@ -83,6 +84,8 @@ Real = Annotated[float, Strict(), AllowInfNan(False)]  # bounded by its field
 Number = Annotated[float, Strict(), AllowInfNan(False), Field(ge=-MAGNITUDE, le=MAGNITUDE)]
 Positive = Annotated[float, Strict(), AllowInfNan(False), Field(gt=0.0, le=MAGNITUDE)]
 NonNegative = Annotated[float, Strict(), AllowInfNan(False), Field(ge=0.0, le=MAGNITUDE)]
+#: The exponent m of eq. 47 (shapes.superellipse.M_RANGE).
+Exponent = Annotated[float, Strict(), AllowInfNan(False), Field(ge=M_RANGE[0], le=M_RANGE[1])]
 Flag = Annotated[bool, Strict()]
 Vec3 = Annotated[list[Number], Field(min_length=3, max_length=3)]
 Vec4 = Annotated[list[Number], Field(min_length=4, max_length=4)]
@@ -228,7 +231,9 @@ class CylinderObject(_Object):
     shape: Literal["cylinder"] = Field(description="the kind of object")
     a: Positive = Field(description="semi-axis of the cross-section along x [m], > 0")
     b: Positive | None = Field(None, description="semi-axis along y [m], > 0 (default a)")
-    m: Positive = Field(2.0, description="exponent of the cross-section (eq. 47), > 0")
+    m: Exponent = Field(
+        2.0, description=f"exponent of the cross-section (eq. 47), {M_RANGE[0]:g} to {M_RANGE[1]:g}"
+    )
     height: Positive = Field(description="length along z [m], a number > 0")
 
 
@@ -238,7 +243,9 @@ class SuperEllipseObject(_Object):
     shape: Literal["superellipse"] = Field(description="the kind of object")
     a: Positive = Field(description="semi-axis along x [m], a number > 0")
     b: Positive | None = Field(None, description="semi-axis along y [m], > 0 (default a)")
-    m: Positive = Field(description="exponent of eq. 47, > 0 (m = 2/3: the astroid)")
+    m: Exponent = Field(
+        description=f"exponent of eq. 47, {M_RANGE[0]:g} to {M_RANGE[1]:g} (m = 2/3: the astroid)"
+    )
     thickness: Positive | None = Field(None, description="plate thickness [m] (default a/10)")
 
 

@@ -51,12 +51,20 @@ __all__ = [
 # -- the curve (47) ------------------------------------------------------------------------------
 
 
+#: The accepted exponents m of eq. 47: outside it the powers x^m and x^(1/m) of the normalised
+#: coordinates under- or overflow (a subnormal m made the area inf − inf); the section is then
+#: a thin cross (m → 0) or a rectangle to every digit (m → ∞: use Box).
+M_RANGE = (0.05, 1000.0)
+
+
 def _section(a: Any, b: Any, m: Any) -> tuple[float, float, float]:
-    """The semi-axes a, b [m] and the exponent m of eq. 47, checked (each a number > 0)."""
+    """The semi-axes a, b [m] (numbers > 0) and the exponent m of eq. 47 (in :data:`M_RANGE`),
+    checked.
+    """
     return (
         as_scalar("a", a, minimum=0.0, strict=True),
         as_scalar("b", b, minimum=0.0, strict=True),
-        as_scalar("m", m, minimum=0.0, strict=True),
+        as_scalar("m", m, minimum=M_RANGE[0], maximum=M_RANGE[1]),
     )
 
 

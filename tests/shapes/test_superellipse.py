@@ -477,3 +477,11 @@ def test_superellipse_rim_curvature_by_finite_differences(check_curvature, m):
     plate = SuperEllipse(0.05, 0.03, m)
     pts = np.array([plate.contacts(psi).points[k] for psi in (0.3, 0.8, 1.2) for k in range(4)])
     check_curvature(plate, pts)
+
+
+@pytest.mark.parametrize("m", [5e-324, 1e-3, 2e3, 1e300])
+def test_an_exponent_outside_the_range_is_named(m):
+    """A subnormal m made the area inf − inf (a RuntimeWarning; found by the contract fuzz)."""
+    with pytest.raises(GraspError) as err:
+        superellipse_area(1.0, 1.0, m)
+    assert err.value.argument == "m"
