@@ -1,0 +1,329 @@
+r"""A small dense QP solver compiled with Numba: the dual active-set method of Goldfarb and Idnani
+(Math. Programming 27, 1983), warm-started when rows are added.
+
+It solves the planner's QP (:mod:`~handctrl.planning.qp`) in the form
+
+.. math:: \min_z \tfrac12 h\,z^T z + q^T z \quad\text{s.t.}\quad a_i\cdot z = l_i\ (i < r),\qquad
+   l_i \le a_i\cdot z \le u_i\ (i \ge r),
+
+with H = h·I (both objectives of the planner: h = 1 for ``"norm"``, the proximal weight for
+``"margin"``), unit rows a_i and bounds of magnitude :data:`NO_BOUND` or more meaning "none".
+Each side of a two-sided row is one constraint :math:`n\cdot z \ge b` (n = ±a_i).
+
+The method keeps a dual-feasible pair — z, the minimiser of the objective on the active set, and
+its multipliers u >= 0 — and adds the most violated constraint p (violation above the primal
+tolerance, as daqp's ``primal_tol``) with a step along the primal direction
+:math:`d_z = J_2 J_2^T n_p` and the dual one :math:`r = R^{-1} J_1^T n_p`, dropping the active
+constraint whose multiplier reaches zero first (a partial step). :math:`J = L^{-T} Q` and R come
+from the QR factorisation of :math:`L^{-1} N` (N the active normals, H = L Lᵀ), updated by Givens
+rotations: O(nx²) per change. A constraint with :math:`d_z = 0` and no multiplier to trade
+(r <= 0) proves the problem infeasible — an exact verdict, like daqp's.
+
+The state lives in a :class:`QPWork` of preallocated arrays, so one solve allocates nothing.
+Adding rows (the planner's stability cuts) keeps the state dual-feasible: the next solve with
+``cold=False`` continues from the previous active set and solution. Any other change (bounds of
+active rows, the friction rows) needs ``cold=True``. The minimiser is unique (H positive
+definite), so the answer does not depend on the path: it is daqp's, within the tolerance.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import NamedTuple
+
+import numpy as np
+from numba import njit
+
+from handctrl._validation import FloatArray
+
+__all__ = ["FAILED", "INFEASIBLE", "NO_BOUND", "OPTIMAL", "QPWork", "qp_work", "solve_qp"]
+
+#: Exit codes of :func:`solve_qp`.
+OPTIMAL, INFEASIBLE, FAILED = 0, 1, 2
+#: Bounds of this magnitude or more are "no bound" (the planner's bounds are ±1e30).
+NO_BOUND = 1e29
+#: |J_2ᵀ n_p|² below this: the constraint depends on the active ones (rows are unit vectors).
+DEPENDENT = 1e-24
+
+
+class QPWork(NamedTuple):
+    """The preallocated state of :func:`solve_qp` for nx variables and up to m rows."""
+
+    z: FloatArray  #: (nx,) the solution (the current iterate)
+    J: FloatArray  #: (nx, nx) L^{-T} Q
+    R: FloatArray  #: (nx, nx) upper triangular R of the active normals (top-left nact × nact)
+    u: FloatArray  #: (nx + 1,) multipliers of the active constraints
+    active: np.ndarray  #: (nx,) int64 active constraints, 2·row + side (0: lower, 1: upper)
+    side: np.ndarray  #: (m,) int64 per row: 0 inactive, 1 lower active, 2 upper, 3 equality
+    d: FloatArray  #: (nx,) Jᵀ n_p
+    dz: FloatArray  #: (nx,) the primal step direction
+    r: FloatArray  #: (nx,) the dual step direction
+    Az: FloatArray  #: (m,) the row values A z
+    counts: np.ndarray  #: (3,) int64: active constraints, active equalities, iterations
+
+
+@njit(cache=True)
+def qp_work(nx: int, m: int) -> QPWork:
+    """A :class:`QPWork` for nx variables and up to m rows."""
+    return QPWork(
+        np.zeros(nx),
+        np.zeros((nx, nx)),
+        np.zeros((nx, nx)),
+        np.zeros(nx + 1),
+        np.zeros(nx, dtype=np.int64),
+        np.zeros(m, dtype=np.int64),
+        np.zeros(nx),
+        np.zeros(nx),
+        np.zeros(nx),
+        np.zeros(m),
+        np.zeros(3, dtype=np.int64),
+    )
+
+
+@njit(cache=True)
+def _directions(w: QPWork, A: FloatArray, row: int, sign: float, nact: int) -> float:
+    """d = Jᵀ n, the primal direction J_2 d_2 and the dual one R⁻¹ d_1 of n = sign·A[row];
+    returns |d_2|² (= n·dz).
+    """
+    J, d, dz, r, R = w.J, w.d, w.dz, w.r, w.R
+    nx = J.shape[0]
+    for j in range(nx):
+        s = 0.0
+        for i in range(nx):
+            s += J[i, j] * A[row, i]
+        d[j] = sign * s
+    zn = 0.0
+    for j in range(nact, nx):
+        zn += d[j] * d[j]
+    for i in range(nx):
+        s = 0.0
+        for j in range(nact, nx):
+            s += J[i, j] * d[j]
+        dz[i] = s
+    for i in range(nact - 1, -1, -1):
+        s = d[i]
+        for j in range(i + 1, nact):
+            s -= R[i, j] * r[j]
+        r[i] = s / R[i, i]
+    return zn
+
+
+@njit(cache=True)
+def _add(w: QPWork, nact: int) -> None:
+    """Make d (= Jᵀ n_p) zero below position nact by Givens rotations of J's columns, and put
+    it as column nact of R.
+    """
+    J, d, R = w.J, w.d, w.R
+    nx = J.shape[0]
+    for j in range(nx - 1, nact, -1):
+        b = d[j]
+        if b == 0.0:
+            continue
+        a = d[j - 1]
+        h = math.hypot(a, b)
+        c, s = a / h, b / h
+        d[j - 1], d[j] = h, 0.0
+        for i in range(nx):
+            x0, x1 = J[i, j - 1], J[i, j]
+            J[i, j - 1] = c * x0 + s * x1
+            J[i, j] = c * x1 - s * x0
+    for i in range(nact + 1):
+        R[i, nact] = d[i]
+
+
+@njit(cache=True)
+def _drop(w: QPWork, k: int, nact: int) -> None:
+    """Remove active constraint k (of nact): shift R's columns and restore its triangular form
+    by Givens rotations (applied to J's columns too).
+    """
+    J, R, u, active = w.J, w.R, w.u, w.active
+    nx = J.shape[0]
+    for j in range(k, nact - 1):
+        for i in range(nact):
+            R[i, j] = R[i, j + 1]
+        u[j] = u[j + 1]
+        active[j] = active[j + 1]
+    for j in range(k, nact - 1):
+        b = R[j + 1, j]
+        if b == 0.0:
+            continue
+        a = R[j, j]
+        h = math.hypot(a, b)
+        c, s = a / h, b / h
+        R[j, j], R[j + 1, j] = h, 0.0
+        for col in range(j + 1, nact - 1):
+            x0, x1 = R[j, col], R[j + 1, col]
+            R[j, col] = c * x0 + s * x1
+            R[j + 1, col] = c * x1 - s * x0
+        for i in range(nx):
+            x0, x1 = J[i, j], J[i, j + 1]
+            J[i, j] = c * x0 + s * x1
+            J[i, j + 1] = c * x1 - s * x0
+
+
+@njit(cache=True)
+def _row_value(A: FloatArray, row: int, z: FloatArray) -> float:
+    s = 0.0
+    for i in range(z.shape[0]):
+        s += A[row, i] * z[i]
+    return s
+
+
+@njit(cache=True)
+def _step(w: QPWork, t: float, nact: int) -> None:
+    """z += t dz, u -= t r (the active multipliers)."""
+    z, dz, u, r = w.z, w.dz, w.u, w.r
+    for i in range(z.shape[0]):
+        z[i] += t * dz[i]
+    for j in range(nact):
+        u[j] -= t * r[j]
+
+
+@njit(cache=True)
+def _cold(w: QPWork, A: FloatArray, lo: FloatArray, neq: int, q: FloatArray, h: float) -> int:
+    """Start from the unconstrained minimiser −q/h and add the equality rows; INFEASIBLE if they
+    are inconsistent, else OPTIMAL.
+    """
+    J, z, side, counts = w.J, w.z, w.side, w.counts
+    nx = z.shape[0]
+    scale = 1.0 / math.sqrt(h)
+    for i in range(nx):
+        z[i] = -q[i] / h
+        for j in range(nx):
+            J[i, j] = 0.0
+        J[i, i] = scale
+    side[:] = 0
+    nact = 0
+    for i in range(neq):
+        zn = _directions(w, A, i, 1.0, nact)
+        s = _row_value(A, i, z) - lo[i]
+        if zn <= DEPENDENT:  # implied by the rows before it: consistent, or infeasible
+            if abs(s) > 1e-9 * (1.0 + abs(lo[i])):
+                counts[0] = counts[1] = nact
+                return INFEASIBLE
+            continue
+        t = -s / zn
+        _step(w, t, nact)
+        w.u[nact] = t
+        _add(w, nact)
+        w.active[nact] = 2 * i
+        side[i] = 3
+        nact += 1
+    counts[0] = counts[1] = nact
+    return OPTIMAL
+
+
+@njit(cache=True)
+def _most_violated(
+    w: QPWork, A: FloatArray, lo: FloatArray, up: FloatArray, neq: int, m: int, tol: float
+) -> int:
+    """2·row + side of the most violated inequality side (violation > tol), or −1."""
+    z, Az, side = w.z, w.Az, w.side
+    nx = z.shape[0]
+    best, found = tol, -1
+    for i in range(neq, m):
+        v = 0.0
+        for j in range(nx):
+            v += A[i, j] * z[j]
+        Az[i] = v
+        state = side[i]
+        if state != 1 and lo[i] > -NO_BOUND and lo[i] - v > best:
+            best, found = lo[i] - v, 2 * i
+        if state != 2 and up[i] < NO_BOUND and v - up[i] > best:
+            best, found = v - up[i], 2 * i + 1
+    return found
+
+
+@njit(cache=True)
+def solve_qp(
+    A: FloatArray,
+    lo: FloatArray,
+    up: FloatArray,
+    m: int,
+    neq: int,
+    q: FloatArray,
+    h: float,
+    w: QPWork,
+    cold: bool,
+    tol: float,
+    max_iter: int,
+) -> int:
+    """Solve the QP of the first ``m`` rows of (A, lo, up) (the first ``neq`` equalities) and
+    objective ½ h|z|² + qᵀz; the solution is ``w.z``.
+
+    Parameters
+    ----------
+    A, lo, up
+        Unit rows (≥ m, nx) and their bounds (module docstring).
+    m, neq
+        Rows in use, and how many of them (the first) are equalities.
+    q, h
+        The objective's linear term (nx,) and its weight H = h·I (h > 0).
+    w
+        The state (:func:`qp_work`); with ``cold=False`` the previous solution of the same
+        rows, possibly with rows added since, is the start.
+    tol
+        Primal tolerance: a side is violated when it misses its bound by more.
+    max_iter
+        Largest number of active-set changes (then :data:`FAILED`).
+
+    Returns
+    -------
+    int
+        :data:`OPTIMAL`, :data:`INFEASIBLE` or :data:`FAILED`; ``w.counts[2]`` the changes.
+    """
+    counts, side = w.counts, w.side
+    if cold:
+        counts[2] = 0
+        if _cold(w, A, lo, neq, q, h) == INFEASIBLE:
+            return INFEASIBLE
+    nact, n_eq = counts[0], counts[1]
+    iterations = counts[2]
+    while True:
+        p = _most_violated(w, A, lo, up, neq, m, tol)
+        if p < 0:
+            counts[0], counts[2] = nact, iterations
+            return OPTIMAL
+        row, upper = p // 2, p % 2
+        sign = -1.0 if upper else 1.0
+        bound = -up[row] if upper else lo[row]
+        s = sign * w.Az[row] - bound  # < 0: violated
+        u_p = 0.0
+        while True:
+            iterations += 1
+            if iterations > max_iter:
+                counts[0], counts[2] = nact, iterations
+                return FAILED
+            zn = _directions(w, A, row, sign, nact)
+            t1, k = np.inf, -1
+            for j in range(n_eq, nact):
+                if w.r[j] > 0.0:
+                    ratio = w.u[j] / w.r[j]
+                    if ratio < t1:
+                        t1, k = ratio, j
+            t2 = -s / zn if zn > DEPENDENT else np.inf
+            if t1 == np.inf and t2 == np.inf:
+                counts[0], counts[2] = nact, iterations
+                return INFEASIBLE
+            if t2 == np.inf:  # no primal step: trade the multiplier of constraint k
+                for j in range(nact):
+                    w.u[j] -= t1 * w.r[j]
+                u_p += t1
+                side[w.active[k] // 2] = 0
+                _drop(w, k, nact)
+                nact -= 1
+                continue
+            t = min(t1, t2)
+            _step(w, t, nact)
+            u_p += t
+            if t2 <= t1:  # full step: p joins the active set
+                w.u[nact] = u_p
+                _add(w, nact)
+                w.active[nact] = p
+                side[row] = 2 if upper else 1
+                nact += 1
+                break
+            side[w.active[k] // 2] = 0  # partial step: constraint k leaves
+            _drop(w, k, nact)
+            nact -= 1
+            s = sign * _row_value(A, row, w.z) - bound
