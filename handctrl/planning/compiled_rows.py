@@ -25,9 +25,17 @@ from numba import njit
 from handctrl._validation import FloatArray
 
 __all__ = [
-    "GEO",
+    "GEO_EMPTY",
+    "GEO_F",
+    "GEO_L_NORM",
+    "GEO_REACH",
+    "GEO_WRENCH_OK",
+    "GEO_WRENCH_SCALE",
     "INF",
-    "INT",
+    "INT_CUTS",
+    "INT_KEPT",
+    "INT_NEXT",
+    "INT_RANK",
     "Rows",
     "add_cuts",
     "eigh3",
@@ -46,24 +54,13 @@ WRENCH_TOL = 1e-9
 _TWO_PI_3 = 2.0 * math.pi / 3.0
 
 
-class GEO:
-    """Indices of the float scalars of :class:`Rows` (``Rows.geo``)."""
-
-    REACH = 0  #: R = max|ρ_i| [m]
-    F = 1  #: the force unit F [N] of the scaled variables
-    L_NORM = 2  #: |∂L/∂f| = sqrt(Σ|ρ_i|²)
-    WRENCH_SCALE = 3  #: |w_f| + |w_m|/R [N]
-    WRENCH_OK = 4  #: 1.0 when the wrench has no part the contacts cannot balance
-    EMPTY = 5  #: 1.0 when the problem has no load at all (F = 0)
-
-
-class INT:
-    """Indices of the integer scalars of :class:`Rows` (``Rows.ints``)."""
-
-    RANK = 0  #: r, the equilibrium rows
-    CUTS = 1  #: cut rows in use
-    NEXT = 2  #: the ring's next slot
-    KEPT = 3  #: moment rows (r − 3)
+#: Indices of the float scalars of :class:`Rows` (``Rows.geo``): R = max|ρ_i| [m], the force
+#: unit F [N], |∂L/∂f| = sqrt(Σ|ρ_i|²), |w_f| + |w_m|/R [N], 1.0 when the wrench has no part
+#: the contacts cannot balance, 1.0 when the problem has no load at all (F = 0).
+GEO_REACH, GEO_F, GEO_L_NORM, GEO_WRENCH_SCALE, GEO_WRENCH_OK, GEO_EMPTY = range(6)
+#: Indices of the integer scalars of :class:`Rows` (``Rows.ints``): the equilibrium rank r, the
+#: cut rows in use, the ring's next slot, the moment rows (r − 3).
+INT_RANK, INT_CUTS, INT_NEXT, INT_KEPT = range(4)
 
 
 class Rows(NamedTuple):
@@ -82,8 +79,8 @@ class Rows(NamedTuple):
     moment: FloatArray  #: (3,) −w_m + ρ_c × w_f [N·m]
     pnorm: FloatArray  #: (n,) |ρ_i| [m]
     cm: FloatArray  #: (n,) cone margins δ_i [N]
-    geo: FloatArray  #: float scalars (:class:`GEO`)
-    ints: np.ndarray  #: int64 scalars (:class:`INT`)
+    geo: FloatArray  #: float scalars (``GEO_*``)
+    ints: np.ndarray  #: int64 scalars (``INT_*``)
 
 
 @njit(cache=True)
@@ -253,7 +250,7 @@ def _pyramids(rows: Rows, normals: FloatArray, mu: FloatArray, facets: int) -> N
 def set_cones(rows: Rows, outer: bool, facets: int) -> None:
     """Write the inner (or the outer) pyramid rows into A (``Layout.set_cone_rows``)."""
     src = rows.outer if outer else rows.inner
-    off = rows.ints[INT.RANK]
+    off = rows.ints[INT_RANK]
     for j in range(src.shape[0]):
         i = j // facets
         for c in range(3):
@@ -288,7 +285,7 @@ def _equilibrium(
             A[3 + k, 3 * i] = w1 * r2 + w2 * -r1
             A[3 + k, 3 * i + 1] = w0 * -r2 + w2 * r0
             A[3 + k, 3 * i + 2] = w0 * r1 + w1 * -r0
-    rows.ints[INT.KEPT] = kept
+    rows.ints[INT_KEPT] = kept
     return 3 + kept
 
 
@@ -329,7 +326,7 @@ def load_rows(
     V = np.zeros((3, 3))
     lam = eigh3(tr - S[0, 0], -S[0, 1], -S[0, 2], tr - S[1, 1], -S[1, 2], tr - S[2, 2], V)
     r = _equilibrium(rows, p, center, lam, V, reach)
-    ints[INT.RANK] = r
+    ints[INT_RANK] = r
     inv = 1.0 / math.sqrt(n)
     for i in range(n):
         for c in range(3):
@@ -347,8 +344,8 @@ def load_rows(
         for i in range(n):
             for c in range(3):
                 A[off_nrm + n, 3 * i + c] = p[i, c] / L_norm
-    geo[GEO.REACH], geo[GEO.L_NORM] = reach, L_norm
-    ints[INT.CUTS] = ints[INT.NEXT] = 0
+    geo[GEO_REACH], geo[GEO_L_NORM] = reach, L_norm
+    ints[INT_CUTS] = ints[INT_NEXT] = 0
     _wrench(rows, wrench, center, reach)
 
 
@@ -359,7 +356,7 @@ def _wrench(rows: Rows, w: FloatArray, center: tuple, reach: float) -> None:
     m[0] = -w[3] + (c[1] * w[2] - c[2] * w[1])
     m[1] = -w[4] + (c[2] * w[0] - c[0] * w[2])
     m[2] = -w[5] + (c[0] * w[1] - c[1] * w[0])
-    nulls = 3 - rows.ints[INT.KEPT]
+    nulls = 3 - rows.ints[INT_KEPT]
     residual = 0.0
     for k in range(nulls):
         s = rows.null[k, 0] * m[0] + rows.null[k, 1] * m[1] + rows.null[k, 2] * m[2]
@@ -367,11 +364,11 @@ def _wrench(rows: Rows, w: FloatArray, center: tuple, reach: float) -> None:
     residual = math.sqrt(residual)
     force = (w[0] ** 2 + w[1] ** 2 + w[2] ** 2) ** 0.5
     moment = (w[3] ** 2 + w[4] ** 2 + w[5] ** 2) ** 0.5
-    geo[GEO.WRENCH_SCALE] = force + moment / reach
+    geo[GEO_WRENCH_SCALE] = force + moment / reach
     size = math.sqrt(w[0] * w[0] + w[1] * w[1] + w[2] * w[2]) * reach + math.sqrt(
         w[3] * w[3] + w[4] * w[4] + w[5] * w[5]
     )
-    geo[GEO.WRENCH_OK] = 1.0 if residual <= WRENCH_TOL * size else 0.0
+    geo[GEO_WRENCH_OK] = 1.0 if residual <= WRENCH_TOL * size else 0.0
 
 
 # -- right-hand sides and cuts ----------------------------------------------------------------
@@ -380,7 +377,7 @@ def _scale(
     rows: Rows, f_min: FloatArray, f_ref: FloatArray, has_ref: bool, target: float, on: bool
 ) -> float:
     """``Layout.problem_scale``."""
-    scale = rows.geo[GEO.WRENCH_SCALE]
+    scale = rows.geo[GEO_WRENCH_SCALE]
     n = f_min.shape[0]
     if n:
         scale = max(scale, f_min.max())
@@ -394,7 +391,7 @@ def _scale(
         top = max(top, rows.cm[i])
     scale = max(scale, top)
     if on:
-        scale = max(scale, target / rows.geo[GEO.REACH])
+        scale = max(scale, target / rows.geo[GEO_REACH])
     return scale
 
 
@@ -416,11 +413,11 @@ def refresh(
     n = f_min.shape[0]
     geo, lo, up, ints = rows.geo, rows.lo, rows.up, rows.ints
     F = _scale(rows, f_min, f_ref, has_ref, target, on)
-    geo[GEO.EMPTY] = 1.0 if F == 0.0 else 0.0
+    geo[GEO_EMPTY] = 1.0 if F == 0.0 else 0.0
     if F == 0.0:
         F = 1.0
-    geo[GEO.F] = F
-    r = ints[INT.RANK]
+    geo[GEO_F] = F
+    r = ints[INT_RANK]
     inv = 1.0 / F
     for c in range(3):
         lo[c] = wrench[c] * (-inv / math.sqrt(n))
@@ -438,12 +435,12 @@ def refresh(
         for c in range(3):
             rows.q[3 * i + c] = f_ref[i, c] * -inv if has_ref else 0.0
     row_L = off_nrm + n
-    L_norm = geo[GEO.L_NORM]
+    L_norm = geo[GEO_L_NORM]
     if not on or L_norm == 0.0:
         lo[row_L:] = -INF
         return
     lo[row_L] = 1.5 * target * inv / L_norm
-    for j in range(ints[INT.CUTS]):
+    for j in range(ints[INT_CUTS]):
         lo[row_L + 1 + j] = (target + rows.cut_aim[j]) * inv / rows.cut_norm[j]
 
 
@@ -480,24 +477,24 @@ def add_cuts(
                 C[k, 3 * i + c] = x
                 s += x * x
         sizes[k] = math.sqrt(s)
-    void = 1e-12 * max(rows.geo[GEO.L_NORM], 1e-300)
-    F = rows.geo[GEO.F]
-    row0 = ints[INT.RANK] + rows.inner.shape[0] + n + 1
+    void = 1e-12 * max(rows.geo[GEO_L_NORM], 1e-300)
+    F = rows.geo[GEO_F]
+    row0 = ints[INT_RANK] + rows.inner.shape[0] + n + 1
     added, clobbered = 0, False
     for k in range(count):
         if sizes[k] <= void or added == capacity:
             continue
         norm = sizes[k]
         aim = max(cut_aim * sigma, (100.0 * primal_tol * F) * norm)
-        j = (ints[INT.NEXT] + added) % capacity
+        j = (ints[INT_NEXT] + added) % capacity
         row = row0 + j
-        clobbered = clobbered or (j < ints[INT.CUTS] and side[row] != 0)
+        clobbered = clobbered or (j < ints[INT_CUTS] and side[row] != 0)
         for col in range(3 * n):
             A[row, col] = C[k, col] / norm
         rows.cut_norm[j] = norm
         rows.cut_aim[j] = aim
         rows.lo[row] = (target + aim) / (F * norm)
         added += 1
-    ints[INT.NEXT] = (ints[INT.NEXT] + added) % capacity
-    ints[INT.CUTS] = min(ints[INT.CUTS] + added, capacity)
+    ints[INT_NEXT] = (ints[INT_NEXT] + added) % capacity
+    ints[INT_CUTS] = min(ints[INT_CUTS] + added, capacity)
     return added, clobbered

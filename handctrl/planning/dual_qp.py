@@ -270,15 +270,15 @@ def solve_qp(
     Returns
     -------
     int
-        :data:`OPTIMAL`, :data:`INFEASIBLE` or :data:`FAILED`; ``w.counts[2]`` the changes.
+        :data:`OPTIMAL`, :data:`INFEASIBLE` or :data:`FAILED`; ``w.counts[2]`` the active-set
+        changes of this call.
     """
     counts, side = w.counts, w.side
-    if cold:
-        counts[2] = 0
-        if _cold(w, A, lo, neq, q, h) == INFEASIBLE:
-            return INFEASIBLE
+    counts[2] = 0
+    if cold and _cold(w, A, lo, neq, q, h) == INFEASIBLE:
+        return INFEASIBLE
     nact, n_eq = counts[0], counts[1]
-    iterations = counts[2]
+    iterations = 0
     while True:
         p = _most_violated(w, A, lo, up, neq, m, tol)
         if p < 0:

@@ -41,7 +41,7 @@ from handctrl.planning.backends import QPBackend, Status, make_backend
 from handctrl.planning.cones import ConeRows, Side, cone_rows, refine, regular_angles
 from handctrl.planning.grasp import Grasp
 from handctrl.planning.options import PlanOptions
-from handctrl.planning.qp import PROXIMAL, Layout
+from handctrl.planning.qp import PROXIMAL, Layout, PlanGeometry
 from handctrl.theory.eigen import eigh3
 from handctrl.theory.friction import normal_parts
 from handctrl.theory.stability import invariants, moment_matrix, shifted_verdict
@@ -553,7 +553,7 @@ def admissible(grasp: Grasp, facets: int, cone_margin: FloatArray | None = None)
     return plan_qp(fresh_qp(grasp, opts), opts).forces is not None
 
 
-def stiffness_data(layout: Layout, forces: FloatArray, known: Known | None) -> Known:
+def stiffness_data(layout: PlanGeometry, forces: FloatArray, known: Known | None) -> Known:
     """The stiffness data (M, eigenpairs of sym K by :func:`~handctrl.theory.eigen.eigh3`, σ)
     of ``forces`` (n, 3): ``known`` when it is theirs, else computed the same way — so a
     single plan and an array batch certify from identical numbers.

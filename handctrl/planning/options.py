@@ -12,6 +12,8 @@ of contacts when a grasp is planned (:meth:`PlanOptions.per_contact`,
 from __future__ import annotations
 
 import dataclasses
+import importlib.util
+import os
 from dataclasses import dataclass
 from typing import Any, Literal
 
@@ -31,11 +33,34 @@ from handctrl._validation import (
 )
 from handctrl.errors import GraspError
 
-__all__ = ["OBJECTIVES", "Objective", "PlanOptions"]
+__all__ = ["BACKENDS", "BACKEND_ENV", "OBJECTIVES", "Objective", "PlanOptions", "numba_available"]
 
 Objective = Literal["norm", "margin"]
 #: The planner's objectives: least |f − f_ref|², or the largest stability margin λ_min(sym K).
 OBJECTIVES: tuple[Objective, ...] = ("norm", "margin")
+#: The planner's backends: the compiled kernel (:mod:`~handctrl.planning.compiled`, extra
+#: ``fast``), the numpy path (:mod:`~handctrl.planning.kernel` on the ``solver``'s model), or
+#: ``"auto"``: $HANDCTRL_PLAN_BACKEND if set, else the kernel when Numba is installed.
+BACKENDS = ("auto", "numba", "numpy")
+#: The environment variable read by ``backend="auto"`` (``"numba"`` or ``"numpy"``).
+BACKEND_ENV = "HANDCTRL_PLAN_BACKEND"
+_NUMBA: list[bool] = []
+
+
+def numba_available() -> bool:
+    """Whether Numba is installed (looked up once, without importing it)."""
+    if not _NUMBA:
+        _NUMBA.append(importlib.util.find_spec("numba") is not None)
+    return _NUMBA[0]
+
+
+def _needs_numba(source: str) -> None:
+    if not numba_available():
+        raise GraspError(
+            "backend",
+            "Numba for the compiled planner: pip install 'handctrl[fast]'",
+            f"{source} without numba",
+        )
 
 
 @dataclass(frozen=True)
@@ -77,6 +102,15 @@ class PlanOptions:
         holds exactly (>= 0).
     tol
         Relative tolerance of the stability verdict (as in :func:`~handctrl.analyze_stability`).
+    backend
+        ``"numba"``: new grasps (:func:`~handctrl.plan_forces`, :func:`~handctrl.plan_batch`,
+        :func:`~handctrl.plan_many`) are planned by the compiled kernel
+        (:mod:`~handctrl.planning.compiled`) where it can decide them — ``objective="norm"``,
+        ``solver="daqp"``, not planar, forces found in the inner pyramids — and by the numpy
+        path otherwise; ``"numpy"``: always the numpy path; ``"auto"`` (default):
+        $HANDCTRL_PLAN_BACKEND if set, else ``"numba"`` when Numba is installed. Both give the
+        same status and forces within the solver's tolerance (about 1e-12 relative). A
+        :class:`~handctrl.ForcePlanner`'s warm re-plans always take the numpy path.
     """
 
     stability: bool = True
@@ -93,6 +127,7 @@ class PlanOptions:
     cut_capacity: int = 64
     cut_aim: float = 1e-5
     tol: float = 1e-9
+    backend: str = "auto"
 
     def __post_init__(self) -> None:
         def put(name: str, value: Any) -> None:
@@ -107,6 +142,9 @@ class PlanOptions:
         put("max_cuts", as_int("max_cuts", self.max_cuts, minimum=1))
         put("cut_capacity", as_int("cut_capacity", self.cut_capacity, minimum=1))
         put("objective", as_choice("objective", self.objective, OBJECTIVES))
+        put("backend", as_choice("backend", self.backend, BACKENDS))
+        if self.backend == "numba":
+            _needs_numba("'numba'")
         if not isinstance(self.solver, str) or not self.solver:
             raise GraspError("solver", "a solver name such as 'daqp'", repr(self.solver))
         put("cone_margin", _per_contact("cone_margin", self.cone_margin, minimum=0.0))
@@ -145,6 +183,24 @@ class PlanOptions:
         from call to call.
         """
         return (self.facets, self.solver, self.planar, self.cut_capacity)
+
+    @property
+    def kernel(self) -> bool:
+        """Whether new grasps go to the compiled kernel: ``backend`` resolved (``"auto"`` reads
+        $HANDCTRL_PLAN_BACKEND at each call; a bad value is a GraspError naming it), and options
+        the kernel plans (``objective="norm"``, ``solver="daqp"``, not planar).
+        """
+        if self.objective != "norm" or self.solver != "daqp" or self.planar:
+            return False
+        backend = self.backend
+        if backend == "auto":
+            env = os.environ.get(BACKEND_ENV)
+            if not env:
+                return numba_available()
+            backend = as_choice(BACKEND_ENV, env, ("numba", "numpy"))
+            if backend == "numba":
+                _needs_numba(f"${BACKEND_ENV}=numba")
+        return backend == "numba"
 
     def per_contact(self, name: str, n: int) -> FloatArray:
         """The per-contact field ``name`` (``"cone_margin"`` or ``"f_max"``) as (n,) for a grasp of

@@ -54,7 +54,7 @@ from handctrl.planning.kernel import (
     stiffness_data,
 )
 from handctrl.planning.options import Objective, PlanOptions
-from handctrl.planning.qp import Layout
+from handctrl.planning.qp import Layout, PlanGeometry
 from handctrl.planning.result import ForcePlan, PlanStatus, make_plan
 from handctrl.theory.stability import StabilityReport, check_planar, stability_report
 
@@ -170,17 +170,7 @@ class ForcePlanner:
         None), with the call's ``wrench`` and the options' ``f_max``. A bad argument changes
         nothing (the planner keeps its last good problem).
         """
-        g = self._grasp if grasp is None else self._checked(grasp)
-        changes: dict[str, FloatArray] = {}
-        if wrench is not None:
-            changes["wrench"] = as_wrench("wrench", wrench)
-        if opts.f_max is not None:
-            f_max = opts.per_contact("f_max", g.n)
-            if np.any(f_max < g.f_min):
-                raise GraspError("f_max", "f_max >= f_min at every contact", str(f_max))
-            changes["f_max"] = f_max
-        if changes:
-            g = g._replace_checked_arrays(**changes)
+        g = _call_grasp(self._grasp if grasp is None else self._checked(grasp), wrench, opts)
         qp = self._warm(opts.objective, g, cold)
         self._grasp, self._current = g, qp
         return qp
@@ -255,8 +245,21 @@ class ForcePlanner:
         return plan
 
 
+def _call_grasp(g: Grasp, wrench: Any, opts: PlanOptions) -> Grasp:
+    """The grasp of one call: ``g`` with the call's ``wrench`` and the options' ``f_max``."""
+    changes: dict[str, FloatArray] = {}
+    if wrench is not None:
+        changes["wrench"] = as_wrench("wrench", wrench)
+    if opts.f_max is not None:
+        f_max = opts.per_contact("f_max", g.n)
+        if np.any(f_max < g.f_min):
+            raise GraspError("f_max", "f_max >= f_min at every contact", str(f_max))
+        changes["f_max"] = f_max
+    return g._replace_checked_arrays(**changes) if changes else g
+
+
 def conclude(
-    g: Grasp, layout: Layout, outcome: Outcome, opts: PlanOptions, solver: str, t0: float
+    g: Grasp, layout: PlanGeometry, outcome: Outcome, opts: PlanOptions, solver: str, t0: float
 ) -> ForcePlan:
     """The :class:`~handctrl.ForcePlan` of a kernel outcome: its report and verdict."""
     if outcome.forces is None:
@@ -327,7 +330,7 @@ def _target(opts: PlanOptions) -> float | None:
     return opts.margin if opts.stability else None
 
 
-def _margin_target(layout: Layout, opts: PlanOptions) -> float:
+def _margin_target(layout: PlanGeometry, opts: PlanOptions) -> float:
     """The λ_min a ``"stable"`` plan must reach: the margin (0 for ``"margin"``)."""
     return 0.0 if layout.margin_variable else opts.margin
 
@@ -340,7 +343,7 @@ _UNDECIDED = (
 
 
 def _verdict(
-    layout: Layout, opts: PlanOptions, report: StabilityReport, outcome: Outcome
+    layout: PlanGeometry, opts: PlanOptions, report: StabilityReport, outcome: Outcome
 ) -> tuple[PlanStatus, str]:
     """The status and sentence of admissible forces, from their certificate."""
     lam = report.margin
@@ -459,8 +462,29 @@ def plan_forces(grasp: Grasp, options: PlanOptions | None = None, **overrides: A
     opts = PlanOptions.resolve(options, overrides)
     if not isinstance(grasp, Grasp):
         raise GraspError("grasp", "a handctrl.Grasp", type(grasp).__name__)
+    if opts.kernel:
+        plan = _plan_compiled(grasp, opts, t0)
+        if plan is not None:
+            return plan
     planner = _cached_planner(grasp, opts)
     if planner is None:
         planner = ForcePlanner(grasp, opts)
         _keep_planner(grasp, opts, planner)
     return planner._solve(grasp, None, opts, t0, cold=True)
+
+
+def _plan_compiled(grasp: Grasp, opts: PlanOptions, t0: float) -> ForcePlan | None:
+    """The plan of the compiled kernel (:mod:`~handctrl.planning.compiled`), or None where it
+    gives no verdict (the numpy path decides).
+    """
+    from handctrl.planning.compiled import plan_compiled
+
+    g = _call_grasp(grasp, None, opts)
+    decided = plan_compiled(g, opts)
+    if decided is None:
+        return None
+    outcome, layout = decided
+    plan = conclude(g, layout, outcome, opts, "numba", t0)
+    if opts.strict and plan.status == "infeasible":
+        raise InfeasibleGraspError(plan.message, problem=g, plan=plan, binding=plan.binding)
+    return plan

@@ -44,6 +44,7 @@ solver model serves every grasp of a batch.
 from __future__ import annotations
 
 import math
+from typing import Protocol
 
 import numpy as np
 
@@ -57,7 +58,7 @@ from handctrl.theory.eigen import eigh3
 from handctrl.theory.friction import pyramid_rows
 from handctrl.theory.stability import directional_stiffness_row
 
-__all__ = ["INF", "PROXIMAL", "Layout", "equilibrium_rank"]
+__all__ = ["INF", "PROXIMAL", "Layout", "PlanGeometry", "equilibrium_rank"]
 
 #: "No bound": the bounds are kept finite so backends need no conversion on the hot path.
 INF = 1e30
@@ -92,6 +93,24 @@ def equilibrium_rank(points: FloatArray) -> int:
     """
     lam, _ = _contact_tensor_eigen(points - points.mean(axis=0))
     return 3 + len(_kept(lam, grasp_reach(points)))
+
+
+class PlanGeometry(Protocol):
+    """What a plan's certificate and verdict read of the QP a grasp was planned on: a
+    :class:`Layout`, or the compiled kernel's :class:`~handctrl.planning.compiled.KernelLayout`.
+    """
+
+    points: FloatArray  #: contact points ρ_i (n, 3) [m]
+    reach: float  #: R = max|ρ_i| [m]
+    wrench_scale: float  #: |w_f| + |w_m|/R [N]
+    cone_margin: FloatArray  #: the least distance δ_i (n,) [N] asked to the cone surfaces
+    cones: ConeRows  #: the friction rows (their angle sets are reported)
+    margin_variable: bool  #: the ``"margin"`` objective
+    empty: bool  #: no load at all: f = 0
+
+    def stiffness_scale(self, f: FloatArray) -> float:
+        """σ = Σ|ρ_i||f_i| [N·m] of forces f (n, 3)."""
+        ...
 
 
 class Layout:

@@ -98,7 +98,8 @@ class ForcePlan:
     solve_time
         Wall time of the call [s].
     solver
-        The QP backend's name (``"given"`` for :func:`evaluate_forces`).
+        The QP backend's name (``"numba"``: the compiled kernel of :mod:`~handctrl.planning.compiled`;
+        ``"given"`` for :func:`evaluate_forces`).
     margin_target
         The requested stability margin [N·m/rad].
     binding

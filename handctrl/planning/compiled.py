@@ -1,0 +1,311 @@
+r"""The compiled planner kernel (Numba, extra ``fast``): the cut loop of
+:mod:`~handctrl.planning.kernel` for a new grasp, in one compiled call.
+
+:func:`plan_compiled` loads a grasp into the preallocated rows of
+:mod:`~handctrl.planning.compiled_rows` (the twin of :class:`~handctrl.planning.qp.Layout`,
+``objective="norm"``), solves them with the dual active-set solver of
+:mod:`~handctrl.planning.dual_qp` (the method of daqp, the default backend, with the same primal
+tolerance), and runs the same cut loop as :func:`~handctrl.planning.kernel.cut_loop`: after each
+solve the closed-form eigen-solution of sym K (eq. 3) gives the least eigenpair, and while
+:math:`\lambda_0 < \epsilon - tol\,\sigma` a fan of four cuts
+:math:`v^T K(f) v \ge \epsilon + \text{aim}` (v_0 and 45°, 90°, 135° toward v_1) is added and the
+QP re-solved, warm (the added rows keep the dual active-set state feasible).
+
+The kernel decides only what it can decide exactly: forces inside the inner pyramids (stable,
+or after ``max_cuts`` rounds), "no load" (f = 0) and a wrench the contacts cannot balance. When
+the inner problem has no (stable) solution, the verdict needs the outer pyramids and their
+refinement (:func:`~handctrl.planning.kernel.plan_qp`): the kernel answers :data:`UNDECIDED` and
+the numpy path plans the grasp from the start, so every verdict in the true cones is the numpy
+path's. The minimiser of each QP is unique (H = I), so the forces are those of the daqp path up
+to rounding and the solver's tolerance (``tests/planning/test_compiled.py``).
+
+Importing this module imports Numba (``import handctrl`` never does): the planner imports it
+when the backend is ``"numba"``, or ``"auto"`` with Numba installed
+(:func:`~handctrl.planning.options.plan_backend`). The functions are compiled once per machine
+(``cache=True``).
+"""
+
+from __future__ import annotations
+
+import math
+from functools import cache
+from typing import NamedTuple
+
+import numpy as np
+from numba import njit
+
+from handctrl._validation import FloatArray
+from handctrl.planning import compiled_rows as cr
+from handctrl.planning.compiled_rows import (
+    GEO_EMPTY,
+    GEO_F,
+    GEO_REACH,
+    GEO_WRENCH_OK,
+    GEO_WRENCH_SCALE,
+    INT_CUTS,
+    INT_RANK,
+    Rows,
+)
+from handctrl.planning.cones import ConeRows, regular_angles
+from handctrl.planning.dual_qp import INFEASIBLE, OPTIMAL, QPWork, qp_work, solve_qp
+from handctrl.planning.grasp import Grasp
+from handctrl.planning.kernel import Known, Outcome
+from handctrl.planning.options import PlanOptions
+
+__all__ = [
+    "DECIDED",
+    "EMPTY",
+    "NO_BALANCE",
+    "PRIMAL_TOL",
+    "UNDECIDED",
+    "KernelLayout",
+    "Workspace",
+    "plan_compiled",
+    "workspace",
+]
+
+#: Exit codes of the kernel: forces found; no load (f = 0); a wrench no contact force can
+#: balance (infeasible, exact); no verdict here (the numpy path decides).
+DECIDED, EMPTY, NO_BALANCE, UNDECIDED = 0, 1, 2, 3
+#: The solver's primal tolerance: daqp's (:class:`~handctrl.planning.backends.DaqpBackend`).
+PRIMAL_TOL = 1e-10
+#: Active-set changes of one solve: daqp's iteration limit.
+MAX_ITER = 2000
+_SQRT_HALF = math.sqrt(0.5)
+
+
+class Workspace(NamedTuple):
+    """The kernel's preallocated arrays for one problem size (n contacts, N facets, capacity)."""
+
+    rows: Rows  #: the QP's rows (:func:`~handctrl.planning.compiled_rows.new_rows`)
+    work: QPWork  #: the solver's state
+    fans: FloatArray  #: (4, 3) the directions of one round of cuts
+    M: FloatArray  #: (3, 3) M = Σ ρ_i f_iᵀ of the last iterate
+    V: FloatArray  #: (3, 3) eigenvectors of its sym K (rows)
+    lam: FloatArray  #: (3,) their eigenvalues, ascending
+    forces: FloatArray  #: (n, 3) the last iterate's forces [N]
+    info: np.ndarray  #: (3,) int64: QP solves, cut rounds, converged (0/1)
+    sigma: FloatArray  #: (1,) σ = Σ|ρ_i||f_i| of the last iterate [N·m]
+
+
+@cache
+def workspace(n: int, facets: int, capacity: int) -> Workspace:
+    """The (cached) :class:`Workspace` of a problem size; one per size and process.
+
+    The kernel writes into it: callers in several threads must not share one (the planner keeps
+    one per thread: :func:`plan_compiled` takes it from a thread-local cache).
+    """
+    rows = cr.new_rows(n, facets, capacity)
+    return Workspace(
+        rows,
+        qp_work(3 * n, rows.A.shape[0]),
+        np.zeros((4, 3)),
+        np.zeros((3, 3)),
+        np.zeros((3, 3)),
+        np.zeros(3),
+        np.zeros((n, 3)),
+        np.zeros(3, dtype=np.int64),
+        np.zeros(1),
+    )
+
+
+@njit(cache=True)
+def _iterate(ws: Workspace, p: FloatArray, F: float, n: int) -> None:
+    """Forces f = z F (n, 3), M = Σ ρ_i f_iᵀ, the eigenpairs of sym K = L I − sym M (eq. 3), σ."""
+    z, f, M = ws.work.z, ws.forces, ws.M
+    sigma = 0.0
+    for a in range(3):
+        for b in range(3):
+            M[a, b] = 0.0
+    for i in range(n):
+        s = 0.0
+        for c in range(3):
+            f[i, c] = z[3 * i + c] * F
+            s += f[i, c] * f[i, c]
+        sigma += math.sqrt(p[i, 0] ** 2 + p[i, 1] ** 2 + p[i, 2] ** 2) * math.sqrt(s)
+        for a in range(3):
+            for b in range(3):
+                M[a, b] += p[i, a] * f[i, b]
+    L = M[0, 0] + M[1, 1] + M[2, 2]
+    lam = cr.eigh3(
+        L - M[0, 0],
+        -0.5 * (M[0, 1] + M[1, 0]),
+        -0.5 * (M[0, 2] + M[2, 0]),
+        L - M[1, 1],
+        -0.5 * (M[1, 2] + M[2, 1]),
+        L - M[2, 2],
+        ws.V,
+    )
+    ws.lam[0], ws.lam[1], ws.lam[2] = lam[0], lam[1], lam[2]
+    ws.sigma[0] = sigma
+
+
+@njit(cache=True)
+def _fan(ws: Workspace) -> None:
+    """v_0 and the directions at 45°, 90°, 135° toward v_1 (kernel.py's ``_fan``)."""
+    V, D = ws.V, ws.fans
+    h = _SQRT_HALF
+    for c in range(3):
+        a, b = V[0, c], V[1, c]
+        D[0, c] = a
+        D[1, c] = (a + b) * h
+        D[2, c] = b
+        D[3, c] = (a - b) * h
+
+
+@njit(cache=True)
+def plan_kernel(
+    ws: Workspace,
+    p: FloatArray,
+    normals: FloatArray,
+    mu: FloatArray,
+    wrench: FloatArray,
+    f_min: FloatArray,
+    f_max: FloatArray,
+    f_ref: FloatArray,
+    has_ref: bool,
+    cone_margin: FloatArray,
+    target: float,
+    on: bool,
+    facets: int,
+    max_cuts: int,
+    cut_aim: float,
+    tol: float,
+) -> int:
+    """Plan one grasp (module docstring); the exit code, and the last iterate in ``ws``.
+
+    ``on``: stability rows at the target ε [N·m/rad] (``False``: equilibrium and cones only).
+    ``ws.info`` holds the QP solves, the cut rounds and whether the loop converged.
+    """
+    rows, work, info = ws.rows, ws.work, ws.info
+    n = p.shape[0]
+    capacity = rows.cut_norm.shape[0]
+    info[0], info[1], info[2] = 0, 0, 1
+    for i in range(n):
+        rows.cm[i] = cone_margin[i]
+    cr.load_rows(rows, p, normals, mu, wrench, facets, capacity)
+    cr.refresh(rows, wrench, f_min, f_max, f_ref, has_ref, target, on, facets)
+    if rows.geo[GEO_EMPTY] != 0.0:
+        return EMPTY
+    if rows.geo[GEO_WRENCH_OK] == 0.0:
+        return NO_BALANCE
+    r = rows.ints[INT_RANK]
+    row0 = r + rows.inner.shape[0] + n + 1
+    F = rows.geo[GEO_F]
+    status = solve_qp(rows.A, rows.lo, rows.up, row0, r, rows.q, 1.0, work, True, PRIMAL_TOL, MAX_ITER)
+    info[0] = 1
+    if status != OPTIMAL:
+        return UNDECIDED
+    _iterate(ws, p, F, n)
+    if not on:
+        return DECIDED
+    cuts = 0
+    while True:
+        if ws.lam[0] >= target - tol * ws.sigma[0]:
+            break
+        if cuts >= max_cuts:
+            info[2] = 0
+            break
+        _fan(ws)
+        added, clobbered = cr.add_cuts(
+            rows, p, ws.fans, 4, target, ws.sigma[0], cut_aim, PRIMAL_TOL, work.side
+        )
+        if added == 0:  # a rotation about the contacts' common line: vᵀKv = 0 for every f
+            return UNDECIDED
+        cuts += 1
+        info[1] = cuts
+        m = row0 + rows.ints[INT_CUTS]
+        status = solve_qp(
+            rows.A, rows.lo, rows.up, m, r, rows.q, 1.0, work, clobbered, PRIMAL_TOL, MAX_ITER
+        )
+        info[0] += 1
+        if status != OPTIMAL:
+            return UNDECIDED
+        _iterate(ws, p, F, n)
+    return DECIDED
+
+
+class KernelLayout:
+    """What :func:`~handctrl.planning.planner.conclude` reads of a layout, for the kernel's plan
+    (the :class:`~handctrl.planning.qp.PlanGeometry` of a grasp planned by the kernel).
+    """
+
+    __slots__ = ("cone_margin", "cones", "empty", "point_norms", "points", "reach", "wrench_scale")
+
+    margin_variable = False
+
+    def __init__(self, g: Grasp, ws: Workspace, cone_margin: FloatArray, facets: int) -> None:
+        geo = ws.rows.geo
+        self.points = g.points
+        self.point_norms = ws.rows.pnorm.copy()
+        self.reach = float(geo[GEO_REACH])
+        self.wrench_scale = float(geo[GEO_WRENCH_SCALE])
+        self.cone_margin = cone_margin
+        self.empty = bool(geo[GEO_EMPTY] != 0.0)
+        self.cones = _default_cones(g.n, facets)
+
+    def stiffness_scale(self, f: FloatArray) -> float:
+        r"""σ = Σ|ρ_i||f_i| [N·m] of forces f (n, 3)."""
+        return float(self.point_norms @ np.sqrt(np.einsum("ij,ij->i", f, f)))
+
+
+@cache
+def _default_cones(n: int, facets: int) -> ConeRows:
+    """The angle sets of the default inner pyramids (what a plan reports of its pyramids)."""
+    angles = (regular_angles(facets),) * n
+    return ConeRows(np.repeat(np.arange(n), facets), np.zeros((0, 3)), angles, "inner", facets)
+
+
+def plan_compiled(g: Grasp, opts: PlanOptions) -> tuple[Outcome, KernelLayout] | None:
+    """The kernel's outcome for grasp ``g`` (its f_max already the options'), or None when the
+    kernel gives no verdict (the numpy path plans it); for options with
+    :attr:`~handctrl.PlanOptions.kernel` true.
+    """
+    n = g.n
+    ws = workspace(n, opts.facets, opts.cut_capacity)
+    delta = opts.per_contact("cone_margin", n)
+    ref = opts.reference_forces(g.normals)
+    f_ref = _NO_REF if ref is None else ref.reshape(n, 3)
+    has_ref = ref is not None
+    code = plan_kernel(
+        ws,
+        g.points,
+        g.normals,
+        g.mu,
+        g.wrench,
+        g.f_min,
+        g.f_max,
+        f_ref,
+        has_ref,
+        delta,
+        opts.margin,
+        opts.stability,
+        opts.facets,
+        opts.max_cuts,
+        opts.cut_aim,
+        opts.tol,
+    )
+    if code == UNDECIDED:
+        return None
+    layout = KernelLayout(g, ws, delta, opts.facets)
+    iterations, cuts, converged = (int(x) for x in ws.info)
+    if code == EMPTY:
+        return Outcome(np.zeros((n, 3)), None, 0, 0, True, False, True), layout
+    if code == NO_BALANCE:
+        return Outcome(None, None, 0, 0, True, False, True), layout
+    forces = ws.forces.copy()
+    known = None
+    if opts.stability:
+        lam = ws.lam.tolist()
+        V = ws.V.tolist()
+        known = Known(
+            ws.work.z.copy(),
+            ws.M.copy(),
+            (lam[0], lam[1], lam[2]),
+            (tuple(V[0]), tuple(V[1]), tuple(V[2])),
+            float(ws.sigma[0]),
+        )
+    return Outcome(forces, known, iterations, cuts, bool(converged), False, True), layout
+
+
+_NO_REF = np.zeros((0, 3))
