@@ -34,6 +34,7 @@ from handctrl.errors import GraspError
 from handctrl.planning.grasp import DEFAULT_F_MIN, Grasp, wrench_scale
 from handctrl.planning.kernel import (
     STATUS_CODES,
+    Known,
     certified_stable,
     onto_cones,
     plan_qp,
@@ -151,7 +152,10 @@ def plan_rows(inputs: BatchInputs, opts: PlanOptions) -> dict[str, np.ndarray]:
     certified = np.ones(B, dtype=bool)
     target = 0.0 if opts.objective == "margin" else opts.margin
     planner: ForcePlanner | None = None
-    for b in range(B):
+    todo: range | np.ndarray = range(B)
+    if opts.kernel and opts.f_max is None and B:
+        todo = _kernel_rows(inputs, opts, forces, status, margin, iterations, cuts)
+    for b in todo:
         g = Grasp._from_checked(*(a[b] for a in inputs))
         if planner is None:
             planner = _cached_planner(g, opts)
@@ -169,16 +173,7 @@ def plan_rows(inputs: BatchInputs, opts: PlanOptions) -> dict[str, np.ndarray]:
         planned, moved = onto_cones(g, out.forces)
         known = stiffness_data(qp.layout, planned, None if moved else out.known)
         forces[b] = planned
-        m = known.M.tolist()
-        lam = m[0][0] + m[1][1] + m[2][2] if opts.planar else known.eigenvalues[0]
-        margin[b] = lam
-        if out.fell_back:
-            status[b] = 1
-        else:
-            ok = certified_stable(
-                m, known.eigenvalues[0], known.sigma, target, opts.tol, opts.planar
-            )
-            status[b] = 0 if ok else 1
+        margin[b], status[b] = _row_verdict(known, out.fell_back, target, opts)
     return {
         "forces": forces,
         "status": status,
@@ -187,6 +182,60 @@ def plan_rows(inputs: BatchInputs, opts: PlanOptions) -> dict[str, np.ndarray]:
         "cuts": cuts,
         "certified": certified,
     }
+
+
+def _row_verdict(
+    known: Known, fell_back: bool, target: float, opts: PlanOptions
+) -> tuple[float, int]:
+    """λ_min (planar: L) and the status code of a row's admissible forces from their stiffness
+    data: the certificate of :func:`~handctrl.planning.kernel.certified_stable`.
+    """
+    m = known.M.tolist()
+    lam = m[0][0] + m[1][1] + m[2][2] if opts.planar else known.eigenvalues[0]
+    if fell_back:
+        return lam, 1
+    ok = certified_stable(m, known.eigenvalues[0], known.sigma, target, opts.tol, opts.planar)
+    return lam, 0 if ok else 1
+
+
+def _kernel_rows(
+    inputs: BatchInputs,
+    opts: PlanOptions,
+    forces: FloatArray,
+    status: np.ndarray,
+    margin: FloatArray,
+    iterations: np.ndarray,
+    cuts: np.ndarray,
+) -> np.ndarray:
+    """Plan the rows with the compiled kernel (:func:`~handctrl.planning.compiled.plan_arrays`),
+    writing the results of the rows it decides exactly as :func:`~handctrl.plan_forces` does;
+    the indices of the others (for the numpy path).
+    """
+    from handctrl.planning.compiled import (
+        DECIDED,
+        NO_BALANCE,
+        KernelLayout,
+        kernel_known,
+        plan_arrays,
+    )
+
+    out = plan_arrays(*inputs, opts)
+    code = out.code
+    iterations[:] = np.where(code == DECIDED, out.info[:, 0], 0)
+    cuts[:] = np.where(code == DECIDED, out.info[:, 1], 0)
+    status[code == NO_BALANCE] = 2
+    target = opts.margin
+    for b in np.flatnonzero(code == DECIDED).tolist():
+        f = out.forces[b]
+        g = Grasp._from_checked(*(a[b] for a in inputs))
+        planned, moved = onto_cones(g, f)
+        if moved:
+            known = stiffness_data(KernelLayout.of_points(g.points), planned, None)
+        else:
+            known = kernel_known(f, out.M[b], out.lam[b], out.V[b], float(out.sigma[b]))
+        forces[b] = planned
+        margin[b], status[b] = _row_verdict(known, False, target, opts)
+    return np.flatnonzero((code != DECIDED) & (code != NO_BALANCE))
 
 
 def _measures(inputs: BatchInputs, forces: FloatArray) -> tuple[FloatArray, FloatArray]:

@@ -47,7 +47,7 @@ from handctrl.planning.compiled_rows import (
     Rows,
 )
 from handctrl.planning.cones import ConeRows, regular_angles
-from handctrl.planning.dual_qp import INFEASIBLE, OPTIMAL, QPWork, qp_work, solve_qp
+from handctrl.planning.dual_qp import OPTIMAL, QPWork, qp_work, solve_qp
 from handctrl.planning.grasp import Grasp
 from handctrl.planning.kernel import Known, Outcome
 from handctrl.planning.options import PlanOptions
@@ -58,9 +58,14 @@ __all__ = [
     "NO_BALANCE",
     "PRIMAL_TOL",
     "UNDECIDED",
+    "BatchOut",
     "KernelLayout",
     "Workspace",
+    "kernel_known",
+    "plan_arrays",
     "plan_compiled",
+    "plan_kernel",
+    "plan_rows_kernel",
     "workspace",
 ]
 
@@ -192,7 +197,9 @@ def plan_kernel(
     r = rows.ints[INT_RANK]
     row0 = r + rows.inner.shape[0] + n + 1
     F = rows.geo[GEO_F]
-    status = solve_qp(rows.A, rows.lo, rows.up, row0, r, rows.q, 1.0, work, True, PRIMAL_TOL, MAX_ITER)
+    status = solve_qp(
+        rows.A, rows.lo, rows.up, row0, r, rows.q, 1.0, work, True, PRIMAL_TOL, MAX_ITER
+    )
     info[0] = 1
     if status != OPTIMAL:
         return UNDECIDED
@@ -225,6 +232,128 @@ def plan_kernel(
     return DECIDED
 
 
+@njit(cache=True)
+def plan_rows_kernel(
+    ws: Workspace,
+    points: FloatArray,
+    normals: FloatArray,
+    mu: FloatArray,
+    wrench: FloatArray,
+    f_min: FloatArray,
+    f_max: FloatArray,
+    f_ref: FloatArray,
+    has_ref: bool,
+    cone_margin: FloatArray,
+    target: float,
+    on: bool,
+    facets: int,
+    max_cuts: int,
+    cut_aim: float,
+    tol: float,
+    out: BatchOut,
+) -> None:
+    """:func:`plan_kernel` on every row b of (B, n, ...) arrays, the results in ``out`` (f_ref
+    (B, n, 3) when ``has_ref``, else (1, 0, 3); cone_margin (n,)).
+    """
+    for b in range(points.shape[0]):
+        code = plan_kernel(
+            ws,
+            points[b],
+            normals[b],
+            mu[b],
+            wrench[b],
+            f_min[b],
+            f_max[b],
+            f_ref[b if has_ref else 0],
+            has_ref,
+            cone_margin,
+            target,
+            on,
+            facets,
+            max_cuts,
+            cut_aim,
+            tol,
+        )
+        out.code[b] = code
+        out.info[b, :] = ws.info
+        if code == DECIDED:
+            out.forces[b] = ws.forces
+            out.M[b] = ws.M
+            out.V[b] = ws.V
+            out.lam[b] = ws.lam
+            out.sigma[b] = ws.sigma[0]
+
+
+class BatchOut(NamedTuple):
+    """The kernel's results for B rows (those of rows not :data:`DECIDED` are not set)."""
+
+    code: np.ndarray  #: (B,) int64 exit codes
+    info: np.ndarray  #: (B, 3) int64 QP solves, cut rounds, converged
+    forces: FloatArray  #: (B, n, 3) [N]
+    M: FloatArray  #: (B, 3, 3)
+    V: FloatArray  #: (B, 3, 3) eigenvectors of sym K (rows)
+    lam: FloatArray  #: (B, 3) eigenvalues, ascending
+    sigma: FloatArray  #: (B,) [N·m]
+
+
+def plan_arrays(
+    points: FloatArray,
+    normals: FloatArray,
+    mu: FloatArray,
+    wrench: FloatArray,
+    f_min: FloatArray,
+    f_max: FloatArray,
+    opts: PlanOptions,
+) -> BatchOut:
+    """The kernel on B grasps given as validated arrays ((B, n, 3), (B, n), (B, 6)), for options
+    with :attr:`~handctrl.PlanOptions.kernel` true (their ``f_max`` is not applied: the caller's
+    arrays hold the bounds).
+    """
+    B, n = points.shape[0], points.shape[1]
+    ws = workspace(n, opts.facets, opts.cut_capacity)
+    delta = opts.per_contact("cone_margin", n)
+    ref = opts.reference
+    if ref is None:
+        f_ref, has_ref = _NO_REFS, False
+    elif isinstance(ref, float) or ref.ndim == 1:
+        grip = opts.per_contact("reference", n)
+        f_ref, has_ref = np.ascontiguousarray(grip[None, :, None] * normals), True
+    else:
+        if B:
+            opts.reference_forces(normals[0])  # (n, 3), else a GraspError naming it
+        f_ref, has_ref = np.ascontiguousarray(np.broadcast_to(ref, (B, n, 3))), True
+    out = BatchOut(
+        np.full(B, UNDECIDED, dtype=np.int64),
+        np.zeros((B, 3), dtype=np.int64),
+        np.zeros((B, n, 3)),
+        np.zeros((B, 3, 3)),
+        np.zeros((B, 3, 3)),
+        np.zeros((B, 3)),
+        np.zeros(B),
+    )
+    if B:
+        plan_rows_kernel(
+            ws,
+            points,
+            normals,
+            mu,
+            wrench,
+            f_min,
+            f_max,
+            f_ref,
+            has_ref,
+            delta,
+            opts.margin,
+            opts.stability,
+            opts.facets,
+            opts.max_cuts,
+            opts.cut_aim,
+            opts.tol,
+            out,
+        )
+    return out
+
+
 class KernelLayout:
     """What :func:`~handctrl.planning.planner.conclude` reads of a layout, for the kernel's plan
     (the :class:`~handctrl.planning.qp.PlanGeometry` of a grasp planned by the kernel).
@@ -237,16 +366,36 @@ class KernelLayout:
     def __init__(self, g: Grasp, ws: Workspace, cone_margin: FloatArray, facets: int) -> None:
         geo = ws.rows.geo
         self.points = g.points
-        self.point_norms = ws.rows.pnorm.copy()
+        self.point_norms = np.sqrt(np.einsum("ij,ij->i", g.points, g.points))
         self.reach = float(geo[GEO_REACH])
         self.wrench_scale = float(geo[GEO_WRENCH_SCALE])
         self.cone_margin = cone_margin
         self.empty = bool(geo[GEO_EMPTY] != 0.0)
         self.cones = _default_cones(g.n, facets)
 
+    @classmethod
+    def of_points(cls, points: FloatArray) -> KernelLayout:
+        """The geometry :func:`~handctrl.planning.kernel.stiffness_data` reads (points, |ρ_i|)."""
+        new = object.__new__(cls)
+        new.points = points
+        new.point_norms = np.sqrt(np.einsum("ij,ij->i", points, points))
+        return new
+
     def stiffness_scale(self, f: FloatArray) -> float:
         r"""σ = Σ|ρ_i||f_i| [N·m] of forces f (n, 3)."""
         return float(self.point_norms @ np.sqrt(np.einsum("ij,ij->i", f, f)))
+
+
+def kernel_known(
+    forces: FloatArray, M: FloatArray, lam: FloatArray, V: FloatArray, sigma: float
+) -> Known:
+    """The :class:`~handctrl.planning.kernel.Known` stiffness data of the kernel's last iterate
+    (forces (n, 3), M, eigenvalues (3,), eigenvectors as rows (3, 3), σ).
+    """
+    w, v = lam.tolist(), V.tolist()
+    return Known(
+        forces.ravel(), M, (w[0], w[1], w[2]), (tuple(v[0]), tuple(v[1]), tuple(v[2])), sigma
+    )
 
 
 @cache
@@ -294,18 +443,9 @@ def plan_compiled(g: Grasp, opts: PlanOptions) -> tuple[Outcome, KernelLayout] |
     if code == NO_BALANCE:
         return Outcome(None, None, 0, 0, True, False, True), layout
     forces = ws.forces.copy()
-    known = None
-    if opts.stability:
-        lam = ws.lam.tolist()
-        V = ws.V.tolist()
-        known = Known(
-            ws.work.z.copy(),
-            ws.M.copy(),
-            (lam[0], lam[1], lam[2]),
-            (tuple(V[0]), tuple(V[1]), tuple(V[2])),
-            float(ws.sigma[0]),
-        )
+    known = kernel_known(forces, ws.M.copy(), ws.lam, ws.V, float(ws.sigma[0]))
     return Outcome(forces, known, iterations, cuts, bool(converged), False, True), layout
 
 
 _NO_REF = np.zeros((0, 3))
+_NO_REFS = np.zeros((1, 0, 3))

@@ -82,7 +82,7 @@ def qp_work(nx: int, m: int) -> QPWork:
 
 @njit(cache=True)
 def _directions(w: QPWork, A: FloatArray, row: int, sign: float, nact: int) -> float:
-    """d = Jᵀ n, the primal direction J_2 d_2 and the dual one R⁻¹ d_1 of n = sign·A[row];
+    """The vector d = Jᵀ n, the primal direction J_2 d_2 and the dual one R⁻¹ d_1 of n = sign·A[row];
     returns |d_2|² (= n·dz).
     """
     J, d, dz, r, R = w.J, w.d, w.dz, w.r, w.R
@@ -171,7 +171,7 @@ def _row_value(A: FloatArray, row: int, z: FloatArray) -> float:
 
 @njit(cache=True)
 def _step(w: QPWork, t: float, nact: int) -> None:
-    """z += t dz, u -= t r (the active multipliers)."""
+    """The step z += t dz, u -= t r (the active multipliers)."""
     z, dz, u, r = w.z, w.dz, w.u, w.r
     for i in range(z.shape[0]):
         z[i] += t * dz[i]
