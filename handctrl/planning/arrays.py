@@ -213,6 +213,8 @@ def _kernel_rows(
     """
     from handctrl.planning.compiled import (
         DECIDED,
+        FELL_BACK,
+        INFEASIBLE_CODE,
         NO_BALANCE,
         KernelLayout,
         kernel_known,
@@ -221,21 +223,22 @@ def _kernel_rows(
 
     out = plan_arrays(*inputs, opts)
     code = out.code
-    iterations[:] = np.where(code == DECIDED, out.info[:, 0], 0)
-    cuts[:] = np.where(code == DECIDED, out.info[:, 1], 0)
-    status[code == NO_BALANCE] = 2
+    iterations[:] = out.info[:, 0]
+    cuts[:] = out.info[:, 1]
+    status[(code == NO_BALANCE) | (code == INFEASIBLE_CODE)] = 2
     target = opts.margin
-    for b in np.flatnonzero(code == DECIDED).tolist():
+    for b in np.flatnonzero((code == DECIDED) | (code == FELL_BACK)).tolist():
         f = out.forces[b]
         g = Grasp._from_checked(*(a[b] for a in inputs))
         planned, moved = onto_cones(g, f)
-        if moved:
+        if moved or code[b] == FELL_BACK:
             known = stiffness_data(KernelLayout.of_points(g.points), planned, None)
         else:
             known = kernel_known(f, out.M[b], out.lam[b], out.V[b], float(out.sigma[b]))
         forces[b] = planned
-        margin[b], status[b] = _row_verdict(known, False, target, opts)
-    return np.flatnonzero((code != DECIDED) & (code != NO_BALANCE))
+        margin[b], status[b] = _row_verdict(known, code[b] == FELL_BACK, target, opts)
+    decided = (code == DECIDED) | (code == FELL_BACK) | (code == NO_BALANCE)
+    return np.flatnonzero(~decided & (code != INFEASIBLE_CODE))
 
 
 def _measures(inputs: BatchInputs, forces: FloatArray) -> tuple[FloatArray, FloatArray]:

@@ -47,7 +47,7 @@ from handctrl.planning.compiled_rows import (
     Rows,
 )
 from handctrl.planning.cones import ConeRows, regular_angles
-from handctrl.planning.dual_qp import OPTIMAL, QPWork, qp_work, solve_qp
+from handctrl.planning.dual_qp import INFEASIBLE, OPTIMAL, QPWork, qp_work, solve_qp
 from handctrl.planning.grasp import Grasp
 from handctrl.planning.kernel import Known, Outcome
 from handctrl.planning.options import PlanOptions
@@ -55,6 +55,8 @@ from handctrl.planning.options import PlanOptions
 __all__ = [
     "DECIDED",
     "EMPTY",
+    "FELL_BACK",
+    "INFEASIBLE_CODE",
     "NO_BALANCE",
     "PRIMAL_TOL",
     "UNDECIDED",
@@ -71,7 +73,9 @@ __all__ = [
 
 #: Exit codes of the kernel: forces found; no load (f = 0); a wrench no contact force can
 #: balance (infeasible, exact); no verdict here (the numpy path decides).
-DECIDED, EMPTY, NO_BALANCE, UNDECIDED = 0, 1, 2, 3
+#: No stable forces even in the outer pyramids: the least-norm admissible ones (``"unstable"``);
+#: no admissible forces even there (``"infeasible"``).
+DECIDED, EMPTY, NO_BALANCE, UNDECIDED, FELL_BACK, INFEASIBLE_CODE = 0, 1, 2, 3, 4, 5
 #: The solver's primal tolerance: daqp's (:class:`~handctrl.planning.backends.DaqpBackend`).
 PRIMAL_TOL = 1e-10
 #: Active-set changes of one solve: daqp's iteration limit.
@@ -89,6 +93,7 @@ class Workspace(NamedTuple):
     V: FloatArray  #: (3, 3) eigenvectors of its sym K (rows)
     lam: FloatArray  #: (3,) their eigenvalues, ascending
     forces: FloatArray  #: (n, 3) the last iterate's forces [N]
+    relaxed: FloatArray  #: (n, 3) the forces without the stability rows [N]
     info: np.ndarray  #: (3,) int64: QP solves, cut rounds, converged (0/1)
     sigma: FloatArray  #: (1,) σ = Σ|ρ_i||f_i| of the last iterate [N·m]
 
@@ -108,6 +113,7 @@ def workspace(n: int, facets: int, capacity: int) -> Workspace:
         np.zeros((3, 3)),
         np.zeros((3, 3)),
         np.zeros(3),
+        np.zeros((n, 3)),
         np.zeros((n, 3)),
         np.zeros(3, dtype=np.int64),
         np.zeros(1),
@@ -159,6 +165,56 @@ def _fan(ws: Workspace) -> None:
 
 
 @njit(cache=True)
+def _cut_loop(
+    ws: Workspace,
+    p: FloatArray,
+    target: float,
+    on: bool,
+    max_cuts: int,
+    cut_aim: float,
+    tol: float,
+) -> tuple:
+    """:func:`~handctrl.planning.kernel.cut_loop` on the rows as they are: a cold solve, then
+    cut rounds (fans of four on a QP without cuts, else single cuts) while
+    λ_min < ε − tol·σ; (status, QP solves, cut rounds, converged). A void cut (a rotation about
+    the contacts' common line, where vᵀKv = 0 for every f) ends it ``INFEASIBLE``, as there.
+    """
+    rows, work = ws.rows, ws.work
+    n = p.shape[0]
+    r = rows.ints[INT_RANK]
+    row0 = r + rows.inner.shape[0] + n + 1
+    m = row0 + rows.ints[INT_CUTS]
+    status = solve_qp(rows.A, rows.lo, rows.up, m, r, rows.q, 1.0, work, True, PRIMAL_TOL, MAX_ITER)
+    solves, cuts = 1, 0
+    if not on or status != OPTIMAL:
+        if status == OPTIMAL:
+            _iterate(ws, p, rows.geo[GEO_F], n)
+        return status, solves, cuts, True
+    fan = rows.ints[INT_CUTS] == 0
+    while True:
+        _iterate(ws, p, rows.geo[GEO_F], n)
+        if ws.lam[0] >= target - tol * ws.sigma[0]:
+            return OPTIMAL, solves, cuts, True
+        if cuts >= max_cuts:
+            return OPTIMAL, solves, cuts, False
+        _fan(ws)
+        count = 4 if fan else 1
+        added, clobbered = cr.add_cuts(
+            rows, p, ws.fans, count, target, ws.sigma[0], cut_aim, PRIMAL_TOL, work.side
+        )
+        if added == 0:
+            return INFEASIBLE, solves, cuts, True
+        cuts += 1
+        m = row0 + rows.ints[INT_CUTS]
+        status = solve_qp(
+            rows.A, rows.lo, rows.up, m, r, rows.q, 1.0, work, clobbered, PRIMAL_TOL, MAX_ITER
+        )
+        solves += 1
+        if status != OPTIMAL:
+            return status, solves, cuts, True
+
+
+@njit(cache=True)
 def plan_kernel(
     ws: Workspace,
     p: FloatArray,
@@ -177,12 +233,15 @@ def plan_kernel(
     cut_aim: float,
     tol: float,
 ) -> int:
-    """Plan one grasp (module docstring); the exit code, and the last iterate in ``ws``.
+    """Plan one grasp as :func:`~handctrl.planning.kernel.plan_qp` does, up to the refinement
+    of the pyramids (then :data:`UNDECIDED`); the exit code, and the forces in ``ws``.
 
     ``on``: stability rows at the target ε [N·m/rad] (``False``: equilibrium and cones only).
-    ``ws.info`` holds the QP solves, the cut rounds and whether the loop converged.
+    ``ws.info`` holds the QP solves, the cut rounds and whether the cut loop converged.
+    :data:`FELL_BACK`: no stable forces in the outer pyramids, ``ws.forces`` the least-norm
+    admissible ones; :data:`INFEASIBLE`: no admissible forces in the outer pyramids.
     """
-    rows, work, info = ws.rows, ws.work, ws.info
+    rows, info = ws.rows, ws.info
     n = p.shape[0]
     capacity = rows.cut_norm.shape[0]
     info[0], info[1], info[2] = 0, 0, 1
@@ -194,42 +253,39 @@ def plan_kernel(
         return EMPTY
     if rows.geo[GEO_WRENCH_OK] == 0.0:
         return NO_BALANCE
-    r = rows.ints[INT_RANK]
-    row0 = r + rows.inner.shape[0] + n + 1
-    F = rows.geo[GEO_F]
-    status = solve_qp(
-        rows.A, rows.lo, rows.up, row0, r, rows.q, 1.0, work, True, PRIMAL_TOL, MAX_ITER
-    )
-    info[0] = 1
-    if status != OPTIMAL:
-        return UNDECIDED
-    _iterate(ws, p, F, n)
-    if not on:
+    status, solves, cuts, converged = _cut_loop(ws, p, target, on, max_cuts, cut_aim, tol)
+    info[0], info[1], info[2] = solves, cuts, 1 if converged else 0
+    if status == OPTIMAL:
         return DECIDED
-    cuts = 0
-    while True:
-        if ws.lam[0] >= target - tol * ws.sigma[0]:
-            break
-        if cuts >= max_cuts:
-            info[2] = 0
-            break
-        _fan(ws)
-        added, clobbered = cr.add_cuts(
-            rows, p, ws.fans, 4, target, ws.sigma[0], cut_aim, PRIMAL_TOL, work.side
-        )
-        if added == 0:  # a rotation about the contacts' common line: vᵀKv = 0 for every f
-            return UNDECIDED
-        cuts += 1
-        info[1] = cuts
-        m = row0 + rows.ints[INT_CUTS]
-        status = solve_qp(
-            rows.A, rows.lo, rows.up, m, r, rows.q, 1.0, work, clobbered, PRIMAL_TOL, MAX_ITER
-        )
-        info[0] += 1
+    if status != INFEASIBLE:
+        return UNDECIDED
+    code = INFEASIBLE_CODE
+    if on:  # are the stability rows to blame? solve without them
+        cr.refresh(rows, wrench, f_min, f_max, f_ref, has_ref, target, False, facets)
+        status, extra, _, _ = _cut_loop(ws, p, target, False, max_cuts, cut_aim, tol)
+        info[0] += extra
         if status != OPTIMAL:
-            return UNDECIDED
-        _iterate(ws, p, F, n)
-    return DECIDED
+            if status != INFEASIBLE:
+                return UNDECIDED
+        else:
+            code = FELL_BACK
+            for i in range(n):
+                for c in range(3):
+                    ws.relaxed[i, c] = ws.forces[i, c]
+    # confirm in the outer pyramids (the cuts kept: they hold for every force)
+    cr.set_cones(rows, True, facets)
+    stable = code == FELL_BACK
+    cr.refresh(rows, wrench, f_min, f_max, f_ref, has_ref, target, stable, facets)
+    status, extra, _, _ = _cut_loop(ws, p, target, stable, max_cuts, cut_aim, tol)
+    cr.set_cones(rows, False, facets)
+    info[0] += extra
+    if status != INFEASIBLE:
+        return UNDECIDED  # the outer problem is feasible: refining the pyramids decides
+    if stable:
+        for i in range(n):
+            for c in range(3):
+                ws.forces[i, c] = ws.relaxed[i, c]
+    return code
 
 
 @njit(cache=True)
@@ -276,7 +332,9 @@ def plan_rows_kernel(
         )
         out.code[b] = code
         out.info[b, :] = ws.info
-        if code == DECIDED:
+        if code == FELL_BACK:
+            out.forces[b] = ws.forces
+        elif code == DECIDED:
             out.forces[b] = ws.forces
             out.M[b] = ws.M
             out.V[b] = ws.V
@@ -442,7 +500,11 @@ def plan_compiled(g: Grasp, opts: PlanOptions) -> tuple[Outcome, KernelLayout] |
         return Outcome(np.zeros((n, 3)), None, 0, 0, True, False, True), layout
     if code == NO_BALANCE:
         return Outcome(None, None, 0, 0, True, False, True), layout
+    if code == INFEASIBLE_CODE:
+        return Outcome(None, None, iterations, cuts, True, False, True), layout
     forces = ws.forces.copy()
+    if code == FELL_BACK:
+        return Outcome(forces, None, iterations, cuts, bool(converged), True, True), layout
     known = kernel_known(forces, ws.M.copy(), ws.lam, ws.V, float(ws.sigma[0]))
     return Outcome(forces, known, iterations, cuts, bool(converged), False, True), layout
 

@@ -170,6 +170,10 @@ class PlanOptions:
     def resolve(cls, options: PlanOptions | None, overrides: dict[str, Any]) -> PlanOptions:
         """``options`` (default ``PlanOptions()``) with keyword ``overrides`` applied."""
         if options is None:
+            if not overrides and cls is PlanOptions:  # the hot path: one frozen default
+                if not _DEFAULT:
+                    _DEFAULT.append(cls())
+                return _DEFAULT[0]
             return cls(**_known(overrides))
         if not isinstance(options, PlanOptions):
             raise GraspError("options", "a handctrl.PlanOptions", type(options).__name__)
@@ -233,6 +237,7 @@ class PlanOptions:
 
 
 FIELDS = tuple(f.name for f in dataclasses.fields(PlanOptions))
+_DEFAULT: list[PlanOptions] = []  # PlanOptions(), built once (frozen: shared safely)
 
 
 def _known(changes: dict[str, Any]) -> dict[str, Any]:

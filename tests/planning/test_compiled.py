@@ -20,6 +20,7 @@ import handctrl as hc
 from handctrl.cases import ball_grasp, box_grasp, plate_pinch, random_grasps
 from handctrl.planning import compiled_rows as cr
 from handctrl.planning.compiled import DECIDED, UNDECIDED, plan_compiled
+from handctrl.planning.cones import cone_rows
 from handctrl.planning.dual_qp import FAILED, INFEASIBLE, OPTIMAL, qp_work, solve_qp
 from handctrl.planning.options import BACKEND_ENV
 from handctrl.planning.qp import Layout
@@ -162,6 +163,13 @@ def test_compiled_rows_are_the_layouts_rows(grasp):
         for a, b in ((rows.A, layout.A), (rows.lo, layout.lower), (rows.up, layout.upper)):
             np.testing.assert_allclose(a[:3], b[:3], rtol=1e-13, atol=1e-13)
             np.testing.assert_allclose(a[r:m], b[r:m], rtol=1e-13, atol=1e-13)
+        outer = cone_rows(g.normals, g.mu, layout.cones.angles, "outer").rows
+        cr.set_cones(rows, True, 8)  # the confirming problem's friction rows
+        contact = np.arange(8 * g.n) // 8
+        blocks = rows.A[r : layout.off_nrm].reshape(8 * g.n, g.n, 3)[np.arange(8 * g.n), contact]
+        np.testing.assert_allclose(blocks, outer, atol=1e-13)
+        cr.set_cones(rows, False, 8)
+        np.testing.assert_allclose(rows.A[r:m], layout.A[r:m], atol=1e-13)
         V = np.array([[1.0, 0.0, 0.0], [0.0, 0.6, 0.8]])
         sigma = 0.3
         layout.add_cuts(V, margin, sigma, 1e-5, 1e-10)
@@ -210,8 +218,8 @@ def test_kernel_plans_equal_the_numpy_path_on_seeded_grasps(kind, check_plan):
                 _same_plan(a, b)
                 check_plan(a, a.grasp)
                 codes.add((a.solver, a.status))
-    solvers = {s for s, _ in codes}
-    assert solvers == {"numba", "daqp"}  # the kernel decided some, the numpy path the rest
+    assert ("numba", "infeasible") in codes or ("numba", "unstable") in codes or kind == "tripod"
+    assert any(s == "numba" for s, _ in codes)
 
 
 def test_kernel_plans_a_tripod_sample_exactly_like_daqp(check_plan):
@@ -243,17 +251,27 @@ def test_kernel_equals_numpy_path_on_hypothesis_problems(case):
     verify(a, g)
 
 
-def test_kernel_leaves_what_it_cannot_decide_to_the_numpy_path():
-    # no stable forces (μ small) and no admissible ones (f_max small): the outer pyramids decide
+def test_kernel_confirms_unstable_and_infeasible_verdicts_in_the_outer_pyramids():
+    # no stable forces (μ small), no admissible ones (too heavy): confirmed with outer pyramids
     for g, status in ((plate_pinch(mu=0.05), "unstable"), (plate_pinch(mass=50.0), "infeasible")):
-        plan = hc.plan_forces(g, backend="numba")
-        assert plan.status == status == hc.plan_forces(g, backend="numpy").status
-        assert plan.solver == "daqp"
-        assert plan_compiled(g, hc.PlanOptions()) is None
-    for opts in ({"objective": "margin", "f_max": 10.0}, {"solver": "proxqp"}):
+        a = hc.plan_forces(g, backend="numba")
+        b = hc.plan_forces(g, backend="numpy")
+        assert a.solver == "numba" and b.solver == "daqp"
+        assert a.status == status == b.status and a.certified and b.certified
+        assert (a.iterations, a.cuts) == (b.iterations, b.cuts)
+        assert a.message == b.message
+        _same_plan(a, b)
+
+
+def test_kernel_leaves_what_it_cannot_decide_to_the_numpy_path():
+    gs = random_grasps(3, 300, 4, kind="tripod", mu=0.8, mass=0.2)
+    for i, status in ((96, "unstable"), (161, "stable"), (204, "stable")):
+        assert plan_compiled(gs[i], hc.PlanOptions()) is None  # the pyramids need refining
+        plan = hc.plan_forces(gs[i], backend="numba")
+        assert plan.solver == "daqp" and plan.status == status
+    for opts in ({"objective": "margin", "f_max": 10.0}, {"solver": "proxqp"}, {"planar": True}):
         assert not hc.PlanOptions(backend="numba", **opts).kernel
-    pinch = plate_pinch()
-    decided = plan_compiled(pinch, hc.PlanOptions())
+    decided = plan_compiled(plate_pinch(), hc.PlanOptions())
     assert decided is not None and decided[0].forces is not None
     assert UNDECIDED != DECIDED
 
@@ -271,7 +289,7 @@ def test_a_wrench_no_contact_can_balance_is_infeasible_in_the_kernel():
 
 
 def test_batch_rows_equal_single_kernel_plans_bit_for_bit():
-    gs = random_grasps(9, 60, 4, kind="tripod", mu=0.8, mass=0.2) + [plate_pinch(4, mu=0.05)]
+    gs = [*random_grasps(9, 60, 4, kind="tripod", mu=0.8, mass=0.2), plate_pinch(4, mu=0.05)]
     arrays = [np.array([getattr(g, k) for g in gs]) for k in ("points", "normals", "mu", "wrench")]
     f_min = np.array([g.f_min for g in gs])
     f_max = np.array([g.f_max for g in gs])

@@ -35,7 +35,8 @@ def test_a_plan_carries_its_certificate(make, check_plan):
     np.testing.assert_allclose(plan.normal_forces, fn, atol=1e-12)
     np.testing.assert_allclose(plan.tangential_forces, ft, atol=1e-12)
     np.testing.assert_allclose(plan.cone_margins, hc.cone_margin(f, g.normals, g.mu), atol=1e-12)
-    assert plan.grasp is g and plan.solver == "daqp" and plan.binding == ()
+    # daqp, or the compiled kernel where it decides (tests/planning/test_compiled.py)
+    assert plan.grasp is g and plan.solver in ("daqp", "numba") and plan.binding == ()
     assert plan.required_mu is None and plan.required_f_max is None
     assert plan.stable == (plan.status == "stable") and plan.feasible
     assert str(plan).startswith(f"ForcePlan({plan.status}: ")
