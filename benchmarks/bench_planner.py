@@ -11,6 +11,10 @@ parameters):
 - batch planning (``plan_batch``; ``plan_many`` before it), 4-contact grasps: >= 10 000 grasps/s
   per core and >= 1.8× on 2 cores.
 
+The cold-plan and batch rows are measured on every planner backend of the checkout
+(``PlanOptions.backend``: the compiled kernel ``"numba"`` and the numpy path ``"numpy"``) side by
+side, with the anchor in the same loop; the budgets are checked on the first (the default).
+
 Run:  python benchmarks/bench_planner.py [--calls 300] [--batch 4000] [--replans 100000]
 The same script runs on an older checkout (rows its API lacks are skipped), for "today" columns.
 """
@@ -18,6 +22,7 @@ The same script runs on an older checkout (rows its API lacks are skipped), for 
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import sys
 import time
 import tracemalloc
@@ -69,20 +74,55 @@ def median_time(fn, args: list) -> float:
     return float(np.median(times))
 
 
+def backends() -> list[str]:
+    """The planner backends of this checkout (``PlanOptions.backend``): the compiled kernel
+    first when Numba is installed, then the numpy path; [""] on a checkout without them.
+    """
+    fields = {f.name for f in dataclasses.fields(hc.PlanOptions)}
+    if "backend" not in fields:
+        return [""]
+    return ["numba", "numpy"] if hc.PlanOptions(backend="auto").kernel else ["numpy"]
+
+
+def _opts(backend: str) -> dict[str, str]:
+    return {"backend": backend} if backend else {}
+
+
+def interleaved_all(fns: list, args: list) -> list[float]:
+    """Medians [s] of each of ``fns`` called in turn on every argument of ``args``."""
+    for fn in fns:
+        fn(args[0])
+    times: list[list[float]] = [[] for _ in fns]
+    for a in args:
+        for fn, t in zip(fns, times, strict=True):
+            t0 = time.perf_counter()
+            fn(a)
+            t.append(time.perf_counter() - t0)
+    return [float(np.median(t)) for t in times]
+
+
 def cold_plans(calls: int) -> dict[str, float]:
-    """plan_forces on new 4-contact grasps (random tripods, stability on) vs the anchor."""
+    """plan_forces on new 4-contact grasps (random tripods, stability on) on each backend, and
+    the anchor, called in turn on every grasp.
+    """
     grasps = random_grasps(1, calls, 4, kind="tripod", mu=0.8, mass=0.2)
     model = ReferenceModel(4, "norm")
-    ours, anchor = interleaved(hc.plan_forces, lambda g: model.solve(g), grasps)
-    plans = [hc.plan_forces(g) for g in grasps[:100]]
+    names = backends()
+    fns = [lambda g, b=b: hc.plan_forces(g, **_opts(b)) for b in names]
+    *ours, anchor = interleaved_all([*fns, lambda g: model.solve(g)], grasps)
+    plans = [hc.plan_forces(g, **_opts(names[0])) for g in grasps[:100]]
     solves = float(np.median([p.iterations for p in plans]))
     stable = sum(p.status == "stable" for p in plans)
-    print(
-        f"plan_forces, new 4-contact grasp: {ours * 1e6:7.1f} µs, cvxpy+Clarabel "
-        f"{anchor * 1e6:7.1f} µs, {anchor / ours:5.1f}× (QP solves {solves:.0f}, "
-        f"{stable}/100 stable)   budget <= 100 µs, >= 20×"
-    )
-    return {"cold": ours, "cold_ratio": anchor / ours}
+    for name, t in zip(names, ours, strict=True):
+        label = f" [{name}]" if name else ""
+        print(
+            f"plan_forces{label}, new 4-contact grasp: {t * 1e6:7.1f} µs, cvxpy+Clarabel "
+            f"{anchor * 1e6:7.1f} µs, {anchor / t:5.1f}× (QP solves {solves:.0f}, "
+            f"{stable}/100 stable)   budget <= 100 µs, >= 20×"
+        )
+    if len(ours) == 2:
+        print(f"  compiled kernel vs numpy path: {ours[1] / ours[0]:.2f}× faster")
+    return {"cold": ours[0], "cold_ratio": anchor / ours[0]}
 
 
 def warm_plans(calls: int) -> dict[str, float]:
@@ -114,8 +154,10 @@ def growth(calls: int) -> dict[str, float]:
     return {"growth": ratio}
 
 
-def batches(batch: int) -> dict[str, float]:
-    """Batch planning on 1 and 2 processes (plan_batch when available, else plan_many)."""
+def batches(batch: int, repeats: int = 3) -> dict[str, float]:
+    """Batch planning (plan_batch when available, else plan_many): each backend on 1 process and
+    the first on 2, medians of ``repeats`` rounds taken in turn.
+    """
     grasps = random_grasps(0, batch, 4, kind="tripod", mu=0.8, mass=0.2)
     arrays = None
     if hasattr(hc, "plan_batch"):
@@ -126,20 +168,35 @@ def batches(batch: int) -> dict[str, float]:
             "wrench": np.stack([g.wrench for g in grasps]),
             "f_max": 20.0,
         }
-    rates = {}
-    for workers in (1, 2):
+    names = backends()
+    runs = [(b, 1) for b in names] + [(names[0], 2)]
+
+    def run(backend: str, workers: int) -> float:
         t0 = time.perf_counter()
         if arrays is not None:
-            hc.plan_batch(**arrays, workers=workers)
+            hc.plan_batch(**arrays, workers=workers, **_opts(backend))
         else:
             hc.plan_many(grasps, workers=workers, progress=False)
-        rates[workers] = batch / (time.perf_counter() - t0)
+        return batch / (time.perf_counter() - t0)
+
+    run(names[0], 1)  # warm-up: the kernel loaded, the planners built
+    samples: dict[tuple[str, int], list[float]] = {key: [] for key in runs}
+    for _ in range(repeats):
+        for key in runs:
+            samples[key].append(run(*key))
+    rates = {key: float(np.median(v)) for key, v in samples.items()}
     name = "plan_batch" if arrays is not None else "plan_many"
+    one, two = rates[(names[0], 1)], rates[(names[0], 2)]
+    for b in names:
+        label = f" [{b}]" if b else ""
+        print(f"{name}{label}, {batch} random 4-contact grasps, 1 worker: {rates[(b, 1)]:7.0f}/s")
+    if len(names) == 2:
+        print(f"  compiled kernel vs numpy path: {one / rates[(names[1], 1)]:.2f}× faster")
     print(
-        f"{name}, {batch} random 4-contact grasps: 1 worker {rates[1]:7.0f}/s, 2 workers "
-        f"{rates[2]:7.0f}/s ({rates[2] / rates[1]:.2f}×)   budget >= 10 000/s/core, >= 1.8×"
+        f"{name} [{names[0] or 'default'}], 2 workers {two:7.0f}/s ({two / one:.2f}×)   "
+        "budget >= 10 000/s/core, >= 1.8×"
     )
-    return {"batch": rates[1], "scaling": rates[2] / rates[1]}
+    return {"batch": one, "scaling": two / one}
 
 
 def solvers(calls: int) -> None:
