@@ -2,10 +2,14 @@ r"""Batches of grasps as arrays: :func:`plan_batch` plans B grasps given as (B, 
 returns a :class:`BatchPlan` of arrays — forces (B, n, 3), status codes, λ_min, true-cone margins,
 residuals — that re-verifies every row from scratch (:meth:`BatchPlan.check`).
 
-Each worker holds one warm planner per problem size (the one :func:`~handctrl.plan_forces` keeps)
-and loads row after row into it in place, from a cold start: every row is the plan
-:func:`~handctrl.plan_forces` gives for that grasp, bit for bit (same status, same forces), without
-building a Python object per row. Rows are split into chunks for the workers
+With the compiled kernel (:mod:`~handctrl.planning.compiled`, the default for batches when Numba
+is installed: :meth:`~handctrl.PlanOptions.for_batch`) a worker plans all its rows in one compiled
+call and only the rows the kernel leaves undecided (pyramids to refine) take the numpy path. There
+each worker holds one warm planner per problem size (the one :func:`~handctrl.plan_forces` keeps)
+and loads row after row into it in place, from a cold start. Either way every row is the plan
+:func:`~handctrl.plan_forces` gives for that grasp with the batch's options
+(:attr:`BatchPlan.options`), bit for bit (same status, same forces), without building a Python
+object per row. Rows are split into chunks for the workers
 (:mod:`~handctrl.planning.engines`: processes, Dask or Ray), large enough that sending the arrays
 costs little beside planning them.
 

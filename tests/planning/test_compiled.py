@@ -336,12 +336,24 @@ def test_backend_option_and_environment(monkeypatch):
         hc.plan_forces(plate_pinch())
     assert info.value.argument == BACKEND_ENV
     monkeypatch.delenv(BACKEND_ENV)
-    assert hc.PlanOptions().kernel  # numba is installed with the test extras
+    assert not hc.PlanOptions().kernel  # single plans: no Numba import by default
+    assert hc.PlanOptions().for_batch().kernel  # batches: numba is installed with the test extras
+    assert hc.PlanOptions().for_batch().backend == "numba"
+    assert hc.PlanOptions(backend="numpy").for_batch().backend == "numpy"
     assert not hc.PlanOptions(backend="numpy").kernel
+    assert hc.plan_batch(*_arrays([plate_pinch()])).options.backend == "numba"
 
 
-def test_import_handctrl_does_not_import_numba():
-    code = "import sys, handctrl; handctrl.PlanOptions().kernel; print('numba' in sys.modules)"
+def _arrays(gs):
+    return [np.array([getattr(g, k) for g in gs]) for k in ("points", "normals", "mu", "wrench")]
+
+
+def test_import_handctrl_and_a_single_plan_do_not_import_numba():
+    code = (
+        "import sys, handctrl; from handctrl.cases import plate_pinch; "
+        "assert handctrl.plan_forces(plate_pinch()).solver == 'daqp'; "
+        "print('numba' in sys.modules)"
+    )
     env = {k: v for k, v in os.environ.items() if k != BACKEND_ENV}
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, env=env)
     assert out.returncode == 0, out.stderr

@@ -338,5 +338,7 @@ def test_plan_forces_does_not_depend_on_what_was_planned_before():
         np.testing.assert_array_equal(a.forces, b.forces)  # bit for bit
         fresh = ForcePlanner(g).solve()  # a new planner: the numpy path, bit for bit
         np.testing.assert_array_equal(fresh.forces, plan_forces(g, backend="numpy").forces)
-        scale = np.abs(a.forces).max()  # the compiled kernel (the default with numba)
+        scale = np.abs(
+            a.forces
+        ).max()  # a is the compiled kernel's with $HANDCTRL_PLAN_BACKEND=numba
         np.testing.assert_allclose(fresh.forces, a.forces, rtol=0, atol=1e-9 * scale)
