@@ -25,7 +25,7 @@ from handctrl.planning.dual_qp import FAILED, INFEASIBLE, OPTIMAL, qp_work, solv
 from handctrl.planning.options import BACKEND_ENV
 from handctrl.planning.qp import Layout
 from handctrl.theory.eigen import eigh3
-from tests.planning.test_contract import CI, problems, verify
+from tests.planning.test_contract import CI, FUZZ, problems, verify
 
 STATUSES = ("stable", "unstable", "infeasible")
 
@@ -236,9 +236,7 @@ def test_kernel_plans_a_tripod_sample_exactly_like_daqp(check_plan):
     assert decided >= 30
 
 
-@CI
-@given(problems())
-def test_kernel_equals_numpy_path_on_hypothesis_problems(case):
+def _kernel_equals_numpy_path(case) -> None:
     g, opts = case
     try:
         b = hc.plan_forces(g, backend="numpy", **opts)
@@ -249,6 +247,19 @@ def test_kernel_equals_numpy_path_on_hypothesis_problems(case):
     a = hc.plan_forces(g, backend="numba", **opts)
     _same_plan(a, b)
     verify(a, g)
+
+
+@CI
+@given(problems())
+def test_kernel_equals_numpy_path_on_hypothesis_problems(case):
+    _kernel_equals_numpy_path(case)
+
+
+@pytest.mark.fuzz
+@FUZZ
+@given(problems())
+def test_kernel_equals_numpy_path_fuzz(case):
+    _kernel_equals_numpy_path(case)
 
 
 def test_kernel_confirms_unstable_and_infeasible_verdicts_in_the_outer_pyramids():
