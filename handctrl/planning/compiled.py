@@ -28,6 +28,7 @@ when the backend is ``"numba"``, or ``"auto"`` with Numba installed
 from __future__ import annotations
 
 import math
+import threading
 from functools import cache
 from typing import NamedTuple
 
@@ -98,13 +99,28 @@ class Workspace(NamedTuple):
     sigma: FloatArray  #: (1,) σ = Σ|ρ_i||f_i| of the last iterate [N·m]
 
 
-@cache
-def workspace(n: int, facets: int, capacity: int) -> Workspace:
-    """The (cached) :class:`Workspace` of a problem size; one per size and process.
+_THREAD = threading.local()
+#: Workspaces kept per thread (one per problem size), as :func:`~handctrl.plan_forces` keeps planners.
+_SPACES = 16
 
-    The kernel writes into it: callers in several threads must not share one (the planner keeps
-    one per thread: :func:`plan_compiled` takes it from a thread-local cache).
+
+def workspace(n: int, facets: int, capacity: int) -> Workspace:
+    """The :class:`Workspace` of a problem size for this thread (made on first use, then kept:
+    the kernel writes into it, so threads never share one).
     """
+    cache: dict[tuple[int, int, int], Workspace] | None = getattr(_THREAD, "spaces", None)
+    if cache is None:
+        cache = _THREAD.spaces = {}
+    key = (n, facets, capacity)
+    ws = cache.get(key)
+    if ws is None:
+        ws = cache[key] = _new_workspace(n, facets, capacity)
+        if len(cache) > _SPACES:  # the oldest size goes (sizes are few in practice)
+            del cache[next(iter(cache))]
+    return ws
+
+
+def _new_workspace(n: int, facets: int, capacity: int) -> Workspace:
     rows = cr.new_rows(n, facets, capacity)
     return Workspace(
         rows,

@@ -9,6 +9,7 @@ from __future__ import annotations
 import os
 import subprocess
 import sys
+from concurrent.futures import ThreadPoolExecutor
 
 import daqp
 import numpy as np
@@ -329,6 +330,16 @@ def test_batch_with_reference_forces_and_cone_margin_equals_single_plans():
             assert STATUSES[kern.status[i]] == single.status
             if single.status != "infeasible":
                 np.testing.assert_array_equal(kern.forces[i], single.forces)
+
+
+def test_kernel_plans_in_threads_equal_sequential_plans():
+    gs = random_grasps(5, 40, 4, kind="tripod", mu=0.8, mass=0.2)
+    alone = [hc.plan_forces(g, backend="numba") for g in gs]
+    with ThreadPoolExecutor(max_workers=4) as pool:
+        together = list(pool.map(lambda g: hc.plan_forces(g, backend="numba"), gs))
+    for a, b in zip(alone, together, strict=True):
+        assert a.status == b.status
+        np.testing.assert_array_equal(a.forces, b.forces)
 
 
 # -- the backend option ----------------------------------------------------------------------
