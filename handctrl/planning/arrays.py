@@ -46,6 +46,8 @@ from handctrl.planning.kernel import (
 )
 from handctrl.planning.options import PlanOptions
 from handctrl.planning.result import ForcePlan
+from handctrl.theory.friction import normal_parts
+from handctrl.theory.stability import invariants, shifted_verdict
 
 __all__ = [
     "FAILED",
@@ -231,7 +233,17 @@ def _kernel_rows(
     cuts[:] = out.info[:, 1]
     status[(code == NO_BALANCE) | (code == INFEASIBLE_CODE)] = 2
     target = opts.margin
-    for b in np.flatnonzero((code == DECIDED) | (code == FELL_BACK)).tolist():
+    # the rows whose forces are clearly inside their true cones (onto_cones leaves them): written
+    # as arrays, with the certificate of certified_stable in its vectorised form (the same
+    # floating-point operations); the others row by row, as plan_forces concludes them
+    fast = (code == DECIDED) & _clearly_inside(out.forces, inputs.normals, inputs.mu)
+    rows = np.flatnonzero(fast)
+    forces[rows] = out.forces[rows]
+    margin[rows] = out.lam[rows, 0]
+    status[rows] = np.where(
+        _certified_rows(out.M[rows], out.lam[rows, 0], out.sigma[rows], target, opts.tol), 0, 1
+    )
+    for b in np.flatnonzero(((code == DECIDED) & ~fast) | (code == FELL_BACK)).tolist():
         f = out.forces[b]
         g = Grasp._from_checked(*(a[b] for a in inputs))
         planned, moved = onto_cones(g, f)
@@ -243,6 +255,27 @@ def _kernel_rows(
         margin[b], status[b] = _row_verdict(known, code[b] == FELL_BACK, target, opts)
     decided = (code == DECIDED) | (code == FELL_BACK) | (code == NO_BALANCE)
     return np.flatnonzero(~decided & (code != INFEASIBLE_CODE))
+
+
+def _clearly_inside(forces: FloatArray, normals: FloatArray, mu: FloatArray) -> np.ndarray:
+    r"""Rows (B,) of forces (B, n, 3) inside their true cones by more than 1e-6 |f_i| at every
+    contact: far beyond the rounding of |f_t| (about :math:`\sqrt{\epsilon}|f|`), so
+    :func:`~handctrl.planning.kernel.onto_cones` leaves them as they are.
+    """
+    fn, ft = normal_parts(forces, normals)
+    return np.all(ft <= mu * fn - 1e-6 * (np.abs(fn) + ft), axis=1)
+
+
+def _certified_rows(
+    M: FloatArray, lam_min: FloatArray, sigma: FloatArray, target: float, tol: float
+) -> np.ndarray:
+    """:func:`~handctrl.planning.kernel.certified_stable` (not planar) of B rows at once: M (B, 3,
+    3), λ_min (B,) and σ (B,), by the same operations (bit for bit the per-row verdicts).
+    """
+    ms = 0.5 * (M + np.swapaxes(M, -1, -2))
+    delta = tol * sigma
+    ok: np.ndarray = shifted_verdict(*invariants(ms), delta) & (lam_min >= target - delta)
+    return ok
 
 
 def _measures(inputs: BatchInputs, forces: FloatArray) -> tuple[FloatArray, FloatArray]:

@@ -115,7 +115,12 @@ def test_dual_qp_inconsistent_equalities_and_iteration_limit():
 
 
 # -- the compiled pieces against their numpy originals ---------------------------------------
-@given(st.lists(st.floats(-1e3, 1e3), min_size=6, max_size=6), st.sampled_from([0, 1, 2, 3]))
+# entries of 0 or of magnitude 1e-6 .. 1e3 (theory.eigen.eigh3 divides by p³, which underflows
+# to 0 below about 1e-100: far below any stiffness the planner meets)
+ENTRY = st.one_of(st.just(0.0), st.floats(1e-6, 1e3), st.floats(-1e3, -1e-6))
+
+
+@given(st.lists(ENTRY, min_size=6, max_size=6), st.sampled_from([0, 1, 2, 3]))
 def test_compiled_eigh3_is_theory_eigh3(entries, kind):
     a = list(entries)
     if kind == 1:  # diagonal
