@@ -2,8 +2,8 @@ r"""Batches of grasps as arrays: :func:`plan_batch` plans B grasps given as (B, 
 returns a :class:`BatchPlan` of arrays — forces (B, n, 3), status codes, λ_min, true-cone margins,
 residuals — that re-verifies every row from scratch (:meth:`BatchPlan.check`).
 
-With the compiled kernel (:mod:`~handctrl.planning.compiled`, the default for batches when Numba
-is installed: :meth:`~handctrl.PlanOptions.for_batch`) a worker plans all its rows in one compiled
+With the compiled kernel (:mod:`~handctrl.planning.compiled`, the default when Numba is
+installed: :attr:`~handctrl.PlanOptions.backend`) a worker plans all its rows in one compiled
 call and only the rows the kernel leaves undecided (pyramids to refine) take the numpy path. There
 each worker holds one warm planner per problem size (the one :func:`~handctrl.plan_forces` keeps)
 and loads row after row into it in place, from a cold start. Either way every row is the plan
@@ -160,7 +160,12 @@ def plan_rows(inputs: BatchInputs, opts: PlanOptions) -> dict[str, np.ndarray]:
     planner: ForcePlanner | None = None
     todo: range | np.ndarray = range(B)
     if opts.kernel and opts.f_max is None and B:
-        todo = _kernel_rows(inputs, opts, forces, status, margin, iterations, cuts)
+        try:
+            todo = _kernel_rows(inputs, opts, forces, status, margin, iterations, cuts)
+        except ImportError:  # Numba installed but broken: plan_forces says so for "numba"
+            if opts.backend == "numba":
+                raise
+            todo = range(B)
     for b in todo:
         g = Grasp._from_checked(*(a[b] for a in inputs))
         if planner is None:

@@ -75,7 +75,7 @@ def plan_many(
     from a cold start). For datasets, :func:`plan_batch` takes arrays and returns arrays, with
     no Python object per grasp.
     """
-    opts = PlanOptions.resolve(options, overrides).for_batch()
+    opts = PlanOptions.resolve(options, overrides)
     items = list(grasps)
     for i, g in enumerate(items):
         if not isinstance(g, Grasp):
@@ -160,7 +160,7 @@ def plan_batch(
         the plan :func:`plan_forces` gives for that grasp. :meth:`BatchPlan.check` re-verifies
         them from scratch.
     """
-    opts = PlanOptions.resolve(options, overrides).for_batch()
+    opts = PlanOptions.resolve(options, overrides)
     inputs = batch_inputs(points, normals, mu, wrench, f_min, f_max)
     workers = _workers(workers)
     size = None if chunk is None else as_int("chunk", chunk, minimum=1)

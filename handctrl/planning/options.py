@@ -40,10 +40,9 @@ Objective = Literal["norm", "margin"]
 OBJECTIVES: tuple[Objective, ...] = ("norm", "margin")
 #: The planner's backends: the compiled kernel (:mod:`~handctrl.planning.compiled`, extra
 #: ``fast``), the numpy path (:mod:`~handctrl.planning.kernel` on the ``solver``'s model), or
-#: ``"auto"``: $HANDCTRL_PLAN_BACKEND if set, else the kernel for batches when Numba is
-#: installed (:meth:`PlanOptions.for_batch`), the numpy path for single plans.
+#: ``"auto"``: $HANDCTRL_PLAN_BACKEND if set, else the kernel when Numba is installed.
 BACKENDS = ("auto", "numba", "numpy")
-#: The environment variable read by ``backend="auto"`` (``"numba"`` or ``"numpy"``).
+#: The environment variable read by ``backend="auto"`` (``"auto"``, ``"numba"`` or ``"numpy"``).
 BACKEND_ENV = "HANDCTRL_PLAN_BACKEND"
 _NUMBA: list[bool] = []
 
@@ -109,10 +108,10 @@ class PlanOptions:
         (:mod:`~handctrl.planning.compiled`) where it can decide them — ``objective="norm"``,
         ``solver="daqp"``, not planar, forces found in the inner pyramids — and by the numpy
         path otherwise; ``"numpy"``: always the numpy path; ``"auto"`` (default):
-        $HANDCTRL_PLAN_BACKEND if set, else the kernel for batches when Numba is installed
-        (:meth:`for_batch`) and the numpy path for single calls (no Numba import: set
-        ``backend="numba"`` to plan many single grasps in a loop). Both give the same status and
-        forces within the solver's tolerance (about 1e-12 relative). A
+        $HANDCTRL_PLAN_BACKEND if set, else ``"numba"`` when Numba is installed (as the
+        controller's backend). Both give the same status and forces within the solver's
+        tolerance (about 1e-12 relative). The kernel is loaded on the first plan (Numba's import
+        and the compiled cache, about half a second; ``import handctrl`` never imports Numba). A
         :class:`~handctrl.ForcePlanner`'s warm re-plans always take the numpy path.
     """
 
@@ -203,22 +202,13 @@ class PlanOptions:
         if backend == "auto":
             env = os.environ.get(BACKEND_ENV)
             if not env:
-                return False
-            backend = as_choice(BACKEND_ENV, env, ("numba", "numpy"))
+                return numba_available()
+            backend = as_choice(BACKEND_ENV, env, ("auto", "numba", "numpy"))
+            if backend == "auto":
+                return numba_available()
             if backend == "numba":
                 _needs_numba(f"${BACKEND_ENV}=numba")
         return backend == "numba"
-
-    def for_batch(self) -> PlanOptions:
-        """The options a batch plans with (:func:`~handctrl.plan_batch`,
-        :func:`~handctrl.plan_file`, :func:`~handctrl.plan_many`): ``backend="auto"`` becomes
-        ``"numba"`` when Numba is installed and $HANDCTRL_PLAN_BACKEND is unset — loading the
-        kernel (about half a second) is nothing beside a dataset, while a single
-        :func:`~handctrl.plan_forces` call (a script, the command line) does not pay it.
-        """
-        if self.backend != "auto" or os.environ.get(BACKEND_ENV) or not numba_available():
-            return self
-        return self.replace(backend="numba")
 
     def per_contact(self, name: str, n: int) -> FloatArray:
         """The per-contact field ``name`` (``"cone_margin"`` or ``"f_max"``) as (n,) for a grasp of

@@ -477,8 +477,17 @@ def _plan_compiled(grasp: Grasp, opts: PlanOptions, t0: float) -> ForcePlan | No
     """The plan of the compiled kernel (:mod:`~handctrl.planning.compiled`), or None where it
     gives no verdict (the numpy path decides).
     """
-    from handctrl.planning.compiled import plan_compiled
-
+    try:
+        from handctrl.planning.compiled import plan_compiled
+    except ImportError as exc:  # Numba installed but broken: "auto" plans on the numpy path
+        if opts.backend == "numba":
+            raise GraspError(
+                "backend",
+                "Numba importable (pip install 'handctrl[fast]')",
+                "not importable",
+                detail=f"backend 'numba' needs Numba (pip install 'handctrl[fast]'): {exc}",
+            ) from None
+        return None
     g = _call_grasp(grasp, None, opts)
     decided = plan_compiled(g, opts)
     if decided is None:

@@ -210,7 +210,7 @@ def plan_file(
     ``resume`` the parts already in ``dst`` are kept and skipped.
     """
     t0 = time.perf_counter()
-    opts = PlanOptions.resolve(options, overrides).for_batch()
+    opts = PlanOptions.resolve(options, overrides)
     workers = cpu_count() if workers is None else as_int("workers", workers, minimum=1)
     resume = as_bool("resume", resume)
     size = None if chunk is None else as_int("chunk", chunk, minimum=1)

@@ -362,23 +362,23 @@ def test_backend_option_and_environment(monkeypatch):
     with pytest.raises(hc.GraspError) as info:
         hc.plan_forces(plate_pinch())
     assert info.value.argument == BACKEND_ENV
+    monkeypatch.setenv(BACKEND_ENV, "auto")
+    assert hc.PlanOptions().kernel
     monkeypatch.delenv(BACKEND_ENV)
-    assert not hc.PlanOptions().kernel  # single plans: no Numba import by default
-    assert hc.PlanOptions().for_batch().kernel  # batches: numba is installed with the test extras
-    assert hc.PlanOptions().for_batch().backend == "numba"
-    assert hc.PlanOptions(backend="numpy").for_batch().backend == "numpy"
+    assert hc.PlanOptions().kernel  # numba is installed with the test extras: "auto" takes it
+    assert hc.plan_forces(plate_pinch()).solver == "numba"
     assert not hc.PlanOptions(backend="numpy").kernel
-    assert hc.plan_batch(*_arrays([plate_pinch()])).options.backend == "numba"
+    assert hc.plan_batch(*_arrays([plate_pinch()]), f_max=20.0).options.backend == "auto"
 
 
 def _arrays(gs):
     return [np.array([getattr(g, k) for g in gs]) for k in ("points", "normals", "mu", "wrench")]
 
 
-def test_import_handctrl_and_a_single_plan_do_not_import_numba():
+def test_import_handctrl_does_not_import_numba():
     code = (
-        "import sys, handctrl; from handctrl.cases import plate_pinch; "
-        "assert handctrl.plan_forces(plate_pinch()).solver == 'daqp'; "
+        "import sys, handctrl, handctrl.cli.main; from handctrl.cases import plate_pinch; "
+        "handctrl.PlanOptions().kernel; handctrl.plan_forces(plate_pinch(), backend='numpy'); "
         "print('numba' in sys.modules)"
     )
     env = {k: v for k, v in os.environ.items() if k != BACKEND_ENV}

@@ -242,17 +242,11 @@ def test_evaluate_forces_contract(case):
 def test_plan_many_and_plan_batch_equal_single_plans(cases):
     grasps = [g for g, _ in cases]
     plans = hc.plan_many(grasps, workers=1)
-    batch_options = hc.PlanOptions().for_batch()  # the compiled kernel when Numba is installed
     for g, plan in zip(grasps, plans, strict=True):
-        single = hc.plan_forces(g, batch_options)
+        single = hc.plan_forces(g)
         assert plan.status == single.status
         np.testing.assert_array_equal(plan.forces, single.forces)
         verify(plan, g)
-        default = hc.plan_forces(g)  # a single plan's default: the numpy path
-        assert default.status == plan.status
-        if plan.status != "infeasible":
-            scale = np.abs(default.forces).max()
-            np.testing.assert_allclose(plan.forces, default.forces, rtol=0, atol=1e-9 * scale)
     n = grasps[0].n
     same = [g for g in grasps if g.n == n]
     batch = plan_batch(
