@@ -11,18 +11,22 @@ solve the closed-form eigen-solution of sym K (eq. 3) gives the least eigenpair,
 :math:`v^T K(f) v \ge \epsilon + \text{aim}` (v_0 and 45°, 90°, 135° toward v_1) is added and the
 QP re-solved, warm (the added rows keep the dual active-set state feasible).
 
-The kernel decides only what it can decide exactly: forces inside the inner pyramids (stable,
-or after ``max_cuts`` rounds), "no load" (f = 0) and a wrench the contacts cannot balance. When
-the inner problem has no (stable) solution, the verdict needs the outer pyramids and their
-refinement (:func:`~handctrl.planning.kernel.plan_qp`): the kernel answers :data:`UNDECIDED` and
-the numpy path plans the grasp from the start, so every verdict in the true cones is the numpy
-path's. The minimiser of each QP is unique (H = I), so the forces are those of the daqp path up
-to rounding and the solver's tolerance (``tests/planning/test_compiled.py``).
+The kernel follows :func:`~handctrl.planning.kernel.plan_qp` up to the refinement of the
+pyramids: forces found in the inner pyramids (stable, or after ``max_cuts`` rounds); no load
+(f = 0); a wrench the contacts cannot balance; and, when the inner problem has no stable (or no
+admissible) solution, the same confirmation in the outer pyramids — the relaxed solve without
+stability rows, then the cut loop (or one solve) with the outer rows and the cuts kept — giving
+"no stable forces: these are the least-norm admissible ones" or "infeasible", certified in the
+true cones, with the same QP solves and cut rounds. When the outer problem is feasible the
+pyramids must be refined (:func:`~handctrl.planning.cones.refine`): the kernel answers
+:data:`UNDECIDED` and the numpy path plans the grasp from the start. The minimiser of each QP is
+unique (H = I), so the forces are those of the daqp path up to rounding and the solver's
+tolerance, and the statuses are its (``tests/planning/test_compiled.py``).
 
 Importing this module imports Numba (``import handctrl`` never does): the planner imports it
-when the backend is ``"numba"``, or ``"auto"`` with Numba installed
-(:func:`~handctrl.planning.options.plan_backend`). The functions are compiled once per machine
-(``cache=True``).
+on the first plan with :attr:`~handctrl.PlanOptions.kernel` true (``backend="numba"``, or
+``"auto"`` with Numba installed). The functions are compiled once per machine (``cache=True``)
+and loaded from that cache by later processes.
 """
 
 from __future__ import annotations

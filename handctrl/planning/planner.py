@@ -26,9 +26,13 @@ LMI by the single row :math:`L \ge \epsilon + t` (in-plane rotation, eq. 4). "In
 pyramids); the diagnosis of an infeasible grasp is computed on demand
 (:attr:`~handctrl.ForcePlan.diagnosis`).
 
-:func:`plan_forces` keeps one planner per thread and problem size and loads each new grasp into
-it in place (:meth:`~handctrl.planning.qp.Layout.load`), solved from a cold start so that its
-answer does not depend on what was planned before.
+:func:`plan_forces` plans a new grasp with the compiled kernel when
+:attr:`~handctrl.PlanOptions.kernel` says so (:mod:`~handctrl.planning.compiled`: Numba
+installed, ``objective="norm"``, ``solver="daqp"``, not planar), which decides it as the code
+below does — or leaves it to it (pyramids to refine). Otherwise it keeps one planner per thread
+and problem size and loads each new grasp into it in place
+(:meth:`~handctrl.planning.qp.Layout.load`). Either way the grasp is solved from a cold start,
+so that its answer does not depend on what was planned before.
 """
 
 from __future__ import annotations
