@@ -387,19 +387,22 @@ def plan_arrays(
     with :attr:`~handctrl.PlanOptions.kernel` true (their ``f_max`` is not applied: the caller's
     arrays hold the bounds).
     """
+    points, normals, mu, wrench, f_min, f_max = (
+        _canonical(a) for a in (points, normals, mu, wrench, f_min, f_max)
+    )
     B, n = points.shape[0], points.shape[1]
     ws = workspace(n, opts.facets, opts.cut_capacity)
-    delta = opts.per_contact("cone_margin", n)
+    delta = _canonical(opts.per_contact("cone_margin", n))
     ref = opts.reference
     if ref is None:
         f_ref, has_ref = _NO_REFS, False
     elif isinstance(ref, float) or ref.ndim == 1:
         grip = opts.per_contact("reference", n)
-        f_ref, has_ref = np.ascontiguousarray(grip[None, :, None] * normals), True
+        f_ref, has_ref = _canonical(grip[None, :, None] * normals), True
     else:
         if B:
             opts.reference_forces(normals[0])  # (n, 3), else a GraspError naming it
-        f_ref, has_ref = np.ascontiguousarray(np.broadcast_to(ref, (B, n, 3))), True
+        f_ref, has_ref = _canonical(np.broadcast_to(ref, (B, n, 3))), True
     out = BatchOut(
         np.full(B, UNDECIDED, dtype=np.int64),
         np.zeros((B, 3), dtype=np.int64),
@@ -483,51 +486,48 @@ def _default_cones(n: int, facets: int) -> ConeRows:
     return ConeRows(np.repeat(np.arange(n), facets), np.zeros((0, 3)), angles, "inner", facets)
 
 
+def _canonical(a: FloatArray) -> FloatArray:
+    """``a`` as a C-contiguous, writable float64 array (copied only if it is not one): the one
+    type the kernel is compiled for (a read-only array is another Numba type, which would compile
+    the whole kernel again).
+    """
+    out: FloatArray = np.require(a, dtype=np.float64, requirements=("C", "W"))
+    return out
+
+
 def plan_compiled(g: Grasp, opts: PlanOptions) -> tuple[Outcome, KernelLayout] | None:
     """The kernel's outcome for grasp ``g`` (its f_max already the options'), or None when the
     kernel gives no verdict (the numpy path plans it); for options with
-    :attr:`~handctrl.PlanOptions.kernel` true.
+    :attr:`~handctrl.PlanOptions.kernel` true. A batch of one row of :func:`plan_arrays`, so a
+    single plan and a batch row are the same computation.
     """
     n = g.n
-    ws = workspace(n, opts.facets, opts.cut_capacity)
-    delta = opts.per_contact("cone_margin", n)
-    ref = opts.reference_forces(g.normals)
-    f_ref = _NO_REF if ref is None else ref.reshape(n, 3)
-    has_ref = ref is not None
-    code = plan_kernel(
-        ws,
-        g.points,
-        g.normals,
-        g.mu,
-        g.wrench,
-        g.f_min,
-        g.f_max,
-        f_ref,
-        has_ref,
-        delta,
-        opts.margin,
-        opts.stability,
-        opts.facets,
-        opts.max_cuts,
-        opts.cut_aim,
-        opts.tol,
+    out = plan_arrays(
+        g.points[None],
+        g.normals[None],
+        g.mu[None],
+        g.wrench[None],
+        g.f_min[None],
+        g.f_max[None],
+        opts,
     )
+    code = int(out.code[0])
     if code == UNDECIDED:
         return None
-    layout = KernelLayout(g, ws, delta, opts.facets)
-    iterations, cuts, converged = (int(x) for x in ws.info)
+    ws = workspace(n, opts.facets, opts.cut_capacity)
+    layout = KernelLayout(g, ws, opts.per_contact("cone_margin", n), opts.facets)
+    iterations, cuts, converged = out.info[0].tolist()
     if code == EMPTY:
         return Outcome(np.zeros((n, 3)), None, 0, 0, True, False, True), layout
     if code == NO_BALANCE:
         return Outcome(None, None, 0, 0, True, False, True), layout
     if code == INFEASIBLE_CODE:
         return Outcome(None, None, iterations, cuts, True, False, True), layout
-    forces = ws.forces.copy()
+    forces = out.forces[0]
     if code == FELL_BACK:
         return Outcome(forces, None, iterations, cuts, bool(converged), True, True), layout
-    known = kernel_known(forces, ws.M.copy(), ws.lam, ws.V, float(ws.sigma[0]))
+    known = kernel_known(forces, out.M[0], out.lam[0], out.V[0], float(out.sigma[0]))
     return Outcome(forces, known, iterations, cuts, bool(converged), False, True), layout
 
 
-_NO_REF = np.zeros((0, 3))
 _NO_REFS = np.zeros((1, 0, 3))
