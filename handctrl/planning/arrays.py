@@ -159,7 +159,7 @@ def plan_rows(inputs: BatchInputs, opts: PlanOptions) -> dict[str, np.ndarray]:
     target = 0.0 if opts.objective == "margin" else opts.margin
     planner: ForcePlanner | None = None
     todo: range | np.ndarray = range(B)
-    if opts.kernel and opts.f_max is None and B:
+    if opts.kernel and B:
         try:
             todo = _kernel_rows(inputs, opts, forces, status, margin, iterations, cuts)
         except ImportError:  # Numba installed but broken: plan_forces says so for "numba"
@@ -232,7 +232,13 @@ def _kernel_rows(
         plan_arrays,
     )
 
-    out = plan_arrays(*inputs, opts)
+    f_max = inputs.f_max
+    if opts.f_max is not None:  # the options' bounds replace the rows' (as plan_forces does)
+        top = opts.per_contact("f_max", inputs.points.shape[1])
+        if np.any(top < inputs.f_min):
+            raise GraspError("f_max", "f_max >= f_min at every contact", str(top))
+        f_max = np.broadcast_to(top, inputs.f_max.shape)
+    out = plan_arrays(*inputs[:5], f_max, opts)
     code = out.code
     iterations[:] = out.info[:, 0]
     cuts[:] = out.info[:, 1]

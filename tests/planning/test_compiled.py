@@ -328,7 +328,11 @@ def test_batch_with_reference_forces_and_cone_margin_equals_single_plans():
     gs = random_grasps(2, 12, 3, kind="sphere", mu=0.7, mass=0.3)
     arrays = [np.array([getattr(g, k) for g in gs]) for k in ("points", "normals", "mu", "wrench")]
     ref = np.full((3, 3), 0.1)
-    for opts in ({"reference": ref}, {"reference": [0.5, 1.0, 1.5], "cone_margin": 0.02}):
+    for opts in (
+        {"reference": ref},
+        {"reference": [0.5, 1.0, 1.5], "cone_margin": 0.02},
+        {"f_max": [3.0, 4.0, 5.0], "margin": 0.001},
+    ):
         kern = hc.plan_batch(*arrays, backend="numba", **opts)
         for i, g in enumerate(gs):
             single = hc.plan_forces(g, backend="numba", **opts)
