@@ -2,10 +2,14 @@ r"""Batches of grasps as arrays: :func:`plan_batch` plans B grasps given as (B, 
 returns a :class:`BatchPlan` of arrays — forces (B, n, 3), status codes, λ_min, true-cone margins,
 residuals — that re-verifies every row from scratch (:meth:`BatchPlan.check`).
 
-Each worker holds one warm planner per problem size (the one :func:`~handctrl.plan_forces` keeps)
-and loads row after row into it in place, from a cold start: every row is the plan
-:func:`~handctrl.plan_forces` gives for that grasp, bit for bit (same status, same forces), without
-building a Python object per row. Rows are split into chunks for the workers
+With the compiled kernel (:mod:`~handctrl.planning.compiled`, the default when Numba is
+installed: :attr:`~handctrl.PlanOptions.backend`) a worker plans all its rows in one compiled
+call and only the rows the kernel leaves undecided (pyramids to refine) take the numpy path. There
+each worker holds one warm planner per problem size (the one :func:`~handctrl.plan_forces` keeps)
+and loads row after row into it in place, from a cold start. Either way every row is the plan
+:func:`~handctrl.plan_forces` gives for that grasp with the batch's options
+(:attr:`BatchPlan.options`), bit for bit (same status, same forces), without building a Python
+object per row. Rows are split into chunks for the workers
 (:mod:`~handctrl.planning.engines`: processes, Dask or Ray), large enough that sending the arrays
 costs little beside planning them.
 
@@ -34,6 +38,7 @@ from handctrl.errors import GraspError
 from handctrl.planning.grasp import DEFAULT_F_MIN, Grasp, wrench_scale
 from handctrl.planning.kernel import (
     STATUS_CODES,
+    Known,
     certified_stable,
     onto_cones,
     plan_qp,
@@ -41,6 +46,8 @@ from handctrl.planning.kernel import (
 )
 from handctrl.planning.options import PlanOptions
 from handctrl.planning.result import ForcePlan
+from handctrl.theory.friction import normal_parts
+from handctrl.theory.stability import invariants, shifted_verdict
 
 __all__ = [
     "FAILED",
@@ -151,7 +158,15 @@ def plan_rows(inputs: BatchInputs, opts: PlanOptions) -> dict[str, np.ndarray]:
     certified = np.ones(B, dtype=bool)
     target = 0.0 if opts.objective == "margin" else opts.margin
     planner: ForcePlanner | None = None
-    for b in range(B):
+    todo: range | np.ndarray = range(B)
+    if opts.kernel and B:
+        try:
+            todo = _kernel_rows(inputs, opts, forces, status, margin, iterations, cuts)
+        except ImportError:  # Numba installed but broken: plan_forces says so for "numba"
+            if opts.backend == "numba":
+                raise
+            todo = range(B)
+    for b in todo:
         g = Grasp._from_checked(*(a[b] for a in inputs))
         if planner is None:
             planner = _cached_planner(g, opts)
@@ -169,16 +184,7 @@ def plan_rows(inputs: BatchInputs, opts: PlanOptions) -> dict[str, np.ndarray]:
         planned, moved = onto_cones(g, out.forces)
         known = stiffness_data(qp.layout, planned, None if moved else out.known)
         forces[b] = planned
-        m = known.M.tolist()
-        lam = m[0][0] + m[1][1] + m[2][2] if opts.planar else known.eigenvalues[0]
-        margin[b] = lam
-        if out.fell_back:
-            status[b] = 1
-        else:
-            ok = certified_stable(
-                m, known.eigenvalues[0], known.sigma, target, opts.tol, opts.planar
-            )
-            status[b] = 0 if ok else 1
+        margin[b], status[b] = _row_verdict(known, out.fell_back, target, opts)
     return {
         "forces": forces,
         "status": status,
@@ -187,6 +193,100 @@ def plan_rows(inputs: BatchInputs, opts: PlanOptions) -> dict[str, np.ndarray]:
         "cuts": cuts,
         "certified": certified,
     }
+
+
+def _row_verdict(
+    known: Known, fell_back: bool, target: float, opts: PlanOptions
+) -> tuple[float, int]:
+    """λ_min (planar: L) and the status code of a row's admissible forces from their stiffness
+    data: the certificate of :func:`~handctrl.planning.kernel.certified_stable`.
+    """
+    m = known.M.tolist()
+    lam = m[0][0] + m[1][1] + m[2][2] if opts.planar else known.eigenvalues[0]
+    if fell_back:
+        return lam, 1
+    ok = certified_stable(m, known.eigenvalues[0], known.sigma, target, opts.tol, opts.planar)
+    return lam, 0 if ok else 1
+
+
+def _kernel_rows(
+    inputs: BatchInputs,
+    opts: PlanOptions,
+    forces: FloatArray,
+    status: np.ndarray,
+    margin: FloatArray,
+    iterations: np.ndarray,
+    cuts: np.ndarray,
+) -> np.ndarray:
+    """Plan the rows with the compiled kernel (:func:`~handctrl.planning.compiled.plan_arrays`),
+    writing the results of the rows it decides exactly as :func:`~handctrl.plan_forces` does;
+    the indices of the others (for the numpy path).
+    """
+    from handctrl.planning.compiled import (
+        DECIDED,
+        FELL_BACK,
+        INFEASIBLE_CODE,
+        NO_BALANCE,
+        KernelLayout,
+        kernel_known,
+        plan_arrays,
+    )
+
+    f_max = inputs.f_max
+    if opts.f_max is not None:  # the options' bounds replace the rows' (as plan_forces does)
+        top = opts.per_contact("f_max", inputs.points.shape[1])
+        if np.any(top < inputs.f_min):
+            raise GraspError("f_max", "f_max >= f_min at every contact", str(top))
+        f_max = np.broadcast_to(top, inputs.f_max.shape)
+    out = plan_arrays(*inputs[:5], f_max, opts)
+    code = out.code
+    iterations[:] = out.info[:, 0]
+    cuts[:] = out.info[:, 1]
+    status[(code == NO_BALANCE) | (code == INFEASIBLE_CODE)] = 2
+    target = opts.margin
+    # the rows whose forces are clearly inside their true cones (onto_cones leaves them): written
+    # as arrays, with the certificate of certified_stable in its vectorised form (the same
+    # floating-point operations); the others row by row, as plan_forces concludes them
+    fast = (code == DECIDED) & _clearly_inside(out.forces, inputs.normals, inputs.mu)
+    rows = np.flatnonzero(fast)
+    forces[rows] = out.forces[rows]
+    margin[rows] = out.lam[rows, 0]
+    status[rows] = np.where(
+        _certified_rows(out.M[rows], out.lam[rows, 0], out.sigma[rows], target, opts.tol), 0, 1
+    )
+    for b in np.flatnonzero(((code == DECIDED) & ~fast) | (code == FELL_BACK)).tolist():
+        f = out.forces[b]
+        g = Grasp._from_checked(*(a[b] for a in inputs))
+        planned, moved = onto_cones(g, f)
+        if moved or code[b] == FELL_BACK:
+            known = stiffness_data(KernelLayout.of_points(g.points), planned, None)
+        else:
+            known = kernel_known(f, out.M[b], out.lam[b], out.V[b], float(out.sigma[b]))
+        forces[b] = planned
+        margin[b], status[b] = _row_verdict(known, code[b] == FELL_BACK, target, opts)
+    decided = (code == DECIDED) | (code == FELL_BACK) | (code == NO_BALANCE)
+    return np.flatnonzero(~decided & (code != INFEASIBLE_CODE))
+
+
+def _clearly_inside(forces: FloatArray, normals: FloatArray, mu: FloatArray) -> np.ndarray:
+    r"""Rows (B,) of forces (B, n, 3) inside their true cones by more than 1e-6 |f_i| at every
+    contact: far beyond the rounding of |f_t| (about :math:`\sqrt{\epsilon}|f|`), so
+    :func:`~handctrl.planning.kernel.onto_cones` leaves them as they are.
+    """
+    fn, ft = normal_parts(forces, normals)
+    return np.all(ft <= mu * fn - 1e-6 * (np.abs(fn) + ft), axis=1)
+
+
+def _certified_rows(
+    M: FloatArray, lam_min: FloatArray, sigma: FloatArray, target: float, tol: float
+) -> np.ndarray:
+    """:func:`~handctrl.planning.kernel.certified_stable` (not planar) of B rows at once: M (B, 3,
+    3), λ_min (B,) and σ (B,), by the same operations (bit for bit the per-row verdicts).
+    """
+    ms = 0.5 * (M + np.swapaxes(M, -1, -2))
+    delta = tol * sigma
+    ok: np.ndarray = shifted_verdict(*invariants(ms), delta) & (lam_min >= target - delta)
+    return ok
 
 
 def _measures(inputs: BatchInputs, forces: FloatArray) -> tuple[FloatArray, FloatArray]:

@@ -1,0 +1,533 @@
+r"""The compiled planner kernel (Numba, extra ``fast``): the cut loop of
+:mod:`~handctrl.planning.kernel` for a new grasp, in one compiled call.
+
+:func:`plan_compiled` loads a grasp into the preallocated rows of
+:mod:`~handctrl.planning.compiled_rows` (the twin of :class:`~handctrl.planning.qp.Layout`,
+``objective="norm"``), solves them with the dual active-set solver of
+:mod:`~handctrl.planning.dual_qp` (the method of daqp, the default backend, with the same primal
+tolerance), and runs the same cut loop as :func:`~handctrl.planning.kernel.cut_loop`: after each
+solve the closed-form eigen-solution of sym K (eq. 3) gives the least eigenpair, and while
+:math:`\lambda_0 < \epsilon - tol\,\sigma` a fan of four cuts
+:math:`v^T K(f) v \ge \epsilon + \text{aim}` (v_0 and 45°, 90°, 135° toward v_1) is added and the
+QP re-solved, warm (the added rows keep the dual active-set state feasible).
+
+The kernel follows :func:`~handctrl.planning.kernel.plan_qp` up to the refinement of the
+pyramids: forces found in the inner pyramids (stable, or after ``max_cuts`` rounds); no load
+(f = 0); a wrench the contacts cannot balance; and, when the inner problem has no stable (or no
+admissible) solution, the same confirmation in the outer pyramids — the relaxed solve without
+stability rows, then the cut loop (or one solve) with the outer rows and the cuts kept — giving
+"no stable forces: these are the least-norm admissible ones" or "infeasible", certified in the
+true cones, with the same QP solves and cut rounds. When the outer problem is feasible the
+pyramids must be refined (:func:`~handctrl.planning.cones.refine`): the kernel answers
+:data:`UNDECIDED` and the numpy path plans the grasp from the start. The minimiser of each QP is
+unique (H = I), so the forces are those of the daqp path up to rounding and the solver's
+tolerance, and the statuses are its (``tests/planning/test_compiled.py``).
+
+Importing this module imports Numba (``import handctrl`` never does): the planner imports it
+on the first plan with :attr:`~handctrl.PlanOptions.kernel` true (``backend="numba"``, or
+``"auto"`` with Numba installed). The functions are compiled once per machine (``cache=True``)
+and loaded from that cache by later processes.
+"""
+
+from __future__ import annotations
+
+import math
+import threading
+from functools import cache
+from typing import NamedTuple
+
+import numpy as np
+from numba import njit
+
+from handctrl._validation import FloatArray
+from handctrl.planning import compiled_rows as cr
+from handctrl.planning.compiled_rows import (
+    GEO_EMPTY,
+    GEO_F,
+    GEO_REACH,
+    GEO_WRENCH_OK,
+    GEO_WRENCH_SCALE,
+    INT_CUTS,
+    INT_RANK,
+    Rows,
+)
+from handctrl.planning.cones import ConeRows, regular_angles
+from handctrl.planning.dual_qp import INFEASIBLE, OPTIMAL, QPWork, qp_work, solve_qp
+from handctrl.planning.grasp import Grasp
+from handctrl.planning.kernel import Known, Outcome
+from handctrl.planning.options import PlanOptions
+
+__all__ = [
+    "DECIDED",
+    "EMPTY",
+    "FELL_BACK",
+    "INFEASIBLE_CODE",
+    "NO_BALANCE",
+    "PRIMAL_TOL",
+    "UNDECIDED",
+    "BatchOut",
+    "KernelLayout",
+    "Workspace",
+    "kernel_known",
+    "plan_arrays",
+    "plan_compiled",
+    "plan_kernel",
+    "plan_rows_kernel",
+    "workspace",
+]
+
+#: Exit codes of the kernel: forces found; no load (f = 0); a wrench no contact force can
+#: balance (infeasible, exact); no verdict here (the numpy path decides).
+#: No stable forces even in the outer pyramids: the least-norm admissible ones (``"unstable"``);
+#: no admissible forces even there (``"infeasible"``).
+DECIDED, EMPTY, NO_BALANCE, UNDECIDED, FELL_BACK, INFEASIBLE_CODE = 0, 1, 2, 3, 4, 5
+#: The solver's primal tolerance: daqp's (:class:`~handctrl.planning.backends.DaqpBackend`).
+PRIMAL_TOL = 1e-10
+#: Active-set changes of one solve: daqp's iteration limit.
+MAX_ITER = 2000
+_SQRT_HALF = math.sqrt(0.5)
+
+
+class Workspace(NamedTuple):
+    """The kernel's preallocated arrays for one problem size (n contacts, N facets, capacity)."""
+
+    rows: Rows  #: the QP's rows (:func:`~handctrl.planning.compiled_rows.new_rows`)
+    work: QPWork  #: the solver's state
+    fans: FloatArray  #: (4, 3) the directions of one round of cuts
+    M: FloatArray  #: (3, 3) M = Σ ρ_i f_iᵀ of the last iterate
+    V: FloatArray  #: (3, 3) eigenvectors of its sym K (rows)
+    lam: FloatArray  #: (3,) their eigenvalues, ascending
+    forces: FloatArray  #: (n, 3) the last iterate's forces [N]
+    relaxed: FloatArray  #: (n, 3) the forces without the stability rows [N]
+    info: np.ndarray  #: (3,) int64: QP solves, cut rounds, converged (0/1)
+    sigma: FloatArray  #: (1,) σ = Σ|ρ_i||f_i| of the last iterate [N·m]
+
+
+_THREAD = threading.local()
+#: Workspaces kept per thread (one per problem size), as :func:`~handctrl.plan_forces` keeps planners.
+_SPACES = 16
+
+
+def workspace(n: int, facets: int, capacity: int) -> Workspace:
+    """The :class:`Workspace` of a problem size for this thread (made on first use, then kept:
+    the kernel writes into it, so threads never share one).
+    """
+    cache: dict[tuple[int, int, int], Workspace] | None = getattr(_THREAD, "spaces", None)
+    if cache is None:
+        cache = _THREAD.spaces = {}
+    key = (n, facets, capacity)
+    ws = cache.get(key)
+    if ws is None:
+        ws = cache[key] = _new_workspace(n, facets, capacity)
+        if len(cache) > _SPACES:  # the oldest size goes (sizes are few in practice)
+            del cache[next(iter(cache))]
+    return ws
+
+
+def _new_workspace(n: int, facets: int, capacity: int) -> Workspace:
+    rows = cr.new_rows(n, facets, capacity)
+    return Workspace(
+        rows,
+        qp_work(3 * n, rows.A.shape[0]),
+        np.zeros((4, 3)),
+        np.zeros((3, 3)),
+        np.zeros((3, 3)),
+        np.zeros(3),
+        np.zeros((n, 3)),
+        np.zeros((n, 3)),
+        np.zeros(3, dtype=np.int64),
+        np.zeros(1),
+    )
+
+
+@njit(cache=True)
+def _iterate(ws: Workspace, p: FloatArray, F: float, n: int) -> None:
+    """Forces f = z F (n, 3), M = Σ ρ_i f_iᵀ, the eigenpairs of sym K = L I − sym M (eq. 3), σ."""
+    z, f, M = ws.work.z, ws.forces, ws.M
+    sigma = 0.0
+    for a in range(3):
+        for b in range(3):
+            M[a, b] = 0.0
+    for i in range(n):
+        s = 0.0
+        for c in range(3):
+            f[i, c] = z[3 * i + c] * F
+            s += f[i, c] * f[i, c]
+        sigma += math.sqrt(p[i, 0] ** 2 + p[i, 1] ** 2 + p[i, 2] ** 2) * math.sqrt(s)
+        for a in range(3):
+            for b in range(3):
+                M[a, b] += p[i, a] * f[i, b]
+    L = M[0, 0] + M[1, 1] + M[2, 2]
+    lam = cr.eigh3(
+        L - M[0, 0],
+        -0.5 * (M[0, 1] + M[1, 0]),
+        -0.5 * (M[0, 2] + M[2, 0]),
+        L - M[1, 1],
+        -0.5 * (M[1, 2] + M[2, 1]),
+        L - M[2, 2],
+        ws.V,
+    )
+    ws.lam[0], ws.lam[1], ws.lam[2] = lam[0], lam[1], lam[2]
+    ws.sigma[0] = sigma
+
+
+@njit(cache=True)
+def _fan(ws: Workspace) -> None:
+    """v_0 and the directions at 45°, 90°, 135° toward v_1 (kernel.py's ``_fan``)."""
+    V, D = ws.V, ws.fans
+    h = _SQRT_HALF
+    for c in range(3):
+        a, b = V[0, c], V[1, c]
+        D[0, c] = a
+        D[1, c] = (a + b) * h
+        D[2, c] = b
+        D[3, c] = (a - b) * h
+
+
+@njit(cache=True)
+def _cut_loop(
+    ws: Workspace,
+    p: FloatArray,
+    target: float,
+    on: bool,
+    max_cuts: int,
+    cut_aim: float,
+    tol: float,
+) -> tuple:
+    """:func:`~handctrl.planning.kernel.cut_loop` on the rows as they are: a cold solve, then
+    cut rounds (fans of four on a QP without cuts, else single cuts) while
+    λ_min < ε − tol·σ; (status, QP solves, cut rounds, converged). A void cut (a rotation about
+    the contacts' common line, where vᵀKv = 0 for every f) ends it ``INFEASIBLE``, as there.
+    """
+    rows, work = ws.rows, ws.work
+    n = p.shape[0]
+    r = rows.ints[INT_RANK]
+    row0 = r + rows.inner.shape[0] + n + 1
+    m = row0 + rows.ints[INT_CUTS]
+    status = solve_qp(rows.A, rows.lo, rows.up, m, r, rows.q, 1.0, work, True, PRIMAL_TOL, MAX_ITER)
+    solves, cuts = 1, 0
+    if not on or status != OPTIMAL:
+        if status == OPTIMAL:
+            _iterate(ws, p, rows.geo[GEO_F], n)
+        return status, solves, cuts, True
+    fan = rows.ints[INT_CUTS] == 0
+    while True:
+        _iterate(ws, p, rows.geo[GEO_F], n)
+        if ws.lam[0] >= target - tol * ws.sigma[0]:
+            return OPTIMAL, solves, cuts, True
+        if cuts >= max_cuts:
+            return OPTIMAL, solves, cuts, False
+        _fan(ws)
+        count = 4 if fan else 1
+        added, clobbered = cr.add_cuts(
+            rows, p, ws.fans, count, target, ws.sigma[0], cut_aim, PRIMAL_TOL, work.side
+        )
+        if added == 0:
+            return INFEASIBLE, solves, cuts, True
+        cuts += 1
+        m = row0 + rows.ints[INT_CUTS]
+        status = solve_qp(
+            rows.A, rows.lo, rows.up, m, r, rows.q, 1.0, work, clobbered, PRIMAL_TOL, MAX_ITER
+        )
+        solves += 1
+        if status != OPTIMAL:
+            return status, solves, cuts, True
+
+
+@njit(cache=True)
+def plan_kernel(
+    ws: Workspace,
+    p: FloatArray,
+    normals: FloatArray,
+    mu: FloatArray,
+    wrench: FloatArray,
+    f_min: FloatArray,
+    f_max: FloatArray,
+    f_ref: FloatArray,
+    has_ref: bool,
+    cone_margin: FloatArray,
+    target: float,
+    on: bool,
+    facets: int,
+    max_cuts: int,
+    cut_aim: float,
+    tol: float,
+) -> int:
+    """Plan one grasp as :func:`~handctrl.planning.kernel.plan_qp` does, up to the refinement
+    of the pyramids (then :data:`UNDECIDED`); the exit code, and the forces in ``ws``.
+
+    ``on``: stability rows at the target ε [N·m/rad] (``False``: equilibrium and cones only).
+    ``ws.info`` holds the QP solves, the cut rounds and whether the cut loop converged.
+    :data:`FELL_BACK`: no stable forces in the outer pyramids, ``ws.forces`` the least-norm
+    admissible ones; :data:`INFEASIBLE`: no admissible forces in the outer pyramids.
+    """
+    rows, info = ws.rows, ws.info
+    n = p.shape[0]
+    capacity = rows.cut_norm.shape[0]
+    info[0], info[1], info[2] = 0, 0, 1
+    for i in range(n):
+        rows.cm[i] = cone_margin[i]
+    cr.load_rows(rows, p, normals, mu, wrench, facets, capacity)
+    cr.refresh(rows, wrench, f_min, f_max, f_ref, has_ref, target, on, facets)
+    if rows.geo[GEO_EMPTY] != 0.0:
+        return EMPTY
+    if rows.geo[GEO_WRENCH_OK] == 0.0:
+        return NO_BALANCE
+    status, solves, cuts, converged = _cut_loop(ws, p, target, on, max_cuts, cut_aim, tol)
+    info[0], info[1], info[2] = solves, cuts, 1 if converged else 0
+    if status == OPTIMAL:
+        return DECIDED
+    if status != INFEASIBLE:
+        return UNDECIDED
+    code = INFEASIBLE_CODE
+    if on:  # are the stability rows to blame? solve without them
+        cr.refresh(rows, wrench, f_min, f_max, f_ref, has_ref, target, False, facets)
+        status, extra, _, _ = _cut_loop(ws, p, target, False, max_cuts, cut_aim, tol)
+        info[0] += extra
+        if status != OPTIMAL:
+            if status != INFEASIBLE:
+                return UNDECIDED
+        else:
+            code = FELL_BACK
+            for i in range(n):
+                for c in range(3):
+                    ws.relaxed[i, c] = ws.forces[i, c]
+    # confirm in the outer pyramids (the cuts kept: they hold for every force)
+    cr.set_cones(rows, True, facets)
+    stable = code == FELL_BACK
+    cr.refresh(rows, wrench, f_min, f_max, f_ref, has_ref, target, stable, facets)
+    status, extra, _, _ = _cut_loop(ws, p, target, stable, max_cuts, cut_aim, tol)
+    cr.set_cones(rows, False, facets)
+    info[0] += extra
+    if status != INFEASIBLE:
+        return UNDECIDED  # the outer problem is feasible: refining the pyramids decides
+    if stable:
+        for i in range(n):
+            for c in range(3):
+                ws.forces[i, c] = ws.relaxed[i, c]
+    return code
+
+
+@njit(cache=True)
+def plan_rows_kernel(
+    ws: Workspace,
+    points: FloatArray,
+    normals: FloatArray,
+    mu: FloatArray,
+    wrench: FloatArray,
+    f_min: FloatArray,
+    f_max: FloatArray,
+    f_ref: FloatArray,
+    has_ref: bool,
+    cone_margin: FloatArray,
+    target: float,
+    on: bool,
+    facets: int,
+    max_cuts: int,
+    cut_aim: float,
+    tol: float,
+    out: BatchOut,
+) -> None:
+    """:func:`plan_kernel` on every row b of (B, n, ...) arrays, the results in ``out`` (f_ref
+    (B, n, 3) when ``has_ref``, else (1, 0, 3); cone_margin (n,)).
+    """
+    for b in range(points.shape[0]):
+        code = plan_kernel(
+            ws,
+            points[b],
+            normals[b],
+            mu[b],
+            wrench[b],
+            f_min[b],
+            f_max[b],
+            f_ref[b if has_ref else 0],
+            has_ref,
+            cone_margin,
+            target,
+            on,
+            facets,
+            max_cuts,
+            cut_aim,
+            tol,
+        )
+        out.code[b] = code
+        out.info[b, :] = ws.info
+        if code == FELL_BACK:
+            out.forces[b] = ws.forces
+        elif code == DECIDED:
+            out.forces[b] = ws.forces
+            out.M[b] = ws.M
+            out.V[b] = ws.V
+            out.lam[b] = ws.lam
+            out.sigma[b] = ws.sigma[0]
+
+
+class BatchOut(NamedTuple):
+    """The kernel's results for B rows (those of rows not :data:`DECIDED` are not set)."""
+
+    code: np.ndarray  #: (B,) int64 exit codes
+    info: np.ndarray  #: (B, 3) int64 QP solves, cut rounds, converged
+    forces: FloatArray  #: (B, n, 3) [N]
+    M: FloatArray  #: (B, 3, 3)
+    V: FloatArray  #: (B, 3, 3) eigenvectors of sym K (rows)
+    lam: FloatArray  #: (B, 3) eigenvalues, ascending
+    sigma: FloatArray  #: (B,) [N·m]
+
+
+def plan_arrays(
+    points: FloatArray,
+    normals: FloatArray,
+    mu: FloatArray,
+    wrench: FloatArray,
+    f_min: FloatArray,
+    f_max: FloatArray,
+    opts: PlanOptions,
+) -> BatchOut:
+    """The kernel on B grasps given as validated arrays ((B, n, 3), (B, n), (B, 6)), for options
+    with :attr:`~handctrl.PlanOptions.kernel` true (their ``f_max`` is not applied: the caller's
+    arrays hold the bounds).
+    """
+    points, normals, mu, wrench, f_min, f_max = (
+        _canonical(a) for a in (points, normals, mu, wrench, f_min, f_max)
+    )
+    B, n = points.shape[0], points.shape[1]
+    ws = workspace(n, opts.facets, opts.cut_capacity)
+    delta = _canonical(opts.per_contact("cone_margin", n))
+    ref = opts.reference
+    if ref is None:
+        f_ref, has_ref = _NO_REFS, False
+    elif isinstance(ref, float) or ref.ndim == 1:
+        grip = opts.per_contact("reference", n)
+        f_ref, has_ref = _canonical(grip[None, :, None] * normals), True
+    else:
+        if B:
+            opts.reference_forces(normals[0])  # (n, 3), else a GraspError naming it
+        f_ref, has_ref = _canonical(np.broadcast_to(ref, (B, n, 3))), True
+    out = BatchOut(
+        np.full(B, UNDECIDED, dtype=np.int64),
+        np.zeros((B, 3), dtype=np.int64),
+        np.zeros((B, n, 3)),
+        np.zeros((B, 3, 3)),
+        np.zeros((B, 3, 3)),
+        np.zeros((B, 3)),
+        np.zeros(B),
+    )
+    if B:
+        plan_rows_kernel(
+            ws,
+            points,
+            normals,
+            mu,
+            wrench,
+            f_min,
+            f_max,
+            f_ref,
+            has_ref,
+            delta,
+            opts.margin,
+            opts.stability,
+            opts.facets,
+            opts.max_cuts,
+            opts.cut_aim,
+            opts.tol,
+            out,
+        )
+    return out
+
+
+class KernelLayout:
+    """What :func:`~handctrl.planning.planner.conclude` reads of a layout, for the kernel's plan
+    (the :class:`~handctrl.planning.qp.PlanGeometry` of a grasp planned by the kernel).
+    """
+
+    __slots__ = ("cone_margin", "cones", "empty", "point_norms", "points", "reach", "wrench_scale")
+
+    margin_variable = False
+
+    def __init__(self, g: Grasp, ws: Workspace, cone_margin: FloatArray, facets: int) -> None:
+        geo = ws.rows.geo
+        self.points = g.points
+        self.point_norms = np.sqrt(np.einsum("ij,ij->i", g.points, g.points))
+        self.reach = float(geo[GEO_REACH])
+        self.wrench_scale = float(geo[GEO_WRENCH_SCALE])
+        self.cone_margin = cone_margin
+        self.empty = bool(geo[GEO_EMPTY] != 0.0)
+        self.cones = _default_cones(g.n, facets)
+
+    @classmethod
+    def of_points(cls, points: FloatArray) -> KernelLayout:
+        """The geometry :func:`~handctrl.planning.kernel.stiffness_data` reads (points, |ρ_i|)."""
+        new = object.__new__(cls)
+        new.points = points
+        new.point_norms = np.sqrt(np.einsum("ij,ij->i", points, points))
+        return new
+
+    def stiffness_scale(self, f: FloatArray) -> float:
+        r"""σ = Σ|ρ_i||f_i| [N·m] of forces f (n, 3)."""
+        return float(self.point_norms @ np.sqrt(np.einsum("ij,ij->i", f, f)))
+
+
+def kernel_known(
+    forces: FloatArray, M: FloatArray, lam: FloatArray, V: FloatArray, sigma: float
+) -> Known:
+    """The :class:`~handctrl.planning.kernel.Known` stiffness data of the kernel's last iterate
+    (forces (n, 3), M, eigenvalues (3,), eigenvectors as rows (3, 3), σ).
+    """
+    w, v = lam.tolist(), V.tolist()
+    return Known(
+        forces.ravel(), M, (w[0], w[1], w[2]), (tuple(v[0]), tuple(v[1]), tuple(v[2])), sigma
+    )
+
+
+@cache
+def _default_cones(n: int, facets: int) -> ConeRows:
+    """The angle sets of the default inner pyramids (what a plan reports of its pyramids)."""
+    angles = (regular_angles(facets),) * n
+    return ConeRows(np.repeat(np.arange(n), facets), np.zeros((0, 3)), angles, "inner", facets)
+
+
+def _canonical(a: FloatArray) -> FloatArray:
+    """``a`` as a C-contiguous, writable float64 array (copied only if it is not one): the one
+    type the kernel is compiled for (a read-only array is another Numba type, which would compile
+    the whole kernel again).
+    """
+    out: FloatArray = np.require(a, dtype=np.float64, requirements=("C", "W"))
+    return out
+
+
+def plan_compiled(g: Grasp, opts: PlanOptions) -> tuple[Outcome, KernelLayout] | None:
+    """The kernel's outcome for grasp ``g`` (its f_max already the options'), or None when the
+    kernel gives no verdict (the numpy path plans it); for options with
+    :attr:`~handctrl.PlanOptions.kernel` true. A batch of one row of :func:`plan_arrays`, so a
+    single plan and a batch row are the same computation.
+    """
+    n = g.n
+    out = plan_arrays(
+        g.points[None],
+        g.normals[None],
+        g.mu[None],
+        g.wrench[None],
+        g.f_min[None],
+        g.f_max[None],
+        opts,
+    )
+    code = int(out.code[0])
+    if code == UNDECIDED:
+        return None
+    ws = workspace(n, opts.facets, opts.cut_capacity)
+    layout = KernelLayout(g, ws, opts.per_contact("cone_margin", n), opts.facets)
+    iterations, cuts, converged = out.info[0].tolist()
+    if code == EMPTY:
+        return Outcome(np.zeros((n, 3)), None, 0, 0, True, False, True), layout
+    if code == NO_BALANCE:
+        return Outcome(None, None, 0, 0, True, False, True), layout
+    if code == INFEASIBLE_CODE:
+        return Outcome(None, None, iterations, cuts, True, False, True), layout
+    forces = out.forces[0]
+    if code == FELL_BACK:
+        return Outcome(forces, None, iterations, cuts, bool(converged), True, True), layout
+    known = kernel_known(forces, out.M[0], out.lam[0], out.V[0], float(out.sigma[0]))
+    return Outcome(forces, known, iterations, cuts, bool(converged), False, True), layout
+
+
+_NO_REFS = np.zeros((1, 0, 3))
