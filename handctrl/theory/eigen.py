@@ -37,6 +37,11 @@ _TWO_PI_3 = 2.0 * math.pi / 3.0
 Vector = tuple[float, float, float]
 
 
+#: Entry magnitudes outside [_TINY, _HUGE] are rescaled first (p³ ~ |A|³ must stay a normal
+#: float).
+_TINY, _HUGE = 1e-90, 1e90
+
+
 def _cross(a: Vector, b: Vector) -> Vector:
     return (a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0])
 
@@ -73,6 +78,10 @@ def eigh3(
     (λ0, λ1, λ2), (v0, v1, v2)
         λ0 <= λ1 <= λ2 and the matching orthonormal eigenvectors (3-tuples).
     """
+    big = max(abs(a00), abs(a01), abs(a02), abs(a11), abs(a12), abs(a22))
+    if 0.0 < big < _TINY or big > _HUGE:  # p³ below would under- or overflow: solve A / big
+        ws, vs = eigh3(a00 / big, a01 / big, a02 / big, a11 / big, a12 / big, a22 / big)
+        return (ws[0] * big, ws[1] * big, ws[2] * big), vs
     q = (a00 + a11 + a22) / 3.0
     b00, b11, b22 = a00 - q, a11 - q, a22 - q
     off = a01 * a01 + a02 * a02 + a12 * a12

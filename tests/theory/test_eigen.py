@@ -46,3 +46,13 @@ def test_eigh3_takes_plain_floats():
     w, V = sym3_eigen([[4.0, 1.0, 0.0], [1.0, 4.0, 0.0], [0.0, 0.0, 1.0]])
     np.testing.assert_allclose(w, [1.0, 3.0, 5.0])
     assert abs(V[:, 2] @ np.array([1.0, 1.0, 0.0]) / np.sqrt(2)) == pytest.approx(1.0)
+
+
+@pytest.mark.parametrize("scale", [1e-250, 1e-120, 1e120, 1e250])
+def test_eigh3_at_extreme_magnitudes_is_the_scaled_solution(scale):
+    """p³ underflowed for entries below ~1e-100 (a ZeroDivisionError) and overflowed above."""
+    A = np.array([[1.0, 0.2, 0.0], [0.2, 3.0, 0.1], [0.0, 0.1, 5.0]])
+    w, V = eigh3(*(scale * A[[0, 0, 0, 1, 1, 2], [0, 1, 2, 1, 2, 2]]))
+    w_ref, V_ref = np.linalg.eigh(A)
+    np.testing.assert_allclose(np.array(w) / scale, w_ref, rtol=1e-13)
+    np.testing.assert_allclose(np.abs(np.array(V) @ V_ref), np.eye(3), atol=1e-12)
