@@ -132,7 +132,9 @@ def _batches(quick: bool) -> list[BenchResult]:
     from handctrl.cases import random_grasps
     from handctrl.planning import plan_batch
 
-    count = 600 if quick else 3000
+    # large enough that starting the workers (imports, the compiled kernel's load) is amortised,
+    # as it is on a dataset; a small batch measures the start-up, not the scaling
+    count = 5000 if quick else 40_000
     gs = random_grasps(0, count, 4, kind="tripod", mu=0.8, mass=0.2)
     points = np.stack([g.points for g in gs])
     normals = np.stack([g.normals for g in gs])
