@@ -15,9 +15,14 @@ Run:  python benchmarks/bench_mujoco.py [--quick]
 from __future__ import annotations
 
 import argparse
+import sys
 import time
+from pathlib import Path
 
 import numpy as np
+
+if __package__ in (None, ""):  # run as a script: make the repository root importable
+    sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
 from benchmarks.mujoco_experiments import kp_sweep, push_study
 from handctrl.hand import Hand
