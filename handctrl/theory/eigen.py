@@ -80,8 +80,8 @@ def eigh3(
     """
     big = max(abs(a00), abs(a01), abs(a02), abs(a11), abs(a12), abs(a22))
     if 0.0 < big < _TINY or big > _HUGE:  # p³ below would under- or overflow: solve A / big
-        ws, vs = eigh3(a00 / big, a01 / big, a02 / big, a11 / big, a12 / big, a22 / big)
-        return (ws[0] * big, ws[1] * big, ws[2] * big), vs
+        scaled, vectors = eigh3(a00 / big, a01 / big, a02 / big, a11 / big, a12 / big, a22 / big)
+        return (scaled[0] * big, scaled[1] * big, scaled[2] * big), vectors
     q = (a00 + a11 + a22) / 3.0
     b00, b11, b22 = a00 - q, a11 - q, a22 - q
     off = a01 * a01 + a02 * a02 + a12 * a12
