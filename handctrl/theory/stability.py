@@ -146,10 +146,20 @@ def shifted_verdict(L: Any, S: Any, V: Any, delta: Any) -> Any:
 
 
 def stiffness_scale(points: FloatArray, forces: FloatArray) -> Any:
-    r""":math:`\sigma = \sum_i |\rho_i||f_i|` [N·m] (...,): bounds every entry of K."""
-    return np.einsum(
-        "...i,...i->...", np.linalg.norm(points, axis=-1), np.linalg.norm(forces, axis=-1)
-    )
+    r""":math:`\sigma = \sum_i |\rho_i||f_i|` [N·m] (...,): bounds every entry of K.
+
+    The lengths by ``hypot``: squaring a 1e-171 N force underflows to 0 (σ = 0 then made the
+    tolerance of a tiny grasp zero, and its verdict depend on its units).
+    """
+
+    def lengths(x: FloatArray) -> FloatArray:
+        out: FloatArray = np.linalg.norm(x, axis=-1)
+        small = out < 1e-150  # the squares may have underflowed: hypot (slower) for those
+        if np.any(small):
+            out = np.where(small, np.hypot(np.hypot(x[..., 0], x[..., 1]), x[..., 2]), out)
+        return out
+
+    return np.einsum("...i,...i->...", lengths(points), lengths(forces))
 
 
 def directional_stiffness_row(points: FloatArray, v: FloatArray) -> FloatArray:

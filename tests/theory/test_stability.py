@@ -331,3 +331,16 @@ def test_directional_row_gives_the_stiffness_about_v(rng):
         v /= np.linalg.norm(v)
         c = directional_stiffness_row(p, v)
         assert float((c * f).sum()) == pytest.approx(float(v @ K @ v), abs=1e-12)
+
+
+@pytest.mark.parametrize("size", [1.0, 1e-100, 1e-171, 1e-200])
+def test_the_verdict_does_not_depend_on_the_force_unit(size):
+    """σ = Σ|ρ||f| took |f| from its square: a 1e-171 N force gave σ = 0, a zero tolerance and
+    "unstable" where the same grasp in other units is stable within tol (found by the fuzz)."""
+    from handctrl.theory import analyze_batch, analyze_stability
+
+    p = np.array([[0.0, 1.0, 0.0625]])
+    f = np.array([[0.0, 2.62148442, 0.0]]) * size  # λ_min = −9.8e-4 σ, inside tol = 1e-3
+    assert analyze_stability(p, f, tol=1e-3).stable
+    assert analyze_batch(p[None], f[None], tol=1e-3, eigenvalues=False).stable[0]
+    assert not analyze_stability(p, f, tol=1e-4).stable
