@@ -319,6 +319,12 @@ def _failed(qp: WarmQP, opts: PlanOptions, iterations: int, cuts: int) -> Outcom
         confirmed, extra = _confirm(fresh, plain, None)
         if confirmed:
             return _infeasible(iterations + 1 + extra, cuts)
+        # admissible only in the outer pyramids: the refined cones decide, as in plan_qp
+        refined = _refined(g, plain, iterations + 1 + extra, cuts)
+        if refined.forces is None and refined.certified:
+            return refined  # infeasible in the true cones
+        if refined.forces is not None and qp.layout.margin_variable:
+            return refined._replace(known=None, converged=False, degraded=True)
     if status == "optimal" and z is not None and qp.layout.margin_variable:
         forces = fresh.layout.solution(z)[0]
         return Outcome(forces, None, iterations + 1, cuts, False, False, True, degraded=True)

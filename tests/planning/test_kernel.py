@@ -154,3 +154,36 @@ def test_tiny_loads_are_planned_at_their_own_scale():
         np.testing.assert_allclose(tiny.forces, unit.forces * s, rtol=1e-6, atol=1e-9 * s)
         checked += 1
     assert checked >= 40
+
+
+def test_a_failed_margin_qp_falls_back_through_the_refined_cones(check_plan):
+    """objective="margin" gave no verdict and the least-norm fallback found its coarse inner
+    pyramids (3 facets) infeasible while the outer ones were not: a SolverError, where the
+    refined cones hold admissible forces (found by the planning contract fuzz)."""
+    points = np.array(
+        [
+            [8.35039249e-13, 5.38910542e-13, 0.0],
+            [1.45221721e-13, -7.46246105e-13, 0.0],
+            [9.38126695e-13, -2.57079540e-13, 0.0],
+            [-5.37673006e-13, 7.52208449e-13, 0.0],
+            [8.30480842e-13, -5.56996294e-13, 0.0],
+        ]
+    )
+    normals = np.array(
+        [
+            [-0.83503925, -0.53891054, 0.11083718],
+            [-0.14522172, 0.74624611, 0.64963636],
+            [-0.93812669, 0.25707954, -0.23200951],
+            [0.53767301, -0.75220845, -0.38090706],
+            [-0.83048084, 0.55699629, 0.00752996],
+        ]
+    )
+    normals /= np.linalg.norm(normals, axis=1, keepdims=True)
+    wrench = [1.35495347e-12, 6.10062397e-13, 1.60157130e-12, -4.30904506e-25, 1.54300748e-24,
+              3.08134716e-25]  # fmt: skip
+    grasp = hc.Grasp(points, normals, 0.55087065, wrench=wrench, f_min=0.0)
+    plan = hc.plan_forces(
+        grasp, stability=False, objective="margin", cone_margin=0.0, facets=3, f_max=2e-11
+    )
+    assert plan.forces is not None and "least-norm admissible forces instead" in plan.message
+    check_plan(plan, grasp)
