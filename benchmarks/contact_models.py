@@ -22,7 +22,6 @@ import numpy as np
 from handctrl import HandController, gain_bounds
 from handctrl.control import fingertip_pads, realised_compliance
 from handctrl.gains.liapunov import twist_name
-from handctrl.hand import contact_point_hand
 
 #: The null-space posture gain of the MuJoCo runs (MujocoOptions.null_kp) [N·m/rad].
 NULL_KP = 0.5
@@ -36,16 +35,16 @@ def rolling_source() -> str:
 def run_controller(
     hand: Any, placement: Any, plan: Any, kp: float, control_point: str, null_kp: float = NULL_KP
 ) -> HandController:
-    """The controller of :func:`handctrl.sim.mujoco.run_mujoco` at gain ``kp`` (palm frame)."""
-    ctrl_hand = contact_point_hand(hand, placement) if control_point == "contact" else hand
-    R = placement.transform_object_to_palm[:3, :3]
-    return HandController(
-        ctrl_hand,
-        ctrl_hand.fingertip_positions(placement.q),
-        plan.forces @ R.T,
+    """The controller of :func:`handctrl.sim.mujoco.run_mujoco` at gain ``kp`` (palm frame),
+    without torque limits."""
+    return HandController.from_plan(
+        hand,
+        plan,
+        placement,
+        control_point=control_point,
         kp=kp,
+        kv=0.0,
         null_kp=null_kp,
-        q_target=placement.q,
         torque_limits=np.inf,
     )
 

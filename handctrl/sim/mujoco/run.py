@@ -29,7 +29,6 @@ import numpy as np
 from handctrl._validation import FloatArray
 from handctrl.control.controller import HandController
 from handctrl.errors import GraspError
-from handctrl.hand.placement import contact_point_hand
 from handctrl.sim.mujoco.loop import control_loop
 from handctrl.sim.mujoco.options import MujocoOptions
 from handctrl.sim.mujoco.result import MujocoResult
@@ -227,21 +226,20 @@ def _controller(
     kp: Any,
     kv: Any,
 ) -> HandController:
-    """The controller of the run: the planned forces turned into the palm frame, the posture of
-    the placement; its gravity compensation uses ``g`` (``hand.gravity`` is set to it).
+    """The controller of the run (:meth:`HandController.from_plan`: the planned forces turned
+    into the palm frame, the placement's targets and posture, its control point); its gravity
+    compensation uses ``g`` (``hand.gravity`` is set to it, and the contact-point copy inherits
+    it).
     """
-    ctrl_hand = contact_point_hand(hand, placement) if opt.control_point == "contact" else hand
-    R = placement.transform_object_to_palm[:3, :3]
     hand.gravity = g
-    ctrl_hand.gravity = g
-    return HandController(
-        ctrl_hand,
-        ctrl_hand.fingertip_positions(placement.q),
-        plan.forces @ R.T,
+    return HandController.from_plan(
+        hand,
+        plan,
+        placement,
+        control_point=opt.control_point,
         kp=kp,
         kv=kv,
         null_kp=opt.null_kp,
         null_kv=opt.null_kv,
-        q_target=placement.q,
         mode=opt.mode,
     )
