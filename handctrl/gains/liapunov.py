@@ -369,8 +369,11 @@ def centre_tensor(points: FloatArray, w: FloatArray, center: FloatArray) -> Floa
     """
     r = points - center
     wr = w[:, None] * r
-    C: FloatArray = np.eye(3) * float((wr * r).sum()) - r.T @ wr
+    C: FloatArray = _EYE3 * float((wr * r).sum()) - r.T @ wr
     return C
+
+
+_EYE3 = np.eye(3)
 
 
 def critical_rotation(
@@ -385,6 +388,15 @@ def critical_rotation(
     _, V = np.linalg.eigh(sym_k + gain * centre_tensor(points, w, center))
     u = V[:, 0]
     return _canonical(np.concatenate([np.cross(center, u), u])[None, :])[0]
+
+
+def centre_lower_bound(top: float, center: FloatArray) -> LowerBound:
+    r"""The :class:`LowerBound` of scalar weights in space (eq. 65): k_p = max(0, λ_max) for the
+    largest root λ_max of :math:`\det(-\operatorname{sym}K - \lambda C) = 0`, about the
+    stiffness centre ρ_s; no neutral twists (C is definite), and the critical direction is found
+    on first access (:attr:`GainBounds.lower_direction <handctrl.GainBounds.lower_direction>`).
+    """
+    return LowerBound(max(0.0, top), center, _NO_TWISTS, (), None)
 
 
 def stabilizing_gain(
@@ -415,9 +427,8 @@ def stabilizing_gain(
             return named_lower_bound(0.0, rho_s, z, zero6, reach)
         C = centre_tensor(points, w, rho_s)
         try:
-            gain = max(0.0, largest_generalized_eigenvalue(-sym_k, C, "stiffness-centre"))
-            # the critical direction is found on first access (GainBounds.lower_direction)
-            return LowerBound(gain, rho_s, _NO_TWISTS, (), None)
+            gain = largest_generalized_eigenvalue(-sym_k, C, "stiffness-centre")
+            return centre_lower_bound(gain, rho_s)
         except GraspError:  # collinear contacts: C is singular along their line
             pb = least_psd_gain(sym_k, C, scale)
         crit = _rotations_about(rho_s, pb.critical[:, None])[0]

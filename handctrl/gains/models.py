@@ -142,10 +142,11 @@ def _point(
     planar: bool,
     k_nat: float,
     cone_margins: FloatArray,
+    lower: LowerBound | None,
 ) -> ModelBounds:
-    """The paper's model (module doc)."""
+    """The paper's model (module doc); ``lower``: the Liapunov bound if already known."""
     p, nrm, mu = grasp.points, grasp.normals, grasp.mu
-    lb = stabilizing_gain(p, sym_k, w, planar, L0, sigma)
+    lb = stabilizing_gain(p, sym_k, w, planar, L0, sigma) if lower is None else lower
     c_lo, c_hi = contact_limits(grasp, f, w, d, theta, planar, k_nat, cone_margins)
     if theta == 0.0:  # then c_hi is the translational limit
         trans = c_hi
@@ -212,7 +213,7 @@ def model_bounds(
     model: str,
     grasp: Grasp,
     f: FloatArray,
-    weights: Any,
+    w: FloatArray,
     pads: Any,
     torsions: Any,
     sym_k: FloatArray,
@@ -223,15 +224,16 @@ def model_bounds(
     planar: bool,
     k_nat: float,
     cone_margins: FloatArray,
+    lower: LowerBound | None = None,
 ) -> ModelBounds:
     """The :class:`ModelBounds` of ``model`` (one of :data:`CONTACT_MODELS`, checked by the
-    caller) for the planned forces ``f`` (n, 3) and the disturbance (d [m], θ [rad]).
+    caller) for the planned forces ``f`` (n, 3), the weights ``w`` of :func:`model_weights` and
+    the disturbance (d [m], θ [rad]); ``lower``: the point model's Liapunov bound if already known.
     """
-    w = model_weights(weights, grasp.n, model)
     if model == "point":
         if torsions is not None:
             raise GraspError(
                 "torsions", "no torsions for the point model (use contact_model='soft')", "torsions"
             )
-        return _point(grasp, f, w, sym_k, L0, sigma, d, theta, planar, k_nat, cone_margins)
+        return _point(grasp, f, w, sym_k, L0, sigma, d, theta, planar, k_nat, cone_margins, lower)
     return _pads(grasp, f, w, model, pads, torsions, sigma, d, theta, planar, k_nat)

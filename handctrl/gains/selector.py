@@ -52,15 +52,24 @@ from handctrl.gains.contact import max_disturbance
 from handctrl.gains.damping import modal_damping, object_matrices
 from handctrl.gains.dynamic import dynamic_contact_limits
 from handctrl.gains.liapunov import (
+    LowerBound,
+    centre_lower_bound,
     critical_rotation,
     modified_forces_report,
     relaxed_rotation_report,
     twist_name,
 )
-from handctrl.gains.models import CONTACT_MODELS, ModelBounds, model_bounds, paper_bounds
+from handctrl.gains.models import (
+    CONTACT_MODELS,
+    ModelBounds,
+    model_bounds,
+    model_weights,
+    paper_bounds,
+)
 from handctrl.gains.pads import Pads
 from handctrl.gains.rolling_bounds import RollingGrasp, rolling_max_disturbance
 from handctrl.planning.grasp import Grasp
+from handctrl.planning.options import use_compiled
 from handctrl.theory.friction import cone_distance, normal_parts
 from handctrl.theory.stability import (
     StabilityReport,
@@ -414,22 +423,22 @@ class GainBounds:
         return files.load(path, cls)
 
 
-def _checked_forces(
-    grasp: Any, forces: Any
-) -> tuple[FloatArray, FloatArray, tuple[FloatArray, FloatArray]]:
-    """The forces (n, 3) [N] of a grasp (or a plan's ``.forces``), which must lie inside their
-    friction cones, their cone margins (n,) [N] (distances to the cones' surfaces) and their
-    (f_n, |f_t|) (n,), (n,) [N].
-    """
+def _forces(grasp: Any, forces: Any) -> FloatArray:
+    """The forces (n, 3) [N] of a grasp (or a plan's ``.forces``), validated."""
     if not isinstance(grasp, Grasp):
         raise GraspError("grasp", "a handctrl.Grasp", type(grasp).__name__)
     if hasattr(forces, "forces") and hasattr(forces, "status"):
         forces = forces.forces
     f = as_vectors("forces", forces)
     same_shape("points", grasp.points, "forces", f)
-    parts = normal_parts(f, grasp.normals)
-    cone_margins = cone_distance(*parts, grasp.mu)
-    # relative to the loads; a numerically zero plan (|f| ~ 1e-15 N) is at the cones' apex
+    return f
+
+
+def _check_cones(grasp: Grasp, f: FloatArray, cone_margins: FloatArray) -> None:
+    """The forces must lie inside their friction cones (cone margins (n,) [N], the distances to
+    the cones' surfaces), relative to the loads: a numerically zero plan (|f| ~ 1e-15 N) is at the
+    cones' apex.
+    """
     w = grasp.wrench
     fmax = max(float(np.abs(f).max()), float(np.abs(w[:3]).max()), 1e-300)
     if np.any(cone_margins < -1e-9 * fmax - _FORCE_FLOOR):
@@ -441,7 +450,31 @@ def _checked_forces(
             detail=f"contact {i} is outside its friction cone by {-cone_margins[i]:.3g} N: "
             "the grasp already slips, no gain can hold it",
         )
-    return f, cone_margins, parts
+
+
+def _window(
+    grasp: Grasp, f: FloatArray, w: FloatArray, compiled: bool
+) -> tuple[FloatArray, FloatArray, float, float, float, LowerBound | None]:
+    """(cone margins (n,), sym K, L_0, σ, natural gain, Liapunov bound or None)
+    of the planned forces: compiled in one call (:mod:`handctrl.gains.compiled_point`, the point
+    model with scalar weights in space), else from the numpy homes.
+    """
+    p = grasp.points
+    if compiled:
+        from handctrl.gains.compiled_point import point_window
+
+        win = point_window(p, grasp.normals, grasp.mu, f, w)
+        lower = centre_lower_bound(win.top, win.center) if win.pivots_ok else None
+        return win.cone_margins, win.sym_k, win.L0, win.sigma, win.natural_gain, lower
+    parts = normal_parts(f, grasp.normals)
+    cone_margins = cone_distance(*parts, grasp.mu)
+    M = moment_matrix(p, f)
+    norm_p = np.sqrt(np.einsum("ij,ij->i", p, p))
+    norm_f = np.sqrt(parts[0] * parts[0] + parts[1] * parts[1])
+    sigma = float(norm_p @ norm_f)  # Σ|ρ_i||f_i|, the scale of K (eq. 3) [N·m]
+    k_nat = max(float(norm_f.sum()) / (len(p) * max(float(norm_p.max()), 1e-12)), 1e-12)
+    L0 = float(M[0, 0] + M[1, 1] + M[2, 2])
+    return cone_margins, sym_stiffness(M), L0, sigma, k_nat, None
 
 
 def _select(floor: float, upper: float, natural_gain: float) -> tuple[float, str]:
@@ -514,7 +547,7 @@ def gain_bounds(
     GainBounds
         ``lower``, ``upper``, ``feasible``, ``kp``, ``kv``, ``max_disturbance`` and the details.
     """
-    f, cone_margins, parts = _checked_forces(grasp, forces)
+    f = _forces(grasp, forces)
     d = as_scalar("disturbance", disturbance, minimum=0.0)
     theta = as_scalar("rotation", rotation, minimum=0.0)
     if theta >= np.pi:
@@ -526,19 +559,15 @@ def gain_bounds(
         _inertia(fingertip_inertia, grasp.n)
     if pads is not None and not isinstance(pads, Pads):
         raise GraspError("pads", "a handctrl.gains.Pads or None", type(pads).__name__)
-    p = grasp.points
     if planar:
-        check_planar(p, 1e-9)
-    M = moment_matrix(p, f)
-    sym_k = sym_stiffness(M)
-    norm_p = np.sqrt(np.einsum("ij,ij->i", p, p))
-    norm_f = np.sqrt(parts[0] * parts[0] + parts[1] * parts[1])
-    sigma = float(norm_p @ norm_f)  # Σ|ρ_i||f_i|, the scale of K (eq. 3) [N·m]
-    k_nat = max(float(norm_f.sum()) / (len(p) * max(float(norm_p.max()), 1e-12)), 1e-12)
-    L0 = float(M[0, 0] + M[1, 1] + M[2, 2])
+        check_planar(grasp.points, 1e-9)
+    w = model_weights(weights, grasp.n, model)
+    compiled = model == "point" and w.ndim == 1 and not planar and use_compiled()
+    cone_margins, sym_k, L0, sigma, k_nat, lower_bound = _window(grasp, f, w, compiled)
+    _check_cones(grasp, f, cone_margins)
     mb = model_bounds(
-        model, grasp, f, weights, pads, torsions, sym_k, L0, sigma,
-        d, theta, planar, k_nat, cone_margins,
+        model, grasp, f, w, pads, torsions, sym_k, L0, sigma,
+        d, theta, planar, k_nat, cone_margins, lower_bound,
     )  # fmt: skip
     static = float(mb.contact_upper.min())
     dynamic = _dynamic_upper(grasp, f, mb, which, fingertip_inertia, d, theta, planar)

@@ -33,7 +33,15 @@ from handctrl._validation import (
 )
 from handctrl.errors import GraspError
 
-__all__ = ["BACKENDS", "BACKEND_ENV", "OBJECTIVES", "Objective", "PlanOptions", "numba_available"]
+__all__ = [
+    "BACKENDS",
+    "BACKEND_ENV",
+    "OBJECTIVES",
+    "Objective",
+    "PlanOptions",
+    "numba_available",
+    "use_compiled",
+]
 
 Objective = Literal["norm", "margin"]
 #: The planner's objectives: least |f − f_ref|², or the largest stability margin λ_min(sym K).
@@ -52,6 +60,24 @@ def numba_available() -> bool:
     if not _NUMBA:
         _NUMBA.append(importlib.util.find_spec("numba") is not None)
     return _NUMBA[0]
+
+
+def use_compiled(backend: str = "auto") -> bool:
+    """Whether the offline planning path (new grasps' forces, the gain bounds' rotation
+    brackets) runs compiled: ``"numba"`` (GraspError if Numba is missing), ``"numpy"``, or
+    ``"auto"``: $HANDCTRL_PLAN_BACKEND if set (read at each call; a bad value is a GraspError
+    naming it), else whether Numba is installed.
+    """
+    if backend == "auto":
+        env = os.environ.get(BACKEND_ENV)
+        if not env:
+            return numba_available()
+        backend = as_choice(BACKEND_ENV, env, BACKENDS)
+        if backend == "auto":
+            return numba_available()
+        if backend == "numba":
+            _needs_numba(f"${BACKEND_ENV}=numba")
+    return backend == "numba"
 
 
 def _needs_numba(source: str) -> None:
@@ -198,17 +224,7 @@ class PlanOptions:
         """
         if self.objective != "norm" or self.solver != "daqp" or self.planar:
             return False
-        backend = self.backend
-        if backend == "auto":
-            env = os.environ.get(BACKEND_ENV)
-            if not env:
-                return numba_available()
-            backend = as_choice(BACKEND_ENV, env, ("auto", "numba", "numpy"))
-            if backend == "auto":
-                return numba_available()
-            if backend == "numba":
-                _needs_numba(f"${BACKEND_ENV}=numba")
-        return backend == "numba"
+        return use_compiled(self.backend)
 
     def per_contact(self, name: str, n: int) -> FloatArray:
         """The per-contact field ``name`` (``"cone_margin"`` or ``"f_max"``) as (n,) for a grasp of

@@ -113,12 +113,12 @@ def invariants(M: Any) -> tuple[Any, Any, Any]:
 
 def sym_stiffness(M: FloatArray) -> FloatArray:
     r""":math:`\operatorname{sym} K = L I - \tfrac12(M + M^T)` (eq. 3) from M (..., 3, 3)."""
-    L = M[..., 0, 0] + M[..., 1, 1] + M[..., 2, 2]
-    K: FloatArray = -0.5 * (M + np.swapaxes(M, -1, -2))
-    K[..., 0, 0] += L
-    K[..., 1, 1] += L
-    K[..., 2, 2] += L
+    L = np.trace(M, axis1=-2, axis2=-1)
+    K: FloatArray = np.multiply.outer(L, _EYE3) - 0.5 * (M + np.swapaxes(M, -1, -2))
     return K
+
+
+_EYE3 = np.eye(3)
 
 
 #: Below this σ = Σ|ρ_i||f_i| [N·m] the entries of M are so small that the invariants (products
