@@ -8,6 +8,7 @@ what was received. Nothing is silently normalised or converted: numbers must be 
 
 from __future__ import annotations
 
+import math
 from collections.abc import Collection
 from typing import Any
 
@@ -98,6 +99,8 @@ def as_float_array(name: str, value: Any, *, ndim: int | None = None) -> FloatAr
     arr = np.asarray(as_real_array(name, value), dtype=np.float64)
     if ndim is not None and arr.ndim != ndim:
         raise GraspError(name, f"a {ndim}-D array", f"shape {arr.shape}")
+    if arr.size == 0 or np.abs(arr).max() <= MAGNITUDE:  # one reduction: False for NaN and inf
+        return arr
     finite = np.isfinite(arr)
     if not np.all(finite):
         bad = tuple(int(i) for i in np.argwhere(~finite)[0])
@@ -218,13 +221,16 @@ def as_scalar(
     allow_inf: bool = False,
 ) -> float:
     """A finite real number (``>= minimum``, or ``>`` if strict; ``<= maximum``)."""
-    arr = as_real_array(name, value)
-    if arr.ndim != 0:
-        raise GraspError(name, "a number", describe(value))
-    x = float(arr)
-    if not (np.isfinite(x) or (allow_inf and x == np.inf)):
+    if type(value) is float or type(value) is int:  # the common case, without numpy
+        x = float(value)
+    else:
+        arr = as_real_array(name, value)
+        if arr.ndim != 0:
+            raise GraspError(name, "a number", describe(value))
+        x = float(arr)
+    if not (math.isfinite(x) or (allow_inf and x == math.inf)):
         raise GraspError(name, "a finite number", str(x))
-    if np.isfinite(x) and abs(x) > MAGNITUDE:
+    if math.isfinite(x) and abs(x) > MAGNITUDE:
         raise GraspError(name, f"a number within ±{MAGNITUDE:g}", f"{x:g}")
     if minimum is not None and (x <= minimum if strict else x < minimum):
         op = ">" if strict else ">="
