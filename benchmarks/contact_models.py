@@ -25,6 +25,11 @@ from handctrl.gains.liapunov import twist_name
 
 #: The null-space posture gain of the MuJoCo runs (MujocoOptions.null_kp) [N·m/rad].
 NULL_KP = 0.5
+#: The spin stiffness [N·m/rad] that stands for a locked spin (the scene's condim-4 torsional
+#: friction held by the no-slip iterations): on the grasps of the MuJoCo proof the bounds change
+#: by < 3 % from 10³ to 10⁴; stiffer, the spring is 10⁶× the fingers' rotational stiffness and
+#: the elimination's round-off (≤ 5 % at 10⁵) outgrows the change.
+LOCKED_SPIN = 1e4
 
 
 def rolling_source() -> str:
@@ -56,9 +61,11 @@ def rolling_lower_bound(
     plan: Any,
     control_point: str,
     null_kp: float = NULL_KP,
+    spin_stiffness: float | None = None,
 ) -> dict[str, Any]:
     """The rolling model's least stabilising k_p [N/m], its neutral directions and the direction
-    that sets it (:attr:`handctrl.GainBounds.lower_direction`)."""
+    that sets it (:attr:`handctrl.GainBounds.lower_direction`); ``spin_stiffness`` [N·m/rad]:
+    the pads' spin on the object resisted elastically (``Pads.spin_stiffness``; None: free)."""
     ctrl = run_controller(hand, placement, plan, 1.0, control_point, null_kp)
     fp = fingertip_pads(
         ctrl,
@@ -67,6 +74,7 @@ def rolling_lower_bound(
         placement.transform_object_to_palm,
         radius=hand.pad_radius,
         control_point=control_point,
+        spin_stiffness=spin_stiffness,
     )
     gb = gain_bounds(
         plan.grasp, plan.forces, weights=fp.weights, contact_model="rolling", pads=fp.pads

@@ -44,6 +44,7 @@ if __package__ in (None, ""):  # run as a script: make the repository root impor
     sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
 from benchmarks.contact_models import (
+    LOCKED_SPIN,
     point_lower_bounds,
     rolling_lower_bound,
     rolling_source,
@@ -169,6 +170,7 @@ class Case:
     point_bound_realised: float  # [N/m] with the controller's realised stiffness shapes
     rolling_bound: float  # [N/m]
     rolling_note: str
+    rolling_locked_bound: float = float("nan")  # [N/m] the pads' spin on the object locked
     probes: dict[str, list[dict[str, Any]]] = field(default_factory=dict)  # multiplier → runs
     k_star: float = float("nan")  # [N/m]
     bracket: tuple[float, float] = (float("nan"), float("nan"))
@@ -288,6 +290,9 @@ def creep(
 def models(hand: Hand, name: str, palm: str, point: str, placement: Any, plan: Any) -> Case:
     pb = point_lower_bounds(hand, placement, plan, point)
     rb = rolling_lower_bound(hand, GRASPS[name], placement, plan, point)
+    locked = rolling_lower_bound(
+        hand, GRASPS[name], placement, plan, point, spin_stiffness=LOCKED_SPIN
+    )
     return Case(
         name,
         palm,
@@ -296,6 +301,7 @@ def models(hand: Hand, name: str, palm: str, point: str, placement: Any, plan: A
         pb["realised"],
         float(rb["kp"]),
         str(rb.get("note", "")) or str(rb.get("limiting_direction", "")),
+        float(locked["kp"]),
     )
 
 
@@ -349,11 +355,18 @@ def update_predictions(hand: Hand, data: dict[str, Any], path: Path) -> None:
         name, palm, point = key.split("|")
         placement, plan = grasp(hand, name, palm)
         fresh = models(hand, name, palm, point, placement, plan)
-        for f in ("point_bound", "point_bound_realised", "rolling_bound", "rolling_note"):
+        for f in (
+            "point_bound",
+            "point_bound_realised",
+            "rolling_bound",
+            "rolling_note",
+            "rolling_locked_bound",
+        ):
             case[f] = getattr(fresh, f)
         print(
             f"  {key}: point {fresh.point_bound:.4g} (realised {fresh.point_bound_realised:.4g}), "
-            f"rolling {fresh.rolling_bound:.4g} N/m; measured k* {case['k_star']:.4g}",
+            f"rolling {fresh.rolling_bound:.4g} N/m (spin locked {fresh.rolling_locked_bound:.4g}); "
+            f"measured k* {case['k_star']:.4g}",
             flush=True,
         )
     save(path, data)

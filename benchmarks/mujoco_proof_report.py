@@ -49,26 +49,28 @@ def _creep(case: dict[str, Any]) -> str:
 def transition_table(data: dict[str, Any]) -> list[str]:
     lines = [
         "| grasp | palm | control point | point model k_p,min [N/m] (realised shapes) | rolling "
-        "model k_p,min [N/m] | measured k* [N/m] (bracket) | k*/point | k*/rolling | rolling "
-        "within ±15 % |",
-        "|---|---|---|---|---|---|---|---|---|",
+        "model k_p,min [N/m], spin free | rolling, spin locked [N/m] | measured k* [N/m] "
+        "(bracket) | k*/point | k*/rolling (free; locked) | rolling within ±15 % | k* between "
+        "locked and free |",
+        "|---|---|---|---|---|---|---|---|---|---|---|",
     ]
     for key, c in data.get("transition", {}).items():
         g, palm, point = key.split("|")
         pb, pr, rb = c["point_bound"], c["point_bound_realised"], c["rolling_bound"]
+        rl = c.get("rolling_locked_bound", float("nan"))
         if c["transition"] == "measured":
             k = c["k_star"]
             lo, hi = c["bracket"]
             meas = f"{_f(k)} ({_f(lo)}–{_f(hi)})"
-            r1, r2 = _f(k / pb, 2), _f(k / rb, 2)
+            r1, r2 = _f(k / pb, 2), f"{_f(k / rb, 2)}; {_f(k / rl, 2)}"
             ok = "yes" if abs(k / rb - 1) <= 0.15 else "no"
+            between = "yes" if min(rl, rb) <= k <= max(rl, rb) else "no"
         else:
             meas = c["transition"] + (f"; creep {_creep(c)}" if _creep(c) else "")
-            r1 = r2 = "–"
-            ok = "–"
+            r1 = r2 = ok = between = "–"
         lines.append(
-            f"| {g} | {palm} | {point} | {_f(pb)} ({_f(pr)}) | {_f(rb)} | {meas} | {r1} | {r2} "
-            f"| {ok} |"
+            f"| {g} | {palm} | {point} | {_f(pb)} ({_f(pr)}) | {_f(rb)} | {_f(rl)} | {meas} | "
+            f"{r1} | {r2} | {ok} | {between} |"
         )
     return lines
 
@@ -80,17 +82,42 @@ def transition_summary(data: dict[str, Any]) -> list[str]:
         return []
     pt = [c["k_star"] / c["point_bound"] for c in cases]
     ro = [c["k_star"] / c["rolling_bound"] for c in cases]
+    lk = [c["k_star"] / c.get("rolling_locked_bound", float("nan")) for c in cases]
     n = len(cases)
     within = sum(abs(r - 1) <= 0.15 for r in ro)
+    within_locked = sum(abs(r - 1) <= 0.15 for r in lk)
+    between = sum(
+        min(c["rolling_bound"], c["rolling_locked_bound"])
+        <= c["k_star"]
+        <= max(c["rolling_bound"], c["rolling_locked_bound"])
+        for c in cases
+        if "rolling_locked_bound" in c
+    )
+    outside = [
+        key
+        for key, c in data["transition"].items()
+        if c["transition"] == "measured"
+        and not (
+            min(c["rolling_bound"], c.get("rolling_locked_bound", np.inf))
+            <= c["k_star"]
+            <= max(c["rolling_bound"], c.get("rolling_locked_bound", -np.inf))
+        )
+    ]
     return [
-        f"Of {n} measured transitions: the rolling bound is within ±15 % of k* in {within}; "
-        f"k* lies below the point bound in {sum(r <= 1 for r in pt)} (k*/point "
-        f"{min(pt):.2g}–{max(pt):.2g}) and below the rolling bound in "
-        f"{sum(r <= 1 for r in ro)} (k*/rolling {min(ro):.2g}–{max(ro):.2g}). Both are static "
-        "linearisations with rigid pads (the rolling model's roll without slipping and spin "
-        "freely); the scene's contacts are soft and carry torsional friction (condim 4), and the "
-        "fingers have inertia: none of that is in the models, and the measured grasps are more "
-        "stable than either predicts, most of all with the controller on the contact points.",
+        f"Of {n} measured transitions: the rolling bound (pads spin freely on the object) is "
+        f"within ±15 % of k* in {within}, the rolling bound with the spin locked in "
+        f"{within_locked}; k* lies below the point bound in {sum(r <= 1 for r in pt)} (k*/point "
+        f"{min(pt):.2g}–{max(pt):.2g}), below the free-spin rolling bound in "
+        f"{sum(r <= 1 for r in ro)} (k*/rolling {min(ro):.2g}–{max(ro):.2g}) and above the "
+        f"locked-spin bound in {sum(r >= 1 for r in lk)} (k*/locked {min(lk):.2g}–{max(lk):.2g}): "
+        f"the two rolling bounds bracket k* in {between} of {n}"
+        + (f" (not: {', '.join(k.replace('|', ' ') for k in outside)})" if outside else "")
+        + ". The scene's contacts carry torsional friction (condim 4, γ = 5 mm, held by the "
+        "no-slip iterations up to γ f_n), which the free-spin model leaves out and the locked "
+        "model takes as rigid (Pads.spin_stiffness = 10⁴ N·m/rad, from the scene's description, "
+        "not fitted to k*): where k* is bracketed the engine's spin is held, but not rigidly. "
+        "Both are static linearisations with rigid pads and massless fingers; the scene's normal "
+        "contacts are soft (solref 5 ms) and the fingers have inertia, which neither model has.",
     ]
 
 
@@ -163,7 +190,16 @@ def figure(data: dict[str, Any], path: Path) -> None:
         mk = "o" if point == "contact" else "s"
         a.plot(c["point_bound"], c["k_star"], mk, color="tab:blue", mfc="none")
         a.plot(c["rolling_bound"], c["k_star"], mk, color="tab:red")
-    lim = np.array([2.0, 200.0])
+        if "rolling_locked_bound" in c:
+            a.plot(c["rolling_locked_bound"], c["k_star"], mk, color="tab:green")
+            a.plot(
+                [c["rolling_locked_bound"], c["rolling_bound"]],
+                [c["k_star"]] * 2,
+                "-",
+                color="0.6",
+                lw=0.8,
+            )
+    lim = np.array([1.0, 200.0])
     a.plot(lim, lim, "k-", lw=0.8)
     a.fill_between(lim, 0.85 * lim, 1.15 * lim, color="0.85")
     a.set(
@@ -171,7 +207,7 @@ def figure(data: dict[str, Any], path: Path) -> None:
         yscale="log",
         xlabel="predicted lower bound [N/m]",
         ylabel="measured k* [N/m]",
-        title="k*: point (open) and rolling (filled) model;\n"
+        title="k*: point (open blue), rolling spin free (red) and locked (green);\n"
         "circles: contact point, squares: pad centre",
     )
     for key, s in data.get("slip", {}).items():

@@ -50,6 +50,7 @@ def fingertip_pads(
     radius: Any,
     control_point: str = "pad",
     torsional_friction: Any = None,
+    spin_stiffness: Any = None,
 ) -> FingertipPads:
     r"""The ``weights`` and ``pads`` of :func:`~handctrl.gain_bounds` (``contact_model="rolling"``
     or ``"soft"``) for the fingers of ``controller`` holding ``shape`` (module docstring).
@@ -75,6 +76,9 @@ def fingertip_pads(
         contacts need ``"contact"``.
     torsional_friction
         γ_i [m] of soft contacts (``Pads.torsional_friction``), or None.
+    spin_stiffness
+        k_t,i [N·m/rad] of pads whose spin on the object is resisted elastically
+        (``Pads.spin_stiffness``), or None (free spin).
 
     Raises
     ------
@@ -103,6 +107,7 @@ def fingertip_pads(
         base_stiffness=0.5 * (K0 + np.swapaxes(K0, 1, 2)),
         torsional_friction=torsional_friction,
         constraints=[B @ N for N in rigid],
+        spin_stiffness=spin_stiffness,
     )
     kp = np.array([float(np.trace(k)) / 3.0 for k in controller.plan.kp])
     return FingertipPads(0.5 * (W + np.swapaxes(W, 1, 2)), pads, kp)

@@ -98,6 +98,13 @@ class Pads:
         :math:`|\tau_i| \le \gamma_i f_{n,i}` (the pad cannot spin on the object: its spin is
         locked, the torsion it transmits is checked against the limit). ``None``: hard contacts
         (free spin), the default of ``"rolling"``; ``"soft"`` needs it.
+    spin_stiffness
+        k_t,i [N·m/rad] (>= 0, finite), a scalar or (n,): the contact patch resists the pad's
+        spin on the object elastically, with the torsion :math:`\tau_i = k_{t,i}\,n_i\cdot
+        (\varphi_i - \theta)` on the object (and its opposite on the pad) — a compliant pad, or
+        a torsional contact constraint of finite stiffness. ``None`` (the default): free spin
+        (0). Large values approach a locked spin (``torsional_friction``, which cannot be combined
+        with fingers that have rigid directions); the two cannot both be given.
     constraints
         The wrenches each finger holds **rigidly** at its control point: per finger a (6, c_i)
         array (c_i <= 3; [force; moment] columns, the grasp's frame), or one (n, 6, c) array;
@@ -118,6 +125,7 @@ class Pads:
     base_stiffness: Any = None
     torsional_friction: Any = None
     constraints: Any = None
+    spin_stiffness: Any = None
 
 
 @dataclass(frozen=True, eq=False)
@@ -145,6 +153,8 @@ class ContactKinematics:
     constraints
         Per finger the (6, c_i) orthonormal basis of the wrenches it holds rigidly (c_i = 0:
         a (6, 0) array), or None (no finger has any).
+    spin_stiffness
+        k_t,i (n,) [N·m/rad] of contacts that resist the relative spin elastically, or None.
     """
 
     radius: FloatArray
@@ -157,6 +167,7 @@ class ContactKinematics:
     tangent_basis: FloatArray
     control: str
     constraints: tuple[FloatArray, ...] | None = None
+    spin_stiffness: FloatArray | None = None
 
     @property
     def soft(self) -> bool:
@@ -316,6 +327,15 @@ def contact_kinematics(
             "γ_i >= 0 [m] for soft contacts (|τ_i| <= γ_i f_n,i)",
             "None",
         )
+    spin = None
+    if pads.spin_stiffness is not None and not point_contacts:
+        if gamma is not None:
+            raise GraspError(
+                "pads.spin_stiffness",
+                "either spin_stiffness (an elastic patch) or torsional_friction (a locked spin)",
+                "both",
+            )
+        spin = as_per_contact("pads.spin_stiffness", pads.spin_stiffness, n)
     t1, t2 = tangents(normals)
     return ContactKinematics(
         radius=read_only(r),
@@ -328,6 +348,7 @@ def contact_kinematics(
         tangent_basis=read_only(np.stack([t1, t2], axis=2)),
         control=name,
         constraints=_constraints(pads.constraints, n),
+        spin_stiffness=None if spin is None or not np.any(spin) else read_only(spin),
     )
 
 

@@ -65,6 +65,16 @@ stability"). In the paper's letters:
    H_{\varphi_i z}z` (least squares), and enter the contact force: the finger's wrench on the
    pad is :math:`-K_i\mathcal G_i z + N_i\lambda_i`.
 
+9. **Elastic spin** (``Pads.spin_stiffness``: a compliant pad, or a torsional contact
+   constraint of finite stiffness): the patch resists the relative spin with the torsion
+   :math:`\tau_i = k_{t,i}\,n_i\cdot(\varphi_i - \theta)` on the object and its opposite on
+   the pad, the potential :math:`\tfrac12 k_{t,i}(n_i\cdot(\varphi_i - \theta))^2`, so
+   :math:`\mathcal K_i` gains :math:`k_{t,i}\,v_iv_i^T`, :math:`v_i = (0, -n_i, n_i)` over
+   (Δx, θ, φ_i) (unloaded at the nominal state: no follower term). Unlike the locked spin of
+   step 7 it combines with rigid finger directions (step 8): the spring only adds stiffness,
+   so every condition keeps its rank. As :math:`k_t \to \infty` the bounds converge to those
+   of a locked spin (for fingertip-scale grasps within 1 % from about 10³ N·m/rad).
+
 Checks of the result: glued pads (φ_i = θ) give the paper's K_o at any control point; control at
 the pad's material contact point with a pad free to rotate gives :math:`K_{roll} = K_o` exactly;
 r = 0 gives K_o with the finger's translational stiffness with its rotation relaxed,
@@ -186,6 +196,14 @@ class PadGeometry:
         geo[:, 3:6, 6:] = R
         geo[:, 6:, 3:6] = R
         geo[:, 6:, 6:] = force_tensor(np.asarray(kin.arm), forces) - R
+        if kin.spin_stiffness is not None:  # step 9: ½ k_t (n·(φ − θ))², a spring in H_f
+            nn = np.asarray(kin.spin_stiffness)[:, None, None] * np.einsum(
+                "ni,nj->nij", normals, normals
+            )
+            geo[:, 3:6, 3:6] += nn
+            geo[:, 3:6, 6:] -= nn
+            geo[:, 6:, 3:6] -= nn
+            geo[:, 6:, 6:] += nn
         if torsions is not None and np.any(torsions != 0.0):
             N = np.concatenate([Nq, Np], axis=2) * torsions[:, None, None]  # τ0 ∂δn/∂z
             geo[:, 3:6, :] -= N  # the object feels +τ0 δn
@@ -330,7 +348,8 @@ class ContactResponse:
     pad
         :math:`\partial\varphi_i/\partial q` (..., n, 3, 6): the pads' rotations.
     torsion
-        :math:`\partial\tau_i/\partial q` (..., n, 6) of soft contacts (zero for hard ones).
+        :math:`\partial\tau_i/\partial q` (..., n, 6): the torsion a soft contact or an elastic
+        spin (step 9) transmits (zero for hard contacts that spin freely).
     """
 
     stiffness: FloatArray
@@ -411,6 +430,10 @@ def contact_response(geom: PadGeometry, K: FloatArray, blocks: PadStiffness) -> 
         da = -geom.skew_offset @ Phi - np.asarray(geom.kin.radius)[:, None, None] * dn
         dM = -(geom.Gam @ Ke) - geom.skew_forces @ da  # the moment about the contact point
         dtau = np.einsum("na,...nab->...nb", geom.normals, dM)
+    elif geom.kin.spin_stiffness is not None:  # step 9: τ = k_t n·(φ − θ)
+        spin = np.einsum("na,...nab->...nb", geom.normals, Phi)
+        spin[..., 3:] -= geom.normals
+        dtau = np.asarray(geom.kin.spin_stiffness)[:, None] * spin
     else:
         dtau = np.zeros((*dF.shape[:-2], 6))
     return ContactResponse(stiffness=Kroll, force=dF, normal=dn, point=drho, pad=Phi, torsion=dtau)

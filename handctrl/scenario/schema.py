@@ -479,7 +479,8 @@ class ScenarioConfig(_Model):
         "needs a hand). Point stays the default: in the MuJoCo proof (docs/results/"
         "mujoco_proof.md, Allegro, 18 grasps) the measured transition k* lay below the point "
         "bound in every case (k* <= 0.73× of it) and below the rolling bound too (<= 0.99×), "
-        "the rolling bound within ±15 % of k* in 3 of 18",
+        "the rolling bound within ±15 % of k* in 3 of 18 (with the pads' spin locked the "
+        "rolling bound lies below k* in 15 of 18: the two bracket k*)",
     )
     forces: ForcesConfig = Field(
         default_factory=ForcesConfig,  # type: ignore[arg-type]

@@ -145,6 +145,7 @@ class Shape(ABC):
         base_stiffness: Any = None,
         torsional_friction: Any = None,
         constraints: Any = None,
+        spin_stiffness: Any = None,
     ) -> Pads:
         """The :class:`~handctrl.gains.Pads` of fingertip pads of ``radius`` [m] touching this
         shape at ``points`` (n, 3) (its curvature there; the other arguments as in ``Pads``).
@@ -158,4 +159,5 @@ class Shape(ABC):
             base_stiffness=base_stiffness,
             torsional_friction=torsional_friction,
             constraints=constraints,
+            spin_stiffness=spin_stiffness,
         )

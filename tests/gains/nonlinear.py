@@ -169,6 +169,7 @@ class NonlinearGrasp:
         steps=2,
         select_spin=False,
         constraints=None,
+        spin=None,
     ):
         self.shape = shape
         self.rho = np.asarray(points, float)
@@ -186,6 +187,7 @@ class NonlinearGrasp:
             [np.zeros((6, 0))] * n if constraints is None else [np.asarray(c) for c in constraints]
         )
         self.tau = np.zeros(n) if torsion is None else np.broadcast_to(torsion, (n,)).astype(float)
+        self.kt = np.zeros(n) if spin is None else np.broadcast_to(spin, (n,)).astype(float)
         self.L = float(np.max(np.linalg.norm(self.rho, axis=1)))
         self.n0 = np.array([_normal_at(shape, p, r) for p, r in zip(self.rho, self.r, strict=True)])
         self.c0 = self.rho - self.r[:, None] * self.n0
@@ -218,7 +220,7 @@ class NonlinearGrasp:
     def _residual(self, i, z, pose1, pose0, prev):
         p1, R1 = pose1
         p0, R0 = pose0
-        c_prev, Rp_prev, rc_prev, n_prev = prev
+        c_prev, Rp_prev, rc_prev, n_prev, sigma_prev = prev
         L, r = self.L, self.r[i]
         c = c_prev + L * z[:3]
         Rp = expso3(z[3:]) @ Rp_prev
@@ -240,11 +242,15 @@ class NonlinearGrasp:
         Mpc = M + np.cross(x - pc, F)
         ms = fs * L
         spin = self.soft or self.select_spin
-        res3 = np.r_[_tangents(nw).T @ Mpc / ms, logso3(dR) @ nm] if spin else Mpc / ms
+        sigma = sigma_prev + logso3(dR) @ nm  # the pad's spin on the object
+        if self.kt[i] > 0 and not spin:
+            res3 = np.r_[_tangents(nw).T @ Mpc / ms, (nw @ Mpc - self.kt[i] * sigma) / ms]
+        else:
+            res3 = np.r_[_tangents(nw).T @ Mpc / ms, logso3(dR) @ nm] if spin else Mpc / ms
         e = np.r_[(x - self.x0[i]) / L, logso3(Rp)]
         S = np.r_[[L] * 3, [1.0] * 3]
         res4 = (self.N[i] * S[:, None]).T @ e  # N^T e, every row in m
-        return np.r_[res1, res2, res3, res4 / L], (c, Rp, rc, nobj, pc, nw, F, Mpc)
+        return np.r_[res1, res2, res3, res4 / L], (c, Rp, rc, nobj, pc, nw, F, Mpc, sigma)
 
     def solve(self, q):
         """Pad states after moving the object by q = (dx, theta) along the straight path.
@@ -275,7 +281,8 @@ class NonlinearGrasp:
                 "tau": np.array(taus),
             }
         state = [
-            (self.c0[i].copy(), np.eye(3), self.rho[i].copy(), self.n0[i].copy()) for i in range(n)
+            (self.c0[i].copy(), np.eye(3), self.rho[i].copy(), self.n0[i].copy(), 0.0)
+            for i in range(n)
         ]
         pose0 = (np.zeros(3), np.eye(3))
         out = [None] * n
@@ -307,14 +314,15 @@ class NonlinearGrasp:
                 res, st = self._residual(i, z, pose1, pose0, state[i])
                 if np.abs(res).max() > 1e-11:
                     raise RuntimeError(f"pad {i}: no convergence, residual {np.abs(res).max():.2e}")
-                c, Rp, rc, nobj, pc, nw, F, Mpc = st
+                c, Rp, rc, nobj, pc, nw, F, Mpc, sigma = st
                 if self.select_spin and not self.soft:
                     ms = max(np.linalg.norm(self.f[i]) * self.L, 1e-12)
                     if abs(nw @ Mpc) > 1e-10 * ms:
                         raise RuntimeError(f"pad {i}: spin indeterminate and loaded")
-                state[i] = (c, Rp, rc, nobj)
+                state[i] = (c, Rp, rc, nobj, sigma)
                 state_z[i] = np.r_[np.zeros(6), z[6:]]
-                out[i] = (pc, nw, F, (nw @ Mpc) if self.soft else 0.0)
+                elastic = self.kt[i] > 0 and not self.soft
+                out[i] = (pc, nw, F, (nw @ Mpc) if self.soft or elastic else 0.0)
             pose0 = pose1
         p1, R1 = pose0
         W = np.zeros(6)

@@ -7,6 +7,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
+from handctrl.errors import GraspError
 from handctrl.gains.models import model_weights, relaxed_translation
 from handctrl.gains.pads import Pads, contact_kinematics
 from handctrl.gains.rolling import PadGeometry, contact_response, pad_stiffness
@@ -18,8 +19,14 @@ TOL = 1e-6  # the acceptance of issue 14: FD agreement to 1e-6 relative
 SHAPES = ["ball", "box", "cylinder", "superellipse4", "astroid"]
 
 
-def _response(shape, P, N, F, K, control="centre", radius=rc.PAD, soft=False, torsions=None):
-    pads = shape.pads(P, radius, control=control, torsional_friction=0.01 if soft else None)
+def _response(
+    shape, P, N, F, K, control="centre", radius=rc.PAD, soft=False, torsions=None, spin=None,
+    constraints=None,
+):  # fmt: skip
+    pads = shape.pads(
+        P, radius, control=control, torsional_friction=0.01 if soft else None,
+        spin_stiffness=spin, constraints=constraints,
+    )  # fmt: skip
     kin = contact_kinematics(pads, N, len(P))
     geom = PadGeometry.create(P, N, F, kin, torsions)
     return contact_response(geom, K, pad_stiffness(geom, K))
@@ -237,3 +244,45 @@ def test_fingers_with_rigid_directions_match_the_nonlinear_model(shape, control,
     assert np.abs((J - r.force) @ S).max() < TOL * np.abs(r.force @ S).max()
     free = _response(sh, P, N, F, Kc + 1e-6 * K, control)  # rigid directions ~free
     assert rc.scaled_error(rc.fd_stiffness(g, L), free.stiffness, L) > 1e-2
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize(
+    ("shape", "control", "rigid"),
+    [
+        ("ball", "centre", 0),
+        ("box", "contact", 0),
+        ("cylinder", "centre", 2),
+        ("superellipse4", "contact", 2),
+        ("ball", "contact", 2),
+    ],
+)
+def test_elastic_spin_matches_the_nonlinear_model(shape, control, rigid):
+    """Pads whose spin on the object a torsional spring resists (Pads.spin_stiffness, step 9),
+    alone and with fingers rigid along two wrenches (the combination a locked spin cannot
+    take): stiffness, contact forces and the transmitted torsion against finite differences of
+    the nonlinear model with the same spring on its own spin angle. The check fails without the
+    spring."""
+    sh, nsh, P, N, F, K, L = rc.grasp(shape, 3, seed=27)
+    kt = np.array([0.02, 0.5, 3.0])  # [N·m/rad]: weaker and stiffer than the fingers' rotation
+    Ns, Kc = (None, K) if rigid == 0 else _rigid_directions(np.random.default_rng(5), 3, K, rigid)
+    r = _response(sh, P, N, F, Kc, control, spin=kt, constraints=Ns)
+    g = nl.NonlinearGrasp(nsh, P, rc.PAD, F, Kc, control=control, constraints=Ns, spin=kt)
+    fd = rc.fd_stiffness(g, L)
+    assert rc.scaled_error(fd, r.stiffness, L) < TOL
+    S = np.diag([L] * 3 + [1.0] * 3)
+    J = nl.fd_jacobian(lambda q: g.solve(q)["F"], L)
+    assert np.abs((J - r.force) @ S).max() < TOL * np.abs(r.force @ S).max()
+    T = nl.fd_jacobian(lambda q: g.solve(q)["tau"], L)
+    assert np.abs((T - r.torsion) @ S).max() < TOL * np.abs(r.torsion @ S).max()
+    free = _response(sh, P, N, F, Kc, control, constraints=Ns)
+    assert rc.scaled_error(fd, free.stiffness, L) > 1e-3
+
+
+def test_spin_stiffness_and_torsional_friction_exclude_each_other():
+    sh, _, P, N, *_ = rc.grasp("ball", 3, seed=1)
+    pads = sh.pads(P, rc.PAD, torsional_friction=0.01, spin_stiffness=1.0)
+    with pytest.raises(GraspError, match="spin_stiffness"):
+        contact_kinematics(pads, N, 3)
+    with pytest.raises(GraspError, match="spin_stiffness"):
+        contact_kinematics(sh.pads(P, rc.PAD, spin_stiffness=-1.0), N, 3)
