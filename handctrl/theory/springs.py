@@ -18,7 +18,7 @@ import numpy as np
 from handctrl._validation import FloatArray, as_float_array, as_vectors, read_only
 from handctrl.errors import GraspError
 from handctrl.theory.decomposition import decompose_forces
-from handctrl.theory.stability import LSV, lsv
+from handctrl.theory.stability import LSV, invariants, moment_matrix
 
 __all__ = [
     "VirtualSprings",
@@ -206,7 +206,10 @@ def internal_lsv(points: Any, beta: Any, pairs: Any = None) -> LSV:
             detail=f"expected shape ({pr.shape[0]},) (one per pair), got {b.shape}",
         )
     rbar = p[pr[:, 0]] - p[pr[:, 1]]
-    return lsv(rbar, b[:, None] * rbar)
+    # the formal forces β r̄ are internal (not the caller's): straight to the invariants, without
+    # the checks of lsv's arguments (a stiff spring over a long pair may exceed their ±1e12 range)
+    L, S, V = invariants(moment_matrix(rbar, b[:, None] * rbar))
+    return LSV(float(L), float(S), float(V))
 
 
 def triangle_normal(points: Any) -> FloatArray:
