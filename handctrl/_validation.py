@@ -221,7 +221,7 @@ def as_scalar(
     allow_inf: bool = False,
 ) -> float:
     """A finite real number (``>= minimum``, or ``>`` if strict; ``<= maximum``)."""
-    if type(value) is float or type(value) is int:  # the common case, without numpy
+    if type(value) is float or (type(value) is int and abs(value) <= 2**53):  # without numpy
         x = float(value)
     else:
         arr = as_real_array(name, value)
