@@ -20,11 +20,14 @@ Run:  python benchmarks/bench_gains.py [--repeat 7] [--batch 200000]
 from __future__ import annotations
 
 import argparse
+import os
 import timeit
+from functools import partial
 
 import numpy as np
 
 import handctrl as hc
+from handctrl.planning.options import BACKEND_ENV
 from handctrl.shapes import Sphere, SuperEllipse
 
 
@@ -69,22 +72,31 @@ def main(argv: list[str] | None = None) -> int:
     print(f"anchor: numpy eigh of a 3×3 = {anchor * 1e6:.2f} µs (machine numpy call cost)")
     print(f"{'row':<44} {'min':>10} {'median':>10} {'/anchor':>8} {'budget':>12}  ok")
     for name, (grasp, f) in cases.items():
-        t = best(lambda g=grasp, f=f: hc.gain_bounds(g, f, disturbance=0.005), 300, rep)
-        good = t[1] <= 60e-6
-        ok &= good
-        print(
-            f"{'gain_bounds translations, ' + name:<44} {t[0] * 1e6:8.1f}µs {t[1] * 1e6:8.1f}µs"
-            f" {t[1] / anchor:8.1f} {'<= 60 µs':>12}  {'yes' if good else 'MISSED'}"
-        )
-        t = best(
-            lambda g=grasp, f=f: hc.gain_bounds(g, f, disturbance=0.003, rotation=0.05), 10, rep
-        )
-        good = t[1] <= 2e-3
-        ok &= good
-        print(
-            f"{'gain_bounds rotations, ' + name:<44} {t[0] * 1e3:8.2f}ms {t[1] * 1e3:8.2f}ms"
-            f" {t[1] / anchor:8.0f} {'<= 2 ms':>12}  {'yes' if good else 'MISSED'}"
-        )
+        for label, kw, number, unit, budget in (
+            ("translations", {"disturbance": 0.005}, 300, "µs", 60e-6),
+            ("rotations", {"disturbance": 0.003, "rotation": 0.05}, 10, "ms", 2e-3),
+        ):
+            # the compiled path and the NumPy path interleaved (HANDCTRL_PLAN_BACKEND is read
+            # at each call), the NumPy path as the row's anchor
+            runs: dict[str, list[float]] = {"numba": [], "numpy": []}
+            for _ in range(rep):
+                for backend in runs:
+                    os.environ[BACKEND_ENV] = backend
+                    call = partial(hc.gain_bounds, grasp, f, **kw)
+                    t1 = timeit.timeit(call, number=number)
+                    runs[backend].append(t1 / number)
+            os.environ.pop(BACKEND_ENV, None)
+            t = (min(runs["numba"]), float(np.median(runs["numba"])))
+            t_np = float(np.median(runs["numpy"]))
+            good = t[1] <= budget
+            ok &= good
+            scale = 1e6 if unit == "µs" else 1e3
+            print(
+                f"{'gain_bounds ' + label + ', ' + name:<44} {t[0] * scale:8.2f}{unit} "
+                f"{t[1] * scale:8.2f}{unit} {t[1] / anchor:8.1f} "
+                f"{'<= ' + f'{budget * scale:g} ' + unit:>12}  {'yes' if good else 'MISSED'}"
+                f"   (NumPy path {t_np * scale:.2f} {unit}: {t_np / t[1]:.1f}× slower)"
+            )
 
     # batch gains, beside the batch screening
     B = args.batch
