@@ -50,6 +50,8 @@ __all__ = ["bracket_certified", "bracket_estimate", "certified_limits"]
 _STEP_ARRAY = np.array(_STEPS)
 _XS = np.concatenate([[0.0], np.geomspace(1e-4, 1e4, _SPAN)])
 _ROW = 15  # constants of one row (contact, gain, radius): see _row
+#: A contact packed in one row (17,): f (3), ρ (3), n (3), t1 (3), t2 (3), μ, w.
+_PACK = 17
 
 
 def _turns(step: float, count: int, levels: int, shrink: float, centred: bool) -> FloatArray:
@@ -81,23 +83,12 @@ _SPLIT_CS = _turns(np.pi / _LEVEL1, _SPLIT, _LEVELS, 1.0 / _SPLIT, False)
 
 
 @njit(cache=True)
-def _row(
-    f: FloatArray,
-    p: FloatArray,
-    n: FloatArray,
-    t1: FloatArray,
-    t2: FloatArray,
-    mu: float,
-    w: float,
-    k: float,
-    dist: float,
-    theta: float,
-    planar: bool,
-) -> FloatArray:
-    """The φ-independent constants of one row of ``Bracket.value`` (15,): kw, a (3), |a|,
-    a·n, a·t1, a·t2, p·n, p·t1, p·t2, √(1+μ²), the Lipschitz constant [N/rad], cos θ, sin θ
-    (θ capped at π).
+def _row(c: FloatArray, k: float, dist: float, theta: float, planar: bool) -> FloatArray:
+    """The φ-independent constants of one row of ``Bracket.value`` (15,) for the packed contact
+    ``c`` (:data:`_PACK`) at gain k: kw, a (3), |a|, a·n, a·t1, a·t2, p·n, p·t1, p·t2, √(1+μ²),
+    the Lipschitz constant [N/rad], cos θ, sin θ (θ capped at π).
     """
+    f, p, n, t1, t2, mu, w = c[0:3], c[3:6], c[6:9], c[9:12], c[12:15], c[15], c[16]
     out = np.empty(_ROW)
     kw = k * w
     a0, a1, a2 = f[0] + kw * p[0], f[1] + kw * p[1], f[2] + kw * p[2]
@@ -140,19 +131,12 @@ def _turned(cos_beta: float, cos_t: float, sin_t: float) -> float:
 
 @njit(cache=True)
 def _value(
-    r: FloatArray,
-    n: FloatArray,
-    t1: FloatArray,
-    t2: FloatArray,
-    mu: float,
-    dist: float,
-    planar: bool,
-    cos: float,
-    sin: float,
+    r: FloatArray, c: FloatArray, dist: float, planar: bool, cos: float, sin: float
 ) -> float:
-    """The bracket of the row ``r`` (:func:`_row`) at the generator angle φ given by cos φ,
-    sin φ (``Bracket.value``).
+    """The bracket of the row ``r`` (:func:`_row`) of contact ``c`` at the generator angle φ
+    given by cos φ, sin φ (``Bracket.value``).
     """
+    n, t1, t2, mu = c[6:9], c[9:12], c[12:15], c[15]
     kw, root = r[0], r[11]
     cb = kw * (mu * r[8]) + kw * (r[9] * cos + r[10] * sin)
     if planar:  # rotation about z: the in-plane angle of a grows by up to θ
@@ -173,59 +157,36 @@ def _value(
 
 
 @njit(cache=True)
-def _estimate(
-    f: FloatArray,
-    p: FloatArray,
-    n: FloatArray,
-    t1: FloatArray,
-    t2: FloatArray,
-    mu: float,
-    w: float,
-    k: float,
-    dist: float,
-    theta: float,
-    planar: bool,
-) -> float:
+def _estimate(c: FloatArray, k: float, dist: float, theta: float, planar: bool) -> float:
     """Min over φ of the bracket of one row: a grid, then zooms (``Bracket.estimate``)."""
-    r = _row(f, p, n, t1, t2, mu, w, k, dist, theta, planar)
+    r = _row(c, k, dist, theta, planar)
     cc, sc, best = 1.0, 0.0, math.inf  # the best sample's angle (cos, sin)
     for j in range(_ESTIMATE):  # the first grid: centre 0, offsets j·step (argmin: the first)
-        v = _value(r, n, t1, t2, mu, dist, planar, _GRID_CS[0, j], _GRID_CS[1, j])
+        v = _value(r, c, dist, planar, _GRID_CS[0, j], _GRID_CS[1, j])
         if j == 0 or v < best:
             cc, sc, best = _GRID_CS[0, j], _GRID_CS[1, j], v
     for z in range(_ZOOMS):  # zooms around the best sample
         arg_c, arg_s, arg_v = cc, sc, math.inf
         for j in range(_ZOOM_POINTS):
             co, so = _ZOOM_CS[z, 0, j], _ZOOM_CS[z, 1, j]
-            c, s = cc * co - sc * so, sc * co + cc * so
-            v = _value(r, n, t1, t2, mu, dist, planar, c, s)
+            cz, sz = cc * co - sc * so, sc * co + cc * so
+            v = _value(r, c, dist, planar, cz, sz)
             if j == 0 or v < arg_v:
-                arg_c, arg_s, arg_v = c, s, v
+                arg_c, arg_s, arg_v = cz, sz, v
         best = min(best, arg_v)
         cc, sc = arg_c, arg_s
     return best
 
 
 @njit(cache=True)
-def _certified(
-    f: FloatArray,
-    p: FloatArray,
-    n: FloatArray,
-    t1: FloatArray,
-    t2: FloatArray,
-    mu: float,
-    w: float,
-    k: float,
-    dist: float,
-    theta: float,
-    planar: bool,
-) -> float:
+def _certified(c: FloatArray, k: float, dist: float, theta: float, planar: bool) -> float:
     """A lower bound of min over φ of the bracket of one row: branch and bound on a Lipschitz
     grid (``Bracket.certified``).
     """
-    r = _row(f, p, n, t1, t2, mu, w, k, dist, theta, planar)
+    r = _row(c, k, dist, theta, planar)
     lip = r[12]
     hw = math.pi / _LEVEL1
+    f, mu = c[0:3], c[15]
     scale = math.sqrt(f[0] * f[0] + f[1] * f[1] + f[2] * f[2]) / math.sqrt(1.0 + mu * mu)
     cs = _CELL_CS  # (2, cells): the cells' centres
     vals = np.empty(_LEVEL1)
@@ -233,13 +194,13 @@ def _certified(
     bound = math.inf
     for level in range(_LEVELS + 1):
         m = cs.shape[1]
-        for c in range(m):
-            vals[c] = _value(r, n, t1, t2, mu, dist, planar, cs[0, c], cs[1, c])
-            best = min(best, vals[c])
+        for j in range(m):
+            vals[j] = _value(r, c, dist, planar, cs[0, j], cs[1, j])
+            best = min(best, vals[j])
         cut = best - _SLACK * scale
         kept = 0
-        for c in range(m):
-            lb = vals[c] - lip * hw
+        for j in range(m):
+            lb = vals[j] - lip * hw
             if level < _LEVELS and lb < cut:
                 kept += 1
             else:
@@ -247,14 +208,14 @@ def _certified(
         if kept == 0:
             break
         nxt = np.empty((2, kept * _SPLIT))
-        j = 0
-        for c in range(m):
-            if vals[c] - lip * hw < cut:
+        i = 0
+        for j in range(m):
+            if vals[j] - lip * hw < cut:
                 for q in range(_SPLIT):  # the sub-cells' centres, by the addition formulas
                     co, so = _SPLIT_CS[level, 0, q], _SPLIT_CS[level, 1, q]
-                    nxt[0, j] = cs[0, c] * co - cs[1, c] * so
-                    nxt[1, j] = cs[1, c] * co + cs[0, c] * so
-                    j += 1
+                    nxt[0, i] = cs[0, j] * co - cs[1, j] * so
+                    nxt[1, i] = cs[1, j] * co + cs[0, j] * so
+                    i += 1
         cs = nxt
         vals = np.empty(cs.shape[1])
         hw = hw / _SPLIT
@@ -263,22 +224,11 @@ def _certified(
 
 @njit(cache=True)
 def _refine(
-    f: FloatArray,
-    p: FloatArray,
-    n: FloatArray,
-    t1: FloatArray,
-    t2: FloatArray,
-    mu: float,
-    w: float,
-    theta: float,
-    planar: bool,
-    dist: float,
-    good: float,
-    bad: float,
+    c: FloatArray, dist: float, theta: float, planar: bool, good: float, bad: float
 ) -> float:
     """Shrink [good, bad] by Illinois steps on the estimate (``bracket._refine``, one row)."""
-    fg = _estimate(f, p, n, t1, t2, mu, w, good, dist, theta, planar)
-    fb = _estimate(f, p, n, t1, t2, mu, w, bad, dist, theta, planar)
+    fg = _estimate(c, good, dist, theta, planar)
+    fb = _estimate(c, bad, dist, theta, planar)
     tiny = _ROOT_TOL * max(abs(fg), abs(fb))
     side = 0.0
     for _ in range(_REFINE):
@@ -286,7 +236,7 @@ def _refine(
             break
         den = fg - fb if fg - fb > 0 else 1.0
         t = good + min(max(fg / den, 1e-3), 1 - 1e-3) * (bad - good)
-        ft = _estimate(f, p, n, t1, t2, mu, w, t, dist, theta, planar)
+        ft = _estimate(c, t, dist, theta, planar)
         if ft >= 0:
             if side > 0:
                 fb = 0.5 * fb  # Illinois: halve the stale end
@@ -300,43 +250,22 @@ def _refine(
 
 @njit(cache=True)
 def _certify(
-    f: FloatArray,
-    p: FloatArray,
-    n: FloatArray,
-    t1: FloatArray,
-    t2: FloatArray,
-    mu: float,
-    w: float,
-    theta: float,
-    planar: bool,
-    dist: float,
-    root: float,
-    anchor: float,
+    c: FloatArray, dist: float, theta: float, planar: bool, root: float, anchor: float
 ) -> tuple[float, bool]:
     """Move a root toward its anchor until the certified ψ is >= 0 (``bracket._certify``)."""
     for factor in _STEP_ARRAY:
         trial = anchor + factor * (root - anchor)
-        if _certified(f, p, n, t1, t2, mu, w, trial, dist, theta, planar) >= 0.0:
+        if _certified(c, trial, dist, theta, planar) >= 0.0:
             return trial, True
     return root, False
 
 
 @njit(cache=True)
 def _interval(
-    f: FloatArray,
-    p: FloatArray,
-    n: FloatArray,
-    t1: FloatArray,
-    t2: FloatArray,
-    mu: float,
-    w: float,
-    dist: float,
-    theta: float,
-    planar: bool,
-    scale: float,
+    c: FloatArray, dist: float, theta: float, planar: bool, scale: float
 ) -> tuple[float, float]:
     """{k >= 0 : ψ(k) >= 0} of one contact (``bracket.concave_interval``); empty: (inf, 0)."""
-    at_zero = _certified(f, p, n, t1, t2, mu, w, 0.0, dist, theta, planar)
+    at_zero = _certified(c, 0.0, dist, theta, planar)
     size = _XS.size
     grid = np.empty(size + 1)
     vals = np.empty(size + 1)
@@ -344,7 +273,7 @@ def _interval(
     any_good = False
     for j in range(size):
         grid[j] = s * _XS[j]
-        vals[j] = _estimate(f, p, n, t1, t2, mu, w, grid[j], dist, theta, planar)
+        vals[j] = _estimate(c, grid[j], dist, theta, planar)
         if j == 0:
             vals[0] = min(vals[0], at_zero)  # ψ(0): the certified value decides
         any_good = any_good or vals[j] >= 0.0
@@ -357,7 +286,7 @@ def _interval(
             arg, arg_x, arg_v = 0, 0.0, -math.inf
             for jj in range(_GRID):
                 x = a + (b - a) * (jj / (_GRID - 1))
-                v = _estimate(f, p, n, t1, t2, mu, w, x, dist, theta, planar)
+                v = _estimate(c, x, dist, theta, planar)
                 if v > arg_v or jj == 0:
                     arg, arg_x, arg_v = jj, x, v
             best_x, best_v = arg_x, arg_v
@@ -380,20 +309,18 @@ def _interval(
     need = first > 0
     left = g_sorted[first]
     if need:
-        left = _refine(f, p, n, t1, t2, mu, w, theta, planar, dist, left, g_sorted[first - 1])
+        left = _refine(c, dist, theta, planar, left, g_sorted[first - 1])
     unbounded = last == count - 1
     right = math.inf
     if not unbounded:
-        right = _refine(
-            f, p, n, t1, t2, mu, w, theta, planar, dist, g_sorted[last], g_sorted[last + 1]
-        )
+        right = _refine(c, dist, theta, planar, g_sorted[last], g_sorted[last + 1])
     ok_l = at_zero >= 0.0
     left_c = 0.0
     if need:
-        left_c, ok_l = _certify(f, p, n, t1, t2, mu, w, theta, planar, dist, left, anchor)
+        left_c, ok_l = _certify(c, dist, theta, planar, left, anchor)
     right_c, ok_r = right, True
     if not unbounded:
-        right_c, ok_r = _certify(f, p, n, t1, t2, mu, w, theta, planar, dist, right, anchor)
+        right_c, ok_r = _certify(c, dist, theta, planar, right, anchor)
     if ok_l and ok_r and left_c <= right_c:
         return left_c, right_c
     return math.inf, 0.0
@@ -401,36 +328,18 @@ def _interval(
 
 @njit(cache=True)
 def _limits(
-    f: FloatArray,
-    p: FloatArray,
-    n: FloatArray,
-    t1: FloatArray,
-    t2: FloatArray,
-    mu: FloatArray,
-    w: FloatArray,
-    dist: float,
-    theta: float,
-    planar: bool,
-    scale: float,
+    contacts: FloatArray, dist: float, theta: float, planar: bool, scale: float
 ) -> tuple[FloatArray, FloatArray]:
-    count = f.shape[0]
+    count = contacts.shape[0]
     lo, hi = np.empty(count), np.empty(count)
     for i in range(count):
-        lo[i], hi[i] = _interval(
-            f[i], p[i], n[i], t1[i], t2[i], mu[i], w[i], dist, theta, planar, scale
-        )
+        lo[i], hi[i] = _interval(contacts[i], dist, theta, planar, scale)
     return lo, hi
 
 
 @njit(cache=True)
 def _rows(
-    f: FloatArray,
-    p: FloatArray,
-    n: FloatArray,
-    t1: FloatArray,
-    t2: FloatArray,
-    mu: FloatArray,
-    w: FloatArray,
+    contacts: FloatArray,
     rows: np.ndarray,
     k: FloatArray,
     dist: FloatArray,
@@ -440,16 +349,21 @@ def _rows(
 ) -> FloatArray:
     out = np.empty(rows.size)
     for j in range(rows.size):
-        i = rows[j]
+        c = contacts[rows[j]]
         if certify:
-            out[j] = _certified(
-                f[i], p[i], n[i], t1[i], t2[i], mu[i], w[i], k[j], dist[j], theta, planar
-            )
+            out[j] = _certified(c, k[j], dist[j], theta, planar)
         else:
-            out[j] = _estimate(
-                f[i], p[i], n[i], t1[i], t2[i], mu[i], w[i], k[j], dist[j], theta, planar
-            )
+            out[j] = _estimate(c, k[j], dist[j], theta, planar)
     return out
+
+
+def _pack(bracket: Bracket) -> FloatArray:
+    """The contacts of ``bracket`` packed one per row (n, 17) (:data:`_PACK`)."""
+    b = bracket
+    return np.ascontiguousarray(
+        np.concatenate([b.f, b.p, b.n, b.t1, b.t2, b.mu[:, None], b.w[:, None]], axis=1),
+        dtype=np.float64,
+    )
 
 
 def certified_limits(bracket: Bracket, k_scale: float) -> tuple[FloatArray, FloatArray]:
@@ -457,7 +371,7 @@ def certified_limits(bracket: Bracket, k_scale: float) -> tuple[FloatArray, Floa
     for the contacts of ``bracket``, ``k_scale`` a typical gain [N/m]. No checks.
     """
     b = bracket
-    lo, hi = _limits(b.f, b.p, b.n, b.t1, b.t2, b.mu, b.w, b.d, b.theta, b.planar, k_scale)
+    lo, hi = _limits(_pack(b), b.d, b.theta, b.planar, k_scale)
     return lo, hi
 
 
@@ -467,8 +381,8 @@ def _evaluate(
     b = bracket
     dist = np.full(rows.size, b.d) if d is None else np.ascontiguousarray(d, dtype=np.float64)
     out: FloatArray = _rows(
-        b.f, b.p, b.n, b.t1, b.t2, b.mu, b.w, np.asarray(rows, dtype=np.int64),
-        np.ascontiguousarray(k, dtype=np.float64), dist, b.theta, b.planar, certify,
+        _pack(b), np.asarray(rows, dtype=np.int64), np.ascontiguousarray(k, dtype=np.float64),
+        dist, b.theta, b.planar, certify,
     )  # fmt: skip
     return out
 
