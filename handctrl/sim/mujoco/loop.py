@@ -20,12 +20,15 @@ velocities along the same rows (the tangential ones are the sliding velocity at 
 
 from __future__ import annotations
 
+import functools
+import importlib.util
 import time
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING, Any, NamedTuple
 
 import numpy as np
 
-from handctrl._validation import FloatArray
+from handctrl._validation import FloatArray, as_choice
+from handctrl.errors import GraspError
 from handctrl.sim.mujoco.result import Push, Recording
 from handctrl.sim.mujoco.scene import MujocoScene, from_mujoco_quaternion, require_mujoco
 from handctrl.theory.friction import normal_parts
@@ -37,6 +40,68 @@ if TYPE_CHECKING:
 __all__ = ["ContactMonitor", "ContactRecord", "control_loop"]
 
 _ROWS = 3  # constraint rows read per contact: normal and the two tangential directions
+
+
+class _Layout(NamedTuple):
+    """Where MuJoCo keeps what the monitor copies in an ``mjContact`` (from a probe)."""
+
+    raw: bool  # pos and frame are 12 consecutive doubles, geom … efc_address consecutive ints
+    itemsize: int  # sizeof(mjContact) [bytes]
+    span: int  # ints from geom[0] to efc_address
+    geom: int  # index of geom[0] among them
+    address: int  # index of efc_address
+
+
+_PROBE = """<mujoco><worldbody>
+<body><freejoint/><geom size=".1"/></body>
+<body pos=".05 0 0"><freejoint/><geom size=".1"/></body>
+<body pos="0 .05 0"><freejoint/><geom size=".1"/></body>
+</worldbody></mujoco>"""
+
+
+def _split(a: np.ndarray, shape: tuple[int, ...]) -> np.ndarray:
+    """``a`` seen with another shape: a view (never a copy)."""
+    v = a.view()
+    v.shape = shape
+    return v
+
+
+def _frozen(a: np.ndarray) -> np.ndarray:
+    a.flags.writeable = False
+    return a
+
+
+@functools.cache
+def _contact_layout() -> _Layout:
+    """The layout of MuJoCo's contact struct, read from the fields of a probe's contacts."""
+    mujoco = require_mujoco()
+    model = mujoco.MjModel.from_xml_string(_PROBE)
+    data = mujoco.MjData(model)
+    mujoco.mj_forward(model, data)
+    con = data.contact
+    fallback = _Layout(False, 0, 3, 0, 2)
+    if data.ncon < 2:
+        return fallback
+    size = con.pos.strides[0]
+
+    def at(field: np.ndarray) -> int:
+        return int(field.ctypes.data - con.pos.ctypes.data)
+
+    geom, address = at(con.geom), at(con.efc_address)
+    raw = (
+        at(con.frame) == 24
+        and geom % 4 == 0
+        and address > geom
+        and address % 4 == 0
+        and con.frame.strides == (size, 8)
+        and con.geom.strides == (size, 4)
+        and con.efc_address.strides == (size,)
+    )
+    return (
+        _Layout(True, size, (address - geom) // 4 + 1, 0, (address - geom) // 4)
+        if raw
+        else fallback
+    )
 
 
 class ContactRecord:
@@ -84,9 +149,19 @@ class ContactMonitor:
         object; sticky contacts: the connect constraints, whose normal is the placement's).
     ticks
         The number of ticks to record with :meth:`record` (0: only :meth:`read`).
+
+    Notes
+    -----
+    :meth:`record` copies MuJoCo's contact structs raw: two strided views of ``MjData``'s
+    contact array (the doubles ``pos`` … ``frame`` and the integers ``geom`` … ``efc_address``
+    of every slot), built when the monitor first sees a contact of that ``MjData`` and checked
+    against its ``contact`` fields then. MuJoCo keeps the contact array at the start of the
+    data's arena (``resetArena`` in ``engine_collision_driver.c``), so the views stay valid for
+    the data's life; :meth:`check` says whether they still are. Slots past the tick's contact
+    count hold whatever the arena holds there and are masked in :meth:`finish`.
     """
 
-    def __init__(self, scene: MujocoScene, ticks: int = 0) -> None:
+    def __init__(self, scene: MujocoScene, ticks: int = 0, *, front: int = 0) -> None:
         mujoco = require_mujoco()
         self.scene = scene
         n = scene.hand.n
@@ -105,16 +180,32 @@ class ContactMonitor:
         self.slots = 2 * n + 2  # contacts recorded per tick
         self.overflow = 0
         s, T = self.slots, max(int(ticks), 0)
-        self.count = np.zeros(T, dtype=np.int64)
-        self.geom = np.full((T, s, 2), -1, dtype=np.int64)
-        self.address = np.full((T, s), -1, dtype=np.int64)
-        self.frame = np.zeros((T, s, 9))
-        self.pos = np.zeros((T, s, 3))
-        self.efc_rows = 4 * s + 8  # constraint rows kept per tick (raw, as the engine has them)
-        self.efc_force = np.zeros((T, self.efc_rows))
-        self.efc_vel = np.zeros((T, self.efc_rows))
+        self.layout = lay = _contact_layout()
+        self.efc_rows = R = 4 * s + 8  # constraint rows kept per tick (raw, as the engine has them)
+        # the raw record, one row per tick: [front | per slot pos (3), frame (9) | efc_force (R) |
+        # efc_vel (R)] and [count | per slot the integers geom (2) … efc_address], the contact
+        # structs' fields as MuJoCo lays them out (one copy each per tick)
+        self.record_f = np.zeros((T, front + 12 * s + 2 * R))
+        self.record_i = np.zeros((T, 1 + lay.span * s), dtype=np.int32)
+        self.front = self.record_f[:, :front]
+        self.count = self.record_i[:, 0]
+        reals = _split(self.record_f[:, front : front + 12 * s], (T, s, 12))
+        ints = _split(self.record_i[:, 1:], (T, s, lay.span))
+        self.reals, self.ints = reals, ints
+        self.pos, self.frame = reals[..., :3], reals[..., 3:]
+        self.geom, self.address = ints[..., lay.geom : lay.geom + 2], ints[..., lay.address]
+        self.efc_force = self.record_f[:, front + 12 * s : front + 12 * s + R]
+        self.efc_vel = self.record_f[:, front + 12 * s + R :]
         self._rows = np.arange(_ROWS)
         self._sticky = np.zeros((T, n, 3)) if scene.contact == "sticky" else None
+        self._data: Any = None  # the MjData the raw views read, or None
+        self._base = 0  # the address of its contact array
+        self._raw = lay.raw  # whether raw views may be tried
+        self._none = (
+            _frozen(np.zeros((0, 12))),
+            _frozen(np.zeros((0, lay.span), dtype=np.int32)),
+        )
+        self._views = self._none
 
     # -- the fast path: raw copies per tick, the work after the run ----------------------------
     def record(self, data: Any, k: int) -> None:
@@ -127,6 +218,64 @@ class ContactMonitor:
         nc = data.ncon
         if nc == 0:
             return
+        if data is not self._data and not self.bind(data):
+            self._record_fields(data, k, nc)
+            return
+        if nc > self.slots:
+            self._record_some(data, data.contact, k)
+            return
+        self.count[k] = nc
+        reals, ints = self._views
+        self.reals[k] = reals  # every slot: the ones past nc are masked in finish
+        self.ints[k] = ints
+        ne = data.nefc
+        if ne <= self.efc_rows:
+            self.efc_force[k, :ne] = data.efc_force
+            self.efc_vel[k, :ne] = data.efc_vel
+        else:  # more constraint rows than the buffer: keep the contacts' rows only
+            self._compact_rows(data, k, nc)
+
+    def bind(self, data: Any) -> bool:
+        """Build the raw views of ``data``'s contact array when it has contacts, checked against
+        its fields; whether :meth:`record` reads ``data`` through them (False: through the
+        fields, when it has no contacts yet or MuJoCo's layout is not the one expected).
+        """
+        if data is self._data:
+            return True
+        lay = self.layout
+        if not self._raw or data.ncon == 0 or data.narena < self.slots * lay.itemsize:
+            return False
+        con = data.contact
+        pos, geom, nc = con.pos, con.geom, data.ncon
+        stride = np.lib.stride_tricks.as_strided
+        reals = stride(pos, (self.slots, 12), (lay.itemsize, 8), writeable=False)
+        ints = stride(geom, (self.slots, lay.span), (lay.itemsize, 4), writeable=False)
+        ok = (
+            np.array_equal(reals[:nc, :3], pos)
+            and np.array_equal(reals[:nc, 3:], con.frame)
+            and np.array_equal(ints[:nc, :2], geom)
+            and np.array_equal(ints[:nc, lay.address], con.efc_address)
+        )
+        if not ok:
+            self._raw = False  # not MuJoCo's layout: the fields from now on
+            return False
+        self._data, self._base, self._views = data, pos.ctypes.data, (reals, ints)
+        return True
+
+    def raw_views(self, data: Any) -> tuple[FloatArray, np.ndarray]:
+        """The raw views (slots, 12) and (slots, span) of ``data``'s contact array
+        (:meth:`bind`), or empty arrays when it is not bound.
+        """
+        return self._views if data is self._data else self._none
+
+    def check(self, data: Any) -> bool:
+        """Whether the raw views of ``data`` (if any) still read its contact array."""
+        if data is not self._data or data.ncon == 0:
+            return True
+        return bool(data.contact.pos.ctypes.data == self._base)
+
+    def _record_fields(self, data: Any, k: int, nc: int) -> None:
+        """Tick k's contacts through ``data.contact``'s fields (no raw views)."""
         con = data.contact
         if nc > self.slots:
             self._record_some(data, con, k)
@@ -140,7 +289,7 @@ class ContactMonitor:
         if ne <= self.efc_rows:
             self.efc_force[k, :ne] = data.efc_force
             self.efc_vel[k, :ne] = data.efc_vel
-        else:  # more constraint rows than the buffer: keep the contacts' rows only
+        else:
             self._compact_rows(data, k, nc)
 
     def _record_some(self, data: Any, con: Any, k: int) -> None:
@@ -161,7 +310,7 @@ class ContactMonitor:
 
     def _compact_rows(self, data: Any, k: int, m: int) -> None:
         """Store the constraint rows of tick k's m recorded contacts at rows 3j … 3j + 2."""
-        adr = self.address[k, :m]
+        adr = self.address[k, :m].astype(np.int64)
         rows = np.maximum(adr, 0)[:, None] + self._rows
         self.efc_force[k, : _ROWS * m] = data.efc_force[rows].ravel()
         self.efc_vel[k, : _ROWS * m] = data.efc_vel[rows].ravel()
@@ -182,13 +331,16 @@ class ContactMonitor:
         if self._sticky is not None:
             return self._finish_sticky(rotation, self._sticky)
         obj = self.scene.object_geom
-        g1, g2 = self.geom[..., 0], self.geom[..., 1]
+        live = np.arange(self.slots) < self.count[:, None]  # (T, slots): the tick's contacts
+        geom = np.where(live[..., None], self.geom, -1).astype(np.int64)
+        address = np.where(live, self.address, -1).astype(np.int64)
+        g1, g2 = geom[..., 0], geom[..., 1]
         pad = np.where(g2 == obj, self.lookup[np.maximum(g1, 0)], -1)
         pad = np.where(g1 == obj, self.lookup[np.maximum(g2, 0)], pad)
-        valid = (pad >= 0) & (self.address >= 0) & (g1 >= 0)
+        valid = (pad >= 0) & (address >= 0) & (g1 >= 0)
         sign = np.where(g2 == obj, 1.0, -1.0)  # the pad is geom 1: the frame's force acts on 2
-        F = self.frame.reshape(T, self.slots, 3, 3)  # rows: normal, tangent 1, tangent 2
-        rows = np.clip(self.address, 0, self.efc_rows - _ROWS)[..., None] + self._rows
+        F = np.where(live[..., None], self.frame, 0.0).reshape(T, self.slots, 3, 3)
+        rows = np.clip(address, 0, self.efc_rows - _ROWS)[..., None] + self._rows
         tick = np.arange(T)[:, None, None]
         f = np.where(valid[..., None], self.efc_force[tick, rows], 0.0)  # (T, slots, 3)
         v = np.where(valid[..., None], self.efc_vel[tick, rows], 0.0)
@@ -210,7 +362,8 @@ class ContactMonitor:
         touching = np.zeros(T * n, dtype=bool)
         touching[idx] = True
         point = np.full((T * n, 3), np.nan)
-        rel = np.einsum("tab,tsa->tsb", rotation, self.pos - position[:, None, :])
+        p = np.where(live[..., None], self.pos, 0.0)
+        rel = np.einsum("tab,tsa->tsb", rotation, p - position[:, None, :])
         point[idx] = rel[tt, ss]  # the last slot of a finger wins (one contact per pad)
         return ContactRecord(
             force.reshape(T, n, 3),
@@ -288,6 +441,7 @@ def control_loop(
     seed: int = 0,
     target_step: FloatArray | None = None,
     step_time: float = 0.0,
+    backend: str | None = None,
 ) -> Recording:
     r"""Run ``round(duration / dt)`` ticks of the controller in the scene from the placement.
 
@@ -310,6 +464,11 @@ def control_loop(
     target_step, step_time
         Displacement (n, 3) [m] (palm frame) added to the controller's fingertip targets at
         ``step_time`` [s] (:meth:`HandController.update`), or None.
+    backend
+        How each tick copies what it records and reads the next sample: ``"numba"`` (one call
+        of :func:`handctrl.sim.mujoco.kernels.copy_tick`), ``"numpy"`` (array operations), or
+        ``"auto"`` / None: Numba when the controller's tick is compiled
+        (:attr:`HandController.backend`). Both record the same run, to the bit.
 
     Returns
     -------
@@ -318,15 +477,16 @@ def control_loop(
         tick, with the wall time of the loop and of the controller.
     """
     mujoco = require_mujoco()
+    compiled = _compiled(backend, controller)
     model, data = scene.model, scene.make_data()
     ticks = round(duration / scene.timestep)
     nv = scene.hand.nv
     qi, vi, ai = scene.qpos_index, scene.qvel_index, scene.actuator_index
     ob = scene.object_body
-    pos, quat = np.zeros((ticks, 3)), np.zeros((ticks, 4))
-    torques = np.zeros((ticks, nv))
-    monitor = ContactMonitor(scene, ticks)
+    monitor = ContactMonitor(scene, ticks, front=7 + nv)
     record = monitor.record
+    pose = monitor.front  # per tick [position (3), MuJoCo's quaternion (4), torque (nv)]
+    pos, quat, torques = pose[:, :3], pose[:, 3:7], pose[:, 7:]
     wrench, (k0, k1) = (
         (np.zeros(6), (0, 0)) if push is None else (push.wrench, push.ticks(scene.timestep))
     )
@@ -338,32 +498,90 @@ def control_loop(
     pending = np.zeros((latency + 1, nv))  # torques computed, not yet applied (ring buffer)
     step, tau = controller.step, np.zeros(nv)
     quat0 = np.array(data.xquat[ob])
-    xpos, xquat, qpos, ctrl, xfrc = data.xpos, data.xquat, data.qpos, data.ctrl, data.xfrc_applied
+    qpos, qvel, ctrl, xfrc = data.qpos, data.qvel, data.ctrl, data.xfrc_applied
+    xpos, xquat = data.xpos[ob], data.xquat[ob]  # views of the object's row: fixed in MjData
     k_step = round(step_time / scene.timestep) if target_step is not None else -1
     stepped = None if target_step is None else controller.targets + target_step
+    mj_step = mujoco.mj_step
     clock = time.perf_counter
     t_ctrl = 0.0
+    if compiled:
+        from handctrl.sim.mujoco.kernels import copy_tick
+
+        monitor.bind(data)
+        index = np.concatenate([qi, vi]).astype(np.int64)
+        sample = np.zeros(2 * nv)  # [q; dq] of the next tick, read by copy_tick
+        q, dq = sample[:nv], sample[nv:]
+        q[:] = qpos[qi] if noise is None or ticks == 0 else qpos[qi] + noise[0]
+        dq[:] = qvel[vi]
+        noisy = np.zeros((0, nv)) if noise is None else noise
+        record_f, record_i = monitor.record_f, monitor.record_i
+        reals, ints = monitor.raw_views(data)
+        sticky = scene.contact == "sticky"
     wall = clock()
-    for k in range(ticks):
-        if push is not None:
-            xfrc[ob] = wrench if k0 <= k < k1 else 0.0
-        if k == k_step:
-            controller.update(targets=stepped)
-        q = qpos[qi] if noise is None else qpos[qi] + noise[k]
-        t0 = clock()
-        step(q, data.qvel[vi], out=tau)
-        t_ctrl += clock() - t0
-        if latency:
-            pending[k % (latency + 1)] = tau
-            ctrl[ai] = pending[(k + 1) % (latency + 1)]  # computed `latency` ticks ago (0 first)
-        else:
-            ctrl[ai] = tau
-        torques[k] = tau
-        mujoco.mj_step(model, data)
-        pos[k] = xpos[ob]
-        quat[k] = xquat[ob]  # MuJoCo's (w, x, y, z), converted below
-        record(data, k)
+    if compiled:
+        for k in range(ticks):
+            if push is not None:
+                xfrc[ob] = wrench if k0 <= k < k1 else 0.0
+            if k == k_step:
+                controller.update(targets=stepped)
+            t0 = clock()
+            step(q, dq, tau)
+            t_ctrl += clock() - t0
+            if latency:
+                pending[k % (latency + 1)] = tau
+                ctrl[ai] = pending[(k + 1) % (latency + 1)]  # computed `latency` ticks ago
+            else:
+                ctrl[ai] = tau
+            mj_step(model, data)
+            if (
+                copy_tick(
+                    k,
+                    data.ncon,
+                    data.nefc,
+                    xpos,
+                    xquat,
+                    tau,
+                    qpos,
+                    qvel,
+                    index,
+                    noisy,
+                    reals,
+                    ints,
+                    data.efc_force,
+                    data.efc_vel,
+                    record_f,
+                    record_i,
+                    sample,
+                )
+                or sticky
+            ):  # the contacts are the monitor's (NumPy) this tick
+                record(data, k)
+                reals, ints = monitor.raw_views(data)
+    else:
+        for k in range(ticks):
+            if push is not None:
+                xfrc[ob] = wrench if k0 <= k < k1 else 0.0
+            if k == k_step:
+                controller.update(targets=stepped)
+            q = qpos[qi] if noise is None else qpos[qi] + noise[k]
+            t0 = clock()
+            step(q, qvel[vi], tau)
+            t_ctrl += clock() - t0
+            if latency:
+                pending[k % (latency + 1)] = tau
+                ctrl[ai] = pending[(k + 1) % (latency + 1)]  # computed `latency` ticks ago
+            else:
+                ctrl[ai] = tau
+            torques[k] = tau
+            mj_step(model, data)
+            pos[k] = xpos
+            quat[k] = xquat  # MuJoCo's (w, x, y, z), converted below
+            record(data, k)
     wall = clock() - wall
+    if not monitor.check(data):
+        raise RuntimeError("MuJoCo moved its contact array during the run: the record is void")
+    pos, torques = pos.copy(), torques.copy()
     quaternion = from_mujoco_quaternion(quat)
     R = quaternion_to_matrix(quaternion) if ticks else np.zeros((0, 3, 3))
     contacts = monitor.finish(R, pos)
@@ -384,3 +602,23 @@ def control_loop(
         in_contact=contacts.in_contact,
         contact_overflow=contacts.overflow,
     )
+
+
+#: The loop's backends (``backend=`` of :func:`control_loop`).
+BACKENDS = ("auto", "numba", "numpy")
+
+
+def _compiled(backend: str | None, controller: HandController) -> bool:
+    """Whether the loop runs :func:`~handctrl.sim.mujoco.kernels.copy_tick`."""
+    chosen = as_choice("backend", "auto" if backend is None else backend, BACKENDS)
+    if chosen == "numpy":
+        return False
+    if chosen == "numba":
+        if importlib.util.find_spec("numba") is None:
+            raise GraspError(
+                "backend",
+                "Numba installed (pip install 'handctrl[fast]')",
+                "not importable",
+            )
+        return True
+    return controller.backend == "numba"
