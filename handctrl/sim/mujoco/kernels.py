@@ -21,16 +21,13 @@ from handctrl._validation import FloatArray
 __all__ = ["copy_tick"]
 
 _VEC = types.Array(types.float64, 1, "C")
-_ROW = types.Array(types.float64, 1, "A")  # a row of an MjData array (xpos[b], xquat[b])
 _MAT = types.Array(types.float64, 2, "C")
 _RAW_F = types.Array(types.float64, 2, "A", readonly=True)  # strided views of mjContact
 _RAW_I = types.Array(types.int32, 2, "A", readonly=True)
 _SIGNATURE = types.int64(
     types.int64,
     types.int64,
-    types.int64,
-    _ROW,
-    _ROW,
+    _VEC,
     _VEC,
     _VEC,
     _VEC,
@@ -41,7 +38,6 @@ _SIGNATURE = types.int64(
     _VEC,
     _VEC,
     _MAT,
-    types.Array(types.int32, 2, "C"),
     _VEC,
 )
 
@@ -50,10 +46,8 @@ _SIGNATURE = types.int64(
 def copy_tick(  # pragma: no cover  (compiled; its twin in NumPy is the loop's numpy path)
     k: int,
     ncon: int,
-    nefc: int,
     xpos: FloatArray,
     xquat: FloatArray,
-    tau: FloatArray,
     qpos: FloatArray,
     qvel: FloatArray,
     index: np.ndarray,
@@ -62,57 +56,55 @@ def copy_tick(  # pragma: no cover  (compiled; its twin in NumPy is the loop's n
     ints: np.ndarray,
     efc_force: FloatArray,
     efc_vel: FloatArray,
-    record_f: FloatArray,
-    record_i: np.ndarray,
-    sample: FloatArray,
+    record: FloatArray,
+    io: FloatArray,
 ) -> int:
     """Record tick k and read the sample of tick k + 1.
 
-    Parameters: the tick, MuJoCo's contact and constraint-row counts; the object's rows of
-    ``xpos`` (3,) and ``xquat`` (4,); the tick's torque (nv,); ``qpos``, ``qvel`` and the
-    indices [qi; vi] (2nv,) of the hand's joints in them; the noise (ticks, nv) added to the
-    angles (no rows: none); the raw views of the contact array (slots, 12) (``pos``, ``frame``)
-    and (slots, span) (``geom`` … ``efc_address``; no rows: not bound yet); ``efc_force`` and
-    ``efc_vel``; the record rows (ticks, 7 + nv + 12 slots + 2 rows) = [pos, quat, τ, contacts,
-    efc_force, efc_vel] and (ticks, 1 + span slots) = [count, contacts]; the sample (2nv,)
-    [q; dq] the controller reads next.
+    Parameters: the tick and MuJoCo's contact count; the object's rows of ``xpos`` (3,) and
+    ``xquat`` (4,); ``qpos``, ``qvel`` and the indices [qi; vi] (2nv,) of the hand's joints in
+    them; the noise (ticks, nv) added to the angles (no rows: none); the raw views of the
+    contact array (slots, 12) (``pos``, ``frame``) and (slots, span) (``geom`` …
+    ``efc_address``) (no rows: not bound); ``efc_force`` and ``efc_vel`` (nefc,); the record
+    (ticks, 7 + nv + 1 + (12 + span) slots + 2 rows) = [pos, quat, τ, count, contacts' reals,
+    their integers, efc_force, efc_vel] (:class:`~handctrl.sim.mujoco.ContactMonitor`); the
+    controller's buffer (3nv,) [q; dq; τ]: τ is read, q and dq (the next tick's) written.
 
     Returns 0, or 1 when the contacts are the NumPy path's (more than the slots or the rows,
-    or no raw views yet): the kernel has then recorded all but them.
+    or no raw views): the kernel has then recorded all but them.
     """
-    nv = tau.shape[0]
-    row = record_f[k]
+    nv = io.shape[0] // 3
+    row = record[k]
     for a in range(3):
         row[a] = xpos[a]
     for a in range(4):
         row[3 + a] = xquat[a]
     for a in range(nv):
-        row[7 + a] = tau[a]
+        row[7 + a] = io[2 * nv + a]
     for a in range(nv):
-        sample[nv + a] = qvel[index[nv + a]]
+        io[nv + a] = qvel[index[nv + a]]
     if k + 1 < noise.shape[0]:
         for a in range(nv):
-            sample[a] = qpos[index[a]] + noise[k + 1, a]
+            io[a] = qpos[index[a]] + noise[k + 1, a]
     else:
         for a in range(nv):
-            sample[a] = qpos[index[a]]
+            io[a] = qpos[index[a]]
     if ncon == 0:
         return 0
-    span = ints.shape[1]
-    slots = (record_i.shape[1] - 1) // span
-    front = 7 + nv
-    rows = (record_f.shape[1] - front - 12 * slots) // 2
-    if ncon > slots or nefc > rows or ints.shape[0] != slots or reals.shape[0] != slots:
+    slots, span = ints.shape
+    nefc = efc_force.shape[0]
+    count = 7 + nv
+    first = count + 1 + (12 + span) * slots  # efc_force's column
+    rows = (record.shape[1] - first) // 2
+    if ncon > slots or nefc > rows or reals.shape[0] != slots:
         return 1
-    irow = record_i[k]
-    irow[0] = ncon
+    row[count] = ncon
     for s in range(ncon):
         for a in range(12):
-            row[front + 12 * s + a] = reals[s, a]
+            row[count + 1 + 12 * s + a] = reals[s, a]
         for a in range(span):
-            irow[1 + span * s + a] = ints[s, a]
-    base = front + 12 * slots
+            row[count + 1 + 12 * slots + span * s + a] = ints[s, a]
     for r in range(nefc):
-        row[base + r] = efc_force[r]
-        row[base + rows + r] = efc_vel[r]
+        row[first + r] = efc_force[r]
+        row[first + rows + r] = efc_vel[r]
     return 0

@@ -182,20 +182,22 @@ class ContactMonitor:
         s, T = self.slots, max(int(ticks), 0)
         self.layout = lay = _contact_layout()
         self.efc_rows = R = 4 * s + 8  # constraint rows kept per tick (raw, as the engine has them)
-        # the raw record, one row per tick: [front | per slot pos (3), frame (9) | efc_force (R) |
-        # efc_vel (R)] and [count | per slot the integers geom (2) … efc_address], the contact
-        # structs' fields as MuJoCo lays them out (one copy each per tick)
-        self.record_f = np.zeros((T, front + 12 * s + 2 * R))
-        self.record_i = np.zeros((T, 1 + lay.span * s), dtype=np.int32)
+        # the raw record, one row per tick: [front | count | per slot pos (3), frame (9) | per
+        # slot the integers geom (2) … efc_address | efc_force (R) | efc_vel (R)], the contact
+        # structs' fields as MuJoCo lays them out (one copy each per tick; integers are exact)
+        span = lay.span
+        a = front + 1
+        b = a + 12 * s
+        c = b + span * s
+        self.record_f = np.zeros((T, c + 2 * R))
         self.front = self.record_f[:, :front]
-        self.count = self.record_i[:, 0]
-        reals = _split(self.record_f[:, front : front + 12 * s], (T, s, 12))
-        ints = _split(self.record_i[:, 1:], (T, s, lay.span))
-        self.reals, self.ints = reals, ints
+        self.count = self.record_f[:, front]
+        self.reals = reals = _split(self.record_f[:, a:b], (T, s, 12))
+        self.ints = ints = _split(self.record_f[:, b:c], (T, s, span))
         self.pos, self.frame = reals[..., :3], reals[..., 3:]
         self.geom, self.address = ints[..., lay.geom : lay.geom + 2], ints[..., lay.address]
-        self.efc_force = self.record_f[:, front + 12 * s : front + 12 * s + R]
-        self.efc_vel = self.record_f[:, front + 12 * s + R :]
+        self.efc_force = self.record_f[:, c : c + R]
+        self.efc_vel = self.record_f[:, c + R :]
         self._rows = np.arange(_ROWS)
         self._sticky = np.zeros((T, n, 3)) if scene.contact == "sticky" else None
         self._data: Any = None  # the MjData the raw views read, or None
@@ -496,7 +498,9 @@ def control_loop(
         else None
     )
     pending = np.zeros((latency + 1, nv))  # torques computed, not yet applied (ring buffer)
-    step, tau = controller.step, np.zeros(nv)
+    step = controller.step
+    io = np.zeros(3 * nv)  # [q; dq; τ]: the compiled path's sample and the controller's out
+    q, dq, tau = io[:nv], io[nv : 2 * nv], io[2 * nv :]
     quat0 = np.array(data.xquat[ob])
     qpos, qvel, ctrl, xfrc = data.qpos, data.qvel, data.ctrl, data.xfrc_applied
     xpos, xquat = data.xpos[ob], data.xquat[ob]  # views of the object's row: fixed in MjData
@@ -510,12 +514,10 @@ def control_loop(
 
         monitor.bind(data)
         index = np.concatenate([qi, vi]).astype(np.int64)
-        sample = np.zeros(2 * nv)  # [q; dq] of the next tick, read by copy_tick
-        q, dq = sample[:nv], sample[nv:]
         q[:] = qpos[qi] if noise is None or ticks == 0 else qpos[qi] + noise[0]
         dq[:] = qvel[vi]
         noisy = np.zeros((0, nv)) if noise is None else noise
-        record_f, record_i = monitor.record_f, monitor.record_i
+        record_f = monitor.record_f
         reals, ints = monitor.raw_views(data)
         sticky = scene.contact == "sticky"
     wall = clock()
@@ -538,10 +540,8 @@ def control_loop(
                 copy_tick(
                     k,
                     data.ncon,
-                    data.nefc,
                     xpos,
                     xquat,
-                    tau,
                     qpos,
                     qvel,
                     index,
@@ -551,8 +551,7 @@ def control_loop(
                     data.efc_force,
                     data.efc_vel,
                     record_f,
-                    record_i,
-                    sample,
+                    io,
                 )
                 or sticky
             ):  # the contacts are the monitor's (NumPy) this tick
