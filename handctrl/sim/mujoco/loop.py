@@ -4,12 +4,15 @@ At every MuJoCo step (the control period) :func:`control_loop` applies the push 
 object, reads the hand's joint state in Pinocchio's order (``scene.qpos_index``, by name), adds
 the sensor noise, calls :meth:`HandController.step`, writes the torques (delayed by the latency)
 to the motors and steps the engine; then :class:`ContactMonitor` copies what the engine says of
-the contacts into preallocated arrays. Nothing is computed per tick that can be computed after
-the run: :meth:`ContactMonitor.finish` turns the raw record into each finger's force on the object
-(palm frame), its use of the friction cone :math:`|f_t|/(\mu f_n)`, the sliding velocity of the
-pad on the object's surface (object frame) and the contact points on the object, all vectorised
-over the ticks. Nothing is measured here: the :class:`~handctrl.sim.mujoco.result.Recording`
-goes to :meth:`MujocoResult.from_recording
+the contacts into preallocated arrays. With the compiled tick (``backend``), everything a tick
+records after ``mj_step`` and the next tick's sample are one call of
+:func:`~handctrl.sim.mujoco.kernels.copy_tick` (the monitor's raw views of the contact array, its
+record; the NumPy path does the same copies as array operations). Nothing is computed per tick
+that can be computed after the run: :meth:`ContactMonitor.finish` turns the raw record into each
+finger's force on the object (palm frame), its use of the friction cone :math:`|f_t|/(\mu f_n)`,
+the sliding velocity of the pad on the object's surface (object frame) and the contact points on
+the object, all vectorised over the ticks. Nothing is measured here: the
+:class:`~handctrl.sim.mujoco.result.Recording` goes to :meth:`MujocoResult.from_recording
 <handctrl.sim.mujoco.result.MujocoResult.from_recording>`.
 
 Contact frame (MuJoCo): rows of ``contact.frame`` are the normal (from geom 1 to geom 2) and two
@@ -149,6 +152,9 @@ class ContactMonitor:
         object; sticky contacts: the connect constraints, whose normal is the placement's).
     ticks
         The number of ticks to record with :meth:`record` (0: only :meth:`read`).
+    front
+        Float columns per tick kept in front of the contact record (:attr:`front`, the loop's
+        pose and torque): one array :attr:`record_f` holds all of a tick.
 
     Notes
     -----
