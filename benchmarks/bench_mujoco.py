@@ -116,55 +116,85 @@ def _legacy_loop(scene, ctrl, ticks: int) -> float:  # type: ignore[no-untyped-d
     return time.perf_counter() - t0
 
 
+def _replay(scene, controls: np.ndarray) -> tuple[float, np.ndarray]:  # type: ignore[no-untyped-def]
+    """The bare anchor: the run's controls through mj_step alone (wall time [s], object path)."""
+    mujoco = require_mujoco()
+    model, data = scene.model, scene.make_data()
+    ob, ctrl, step = scene.object_body, data.ctrl, mujoco.mj_step
+    path = np.zeros((len(controls), 3))
+    t0 = time.perf_counter()
+    for k in range(len(controls)):
+        ctrl[:] = controls[k]
+        step(model, data)
+    wall = time.perf_counter() - t0
+    data = scene.make_data()  # again, untimed: where the object went
+    for k in range(len(controls)):
+        data.ctrl[:] = controls[k]
+        mujoco.mj_step(model, data)
+        path[k] = data.xpos[ob]
+    return wall, path
+
+
 def speed(hand: Hand, repeats: int) -> dict[str, float]:
-    """The closed loop against a bare mj_step replay of its own controls, old and new loop side by
-    side in one run (issue 11: >= 15x real time, <= 1.5x the bare replay).
+    """The closed loop against a bare mj_step replay of its own controls, in one scene and one
+    run, interleaved: the loop as it runs (compiled copies), its NumPy path, the loop of before
+    issue 11 (issue 11: >= 15x real time, <= 1.5x the bare replay).
     """
-    from handctrl.sim.mujoco.options import MujocoOptions
+    from handctrl.sim.mujoco import MujocoOptions, control_loop
     from handctrl.sim.mujoco.run import _controller
 
     mujoco = require_mujoco()
     placement, plan = prepare_grasp(hand, BALL, palm="up")
     ticks = 3000
-    scene = build_scene(hand, BALL, placement, gravity=palm_gravity("up"))
-    new, old, bare, tick = [], [], [], []
+    g = palm_gravity("up")
+    scene = build_scene(hand, BALL, placement, gravity=g)  # run_mujoco's scene, default options
+    old_gravity = hand.gravity
+
+    def controller():  # type: ignore[no-untyped-def]
+        return _controller(hand, placement, plan, MujocoOptions(), g, plan.kp, plan.kv)
+
+    # the controls of the run: the closed loop once, untimed, calling the controller as the loop
+    # does (into a bound buffer: its first tick is the NumPy path's, which binds it)
+    ctrl, data, tau = controller(), scene.make_data(), np.zeros(scene.hand.nv)
+    controls = np.zeros((ticks, scene.model.nu))
+    for k in range(ticks):
+        ctrl.step(data.qpos[scene.qpos_index], data.qvel[scene.qvel_index], tau)
+        data.ctrl[scene.actuator_index] = tau
+        controls[k] = data.ctrl
+        mujoco.mj_step(scene.model, data)
+    times: dict[str, list[float]] = {"bare": [], "new": [], "numpy": [], "old": [], "tick": []}
+    ratios: dict[str, list[float]] = {"new": [], "numpy": [], "old": []}
+    same = True
     for _ in range(repeats):
-        r = run_mujoco(hand, placement, plan, shape=BALL, duration=3.0, palm="up")
-        new.append(r.wall_time / ticks)
-        tick.append(r.controller_time / ticks)
-        g = palm_gravity("up")
-        ctrl = _controller(hand, placement, plan, MujocoOptions(), g, plan.kp, plan.kv)
-        old.append(_legacy_loop(scene, ctrl, ticks) / ticks)
-        hand.gravity = np.array([0.0, 0.0, -9.81])
-        # the bare replay: the same controls through mj_step alone
-        ctrl = _controller(hand, placement, plan, MujocoOptions(), g, plan.kp, plan.kv)
-        data = scene.make_data()
-        controls = np.zeros((ticks, scene.model.nu))
-        for k in range(ticks):
-            data.ctrl[scene.actuator_index] = ctrl.step(
-                data.qpos[scene.qpos_index], data.qvel[scene.qvel_index]
-            )
-            controls[k] = data.ctrl
-            mujoco.mj_step(scene.model, data)
-        hand.gravity = np.array([0.0, 0.0, -9.81])
-        data = scene.make_data()
-        t0 = time.perf_counter()
-        for k in range(ticks):
-            data.ctrl[:] = controls[k]
-            mujoco.mj_step(scene.model, data)
-        bare.append((time.perf_counter() - t0) / ticks)
-    m = {k: float(np.median(v)) for k, v in (("new", new), ("old", old), ("bare", bare))}
-    ctl = float(np.median(tick))
-    print(f"== speed (medians of {repeats} runs of 3 s at 1 kHz, the same machine and run)")
-    print(f"  {'':34s} {'µs/tick':>8s} {'real time':>10s} {'/ bare':>7s}")
-    for label, key in (("bare mj_step replay", "bare"), ("loop before (per-tick monitor)", "old"),
-                       ("loop now (raw copies, vectorised)", "new")):  # fmt: skip
-        print(f"  {label:34s} {m[key] * 1e6:8.1f} {1e-3 / m[key]:9.1f}x {m[key] / m['bare']:6.2f}x")
+        bare, path = _replay(scene, controls)
+        r = control_loop(scene, controller(), ticks * scene.timestep, None)
+        same = same and bool(np.array_equal(path, r.position))  # the replay is the same run
+        n = control_loop(scene, controller(), ticks * scene.timestep, None, backend="numpy")
+        o = _legacy_loop(scene, controller(), ticks)
+        for key, wall in (("bare", bare), ("new", r.wall_time), ("numpy", n.wall_time)):
+            times[key].append(wall / ticks)
+        times["old"].append(o / ticks)
+        times["tick"].append(r.controller_time / ticks)
+        for key in ratios:
+            ratios[key].append(times[key][-1] / times["bare"][-1])
+    hand.gravity = old_gravity
+    m = {k: float(np.median(v)) for k, v in times.items()}
+    q = {k: float(np.median(v)) for k, v in ratios.items()}
+    print(f"== speed (medians of {repeats} interleaved runs of 3 s at 1 kHz, one scene, one run)")
+    print(f"  the replay reproduces the closed loop's object path to the bit: {same}")
+    print(f"  {'':40s} {'µs/tick':>8s} {'real time':>10s} {'/ bare':>7s}")
+    for label, key in (("bare mj_step replay of the run's controls", "bare"),
+                       ("loop before issue 11 (per-tick monitor)", "old"),
+                       ("loop, NumPy copies (backend='numpy')", "numpy"),
+                       ("loop as it runs (compiled copies)", "new")):  # fmt: skip
+        ratio = f"{q[key]:6.2f}x" if key in q else f"{1.0:6.2f}x"
+        print(f"  {label:40s} {m[key] * 1e6:8.1f} {1e-3 / m[key]:9.1f}x {ratio}")
     print(
-        f"  of which HandController.step {ctl * 1e6:.1f} µs; loop without the controller "
-        f"{(m['new'] - ctl) / m['bare']:.2f}x bare (budgets: >= 15x real time, <= 1.5x bare)"
+        f"  of which HandController.step {m['tick'] * 1e6:.1f} µs; the loop without it "
+        f"{(m['new'] - m['tick']) / m['bare']:.2f}x bare (budgets: >= 15x real time, <= 1.5x "
+        "bare; ratios are medians of the per-run ratios)"
     )
-    return m | {"controller": ctl}
+    return m | {f"{k}/bare": v for k, v in q.items()}
 
 
 def sweeps(hand: Hand, duration: float, quick: bool) -> None:
