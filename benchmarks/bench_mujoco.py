@@ -4,7 +4,10 @@ Prints (one run, deterministic within mujoco 4.0.1):
 
 1. holding for 3 s in several palm orientations, planned forces and selected gains, control at the
    pad centres (the hand as shipped) and at the contact points;
-2. speed: real-time factor of the loop (medians of repeated runs), controller tick, mj_step;
+2. speed: the loop against the bare mj_step replay of its own controls (one scene, interleaved
+   runs, medians of the per-run ratios; the replay is checked to reproduce the loop's object path
+   to the bit): the loop as it runs, its NumPy path (backend='numpy'), the loop of before issue 11;
+   the controller tick;
 3. the k_p sweep across the Liapunov lower bound, for the paper's contact model (sticky point
    contacts, springs at the contact points) and for MuJoCo's friction contacts;
 4. pushes with k_p inside the window and far above the contact-stability upper bound.

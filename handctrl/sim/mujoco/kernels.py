@@ -42,7 +42,7 @@ _SIGNATURE = types.int64(
 )
 
 
-@njit(_SIGNATURE, cache=True, nogil=True)
+@njit(_SIGNATURE, cache=True)  # not nogil: releasing the GIL costs more than the copies
 def copy_tick(  # pragma: no cover  (compiled; its twin in NumPy is the loop's numpy path)
     k: int,
     ncon: int,
