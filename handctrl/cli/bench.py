@@ -260,11 +260,62 @@ def _mujoco(quick: bool) -> list[BenchResult]:
     run_scenario(scenario, duration=0.6)  # warm-up: the scene compiles
     factors = [run_scenario(scenario, duration=duration).real_time_factor for _ in range(3)]
     factor = float(np.median(factors))
+    ratio = _mujoco_over_bare(1000 if quick else 2000, 3 if quick else 5)
     return [
         BenchResult(
             "MuJoCo closed loop, allegro_sphere", factor, "× real time", ">= 15×", factor >= 15
-        )
+        ),
+        BenchResult("MuJoCo closed loop vs bare mj_step", ratio, "×", "<= 1.5×", ratio <= 1.5),
     ]
+
+
+def _mujoco_over_bare(ticks: int, repeats: int) -> float:
+    """The closed loop (the 4 cm, 200 g ball, palm up, run_mujoco's default scene and
+    controller) over a bare ``mj_step`` replay of its own controls in the same scene: the median
+    of the per-run ratios of ``repeats`` interleaved runs of ``ticks`` ticks.
+    """
+    import mujoco
+
+    from handctrl import HandController
+    from handctrl.hand import Hand
+    from handctrl.shapes import Sphere
+    from handctrl.sim.mujoco import (
+        MujocoOptions,
+        build_scene,
+        control_loop,
+        palm_gravity,
+        prepare_grasp,
+    )
+
+    hand, ball, opt = Hand.allegro(), Sphere.with_mass(0.04, 0.2), MujocoOptions()
+    placement, plan = prepare_grasp(hand, ball, palm="up")
+    hand.gravity = palm_gravity("up")
+    scene = build_scene(hand, ball, placement, gravity=hand.gravity)
+
+    def controller() -> HandController:
+        return HandController.from_plan(
+            hand, plan, placement, control_point=opt.control_point, kp=plan.kp, kv=plan.kv,
+            null_kp=opt.null_kp, null_kv=opt.null_kv, mode=opt.mode,
+        )  # fmt: skip
+
+    ctrl, data, tau = controller(), scene.make_data(), np.zeros(scene.hand.nv)
+    controls = np.zeros((ticks, scene.model.nu))
+    for k in range(ticks):  # the run's controls, generated as the loop calls the controller
+        ctrl.step(data.qpos[scene.qpos_index], data.qvel[scene.qvel_index], tau)
+        data.ctrl[scene.actuator_index] = tau
+        controls[k] = data.ctrl
+        mujoco.mj_step(scene.model, data)
+    ratios = []
+    for _ in range(repeats):
+        data = scene.make_data()
+        t0 = time.perf_counter()
+        for k in range(ticks):
+            data.ctrl[:] = controls[k]
+            mujoco.mj_step(scene.model, data)
+        bare = time.perf_counter() - t0
+        run = control_loop(scene, controller(), ticks * scene.timestep, None)
+        ratios.append(run.wall_time / bare)
+    return float(np.median(ratios))
 
 
 def run_benchmarks(
