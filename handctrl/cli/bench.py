@@ -276,7 +276,7 @@ def _mujoco_over_bare(ticks: int, repeats: int) -> float:
     """
     import mujoco
 
-    from handctrl import HandController
+    from handctrl.control import HandController
     from handctrl.hand import Hand
     from handctrl.shapes import Sphere
     from handctrl.sim.mujoco import (
