@@ -347,6 +347,53 @@ def run_transitions(
                 save(path, data)
 
 
+def rolling_pinned_onset(hand: Hand, name: str, point: str, placement: Any, plan: Any) -> float:
+    """The rolling model's (spin free) slip onset for the pinned experiment [N/m]: the least k_p
+    at which a contact leaves its cone when every target steps by −d u (d = D_STEP, u the point
+    model's worst direction), i.e. under the object translation d u with the pads in
+    equilibrium (first order, bisection on k_p over the model's force rates)."""
+    from benchmarks.contact_models import run_controller
+    from handctrl.control import fingertip_pads
+    from handctrl.gains import gain_bounds
+    from handctrl.theory.friction import cone_distance, normal_parts
+
+    u, _ = step_direction(plan)
+    ctrl = run_controller(hand, placement, plan, 1.0, point)
+    fp = fingertip_pads(
+        ctrl, GRASPS[name], plan.grasp.points, placement.transform_object_to_palm,
+        radius=hand.pad_radius, control_point=point,
+    )  # fmt: skip
+    g, f = plan.grasp, plan.forces
+    model = gain_bounds(g, f, weights=fp.weights, contact_model="rolling", pads=fp.pads).model
+
+    def margin(k: float) -> float:
+        dF = model.response(k).force[:, :, :3] @ (D_STEP * u)
+        return float(cone_distance(*normal_parts(f + dF, g.normals), g.mu).min())
+
+    lo, hi = 1e-3, 1e6
+    if margin(hi) > 0.0:
+        return float("inf")
+    for _ in range(60):
+        mid = float(np.sqrt(lo * hi))
+        lo, hi = (mid, hi) if margin(mid) > 0.0 else (lo, mid)
+    return float(np.sqrt(lo * hi))
+
+
+def update_slip_predictions(hand: Hand, path: Path) -> None:
+    """The rolling model's pinned slip onset beside each measured one (no MuJoCo run)."""
+    data = load(path)
+    for key, s in data.get("slip", {}).items():
+        name, palm, point = key.split("|")
+        placement, plan = grasp(hand, name, palm)
+        s["rolling_pinned_onset"] = rolling_pinned_onset(hand, name, point, placement, plan)
+        print(
+            f"  {key}: pinned onset {s['pinned_onset']:.4g}, rolling model "
+            f"{s['rolling_pinned_onset']:.4g} N/m",
+            flush=True,
+        )
+    save(path, data)
+
+
 def update_predictions(hand: Hand, data: dict[str, Any], path: Path) -> None:
     """Recompute the models' columns (point, realised point, rolling) of every measured case,
     keeping the measurements (k*, brackets, probes): no MuJoCo run."""
@@ -390,6 +437,9 @@ def main(argv: list[str] | None = None) -> int:
     hand = Hand.allegro()
     if args.predictions_only:
         update_predictions(hand, data, path)
+        slip = path.with_name(path.stem + "_slip.json")
+        if slip.is_file():
+            update_slip_predictions(hand, slip)
         return 0
     parts = set(args.only.split(","))
     if "transition" in parts:

@@ -124,9 +124,10 @@ def transition_summary(data: dict[str, Any]) -> list[str]:
 def slip_table(data: dict[str, Any]) -> list[str]:
     lines = [
         "| grasp | control point | static upper [N/m] | measured onset, pinned [N/m] (ratio) | "
+        "rolling model's onset, pinned [N/m] (measured / model) | "
         "dynamic upper [N/m] | measured crossing, free [N/m] (ratio to dynamic) | free slide "
         "over 0.5 s [mm] at k_p/static = 0.5, 1, 1.5, 2, 3, 4, 6 | predicted cone use |",
-        "|---|---|---|---|---|---|---|---|",
+        "|---|---|---|---|---|---|---|---|---|",
     ]
     for key, s in data.get("slip", {}).items():
         g, _, point = key.split("|")
@@ -143,9 +144,10 @@ def slip_table(data: dict[str, Any]) -> list[str]:
             cross = f"{_f(cr)} ({_f(cr / dy, 2) if np.isfinite(dy) else '–'})"
         else:
             cross = f"none up to {top:g}× static"
+        ro = s.get("rolling_pinned_onset", float("nan"))
         lines.append(
-            f"| {g} | {point} | {_f(st)} | {_f(on)} ({_f(on / st, 3)}) | {_f(dy)} | {cross} "
-            f"| {slides} | {cones} |"
+            f"| {g} | {point} | {_f(st)} | {_f(on)} ({_f(on / st, 3)}) | {_f(ro)} "
+            f"({_f(on / ro, 3)}) | {_f(dy)} | {cross} | {slides} | {cones} |"
         )
     return lines
 

@@ -104,7 +104,11 @@ class Pads:
         (\varphi_i - \theta)` on the object (and its opposite on the pad) — a compliant pad, or
         a torsional contact constraint of finite stiffness. ``None`` (the default): free spin
         (0). Large values approach a locked spin (``torsional_friction``, which cannot be combined
-        with fingers that have rigid directions); the two cannot both be given.
+        with fingers that have rigid directions); the two cannot both be given. With rigid
+        finger directions a stiff spring holds some object motions rigidly too: the object's
+        stiffness (the lower bound) converges as k_t grows, but the contact forces' rates along
+        those motions grow with k_t, so the contact-stability (upper) bound falls toward 0 — read
+        a large k_t as the lower bound's limit, not as an upper bound.
     constraints
         The wrenches each finger holds **rigidly** at its control point: per finger a (6, c_i)
         array (c_i <= 3; [force; moment] columns, the grasp's frame), or one (n, 6, c) array;
