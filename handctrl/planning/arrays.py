@@ -46,8 +46,6 @@ from handctrl.planning.kernel import (
 )
 from handctrl.planning.options import PlanOptions
 from handctrl.planning.result import ForcePlan
-from handctrl.theory.friction import normal_parts
-from handctrl.theory.stability import invariants, shifted_verdict
 
 __all__ = [
     "FAILED",
@@ -219,22 +217,25 @@ def _kernel_rows(
     cuts: np.ndarray,
 ) -> np.ndarray:
     """Plan the rows with the compiled kernel (:func:`~handctrl.planning.compiled.plan_arrays`),
-    writing the results of the rows it decides exactly as :func:`~handctrl.plan_forces` does;
-    the indices of the others (for the numpy path).
+    writing the results of the rows it decides exactly as :func:`~handctrl.plan_forces` does
+    (its certificate, :mod:`~handctrl.planning.compiled_report`: the forces moved onto their
+    cones, λ_min and the verdict of :func:`~handctrl.planning.kernel.certified_stable`); the
+    indices of the others (for the numpy path).
     """
     from handctrl.planning.compiled import (
         DECIDED,
+        EMPTY,
         FELL_BACK,
         INFEASIBLE_CODE,
         NO_BALANCE,
-        KernelLayout,
-        kernel_known,
         plan_arrays,
     )
+    from handctrl.planning.compiled_report import S_CERT, S_MARGIN, offsets
 
+    n = inputs.points.shape[1]
     f_max = inputs.f_max
     if opts.f_max is not None:  # the options' bounds replace the rows' (as plan_forces does)
-        top = opts.per_contact("f_max", inputs.points.shape[1])
+        top = opts.per_contact("f_max", n)
         if np.any(top < inputs.f_min):
             raise GraspError("f_max", "f_max >= f_min at every contact", str(top))
         f_max = np.broadcast_to(top, inputs.f_max.shape)
@@ -243,50 +244,15 @@ def _kernel_rows(
     iterations[:] = out.info[:, 0]
     cuts[:] = out.info[:, 1]
     status[(code == NO_BALANCE) | (code == INFEASIBLE_CODE)] = 2
-    target = opts.margin
-    # the rows whose forces are clearly inside their true cones (onto_cones leaves them): written
-    # as arrays, with the certificate of certified_stable in its vectorised form (the same
-    # floating-point operations); the others row by row, as plan_forces concludes them
-    fast = (code == DECIDED) & _clearly_inside(out.forces, inputs.normals, inputs.mu)
-    rows = np.flatnonzero(fast)
-    forces[rows] = out.forces[rows]
-    margin[rows] = out.lam[rows, 0]
-    status[rows] = np.where(
-        _certified_rows(out.M[rows], out.lam[rows, 0], out.sigma[rows], target, opts.tol), 0, 1
-    )
-    for b in np.flatnonzero(((code == DECIDED) & ~fast) | (code == FELL_BACK)).tolist():
-        f = out.forces[b]
-        g = Grasp._from_checked(*(a[b] for a in inputs))
-        planned, moved = onto_cones(g, f)
-        if moved or code[b] == FELL_BACK:
-            known = stiffness_data(KernelLayout.of_points(g.points), planned, None)
-        else:
-            known = kernel_known(f, out.M[b], out.lam[b], out.V[b], float(out.sigma[b]))
-        forces[b] = planned
-        margin[b], status[b] = _row_verdict(known, code[b] == FELL_BACK, target, opts)
-    decided = (code == DECIDED) | (code == FELL_BACK) | (code == NO_BALANCE)
+    rows = np.flatnonzero((code == DECIDED) | (code == FELL_BACK) | (code == EMPTY))
+    o_sc = int(offsets(n)[-1])
+    cert = out.cert[rows]
+    forces[rows] = cert[:, : 3 * n].reshape(-1, n, 3)
+    margin[rows] = cert[:, o_sc + S_MARGIN]
+    stable = (cert[:, o_sc + S_CERT] != 0.0) & (code[rows] != FELL_BACK)
+    status[rows] = np.where(stable, 0, 1)
+    decided = (code == DECIDED) | (code == FELL_BACK) | (code == NO_BALANCE) | (code == EMPTY)
     return np.flatnonzero(~decided & (code != INFEASIBLE_CODE))
-
-
-def _clearly_inside(forces: FloatArray, normals: FloatArray, mu: FloatArray) -> np.ndarray:
-    r"""Rows (B,) of forces (B, n, 3) inside their true cones by more than 1e-6 |f_i| at every
-    contact: far beyond the rounding of |f_t| (about :math:`\sqrt{\epsilon}|f|`), so
-    :func:`~handctrl.planning.kernel.onto_cones` leaves them as they are.
-    """
-    fn, ft = normal_parts(forces, normals)
-    return np.all(ft <= mu * fn - 1e-6 * (np.abs(fn) + ft), axis=1)
-
-
-def _certified_rows(
-    M: FloatArray, lam_min: FloatArray, sigma: FloatArray, target: float, tol: float
-) -> np.ndarray:
-    """:func:`~handctrl.planning.kernel.certified_stable` (not planar) of B rows at once: M (B, 3,
-    3), λ_min (B,) and σ (B,), by the same operations (bit for bit the per-row verdicts).
-    """
-    ms = 0.5 * (M + np.swapaxes(M, -1, -2))
-    delta = tol * sigma
-    ok: np.ndarray = shifted_verdict(*invariants(ms), delta) & (lam_min >= target - delta)
-    return ok
 
 
 def _measures(inputs: BatchInputs, forces: FloatArray) -> tuple[FloatArray, FloatArray]:

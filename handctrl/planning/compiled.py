@@ -41,6 +41,7 @@ from numba import njit
 
 from handctrl._validation import FloatArray
 from handctrl.planning import compiled_rows as cr
+from handctrl.planning.compiled_report import certificate_size, certify
 from handctrl.planning.compiled_rows import (
     GEO_EMPTY,
     GEO_F,
@@ -52,9 +53,9 @@ from handctrl.planning.compiled_rows import (
     Rows,
 )
 from handctrl.planning.cones import ConeRows, regular_angles
-from handctrl.planning.dual_qp import INFEASIBLE, OPTIMAL, QPWork, qp_work, solve_qp
+from handctrl.planning.dual_qp import INFEASIBLE, OPTIMAL, QPWork, solve_qp
 from handctrl.planning.grasp import Grasp
-from handctrl.planning.kernel import Known, Outcome
+from handctrl.planning.kernel import Outcome
 from handctrl.planning.options import PlanOptions
 
 __all__ = [
@@ -67,12 +68,17 @@ __all__ = [
     "UNDECIDED",
     "BatchOut",
     "KernelLayout",
+    "Space",
     "Workspace",
-    "kernel_known",
+    "new_space",
     "plan_arrays",
     "plan_compiled",
     "plan_kernel",
+    "plan_one",
     "plan_rows_kernel",
+    "run_one",
+    "space",
+    "views",
     "workspace",
 ]
 
@@ -108,35 +114,142 @@ _THREAD = threading.local()
 _SPACES = 16
 
 
+class Space(NamedTuple):
+    """A :class:`Workspace` and the two flat arrays (float64, int64) it is a set of views of:
+    the compiled entry points take the two arrays (two arguments to unbox instead of some
+    thirty) and rebuild the views with :func:`views`.
+    """
+
+    ws: Workspace
+    floats: FloatArray
+    ints: np.ndarray
+    n: int
+    facets: int
+    capacity: int
+
+
 def workspace(n: int, facets: int, capacity: int) -> Workspace:
     """The :class:`Workspace` of a problem size for this thread (made on first use, then kept:
     the kernel writes into it, so threads never share one).
     """
-    cache: dict[tuple[int, int, int], Workspace] | None = getattr(_THREAD, "spaces", None)
+    return space(n, facets, capacity).ws
+
+
+def space(n: int, facets: int, capacity: int) -> Space:
+    """The :class:`Space` of a problem size for this thread (see :func:`workspace`)."""
+    cache: dict[tuple[int, int, int], Space] | None = getattr(_THREAD, "spaces", None)
     if cache is None:
         cache = _THREAD.spaces = {}
     key = (n, facets, capacity)
-    ws = cache.get(key)
-    if ws is None:
-        ws = cache[key] = _new_workspace(n, facets, capacity)
+    sp = cache.get(key)
+    if sp is None:
+        sp = cache[key] = new_space(n, facets, capacity)
         if len(cache) > _SPACES:  # the oldest size goes (sizes are few in practice)
             del cache[next(iter(cache))]
-    return ws
+    return sp
 
 
-def _new_workspace(n: int, facets: int, capacity: int) -> Workspace:
-    rows = cr.new_rows(n, facets, capacity)
+def new_space(n: int, facets: int, capacity: int) -> Space:
+    """A new :class:`Space` (not shared with any thread's)."""
+    nf, ni = _sizes(n, facets, capacity)
+    floats, ints = np.zeros(nf), np.zeros(ni, dtype=np.int64)
+    ws = views(floats, ints, n, facets, capacity)
+    ws.rows.lo[:] = -cr.INF
+    ws.rows.up[:] = cr.INF
+    ws.rows.cut_norm[:] = 1.0
+    return Space(ws, floats, ints, n, facets, capacity)
+
+
+@njit(cache=True)
+def _sizes(n: int, facets: int, capacity: int) -> tuple:
+    """The lengths of the float and the int array of a :class:`Workspace` (:func:`views`)."""
+    m = 6 + n * facets + n + 1 + capacity
+    nx = 3 * n
+    rows = m * nx + 2 * m + nx + 2 * n * facets * 3 + 2 * capacity + 9 + 9 + 3 + 2 * n + 8
+    work = nx + 2 * nx * nx + (nx + 1) + 3 * nx + m
+    rest = 12 + 9 + 9 + 3 + 2 * 3 * n + 1
+    return rows + work + rest, 8 + nx + m + 3 + 3
+
+
+@njit(cache=True)
+def _take(buf: np.ndarray, at: int, size: int) -> tuple:
+    return buf[at : at + size], at + size
+
+
+@njit(cache=True)
+def views(floats: FloatArray, ints: np.ndarray, n: int, facets: int, capacity: int) -> Workspace:
+    """The :class:`Workspace` of n contacts, N = ``facets`` and ``capacity`` cut rows as views of
+    two flat arrays of the lengths :func:`_sizes` gives (the same views on every call).
+    """
+    m = 6 + n * facets + n + 1 + capacity
+    nx = 3 * n
+    nN = n * facets
+    at, it = 0, 0
+    A, at = _take(floats, at, m * nx)
+    lo, at = _take(floats, at, m)
+    up, at = _take(floats, at, m)
+    q, at = _take(floats, at, nx)
+    inner, at = _take(floats, at, nN * 3)
+    outer, at = _take(floats, at, nN * 3)
+    cut_norm, at = _take(floats, at, capacity)
+    cut_aim, at = _take(floats, at, capacity)
+    W, at = _take(floats, at, 9)
+    null, at = _take(floats, at, 9)
+    moment, at = _take(floats, at, 3)
+    pnorm, at = _take(floats, at, n)
+    cm, at = _take(floats, at, n)
+    geo, at = _take(floats, at, 8)
+    rints, it = _take(ints, it, 8)
+    rows = Rows(
+        A.reshape((m, nx)),
+        lo,
+        up,
+        q,
+        inner.reshape((nN, 3)),
+        outer.reshape((nN, 3)),
+        cut_norm,
+        cut_aim,
+        W.reshape((3, 3)),
+        null.reshape((3, 3)),
+        moment,
+        pnorm,
+        cm,
+        geo,
+        rints,
+    )
+    z, at = _take(floats, at, nx)
+    J, at = _take(floats, at, nx * nx)
+    R, at = _take(floats, at, nx * nx)
+    u, at = _take(floats, at, nx + 1)
+    active, it = _take(ints, it, nx)
+    side, it = _take(ints, it, m)
+    d, at = _take(floats, at, nx)
+    dz, at = _take(floats, at, nx)
+    r, at = _take(floats, at, nx)
+    Az, at = _take(floats, at, m)
+    counts, it = _take(ints, it, 3)
+    work = QPWork(
+        z, J.reshape((nx, nx)), R.reshape((nx, nx)), u, active, side, d, dz, r, Az, counts
+    )
+    fans, at = _take(floats, at, 12)
+    M, at = _take(floats, at, 9)
+    V, at = _take(floats, at, 9)
+    lam, at = _take(floats, at, 3)
+    forces, at = _take(floats, at, 3 * n)
+    relaxed, at = _take(floats, at, 3 * n)
+    sigma, at = _take(floats, at, 1)
+    info, it = _take(ints, it, 3)
     return Workspace(
         rows,
-        qp_work(3 * n, rows.A.shape[0]),
-        np.zeros((4, 3)),
-        np.zeros((3, 3)),
-        np.zeros((3, 3)),
-        np.zeros(3),
-        np.zeros((n, 3)),
-        np.zeros((n, 3)),
-        np.zeros(3, dtype=np.int64),
-        np.zeros(1),
+        work,
+        fans.reshape((4, 3)),
+        M.reshape((3, 3)),
+        V.reshape((3, 3)),
+        lam,
+        forces.reshape((n, 3)),
+        relaxed.reshape((n, 3)),
+        info,
+        sigma,
     )
 
 
@@ -309,8 +422,108 @@ def plan_kernel(
 
 
 @njit(cache=True)
-def plan_rows_kernel(
+def _with_forces(code: int) -> bool:
+    """Whether an exit code comes with forces (:data:`DECIDED`, :data:`FELL_BACK`, :data:`EMPTY`)."""
+    return code in (DECIDED, FELL_BACK, EMPTY)
+
+
+@njit(cache=True)
+def _certify_row(
     ws: Workspace,
+    code: int,
+    p: FloatArray,
+    normals: FloatArray,
+    mu: FloatArray,
+    wrench: FloatArray,
+    target: float,
+    tol: float,
+    out: FloatArray,
+) -> None:
+    """The certificate (:func:`~handctrl.planning.compiled_report.certify`) of the forces of a
+    row the kernel decided with forces (:data:`DECIDED`, :data:`FELL_BACK`, :data:`EMPTY`).
+    """
+    if code == EMPTY:
+        ws.forces[:, :] = 0.0
+    geo = ws.rows.geo
+    certify(
+        p,
+        normals,
+        mu,
+        wrench,
+        ws.forces,
+        ws.M,
+        ws.lam,
+        ws.V,
+        ws.sigma[0],
+        code == DECIDED,
+        target,
+        tol,
+        geo[GEO_REACH],
+        geo[GEO_WRENCH_SCALE],
+        out,
+    )
+
+
+@njit(cache=True)
+def plan_one(
+    floats: FloatArray,
+    ints: np.ndarray,
+    n: int,
+    facets: int,
+    capacity: int,
+    inp: FloatArray,
+    has_ref: bool,
+    target: float,
+    on: bool,
+    max_cuts: int,
+    cut_aim: float,
+    tol: float,
+    out: FloatArray,
+) -> int:
+    """:func:`plan_kernel` on one grasp and the certificate of its forces, in one call: the
+    workspace as the flat arrays of a :class:`Space`, the grasp as one array ``inp`` — points,
+    normals (3n each), μ (n), the wrench (6), f_min, f_max, the cone margins (n each) and, when
+    ``has_ref``, the reference forces (3n) — and the certificate written to ``out`` for the
+    codes :data:`DECIDED`, :data:`FELL_BACK` and :data:`EMPTY`. The exit code.
+    """
+    ws = views(floats, ints, n, facets, capacity)
+    p = inp[0 : 3 * n].reshape((n, 3))
+    normals = inp[3 * n : 6 * n].reshape((n, 3))
+    mu = inp[6 * n : 7 * n]
+    wrench = inp[7 * n : 7 * n + 6]
+    f_min = inp[7 * n + 6 : 8 * n + 6]
+    f_max = inp[8 * n + 6 : 9 * n + 6]
+    cone_margin = inp[9 * n + 6 : 10 * n + 6]
+    f_ref = inp[10 * n + 6 : 13 * n + 6].reshape((n, 3)) if has_ref else p
+    code = plan_kernel(
+        ws,
+        p,
+        normals,
+        mu,
+        wrench,
+        f_min,
+        f_max,
+        f_ref,
+        has_ref,
+        cone_margin,
+        target,
+        on,
+        facets,
+        max_cuts,
+        cut_aim,
+        tol,
+    )
+    if _with_forces(code):
+        _certify_row(ws, code, p, normals, mu, wrench, target, tol, out)
+    return code
+
+
+@njit(cache=True)
+def plan_rows_kernel(
+    floats: FloatArray,
+    ints: np.ndarray,
+    facets: int,
+    capacity: int,
     points: FloatArray,
     normals: FloatArray,
     mu: FloatArray,
@@ -322,15 +535,17 @@ def plan_rows_kernel(
     cone_margin: FloatArray,
     target: float,
     on: bool,
-    facets: int,
     max_cuts: int,
     cut_aim: float,
     tol: float,
     out: BatchOut,
 ) -> None:
     """:func:`plan_kernel` on every row b of (B, n, ...) arrays, the results in ``out`` (f_ref
-    (B, n, 3) when ``has_ref``, else (1, 0, 3); cone_margin (n,)).
+    (B, n, 3) when ``has_ref``, else (1, 0, 3); cone_margin (n,)), with the certificate of the
+    rows decided with forces.
     """
+    n = points.shape[1]
+    ws = views(floats, ints, n, facets, capacity)
     for b in range(points.shape[0]):
         code = plan_kernel(
             ws,
@@ -352,26 +567,18 @@ def plan_rows_kernel(
         )
         out.code[b] = code
         out.info[b, :] = ws.info
-        if code == FELL_BACK:
-            out.forces[b] = ws.forces
-        elif code == DECIDED:
-            out.forces[b] = ws.forces
-            out.M[b] = ws.M
-            out.V[b] = ws.V
-            out.lam[b] = ws.lam
-            out.sigma[b] = ws.sigma[0]
+        if _with_forces(code):
+            _certify_row(
+                ws, code, points[b], normals[b], mu[b], wrench[b], target, tol, out.cert[b]
+            )
 
 
 class BatchOut(NamedTuple):
-    """The kernel's results for B rows (those of rows not :data:`DECIDED` are not set)."""
+    """The kernel's results for B rows (the certificates of rows without forces are not set)."""
 
     code: np.ndarray  #: (B,) int64 exit codes
     info: np.ndarray  #: (B, 3) int64 QP solves, cut rounds, converged
-    forces: FloatArray  #: (B, n, 3) [N]
-    M: FloatArray  #: (B, 3, 3)
-    V: FloatArray  #: (B, 3, 3) eigenvectors of sym K (rows)
-    lam: FloatArray  #: (B, 3) eigenvalues, ascending
-    sigma: FloatArray  #: (B,) [N·m]
+    cert: FloatArray  #: (B, size) the certificates (:mod:`~handctrl.planning.compiled_report`)
 
 
 def plan_arrays(
@@ -391,7 +598,7 @@ def plan_arrays(
         _canonical(a) for a in (points, normals, mu, wrench, f_min, f_max)
     )
     B, n = points.shape[0], points.shape[1]
-    ws = workspace(n, opts.facets, opts.cut_capacity)
+    sp = space(n, opts.facets, opts.cut_capacity)
     delta = _canonical(opts.per_contact("cone_margin", n))
     ref = opts.reference
     if ref is None:
@@ -406,15 +613,14 @@ def plan_arrays(
     out = BatchOut(
         np.full(B, UNDECIDED, dtype=np.int64),
         np.zeros((B, 3), dtype=np.int64),
-        np.zeros((B, n, 3)),
-        np.zeros((B, 3, 3)),
-        np.zeros((B, 3, 3)),
-        np.zeros((B, 3)),
-        np.zeros(B),
+        np.zeros((B, certificate_size(n))),
     )
     if B:
         plan_rows_kernel(
-            ws,
+            sp.floats,
+            sp.ints,
+            opts.facets,
+            opts.cut_capacity,
             points,
             normals,
             mu,
@@ -426,13 +632,51 @@ def plan_arrays(
             delta,
             opts.margin,
             opts.stability,
-            opts.facets,
             opts.max_cuts,
             opts.cut_aim,
             opts.tol,
             out,
         )
     return out
+
+
+def run_one(g: Grasp, opts: PlanOptions, cone_margin: FloatArray) -> tuple[int, Space, FloatArray]:
+    """:func:`plan_one` on grasp ``g`` (its f_max already the options') with the cone margins
+    (n,): the exit code, the thread's :class:`Space` of the problem size (its ``ws.info``: QP
+    solves, cut rounds, converged) and the certificate (a new array).
+    """
+    n = g.n
+    sp = space(n, opts.facets, opts.cut_capacity)
+    parts = [
+        g.points.reshape(-1),
+        g.normals.reshape(-1),
+        g.mu,
+        g.wrench,
+        g.f_min,
+        g.f_max,
+        cone_margin,
+    ]
+    f_ref = opts.reference_forces(g.normals) if opts.reference is not None else None
+    if f_ref is not None:
+        parts.append(f_ref)
+    inp = np.concatenate(parts)
+    out = np.empty(certificate_size(n))
+    code = plan_one(
+        sp.floats,
+        sp.ints,
+        n,
+        opts.facets,
+        opts.cut_capacity,
+        inp,
+        f_ref is not None,
+        opts.margin,
+        opts.stability,
+        opts.max_cuts,
+        opts.cut_aim,
+        opts.tol,
+        out,
+    )
+    return code, sp, out
 
 
 class KernelLayout:
@@ -454,29 +698,9 @@ class KernelLayout:
         self.empty = bool(geo[GEO_EMPTY] != 0.0)
         self.cones = _default_cones(g.n, facets)
 
-    @classmethod
-    def of_points(cls, points: FloatArray) -> KernelLayout:
-        """The geometry :func:`~handctrl.planning.kernel.stiffness_data` reads (points, |ρ_i|)."""
-        new = object.__new__(cls)
-        new.points = points
-        new.point_norms = np.sqrt(np.einsum("ij,ij->i", points, points))
-        return new
-
     def stiffness_scale(self, f: FloatArray) -> float:
         r"""σ = Σ|ρ_i||f_i| [N·m] of forces f (n, 3)."""
         return float(self.point_norms @ np.sqrt(np.einsum("ij,ij->i", f, f)))
-
-
-def kernel_known(
-    forces: FloatArray, M: FloatArray, lam: FloatArray, V: FloatArray, sigma: float
-) -> Known:
-    """The :class:`~handctrl.planning.kernel.Known` stiffness data of the kernel's last iterate
-    (forces (n, 3), M, eigenvalues (3,), eigenvectors as rows (3, 3), σ).
-    """
-    w, v = lam.tolist(), V.tolist()
-    return Known(
-        forces.ravel(), M, (w[0], w[1], w[2]), (tuple(v[0]), tuple(v[1]), tuple(v[2])), sigma
-    )
 
 
 @cache
@@ -498,36 +722,25 @@ def _canonical(a: FloatArray) -> FloatArray:
 def plan_compiled(g: Grasp, opts: PlanOptions) -> tuple[Outcome, KernelLayout] | None:
     """The kernel's outcome for grasp ``g`` (its f_max already the options'), or None when the
     kernel gives no verdict (the numpy path plans it); for options with
-    :attr:`~handctrl.PlanOptions.kernel` true. A batch of one row of :func:`plan_arrays`, so a
-    single plan and a batch row are the same computation.
+    :attr:`~handctrl.PlanOptions.kernel` true. The forces are the certificate's (moved onto
+    their cones), as :func:`~handctrl.plan_forces` reports them.
     """
     n = g.n
-    out = plan_arrays(
-        g.points[None],
-        g.normals[None],
-        g.mu[None],
-        g.wrench[None],
-        g.f_min[None],
-        g.f_max[None],
-        opts,
-    )
-    code = int(out.code[0])
+    delta = opts.per_contact("cone_margin", n)
+    code, sp, cert = run_one(g, opts, delta)
     if code == UNDECIDED:
         return None
-    ws = workspace(n, opts.facets, opts.cut_capacity)
-    layout = KernelLayout(g, ws, opts.per_contact("cone_margin", n), opts.facets)
-    iterations, cuts, converged = out.info[0].tolist()
-    if code == EMPTY:
-        return Outcome(np.zeros((n, 3)), None, 0, 0, True, False, True), layout
+    layout = KernelLayout(g, sp.ws, delta, opts.facets)
+    iterations, cuts, converged = sp.ws.info.tolist()
     if code == NO_BALANCE:
         return Outcome(None, None, 0, 0, True, False, True), layout
     if code == INFEASIBLE_CODE:
         return Outcome(None, None, iterations, cuts, True, False, True), layout
-    forces = out.forces[0]
-    if code == FELL_BACK:
-        return Outcome(forces, None, iterations, cuts, bool(converged), True, True), layout
-    known = kernel_known(forces, out.M[0], out.lam[0], out.V[0], float(out.sigma[0]))
-    return Outcome(forces, known, iterations, cuts, bool(converged), False, True), layout
+    forces = cert[: 3 * n].reshape(n, 3)
+    if code == EMPTY:
+        return Outcome(forces, None, 0, 0, True, False, True), layout
+    fell_back = code == FELL_BACK
+    return Outcome(forces, None, iterations, cuts, bool(converged), fell_back, True), layout
 
 
 _NO_REFS = np.zeros((1, 0, 3))

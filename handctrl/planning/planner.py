@@ -40,7 +40,7 @@ from __future__ import annotations
 import threading
 import time
 from collections import OrderedDict
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING, Any, Protocol
 
 import numpy as np
 
@@ -59,7 +59,13 @@ from handctrl.planning.kernel import (
 )
 from handctrl.planning.options import Objective, PlanOptions
 from handctrl.planning.qp import Layout, PlanGeometry
-from handctrl.planning.result import ForcePlan, PlanStatus, make_plan
+from handctrl.planning.result import (
+    ForcePlan,
+    PlanStatus,
+    assemble_plan,
+    make_plan,
+    new_report,
+)
 from handctrl.theory.stability import StabilityReport, check_planar, stability_report
 
 if TYPE_CHECKING:
@@ -334,7 +340,7 @@ def _target(opts: PlanOptions) -> float | None:
     return opts.margin if opts.stability else None
 
 
-def _margin_target(layout: PlanGeometry, opts: PlanOptions) -> float:
+def _margin_target(layout: _Verdicted, opts: PlanOptions) -> float:
     """The λ_min a ``"stable"`` plan must reach: the margin (0 for ``"margin"``)."""
     return 0.0 if layout.margin_variable else opts.margin
 
@@ -346,8 +352,18 @@ _UNDECIDED = (
 )
 
 
+class _Verdicted(Protocol):
+    """What :func:`_verdict` reads of a layout."""
+
+    @property
+    def margin_variable(self) -> bool: ...
+
+    @property
+    def empty(self) -> bool: ...
+
+
 def _verdict(
-    layout: PlanGeometry, opts: PlanOptions, report: StabilityReport, outcome: Outcome
+    layout: _Verdicted, opts: PlanOptions, report: StabilityReport, outcome: Outcome
 ) -> tuple[PlanStatus, str]:
     """The status and sentence of admissible forces, from their certificate."""
     lam = report.margin
@@ -477,12 +493,26 @@ def plan_forces(grasp: Grasp, options: PlanOptions | None = None, **overrides: A
     return planner._solve(grasp, None, opts, t0, cold=True)
 
 
-def _plan_compiled(grasp: Grasp, opts: PlanOptions, t0: float) -> ForcePlan | None:
-    """The plan of the compiled kernel (:mod:`~handctrl.planning.compiled`), or None where it
-    gives no verdict (the numpy path decides).
-    """
+class _KernelGeometry:
+    """What :func:`_verdict` reads of the layout of a grasp the kernel planned."""
+
+    __slots__ = ("empty",)
+    margin_variable = False
+
+    def __init__(self, empty: bool) -> None:
+        self.empty = empty
+
+
+_GEOMETRY = (_KernelGeometry(False), _KernelGeometry(True))
+_KERNEL: list[Any] = []  # the compiled module, imported on the first plan that takes it
+
+
+def _compiled_module(opts: PlanOptions) -> Any:
+    """:mod:`~handctrl.planning.compiled` (imported once), or None when Numba is broken."""
+    if _KERNEL:
+        return _KERNEL[0]
     try:
-        from handctrl.planning.compiled import plan_compiled
+        from handctrl.planning import compiled, compiled_report
     except ImportError as exc:  # Numba installed but broken: "auto" plans on the numpy path
         if opts.backend == "numba":
             raise GraspError(
@@ -492,12 +522,63 @@ def _plan_compiled(grasp: Grasp, opts: PlanOptions, t0: float) -> ForcePlan | No
                 detail=f"backend 'numba' needs Numba (pip install 'handctrl[fast]'): {exc}",
             ) from None
         return None
-    g = _call_grasp(grasp, None, opts)
-    decided = plan_compiled(g, opts)
-    if decided is None:
+    _KERNEL.append((compiled, compiled_report))
+    return _KERNEL[0]
+
+
+def _plan_compiled(grasp: Grasp, opts: PlanOptions, t0: float) -> ForcePlan | None:
+    """The plan of the compiled kernel (:mod:`~handctrl.planning.compiled`), or None where it
+    gives no verdict (the numpy path decides). The certificate comes from the same compiled call
+    (:mod:`~handctrl.planning.compiled_report`: the fields :func:`conclude` would compute).
+    """
+    modules = _compiled_module(opts)
+    if modules is None:
         return None
-    outcome, layout = decided
-    plan = conclude(g, layout, outcome, opts, "numba", t0)
-    if opts.strict and plan.status == "infeasible":
-        raise InfeasibleGraspError(plan.message, problem=g, plan=plan, binding=plan.binding)
-    return plan
+    compiled, certificate = modules
+    g = _call_grasp(grasp, None, opts)
+    n = g.n
+    cm = opts.cone_margin
+    if isinstance(cm, float):
+        delta = np.full(n, cm)
+        cone_target = None if cm <= 0.0 else np.full(n, cm)
+    else:
+        delta = opts.per_contact("cone_margin", n)
+        cone_target = delta.copy() if np.any(delta > 0) else None
+    code, sp, cert = compiled.run_one(g, opts, delta)
+    if code == compiled.UNDECIDED:
+        return None
+    if code == compiled.NO_BALANCE or code == compiled.INFEASIBLE_CODE:
+        iterations, cuts, _ = sp.ws.info.tolist() if code != compiled.NO_BALANCE else (0, 0, 1)
+        outcome = Outcome(None, None, iterations, cuts, True, False, True)
+        layout = compiled.KernelLayout(g, sp.ws, delta, opts.facets)
+        plan = conclude(g, layout, outcome, opts, "numba", t0)
+        if opts.strict:
+            raise InfeasibleGraspError(plan.message, problem=g, plan=plan, binding=plan.binding)
+        return plan
+    empty = code == compiled.EMPTY
+    if empty:
+        iterations, cuts, converged = 0, 0, True
+    else:
+        iterations, cuts, done = sp.ws.info.tolist()
+        converged = done != 0
+    fell_back = code == compiled.FELL_BACK
+    fields, measured = certificate.fields(cert, n, opts.tol)
+    report = new_report(fields)
+    outcome = Outcome(None, None, iterations, cuts, converged, fell_back, True)
+    status, note = _verdict(_GEOMETRY[empty], opts, report, outcome)
+    return assemble_plan(
+        report,
+        measured,
+        status=status,
+        note=note,
+        iterations=iterations,
+        cuts=cuts,
+        solver="numba",
+        margin_target=opts.margin,
+        converged=converged,
+        grasp=g,
+        cone_margin_target=cone_target,
+        facets=opts.facets,
+        pyramid_facets=(opts.facets,) * n,
+        solve_time=time.perf_counter() - t0,
+    )

@@ -12,6 +12,7 @@ Words: ``margin`` is always the least stiffness eigenvalue λ_min(sym K) [N·m/r
 
 from __future__ import annotations
 
+import dataclasses
 import os
 import time
 from collections.abc import Mapping
@@ -36,8 +37,10 @@ __all__ = [
     "ForcePlan",
     "PlanCheck",
     "PlanStatus",
+    "assemble_plan",
     "evaluate_forces",
     "make_plan",
+    "new_report",
     "relative_residual",
 ]
 
@@ -334,6 +337,38 @@ def make_plan(
     residual = np.concatenate([report.net_force, report.net_moment])
     measured = _measured(g, forces, residual, reach, w_scale)
     return ForcePlan(report=report, **measured, **outcome)
+
+
+#: The fields of a ForcePlan with a default, and their defaults (what :func:`assemble_plan` fills).
+_PLAN_DEFAULTS = {
+    f.name: f.default for f in dataclasses.fields(ForcePlan) if f.default is not dataclasses.MISSING
+}
+
+
+def new_report(fields: dict[str, Any]) -> StabilityReport:
+    """The :class:`~handctrl.StabilityReport` of every one of its ``fields``, computed and
+    checked by the caller (the compiled certificate), built without ``__init__``'s per-field
+    frozen assignments (the planner's hot path).
+    """
+    report: StabilityReport = object.__new__(StabilityReport)
+    report.__dict__.update(fields)
+    return report
+
+
+def assemble_plan(report: StabilityReport, measured: dict[str, Any], **outcome: Any) -> ForcePlan:
+    """A ForcePlan of a ``report``, the ``measured`` fields (forces, residual, residual_norm,
+    cone_margins, normal_forces, tangential_forces) and the remaining fields in ``outcome``
+    (those not given take their defaults), built without ``__init__`` (the hot path of
+    :func:`make_plan`'s compiled twin; the same fields, computed by
+    :mod:`~handctrl.planning.compiled_report`).
+    """
+    plan: ForcePlan = object.__new__(ForcePlan)
+    d = plan.__dict__
+    d.update(_PLAN_DEFAULTS)
+    d.update(measured)
+    d.update(outcome)
+    d["report"] = report
+    return plan
 
 
 def evaluate_forces(

@@ -351,28 +351,6 @@ def test_kernel_plans_in_threads_equal_sequential_plans():
         np.testing.assert_array_equal(a.forces, b.forces)
 
 
-def test_vectorised_batch_certificate_is_certified_stable_row_by_row():
-    from handctrl.planning.arrays import _certified_rows
-    from handctrl.planning.kernel import certified_stable
-
-    rng = np.random.default_rng(4)
-    M = rng.normal(size=(4000, 3, 3))
-    M[::3] = -np.abs(M[::3])  # many near the boundary of eqs. 14–16
-    M[1::7] *= 1e-9
-    sym = 0.5 * (M + np.swapaxes(M, 1, 2))
-    K = np.trace(sym, axis1=1, axis2=2)[:, None, None] * np.eye(3) - sym
-    lam = np.linalg.eigvalsh(K)[:, 0]
-    sigma = np.abs(M).sum(axis=(1, 2))
-    for target, tol in ((0.0, 1e-9), (0.1, 1e-6)):
-        rows = _certified_rows(M, lam, sigma, target, tol)
-        one = [
-            certified_stable(m.tolist(), l, s, target, tol, False)
-            for m, l, s in zip(M, lam, sigma, strict=True)
-        ]
-        np.testing.assert_array_equal(rows, one)
-        assert 0 < rows.sum() < len(rows)
-
-
 # -- the backend option ----------------------------------------------------------------------
 def test_backend_option_and_environment(monkeypatch):
     with pytest.raises(hc.GraspError) as info:
