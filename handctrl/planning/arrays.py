@@ -35,16 +35,19 @@ from handctrl._validation import (
     read_only,
 )
 from handctrl.errors import GraspError
-from handctrl.planning.grasp import DEFAULT_F_MIN, Grasp, wrench_scale
+from handctrl.planning.grasp import DEFAULT_F_MIN, Grasp, grasp_reach, wrench_scale
 from handctrl.planning.kernel import (
     STATUS_CODES,
     Known,
+    Outcome,
     certified_stable,
     onto_cones,
     plan_qp,
+    refined_outcome,
     stiffness_data,
 )
 from handctrl.planning.options import PlanOptions
+from handctrl.planning.qp import PlanGeometry
 from handctrl.planning.result import ForcePlan
 
 __all__ = [
@@ -145,7 +148,12 @@ def plan_rows(inputs: BatchInputs, opts: PlanOptions) -> dict[str, np.ndarray]:
     :class:`BatchPlan` (``forces``, ``status``, ``margin``, ``iterations``, ``cuts``,
     ``certified``), each row that of :func:`~handctrl.plan_forces`.
     """
-    from handctrl.planning.planner import ForcePlanner, _cached_planner, _keep_planner
+    from handctrl.planning.planner import (
+        ForcePlanner,
+        _cached_planner,
+        _compiled_module,
+        _keep_planner,
+    )
 
     B, n = inputs.points.shape[0], inputs.points.shape[1]
     forces = np.full((B, n, 3), np.nan)
@@ -157,13 +165,31 @@ def plan_rows(inputs: BatchInputs, opts: PlanOptions) -> dict[str, np.ndarray]:
     target = 0.0 if opts.objective == "margin" else opts.margin
     planner: ForcePlanner | None = None
     todo: range | np.ndarray = range(B)
-    if opts.kernel and B:
-        try:
-            todo = _kernel_rows(inputs, opts, forces, status, margin, iterations, cuts)
-        except ImportError:  # Numba installed but broken: plan_forces says so for "numba"
-            if opts.backend == "numba":
-                raise
-            todo = range(B)
+    resume: list[tuple[int, FloatArray | None]] = []
+    kernel = opts.kernel and _compiled_module(opts) is not None
+    if kernel and B:
+        todo, resume = _kernel_rows(inputs, opts, forces, status, margin, iterations, cuts)
+
+    def conclude(b: int, g: Grasp, out: Outcome, layout: PlanGeometry | None) -> None:
+        """Write row b's results (``layout``: the QP that holds g, if any)."""
+        iterations[b], cuts[b], certified[b] = out.iterations, out.cuts, out.certified
+        if out.failed:
+            return
+        if out.forces is None:
+            status[b] = 2
+            return
+        if kernel:  # the certificate plan_forces gives the row (same forces, same λ_min)
+            forces[b], margin[b], status[b] = _certified_row(g, out, opts, target, layout)
+            return
+        assert layout is not None
+        planned, moved = onto_cones(g, out.forces)
+        known = stiffness_data(layout, planned, None if moved else out.known)
+        forces[b] = planned
+        margin[b], status[b] = _row_verdict(known, out.fell_back, target, opts)
+
+    for b, relaxed in resume:  # the rows the kernel leaves to refined pyramids
+        g = Grasp._from_checked(*(a[b] for a in inputs))
+        conclude(b, g, refined_outcome(g, opts, int(iterations[b]), int(cuts[b]), relaxed), None)
     for b in todo:
         g = Grasp._from_checked(*(a[b] for a in inputs))
         if planner is None:
@@ -171,18 +197,8 @@ def plan_rows(inputs: BatchInputs, opts: PlanOptions) -> dict[str, np.ndarray]:
             if planner is None:
                 planner = ForcePlanner(g, opts)
                 _keep_planner(g, opts, planner)
-        qp = planner._prepare(g, None, opts, cold=True)
-        out = plan_qp(qp, opts)
-        iterations[b], cuts[b], certified[b] = out.iterations, out.cuts, out.certified
-        if out.failed:
-            continue
-        if out.forces is None:
-            status[b] = 2
-            continue
-        planned, moved = onto_cones(g, out.forces)
-        known = stiffness_data(qp.layout, planned, None if moved else out.known)
-        forces[b] = planned
-        margin[b], status[b] = _row_verdict(known, out.fell_back, target, opts)
+        qp = planner._prepare(g, None, opts, cold=True, kernel=kernel)
+        conclude(b, g, plan_qp(qp, opts), qp.layout)
     return {
         "forces": forces,
         "status": status,
@@ -191,6 +207,25 @@ def plan_rows(inputs: BatchInputs, opts: PlanOptions) -> dict[str, np.ndarray]:
         "cuts": cuts,
         "certified": certified,
     }
+
+
+def _certified_row(
+    g: Grasp, out: Outcome, opts: PlanOptions, target: float, layout: PlanGeometry | None
+) -> tuple[FloatArray, float, int]:
+    """The forces, λ_min and status code of a row's admissible forces by the compiled
+    certificate, as :func:`~handctrl.plan_forces` concludes them (not planar).
+    """
+    from handctrl.planning.planner import certified
+
+    if layout is None:
+        reach = grasp_reach(g.points)
+        w_scale = wrench_scale(g.wrench, reach)
+    else:
+        reach, w_scale = layout.reach, layout.wrench_scale
+    report, measured = certified(g, out, opts, reach, w_scale)
+    lam = report.margin
+    stable = report.stable and lam >= target - report.tol * report.scale
+    return measured["forces"], lam, 0 if stable and not out.fell_back else 1
 
 
 def _row_verdict(
@@ -215,19 +250,24 @@ def _kernel_rows(
     margin: FloatArray,
     iterations: np.ndarray,
     cuts: np.ndarray,
-) -> np.ndarray:
+) -> tuple[np.ndarray, list[tuple[int, FloatArray | None]]]:
     """Plan the rows with the compiled kernel (:func:`~handctrl.planning.compiled.plan_arrays`),
     writing the results of the rows it decides exactly as :func:`~handctrl.plan_forces` does
     (its certificate, :mod:`~handctrl.planning.compiled_report`: the forces moved onto their
     cones, λ_min and the verdict of :func:`~handctrl.planning.kernel.certified_stable`); the
-    indices of the others (for the numpy path).
+    indices of the rows the solver failed on (for the numpy path, from the start), and the rows
+    whose pyramids must be refined with their relaxed forces (or None), for
+    :func:`~handctrl.planning.kernel.refined_outcome`.
     """
     from handctrl.planning.compiled import (
         DECIDED,
         EMPTY,
+        FAILED_CODE,
         FELL_BACK,
         INFEASIBLE_CODE,
         NO_BALANCE,
+        REFINE_RELAXED,
+        UNDECIDED,
         plan_arrays,
     )
     from handctrl.planning.compiled_report import S_CERT, S_MARGIN, offsets
@@ -251,8 +291,11 @@ def _kernel_rows(
     margin[rows] = cert[:, o_sc + S_MARGIN]
     stable = (cert[:, o_sc + S_CERT] != 0.0) & (code[rows] != FELL_BACK)
     status[rows] = np.where(stable, 0, 1)
-    decided = (code == DECIDED) | (code == FELL_BACK) | (code == NO_BALANCE) | (code == EMPTY)
-    return np.flatnonzero(~decided & (code != INFEASIBLE_CODE))
+    resume: list[tuple[int, FloatArray | None]] = [
+        (b, None if code[b] == UNDECIDED else out.cert[b, : 3 * n].reshape(n, 3).copy())
+        for b in np.flatnonzero((code == UNDECIDED) | (code == REFINE_RELAXED)).tolist()
+    ]
+    return np.flatnonzero(code == FAILED_CODE), resume
 
 
 def _measures(inputs: BatchInputs, forces: FloatArray) -> tuple[FloatArray, FloatArray]:

@@ -61,10 +61,12 @@ from handctrl.planning.options import PlanOptions
 __all__ = [
     "DECIDED",
     "EMPTY",
+    "FAILED_CODE",
     "FELL_BACK",
     "INFEASIBLE_CODE",
     "NO_BALANCE",
     "PRIMAL_TOL",
+    "REFINE_RELAXED",
     "UNDECIDED",
     "BatchOut",
     "KernelLayout",
@@ -87,6 +89,13 @@ __all__ = [
 #: No stable forces even in the outer pyramids: the least-norm admissible ones (``"unstable"``);
 #: no admissible forces even there (``"infeasible"``).
 DECIDED, EMPTY, NO_BALANCE, UNDECIDED, FELL_BACK, INFEASIBLE_CODE = 0, 1, 2, 3, 4, 5
+#: The outer problem is feasible, so the pyramids must be refined
+#: (:func:`~handctrl.planning.kernel.refined_outcome` continues from here, with the QP solves
+#: and cut rounds so far): :data:`UNDECIDED` without stable forces asked for or without
+#: admissible ones in the inner pyramids, :data:`REFINE_RELAXED` with the least-norm admissible
+#: ones (``ws.relaxed``). :data:`FAILED_CODE`: the solver gave no verdict (the numpy path plans
+#: the grasp from the start).
+REFINE_RELAXED, FAILED_CODE = 6, 7
 #: The solver's primal tolerance: daqp's (:class:`~handctrl.planning.backends.DaqpBackend`).
 PRIMAL_TOL = 1e-10
 #: Active-set changes of one solve: daqp's iteration limit.
@@ -391,7 +400,7 @@ def plan_kernel(
     if status == OPTIMAL:
         return DECIDED
     if status != INFEASIBLE:
-        return UNDECIDED
+        return FAILED_CODE
     code = INFEASIBLE_CODE
     if on:  # are the stability rows to blame? solve without them
         cr.refresh(rows, wrench, f_min, f_max, f_ref, has_ref, target, False, facets)
@@ -399,7 +408,7 @@ def plan_kernel(
         info[0] += extra
         if status != OPTIMAL:
             if status != INFEASIBLE:
-                return UNDECIDED
+                return FAILED_CODE
         else:
             code = FELL_BACK
             for i in range(n):
@@ -412,8 +421,8 @@ def plan_kernel(
     status, extra, _, _ = _cut_loop(ws, p, target, stable, max_cuts, cut_aim, tol)
     cr.set_cones(rows, False, facets)
     info[0] += extra
-    if status != INFEASIBLE:
-        return UNDECIDED  # the outer problem is feasible: refining the pyramids decides
+    if status != INFEASIBLE:  # the outer problem is feasible: refining the pyramids decides
+        return REFINE_RELAXED if stable else UNDECIDED
     if stable:
         for i in range(n):
             for c in range(3):
@@ -571,6 +580,8 @@ def plan_rows_kernel(
             _certify_row(
                 ws, code, points[b], normals[b], mu[b], wrench[b], target, tol, out.cert[b]
             )
+        elif code == REFINE_RELAXED:  # the relaxed forces, for refined_outcome
+            out.cert[b, : 3 * n] = ws.relaxed.reshape(-1)
 
 
 class BatchOut(NamedTuple):
@@ -728,7 +739,7 @@ def plan_compiled(g: Grasp, opts: PlanOptions) -> tuple[Outcome, KernelLayout] |
     n = g.n
     delta = opts.per_contact("cone_margin", n)
     code, sp, cert = run_one(g, opts, delta)
-    if code == UNDECIDED:
+    if code in (UNDECIDED, REFINE_RELAXED, FAILED_CODE):
         return None
     layout = KernelLayout(g, sp.ws, delta, opts.facets)
     iterations, cuts, converged = sp.ws.info.tolist()

@@ -39,6 +39,7 @@ __all__ = [
     "certify",
     "fields",
     "offsets",
+    "stiffness",
 ]
 
 #: The scalars at the end of the certificate, in this order: L, S, V, λ_min, asymmetry, σ,
@@ -117,6 +118,37 @@ def _norm3(a: float, b: float, c: float) -> float:
 
 
 @njit(cache=True)
+def stiffness(p: FloatArray, f: FloatArray, M: FloatArray, V: FloatArray) -> tuple:
+    """:func:`~handctrl.planning.kernel.stiffness_data` of forces f (n, 3) at points p: M = Σ ρ_i
+    f_iᵀ written to ``M`` (3, 3), the eigenpairs of sym K = L I − sym M (eq. 3) by the
+    closed-form solution (eigenvectors to the rows of ``V``); (λ0, λ1, λ2, σ = Σ|ρ_i||f_i|).
+    """
+    n = p.shape[0]
+    for a in range(3):
+        for c in range(3):
+            s = 0.0
+            for i in range(n):
+                s += p[i, a] * f[i, c]
+            M[a, c] = s
+    L = M[0, 0] + M[1, 1] + M[2, 2]
+    w = cr.eigh3(
+        L - M[0, 0],
+        -0.5 * (M[0, 1] + M[1, 0]),
+        -0.5 * (M[0, 2] + M[2, 0]),
+        L - M[1, 1],
+        -0.5 * (M[1, 2] + M[2, 1]),
+        L - M[2, 2],
+        V,
+    )
+    scale = 0.0
+    for i in range(n):
+        pn = math.sqrt(p[i, 0] * p[i, 0] + p[i, 1] * p[i, 1] + p[i, 2] * p[i, 2])
+        fs = f[i, 0] * f[i, 0] + f[i, 1] * f[i, 1] + f[i, 2] * f[i, 2]
+        scale += pn * math.sqrt(fs)
+    return w[0], w[1], w[2], scale
+
+
+@njit(cache=True)
 def certify(
     p: FloatArray,
     normals: FloatArray,
@@ -171,31 +203,11 @@ def certify(
                 mm[a, c] = M[a, c]
                 U[a, c] = V[c, a]
         scale = sigma
-    else:  # stiffness_data: M = Σ ρ_i f_iᵀ, eigh3 of sym K, σ with |ρ_i| cached
-        for a in range(3):
-            for c in range(3):
-                s = 0.0
-                for i in range(n):
-                    s += p[i, a] * f[i, c]
-                mm[a, c] = s
-        L = mm[0, 0] + mm[1, 1] + mm[2, 2]
+    else:  # stiffness_data
         Vs = np.empty((3, 3))
-        w = cr.eigh3(
-            L - mm[0, 0],
-            -0.5 * (mm[0, 1] + mm[1, 0]),
-            -0.5 * (mm[0, 2] + mm[2, 0]),
-            L - mm[1, 1],
-            -0.5 * (mm[1, 2] + mm[2, 1]),
-            L - mm[2, 2],
-            Vs,
-        )
-        scale = 0.0
-        for i in range(n):
-            pn = math.sqrt(p[i, 0] * p[i, 0] + p[i, 1] * p[i, 1] + p[i, 2] * p[i, 2])
-            fs = f[i, 0] * f[i, 0] + f[i, 1] * f[i, 1] + f[i, 2] * f[i, 2]
-            scale += pn * math.sqrt(fs)
+        w0, w1, w2, scale = stiffness(p, f, mm, Vs)
+        out[o_e], out[o_e + 1], out[o_e + 2] = w0, w1, w2
         for a in range(3):
-            out[o_e + a] = w[a]
             for c in range(3):
                 U[a, c] = Vs[c, a]
     # stability_report (not planar)

@@ -201,11 +201,15 @@ class Grasp:
         return new
 
     def _replace_checked_arrays(self, **arrays: FloatArray) -> Grasp:
-        """A copy with fields replaced by arrays the caller has already validated (hot path)."""
+        """A copy with fields replaced by arrays the caller has already validated (hot path);
+        an array that is read-only already is taken as it is (the caller's own copy), any other
+        is copied.
+        """
         new = object.__new__(Grasp)
         new.__dict__.update(self.__dict__)
         for name, value in arrays.items():
-            new.__dict__[name] = _frozen(value)
+            own = value.dtype == np.float64 and not value.flags.writeable and value.base is None
+            new.__dict__[name] = value if own else _frozen(value)
         return new
 
     # -- derived quantities ---------------------------------------------------------------

@@ -32,7 +32,7 @@ The verdicts in the true cones (the QP's friction rows are inner pyramids,
 from __future__ import annotations
 
 import math
-from typing import NamedTuple
+from typing import Any, NamedTuple
 
 import numpy as np
 
@@ -54,10 +54,12 @@ __all__ = [
     "WarmQP",
     "admissible",
     "certified_stable",
+    "compiled_stiffness",
     "cut_loop",
     "fresh_qp",
     "onto_cones",
     "plan_qp",
+    "refined_outcome",
     "stiffness_data",
 ]
 
@@ -76,14 +78,14 @@ class Known(NamedTuple):
     z: FloatArray  #: the QP solution
     M: FloatArray  #: M = Σ ρ_i f_iᵀ (3, 3)
     eigenvalues: tuple[float, float, float]  #: of sym K, ascending
-    eigenvectors: tuple[tuple[float, ...], ...]  #: the matching unit vectors
+    eigenvectors: Any  #: the matching unit vectors (rows: three 3-tuples, or a (3, 3) array)
     sigma: float  #: σ = Σ|ρ_i||f_i| [N·m]
 
 
 class WarmQP:
     """One objective's QP held warm: its layout, its solver model, and the grasp they hold."""
 
-    __slots__ = ("backend", "grasp", "layout", "pending", "target")
+    __slots__ = ("backend", "grasp", "layout", "pending", "stiffness", "target")
 
     def __init__(self, layout: Layout, backend: QPBackend, grasp: Grasp) -> None:
         self.layout = layout
@@ -93,6 +95,9 @@ class WarmQP:
         self.target: float | object | None = _UNSET
         #: The layout's arrays the backend has not seen yet (None: not set up at all).
         self.pending: tuple[str, ...] | None = None
+        #: The compiled stiffness data of the cut loop's iterates (:func:`compiled_stiffness`
+        #: of the call's options), or None: numpy.
+        self.stiffness: Any = None
 
     def push(self, *changed: str) -> None:
         """Give the backend the layout's current data (set it up on first use)."""
@@ -199,11 +204,18 @@ def cut_loop(qp: WarmQP, opts: PlanOptions) -> Run:
     known = None
     # a new grasp (or "margin"): fans; a warm "norm" re-plan keeps its ring for single cuts
     fan = layout.n_cuts == 0 or layout.margin_variable
+    stiffness = qp.stiffness
     while status == "optimal" and z is not None:
         f, t = layout.solution(z)
-        M = moment_matrix(points, f)
-        w, V = eigh3(*_sym_k(M.tolist()))
-        sigma = layout.stiffness_scale(f)
+        V: Any
+        if stiffness is None:
+            M = moment_matrix(points, f)
+            w, V = eigh3(*_sym_k(M.tolist()))
+            sigma = layout.stiffness_scale(f)
+        else:  # the same data by compiled code (compiled_report.stiffness)
+            M, V = np.empty((3, 3)), np.empty((3, 3))
+            w0, w1, w2, sigma = stiffness(points, f, M, V)
+            w = (w0, w1, w2)
         known = Known(z, M, w, V, sigma)
         if w[0] >= target + t - tol * sigma:
             break
@@ -221,6 +233,25 @@ def cut_loop(qp: WarmQP, opts: PlanOptions) -> Run:
         if status == "optimal" and z_new is not None:
             z = z_new
     return Run(status, z, known, iterations, cuts, converged)
+
+
+_STIFFNESS: list[Any] = []
+
+
+def compiled_stiffness(kernel: bool) -> Any:
+    """:func:`~handctrl.planning.compiled_report.stiffness` for options that take the compiled
+    kernel (``kernel``: :attr:`~handctrl.PlanOptions.kernel`) when Numba imports, else None
+    (the cut loop computes the stiffness data in numpy).
+    """
+    if not kernel:
+        return None
+    if not _STIFFNESS:
+        try:
+            from handctrl.planning.compiled_report import stiffness
+        except ImportError:  # Numba installed but broken: the numpy path
+            return None
+        _STIFFNESS.append(stiffness)
+    return _STIFFNESS[0]
 
 
 def _stability_target(opts: PlanOptions) -> float | None:
@@ -293,17 +324,30 @@ def plan_qp(qp: WarmQP, opts: PlanOptions) -> Outcome:
             confirmed, extra = _confirm(qp, opts, target)
             qp.activate(target)
             if not confirmed:
-                refined = _refined(qp.grasp, opts, iterations + extra, cuts)
-                if refined.forces is None or refined.fell_back:  # still no stable forces:
-                    # the best admissible ones of the default pyramids, as without refining
-                    return refined._replace(forces=forces, known=None, cones=None, fell_back=True)
-                return refined
+                return refined_outcome(qp.grasp, opts, iterations + extra, cuts, forces)
             return Outcome(forces, None, iterations + extra, cuts, run.converged, True, True)
     confirmed, extra = _confirm(qp, opts, None)
     qp.activate(target if isinstance(target, float) else None)
     if not confirmed:
-        return _refined(qp.grasp, opts, iterations + extra, cuts)
+        return refined_outcome(qp.grasp, opts, iterations + extra, cuts, None)
     return _infeasible(iterations + extra, cuts)
+
+
+def refined_outcome(
+    grasp: Grasp, opts: PlanOptions, iterations: int, cuts: int, relaxed: FloatArray | None
+) -> Outcome:
+    """What :func:`plan_qp` decides when the default pyramids leave the verdict open (the outer
+    problem feasible) after ``iterations`` QP solves and ``cuts`` cut rounds: the refined
+    pyramids' outcome (:func:`_refined`) — or, when stable forces were asked for and the
+    inner problem had only the admissible ``relaxed`` forces (n, 3), those, if refining finds
+    no stable ones either. Also where the compiled kernel leaves a grasp
+    (:data:`~handctrl.planning.compiled.UNDECIDED`, ``REFINE_RELAXED``).
+    """
+    refined = _refined(grasp, opts, iterations, cuts)
+    if relaxed is not None and (refined.forces is None or refined.fell_back):  # still no stable
+        # forces: the best admissible ones of the default pyramids, as without refining
+        return refined._replace(forces=relaxed, known=None, cones=None, fell_back=True)
+    return refined
 
 
 def _failed(qp: WarmQP, opts: PlanOptions, iterations: int, cuts: int) -> Outcome:
@@ -358,6 +402,7 @@ def _fresh(grasp: Grasp, opts: PlanOptions, cones: ConeRows) -> WarmQP:
     layout.set_cone_margin(opts.per_contact("cone_margin", grasp.n))
     layout.objective(opts.reference_forces(grasp.normals))
     qp = WarmQP(layout, make_backend(opts.solver), grasp)
+    qp.stiffness = compiled_stiffness(opts.kernel)
     qp.activate(_stability_target(opts))
     qp.push()
     return qp

@@ -138,7 +138,9 @@ class PlanOptions:
         controller's backend). Both give the same status and forces within the solver's
         tolerance (about 1e-12 relative). The kernel is loaded on the first plan (Numba's import
         and the compiled cache, about half a second; ``import handctrl`` never imports Numba). A
-        :class:`~handctrl.ForcePlanner`'s warm re-plans always take the numpy path.
+        :class:`~handctrl.ForcePlanner`'s warm re-plans always solve with the ``solver``'s
+        model (warm-started); with ``"numba"`` the stiffness data of their iterates and their
+        certificate are computed by compiled code (:mod:`~handctrl.planning.compiled_report`).
     """
 
     stability: bool = True
@@ -202,7 +204,16 @@ class PlanOptions:
                 if not _DEFAULT:
                     _DEFAULT.append(cls())
                 return _DEFAULT[0]
-            return cls(**_known(overrides))
+            key = _cache_key(overrides) if cls is PlanOptions else None
+            if key is None:
+                return cls(**_known(overrides))
+            opts = _RESOLVED.get(key)
+            if opts is None:  # validated once per distinct set of scalar overrides
+                opts = cls(**_known(overrides))
+                if len(_RESOLVED) >= _RESOLVED_SIZE:
+                    _RESOLVED.pop(next(iter(_RESOLVED)))
+                _RESOLVED[key] = opts
+            return opts
         if not isinstance(options, PlanOptions):
             raise GraspError("options", "a handctrl.PlanOptions", type(options).__name__)
         return options.replace(**overrides) if overrides else options
@@ -258,6 +269,23 @@ class PlanOptions:
 
 FIELDS = tuple(f.name for f in dataclasses.fields(PlanOptions))
 _DEFAULT: list[PlanOptions] = []  # PlanOptions(), built once (frozen: shared safely)
+#: PlanOptions of keyword overrides of plain scalars (bool, int, float, str, None), by the
+#: overrides with their types (so that True and 1 stay apart): the frozen options are shared.
+_RESOLVED: dict[tuple[Any, ...], PlanOptions] = {}
+_RESOLVED_SIZE = 64
+_SCALARS = (bool, int, float, str, type(None))
+
+
+def _cache_key(overrides: dict[str, Any]) -> tuple[Any, ...] | None:
+    """The key of scalar overrides in :data:`_RESOLVED`, or None (an array or another type)."""
+    items = []
+    for name, value in overrides.items():
+        kind = type(value)
+        if kind not in _SCALARS:
+            return None
+        items.append((name, kind, value))
+    items.sort(key=lambda item: item[0])
+    return tuple(items)
 
 
 def _known(changes: dict[str, Any]) -> dict[str, Any]:

@@ -44,7 +44,7 @@ from typing import TYPE_CHECKING, Any, Protocol
 
 import numpy as np
 
-from handctrl._validation import FloatArray, as_wrench
+from handctrl._validation import MAGNITUDE, FloatArray, as_wrench
 from handctrl.errors import GraspError, InfeasibleGraspError, SolverError
 from handctrl.planning.backends import make_backend, qp_problem
 from handctrl.planning.diagnosis import least_violating_forces
@@ -53,8 +53,10 @@ from handctrl.planning.kernel import (
     Known,
     Outcome,
     WarmQP,
+    compiled_stiffness,
     onto_cones,
     plan_qp,
+    refined_outcome,
     stiffness_data,
 )
 from handctrl.planning.options import Objective, PlanOptions
@@ -165,9 +167,19 @@ class ForcePlanner:
             )
         return opts
 
-    def _prepare(self, grasp: Grasp | None, wrench: Any, opts: PlanOptions, cold: bool) -> WarmQP:
-        """Load the call's grasp, wrench and options into the warm QP of its objective."""
+    def _prepare(
+        self,
+        grasp: Grasp | None,
+        wrench: Any,
+        opts: PlanOptions,
+        cold: bool,
+        kernel: bool | None = None,
+    ) -> WarmQP:
+        """Load the call's grasp, wrench and options into the warm QP of its objective
+        (``kernel``: the options' :attr:`~handctrl.PlanOptions.kernel`, if known).
+        """
         qp = self._load(grasp, wrench, opts, cold)
+        qp.stiffness = compiled_stiffness(opts.kernel if kernel is None else kernel)
         layout = qp.layout
         layout.set_cone_margin(opts.per_contact("cone_margin", layout.n))
         layout.objective(opts.reference_forces(qp.grasp.normals))
@@ -238,7 +250,8 @@ class ForcePlanner:
     def _solve(
         self, grasp: Grasp | None, wrench: Any, opts: PlanOptions, t0: float, cold: bool
     ) -> ForcePlan:
-        qp = self._prepare(grasp, wrench, opts, cold)
+        kernel = opts.kernel
+        qp = self._prepare(grasp, wrench, opts, cold, kernel)
         outcome = plan_qp(qp, opts)
         if outcome.failed:
             raise SolverError(
@@ -247,7 +260,7 @@ class ForcePlanner:
                 "numerical trouble), nor on its feasibility",
                 iterations=outcome.iterations,
             )
-        plan = conclude(qp.grasp, qp.layout, outcome, opts, self.solver, t0)
+        plan = conclude(qp.grasp, qp.layout, outcome, opts, self.solver, t0, kernel)
         if opts.strict and plan.status == "infeasible":
             raise InfeasibleGraspError(
                 plan.message, problem=qp.grasp, plan=plan, binding=plan.binding
@@ -259,7 +272,7 @@ def _call_grasp(g: Grasp, wrench: Any, opts: PlanOptions) -> Grasp:
     """The grasp of one call: ``g`` with the call's ``wrench`` and the options' ``f_max``."""
     changes: dict[str, FloatArray] = {}
     if wrench is not None:
-        changes["wrench"] = as_wrench("wrench", wrench)
+        changes["wrench"] = _checked_wrench(wrench)
     if opts.f_max is not None:
         f_max = opts.per_contact("f_max", g.n)
         if np.any(f_max < g.f_min):
@@ -268,10 +281,52 @@ def _call_grasp(g: Grasp, wrench: Any, opts: PlanOptions) -> Grasp:
     return g._replace_checked_arrays(**changes) if changes else g
 
 
+def _checked_wrench(wrench: Any) -> FloatArray:
+    """:func:`~handctrl._validation.as_wrench` of a call's wrench, as a new read-only array; a
+    float64 (6,) array of finite values within ±MAGNITUDE is taken without numpy's checks (the
+    hot path of a re-plan), anything else goes through ``as_wrench`` (and its errors).
+    """
+    if type(wrench) is np.ndarray and wrench.dtype == np.float64 and wrench.shape == (6,):
+        values = wrench.tolist()
+        if all(abs(x) <= MAGNITUDE for x in values):  # False for NaN and ±inf
+            out = np.array(values)
+            out.setflags(write=False)
+            return out
+    checked = as_wrench("wrench", wrench)
+    return np.array(checked) if checked is wrench else checked
+
+
 def conclude(
-    g: Grasp, layout: PlanGeometry, outcome: Outcome, opts: PlanOptions, solver: str, t0: float
+    g: Grasp,
+    layout: PlanGeometry,
+    outcome: Outcome,
+    opts: PlanOptions,
+    solver: str,
+    t0: float,
+    kernel: bool | None = None,
 ) -> ForcePlan:
-    """The :class:`~handctrl.ForcePlan` of a kernel outcome: its report and verdict."""
+    """The :class:`~handctrl.ForcePlan` of a kernel outcome: its report and verdict (with the
+    compiled certificate, :mod:`~handctrl.planning.compiled_report`, when the options take the
+    compiled kernel — ``kernel``: :attr:`~handctrl.PlanOptions.kernel`, if known; else in
+    numpy — the same fields).
+    """
+    delta = layout.cone_margin
+    cones = outcome.cones if outcome.cones is not None else layout.cones
+    fields: dict[str, Any] = {
+        "iterations": outcome.iterations,
+        "cuts": outcome.cuts,
+        "solver": solver,
+        "margin_target": _margin_target(layout, opts),
+        "converged": outcome.converged,
+        "planar": opts.planar,
+        "cone_margin_target": delta.copy() if np.any(delta > 0) else None,
+        "facets": opts.facets,
+        "certified": outcome.certified,
+        "margin_bound": outcome.margin_bound,
+        "pyramid_facets": (cones.regular,) * layout.points.shape[0]
+        if cones.regular
+        else tuple(a.shape[0] for a in cones.angles),
+    }
     if outcome.forces is None:
         forces = least_violating_forces(g, opts.facets)
         report = stability_report(
@@ -281,13 +336,23 @@ def conclude(
             "infeasible",
             "infeasible: no equilibrium inside the friction cones and force bounds",
         )
+    elif (opts.kernel if kernel is None else kernel) and _compiled_module(opts) is not None:
+        report, measured = certified(g, outcome, opts, layout.reach, layout.wrench_scale)
+        status, note = _verdict(layout, opts, report, outcome)
+        return assemble_plan(
+            report,
+            measured,
+            status=status,
+            note=note,
+            grasp=g,
+            solve_time=time.perf_counter() - t0,
+            **fields,
+        )
     else:
         forces, moved = onto_cones(g, outcome.forces)
         known = stiffness_data(layout, forces, None if moved else outcome.known)
         report = _report(g, forces, opts, known)
         verdict = _verdict(layout, opts, report, outcome)
-    delta = layout.cone_margin
-    cones = outcome.cones if outcome.cones is not None else layout.cones
     return make_plan(
         g,
         layout.reach,
@@ -296,19 +361,49 @@ def conclude(
         report,
         status=verdict[0],
         note=verdict[1],
-        iterations=outcome.iterations,
-        cuts=outcome.cuts,
         solve_time=time.perf_counter() - t0,
-        solver=solver,
-        margin_target=_margin_target(layout, opts),
-        converged=outcome.converged,
-        planar=opts.planar,
-        cone_margin_target=delta.copy() if np.any(delta > 0) else None,
-        facets=opts.facets,
-        certified=outcome.certified,
-        margin_bound=outcome.margin_bound,
-        pyramid_facets=tuple(a.shape[0] for a in cones.angles),
+        **fields,
     )
+
+
+_NONE3 = np.zeros((3, 3))
+
+
+def certified(
+    g: Grasp, outcome: Outcome, opts: PlanOptions, reach: float, w_scale: float
+) -> tuple[StabilityReport, dict[str, Any]]:
+    """The report and the measured fields of an outcome's forces (not None) by the compiled
+    certificate (:mod:`~handctrl.planning.compiled_report`: the forces moved onto their cones,
+    the cut loop's stiffness data reused if they stay), for a grasp of reach R and wrench scale
+    |w_f| + |w_m|/R; for options that take the compiled kernel (Numba imported).
+    """
+    certificate = _KERNEL[0][1]
+    forces = np.ascontiguousarray(outcome.forces, dtype=np.float64)
+    known = outcome.known
+    out = np.empty(certificate.certificate_size(g.n))
+    if known is None:
+        M, lam, V, sigma = _NONE3, _NONE3[0], _NONE3, 0.0
+    else:
+        M, lam, V, sigma = known.M, np.array(known.eigenvalues), known.eigenvectors, known.sigma
+    certificate.certify(
+        g.points,
+        g.normals,
+        g.mu,
+        g.wrench,
+        forces,
+        np.ascontiguousarray(M, dtype=np.float64),
+        lam,
+        np.ascontiguousarray(V, dtype=np.float64),
+        sigma,
+        known is not None,
+        opts.margin,
+        opts.tol,
+        reach,
+        w_scale,
+        out,
+    )
+    fields, measured = certificate.fields(out, g.n, opts.tol)
+    return new_report(fields), measured
 
 
 def _report(g: Grasp, forces: FloatArray, opts: PlanOptions, known: Known) -> StabilityReport:
@@ -545,8 +640,17 @@ def _plan_compiled(grasp: Grasp, opts: PlanOptions, t0: float) -> ForcePlan | No
         delta = opts.per_contact("cone_margin", n)
         cone_target = delta.copy() if np.any(delta > 0) else None
     code, sp, cert = compiled.run_one(g, opts, delta)
-    if code == compiled.UNDECIDED:
+    if code == compiled.FAILED_CODE:
         return None
+    if code == compiled.UNDECIDED or code == compiled.REFINE_RELAXED:  # refine the pyramids
+        iterations, cuts, _ = sp.ws.info.tolist()
+        relaxed = np.array(sp.ws.relaxed) if code == compiled.REFINE_RELAXED else None
+        outcome = refined_outcome(g, opts, iterations, cuts, relaxed)
+        layout = compiled.KernelLayout(g, sp.ws, delta, opts.facets)
+        plan = conclude(g, layout, outcome, opts, "daqp", t0, True)
+        if opts.strict and plan.status == "infeasible":
+            raise InfeasibleGraspError(plan.message, problem=g, plan=plan, binding=plan.binding)
+        return plan
     if code == compiled.NO_BALANCE or code == compiled.INFEASIBLE_CODE:
         iterations, cuts, _ = sp.ws.info.tolist() if code != compiled.NO_BALANCE else (0, 0, 1)
         outcome = Outcome(None, None, iterations, cuts, True, False, True)

@@ -191,6 +191,8 @@ class Layout:
         self.f_ref: FloatArray | None = None
         #: The least distance δ (n,) [N] asked of every force to its cone surface.
         self.cone_margin = np.zeros(n)
+        self._cm_top = 0.0
+        self._pyramids_zero = False  # the pyramid rows' upper bounds are all -0.0
         self.r = r
         self.load(grasp)
         self.set_bounds(grasp)
@@ -314,9 +316,10 @@ class Layout:
         self._wrench = w
         self.f_min, self.f_max = grasp.f_min, grasp.f_max
         # the moment about ρ_c that the contacts must balance: −w_m + ρ_c × w_f [N·m]
-        c, wf = self._center, w[:3]
-        self._moment = -w[3:] + np.array(
-            [c[1] * wf[2] - c[2] * wf[1], c[2] * wf[0] - c[0] * wf[2], c[0] * wf[1] - c[1] * wf[0]]
+        c0, c1, c2 = self._center.tolist()
+        w0, w1, w2, w3, w4, w5 = w.tolist()
+        self._moment = np.array(
+            [-w3 + (c1 * w2 - c2 * w1), -w4 + (c2 * w0 - c0 * w2), -w5 + (c0 * w1 - c1 * w0)]
         )
         if self._null.shape[0]:  # the part of w that no contact force can balance
             self.wrench_residual = float(np.sqrt(((self._null @ self._moment) ** 2).sum()))
@@ -324,8 +327,11 @@ class Layout:
             self.wrench_residual = 0.0
         #: |w_f| + |w_m| / R: the wrench's share of the scale of equilibrium residuals [N]
         self.wrench_scale = wrench_scale(w, self.reach)
-        size = math.sqrt(float(wf @ wf)) * self.reach + math.sqrt(float(w[3:] @ w[3:]))
+        size = math.sqrt(w0 * w0 + w1 * w1 + w2 * w2) * self.reach + math.sqrt(
+            w3 * w3 + w4 * w4 + w5 * w5
+        )
         self.wrench_ok = self.wrench_residual <= WRENCH_TOL * size
+        self._f_min_top = float(self.f_min.max()) if self.f_min.shape[0] else 0.0
 
     def set_cone_margin(self, delta: FloatArray) -> None:
         r"""Keep every force at least δ_i [N] inside its cone: each (unit) pyramid row becomes
@@ -333,6 +339,7 @@ class Layout:
         hence in the true Coulomb cone (applied by :meth:`refresh`).
         """
         self.cone_margin = delta
+        self._cm_top = float(delta.max(initial=0.0))
 
     def objective(self, f_ref: FloatArray | None) -> None:
         """Keep the reference forces f_ref (3n,) of the objective (None: minimum norm)."""
@@ -346,11 +353,11 @@ class Layout:
         """F of the ``"norm"`` objective (module docstring) [N]; 0 when there is no load."""
         scale = self.wrench_scale
         if self.f_min.shape[0]:
-            scale = max(scale, float(self.f_min.max()))
+            scale = max(scale, self._f_min_top)
         if self.f_ref is not None:
             ref = self.f_ref.reshape(-1, 3)
             scale = max(scale, math.sqrt(float(np.einsum("ij,ij->i", ref, ref).max())))
-        scale = max(scale, float(self.cone_margin.max(initial=0.0)))
+        scale = max(scale, self._cm_top)
         if self._target is not None:
             scale = max(scale, self._target / self.reach)
         return scale
@@ -375,7 +382,9 @@ class Layout:
         if r > 3:
             lo[3:r] = (self._moment_rows @ self._moment) * inv
         up[:r] = lo[:r]
-        up[self.off_pyr : self.off_nrm] = self.cone_margin[self._cone_contact] * -inv
+        if self._cm_top > 0.0 or not self._pyramids_zero:  # (zero margins: -0.0 whatever F)
+            up[self.off_pyr : self.off_nrm] = self.cone_margin[self._cone_contact] * -inv
+            self._pyramids_zero = self._cm_top == 0.0
         lo[self.off_nrm : self.row_L] = self.f_min * inv
         up[self.off_nrm : self.row_L] = np.minimum(self.f_max * inv, INF)
         q = self.q[: 3 * self.n]

@@ -336,8 +336,13 @@ def test_plan_forces_does_not_depend_on_what_was_planned_before():
     for a, b, g in zip(first, again, grasps, strict=True):
         assert a.status == b.status
         np.testing.assert_array_equal(a.forces, b.forces)  # bit for bit
-        fresh = ForcePlanner(g).solve()  # a new planner: the numpy path, bit for bit
+        fresh = ForcePlanner(g, backend="numpy").solve()  # a new planner: the numpy path,
         np.testing.assert_array_equal(fresh.forces, plan_forces(g, backend="numpy").forces)
+        # bit for bit; with the compiled stiffness data of its iterates, within the tolerance
+        warm = ForcePlanner(g).solve()
+        top = np.abs(fresh.forces).max()
+        np.testing.assert_allclose(warm.forces, fresh.forces, rtol=0, atol=1e-9 * top)
+        assert warm.status == fresh.status
         scale = np.abs(
             a.forces
         ).max()  # a is the compiled kernel's with $HANDCTRL_PLAN_BACKEND=numba
