@@ -80,6 +80,7 @@ class Known(NamedTuple):
     eigenvalues: tuple[float, float, float]  #: of sym K, ascending
     eigenvectors: Any  #: the matching unit vectors (rows: three 3-tuples, or a (3, 3) array)
     sigma: float  #: σ = Σ|ρ_i||f_i| [N·m]
+    forces: FloatArray | None = None  #: the forces (n, 3) [N] of z, when kept
 
 
 class WarmQP:
@@ -216,7 +217,7 @@ def cut_loop(qp: WarmQP, opts: PlanOptions) -> Run:
             M, V = np.empty((3, 3)), np.empty((3, 3))
             w0, w1, w2, sigma = stiffness(points, f, M, V)
             w = (w0, w1, w2)
-        known = Known(z, M, w, V, sigma)
+        known = Known(z, M, w, V, sigma, f)
         if w[0] >= target + t - tol * sigma:
             break
         if cuts >= opts.max_cuts:
@@ -291,6 +292,8 @@ def _forces(qp: WarmQP, run: Run) -> tuple[FloatArray, Known | None]:
     """The forces of an optimal run's last iterate, and its stiffness data if they are its."""
     z = run.z if run.z is not None else np.zeros(qp.layout.nx)
     known = run.known if run.known is not None and run.known.z is z else None
+    if known is not None and known.forces is not None:  # the iterate's own forces
+        return known.forces, known
     return qp.layout.solution(z)[0], known
 
 

@@ -181,7 +181,7 @@ class ForcePlanner:
         qp = self._load(grasp, wrench, opts, cold)
         qp.stiffness = compiled_stiffness(opts.kernel if kernel is None else kernel)
         layout = qp.layout
-        layout.set_cone_margin(opts.per_contact("cone_margin", layout.n))
+        layout.set_cone_margin(_cone_margins(opts, layout.n))
         layout.objective(opts.reference_forces(qp.grasp.normals))
         qp.activate(_target(opts))
         qp.push()
@@ -266,6 +266,22 @@ class ForcePlanner:
                 plan.message, problem=qp.grasp, plan=plan, binding=plan.binding
             )
         return plan
+
+
+_ZERO_MARGINS: dict[int, FloatArray] = {}
+
+
+def _cone_margins(opts: PlanOptions, n: int) -> FloatArray:
+    """The options' cone margins (n,) (:meth:`~handctrl.PlanOptions.per_contact`); zero
+    margins as one shared read-only array per n (the default, on the re-plan's hot path).
+    """
+    if isinstance(opts.cone_margin, float) and opts.cone_margin == 0.0:
+        zeros = _ZERO_MARGINS.get(n)
+        if zeros is None:
+            zeros = _ZERO_MARGINS[n] = np.zeros(n)
+            zeros.setflags(write=False)
+        return zeros
+    return opts.per_contact("cone_margin", n)
 
 
 def _call_grasp(g: Grasp, wrench: Any, opts: PlanOptions) -> Grasp:
@@ -369,6 +385,13 @@ def conclude(
 _NONE3 = np.zeros((3, 3))
 
 
+def _c_array(a: Any) -> FloatArray:
+    """``a`` as a C-contiguous float64 array (itself when it is one already)."""
+    if type(a) is np.ndarray and a.dtype == np.float64 and a.flags.c_contiguous:
+        return a
+    return np.ascontiguousarray(a, dtype=np.float64)
+
+
 def certified(
     g: Grasp, outcome: Outcome, opts: PlanOptions, reach: float, w_scale: float
 ) -> tuple[StabilityReport, dict[str, Any]]:
@@ -378,7 +401,7 @@ def certified(
     |w_f| + |w_m|/R; for options that take the compiled kernel (Numba imported).
     """
     certificate = _KERNEL[0][1]
-    forces = np.ascontiguousarray(outcome.forces, dtype=np.float64)
+    forces = _c_array(outcome.forces)
     known = outcome.known
     out = np.empty(certificate.certificate_size(g.n))
     if known is None:
@@ -391,9 +414,9 @@ def certified(
         g.mu,
         g.wrench,
         forces,
-        np.ascontiguousarray(M, dtype=np.float64),
+        _c_array(M),
         lam,
-        np.ascontiguousarray(V, dtype=np.float64),
+        _c_array(V),
         sigma,
         known is not None,
         opts.margin,

@@ -338,8 +338,9 @@ class Layout:
         :math:`a_k \cdot f \le -\delta_i`, so the ball of radius δ_i around f_i lies in the pyramid,
         hence in the true Coulomb cone (applied by :meth:`refresh`).
         """
-        self.cone_margin = delta
-        self._cm_top = float(delta.max(initial=0.0))
+        if delta is not self.cone_margin:
+            self.cone_margin = delta
+            self._cm_top = float(delta.max(initial=0.0))
 
     def objective(self, f_ref: FloatArray | None) -> None:
         """Keep the reference forces f_ref (3n,) of the objective (None: minimum norm)."""
