@@ -55,6 +55,7 @@ __all__ = [
     "admissible",
     "certified_stable",
     "compiled_stiffness",
+    "compiled_twin",
     "cut_loop",
     "fresh_qp",
     "onto_cones",
@@ -237,6 +238,23 @@ def cut_loop(qp: WarmQP, opts: PlanOptions) -> Run:
 
 
 _STIFFNESS: list[Any] = []
+_ROWS: list[Any] = []
+
+
+def compiled_twin(kernel: bool) -> Any:
+    """:mod:`~handctrl.planning.compiled_rows` (the layout's compiled twin, whose ``refresh``
+    :meth:`~handctrl.planning.qp.Layout.refresh` then uses) for options that take the compiled
+    kernel (``kernel``) when Numba imports, else None (numpy).
+    """
+    if not kernel:
+        return None
+    if not _ROWS:
+        try:
+            from handctrl.planning import compiled_rows
+        except ImportError:  # Numba installed but broken: the numpy path
+            return None
+        _ROWS.append(compiled_rows)
+    return _ROWS[0]
 
 
 def compiled_stiffness(kernel: bool) -> Any:
@@ -404,8 +422,8 @@ def _fresh(grasp: Grasp, opts: PlanOptions, cones: ConeRows) -> WarmQP:
     layout = Layout(grasp, opts.facets, opts.planar, capacity, opts.objective, cones)
     layout.set_cone_margin(opts.per_contact("cone_margin", grasp.n))
     layout.objective(opts.reference_forces(grasp.normals))
-    qp = WarmQP(layout, make_backend(opts.solver), grasp)
-    qp.stiffness = compiled_stiffness(opts.kernel)
+    qp = WarmQP(layout, make_backend(opts.solver), grasp)  # (a layout used for a few solves:
+    qp.stiffness = compiled_stiffness(opts.kernel)  # its refresh stays numpy)
     qp.activate(_stability_target(opts))
     qp.push()
     return qp

@@ -54,6 +54,7 @@ from handctrl.planning.kernel import (
     Outcome,
     WarmQP,
     compiled_stiffness,
+    compiled_twin,
     onto_cones,
     plan_qp,
     refined_outcome,
@@ -179,8 +180,10 @@ class ForcePlanner:
         (``kernel``: the options' :attr:`~handctrl.PlanOptions.kernel`, if known).
         """
         qp = self._load(grasp, wrench, opts, cold)
-        qp.stiffness = compiled_stiffness(opts.kernel if kernel is None else kernel)
+        kernel = opts.kernel if kernel is None else kernel
+        qp.stiffness = compiled_stiffness(kernel)
         layout = qp.layout
+        layout.refresher = compiled_twin(kernel)
         layout.set_cone_margin(_cone_margins(opts, layout.n))
         layout.objective(opts.reference_forces(qp.grasp.normals))
         qp.activate(_target(opts))

@@ -44,7 +44,7 @@ solver model serves every grasp of a batch.
 from __future__ import annotations
 
 import math
-from typing import Protocol
+from typing import Any, Protocol
 
 import numpy as np
 
@@ -66,6 +66,7 @@ INF = 1e30
 PROXIMAL = 1e-6
 #: A wrench part the contacts cannot exert must be below this, relative to |w_f| R + |w_m|.
 WRENCH_TOL = 1e-9
+_NO_REF = np.zeros((0, 3))
 
 
 def _contact_tensor_eigen(r: FloatArray) -> tuple[tuple[float, ...], tuple[tuple[float, ...], ...]]:
@@ -194,6 +195,14 @@ class Layout:
         self._cm_top = 0.0
         self._pyramids_zero = False  # the pyramid rows' upper bounds are all -0.0
         self.r = r
+        #: :mod:`~handctrl.planning.compiled_rows`, whose ``refresh`` is :meth:`refresh`'s
+        #: compiled twin, or None: numpy (set per call by the planner, for options that take
+        #: the compiled kernel).
+        self.refresher: Any = None
+        self._moment = np.zeros(3)  # −w_m + ρ_c × w_f [N·m] (set_bounds)
+        self._twin: Any = None  # the compiled Rows viewing these arrays (made on first use)
+        self._twin_cm: FloatArray | None = None  # the cone margins the twin holds
+        self._twin_module: Any = None  # compiled_rows, once the twin is made
         self.load(grasp)
         self.set_bounds(grasp)
         self.refresh()
@@ -246,6 +255,8 @@ class Layout:
                 self.A[self.row_L, -1] = trace_t / self._L_row_norm
         if not keep_cuts:
             self.clear_cuts()
+        if self._twin is not None:
+            self._twin_geometry()
         return True
 
     def _load_equilibrium(
@@ -318,15 +329,18 @@ class Layout:
         # the moment about ρ_c that the contacts must balance: −w_m + ρ_c × w_f [N·m]
         c0, c1, c2 = self._center.tolist()
         w0, w1, w2, w3, w4, w5 = w.tolist()
-        self._moment = np.array(
-            [-w3 + (c1 * w2 - c2 * w1), -w4 + (c2 * w0 - c0 * w2), -w5 + (c0 * w1 - c1 * w0)]
-        )
+        moment = self._moment  # written in place (the compiled twin views it)
+        moment[0] = -w3 + (c1 * w2 - c2 * w1)
+        moment[1] = -w4 + (c2 * w0 - c0 * w2)
+        moment[2] = -w5 + (c0 * w1 - c1 * w0)
         if self._null.shape[0]:  # the part of w that no contact force can balance
             self.wrench_residual = float(np.sqrt(((self._null @ self._moment) ** 2).sum()))
         else:
             self.wrench_residual = 0.0
         #: |w_f| + |w_m| / R: the wrench's share of the scale of equilibrium residuals [N]
         self.wrench_scale = wrench_scale(w, self.reach)
+        if self._twin is not None:
+            self._twin.geo[self._twin_module.GEO_WRENCH_SCALE] = self.wrench_scale
         size = math.sqrt(w0 * w0 + w1 * w1 + w2 * w2) * self.reach + math.sqrt(
             w3 * w3 + w4 * w4 + w5 * w5
         )
@@ -365,8 +379,17 @@ class Layout:
 
     def refresh(self) -> None:
         """Write every right-hand side and q for the kept wrench, bounds, cone margin, reference
-        and stability target, in the scaled variables.
+        and stability target, in the scaled variables (by :attr:`refresher` when it is set and
+        the layout is one it handles: ``"norm"``, not planar, regular pyramids).
         """
+        if (
+            self.refresher is not None
+            and not self.margin_variable
+            and not self.planar
+            and self.cones.regular == self.facets
+        ):
+            self._refresh_twin()
+            return
         if self.margin_variable:
             F = float(np.max(self.f_max))
             self.empty = False
@@ -407,6 +430,74 @@ class Layout:
         if k:
             idx = slice(self.off_cut, self.off_cut + k)
             lo[idx] = (target + self.cut_aim[:k]) * inv / self.cut_norm[:k]
+
+    def _refresh_twin(self) -> None:
+        """:meth:`refresh` by the compiled twin (``compiled_rows.refresh`` on a
+        ``compiled_rows.Rows`` viewing this layout's arrays: the same rows, value for value).
+        """
+        cr = self.refresher
+        twin = self._twin
+        if twin is None:
+            twin = self._make_twin()
+        twin.ints[cr.INT_CUTS] = self.n_cuts
+        if self._twin_cm is not self.cone_margin:
+            twin.cm[:] = self.cone_margin
+            self._twin_cm = self.cone_margin
+        f_ref = self.f_ref
+        target = self._target
+        cr.refresh(
+            twin,
+            self._wrench,
+            self.f_min,
+            self.f_max,
+            _NO_REF if f_ref is None else f_ref.reshape(-1, 3),
+            f_ref is not None,
+            0.0 if target is None else target,
+            target is not None,
+            self.facets,
+        )
+        geo = twin.geo
+        self.force_unit = float(geo[cr.GEO_F])
+        self.empty = bool(geo[cr.GEO_EMPTY] != 0.0)
+        self._pyramids_zero = False
+
+    def _make_twin(self) -> Any:
+        """The compiled ``Rows`` of this layout (``compiled_rows.new_rows``' arrays replaced by
+        views of the layout's own; the pyramid and null rows, unused by ``refresh``, empty).
+        """
+        n = self.n
+        self._twin_module = self.refresher
+        self._twin = self.refresher.Rows(
+            self.A,
+            self.lower,
+            self.upper,
+            self.q,
+            np.zeros((0, 3)),
+            np.zeros((0, 3)),
+            self.cut_norm,
+            self.cut_aim,
+            np.zeros((3, 3)),
+            np.zeros((3, 3)),
+            self._moment,
+            np.zeros(n),
+            np.zeros(n),
+            np.zeros(8),
+            np.zeros(8, dtype=np.int64),
+        )
+        self._twin_cm = None
+        self._twin_geometry()
+        self._twin.geo[self._twin_module.GEO_WRENCH_SCALE] = self.wrench_scale
+        return self._twin
+
+    def _twin_geometry(self) -> None:
+        """Give the twin the geometry of the loaded grasp (its moment rows, R, |∂L/∂f|, r)."""
+        twin, cr = self._twin, self._twin_module
+        k = self.r - 3
+        twin.W[:k] = self._moment_rows
+        twin.geo[cr.GEO_REACH] = self.reach
+        twin.geo[cr.GEO_L_NORM] = self._L_norm
+        twin.ints[cr.INT_RANK] = self.r
+        twin.ints[cr.INT_KEPT] = k
 
     # -- stability rows ----------------------------------------------------------------------
     def add_cuts(

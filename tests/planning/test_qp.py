@@ -134,3 +134,44 @@ def test_the_qp_is_the_same_at_every_scale():
         assert plan.status == base.status
         np.testing.assert_allclose(plan.forces, base.forces * s, rtol=1e-6, atol=1e-9 * s)
         assert plan.check().ok
+
+
+def test_compiled_refresh_twin_writes_the_numpy_rows():
+    """Layout.refresh by its compiled twin (compiled_rows.refresh on views of the layout's
+    arrays, what a planner with the numba backend uses) against the numpy refresh, array by
+    array: wrench, bounds, cone margins, references, targets on and off, kept cuts, and a new
+    grasp loaded into the same layout.
+    """
+    from handctrl.cases import random_grasps
+    from handctrl.planning import compiled_rows
+
+    grasps = [plate_pinch(), *random_grasps(3, 12, 4, kind="tripod", mu=0.7, mass=0.3)]
+    twin = Layout(grasps[0], 8, False, 16, "norm")
+    plain = Layout(grasps[0], 8, False, 16, "norm")
+    twin.refresher = compiled_rows
+    rng = np.random.default_rng(2)
+    compared = 0
+    for k, g in enumerate(grasps):
+        for layout in (twin, plain):
+            assert layout.load(g) or k > 0  # (a grasp of another rank is skipped below)
+        if twin.r != plain.r or not np.array_equal(twin.points, g.points):
+            continue
+        for step in range(4):
+            g2 = g.replace(wrench=g.wrench + rng.normal(scale=0.3, size=6), f_max=rng.uniform(2, 9))
+            delta = np.full(g.n, 0.02 * (step % 2))
+            ref = None if step < 2 else rng.uniform(0, 1, 3 * g.n)
+            target = None if step == 3 else 0.01 * step
+            for layout in (twin, plain):
+                layout.set_bounds(g2)
+                layout.set_cone_margin(delta)
+                layout.objective(ref)
+                layout.set_stability(target)
+                if step == 1:
+                    layout.add_cuts(np.array([[0.0, 0.6, 0.8]]), 0.01, 0.5, 1e-5, 1e-10)
+                layout.refresh()
+            assert twin.force_unit == pytest.approx(plain.force_unit, rel=1e-15)
+            assert twin.empty == plain.empty and twin.wrench_ok == plain.wrench_ok
+            for a, b in ((twin.lower, plain.lower), (twin.upper, plain.upper), (twin.q, plain.q)):
+                np.testing.assert_allclose(a, b, rtol=1e-14, atol=1e-14)
+            compared += 1
+    assert compared >= 40 and twin._twin is not None  # the twin did the work
