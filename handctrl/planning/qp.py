@@ -154,7 +154,9 @@ class Layout:
         if cones is None:
             cones = cone_rows(grasp.normals, grasp.mu, (regular_angles(facets),) * n, "inner")
         self.cones = cones
-        r = equilibrium_rank(grasp.points)
+        center = grasp.points.mean(axis=0)
+        eigen = _contact_tensor_eigen(grasp.points - center)  # J_c's, once (load reuses it)
+        r = 3 + len(_kept(eigen[0], grasp_reach(grasp.points)))
         self.off_pyr = r
         self.off_nrm = r + cones.rows.shape[0]
         self.row_L = self.off_nrm + n
@@ -195,6 +197,8 @@ class Layout:
         self._cm_top = 0.0
         self._pyramids_zero = False  # the pyramid rows' upper bounds are all -0.0
         self.r = r
+        self._fresh: tuple[Grasp, tuple[tuple[float, ...], tuple[tuple[float, ...], ...]]] | None
+        self._fresh = (grasp, eigen)  # what __init__ computed of the grasp it loads
         #: :mod:`~handctrl.planning.compiled_rows`, whose ``refresh`` is :meth:`refresh`'s
         #: compiled twin, or None: numpy (set per call by the planner, for options that take
         #: the compiled kernel).
@@ -227,7 +231,9 @@ class Layout:
         reach = grasp_reach(p)  # R [m]
         center = p.mean(axis=0)
         r = p - center
-        lam, vecs = _contact_tensor_eigen(r)
+        fresh, self._fresh = self._fresh, None
+        new = fresh is not None and fresh[0] is grasp  # the grasp __init__ built the rows of
+        lam, vecs = fresh[1] if fresh is not None and new else _contact_tensor_eigen(r)
         kept = _kept(lam, reach)
         if 3 + len(kept) != self.r:
             return False
@@ -237,7 +243,9 @@ class Layout:
         self._center = center
         self._load_equilibrium(r, lam, vecs, kept)
         old = self.cones
-        if old.side == "inner" and old.regular:
+        if new:  # __init__'s cones are this grasp's
+            cones = old
+        elif old.side == "inner" and old.regular:
             rows = pyramid_rows(nrm, grasp.mu, old.regular).reshape(-1, 3)
             cones = old._replace(rows=rows)
         else:
