@@ -78,6 +78,7 @@ __all__ = [
     "plan_kernel",
     "plan_one",
     "plan_rows_kernel",
+    "preload",
     "run_one",
     "space",
     "views",
@@ -649,6 +650,36 @@ def plan_arrays(
             out,
         )
     return out
+
+
+def preload(n: int, facets: int, capacity: int) -> None:
+    """Load (or compile) the batch entry point :func:`plan_rows_kernel` for the array types
+    :func:`plan_arrays` passes, with no row to plan: the planner calls it when it loads the
+    kernel, so that a first :func:`~handctrl.plan_batch` does not pay for it.
+    """
+    sp = space(n, facets, capacity)
+    none = np.zeros((0, n, 3))
+    plan_rows_kernel(
+        sp.floats,
+        sp.ints,
+        facets,
+        capacity,
+        none,
+        none,
+        np.zeros((0, n)),
+        np.zeros((0, 6)),
+        np.zeros((0, n)),
+        np.zeros((0, n)),
+        _NO_REFS,
+        False,
+        np.zeros(n),
+        0.0,
+        True,
+        1,
+        0.0,
+        0.0,
+        BatchOut(np.zeros(0, dtype=np.int64), np.zeros((0, 3), dtype=np.int64), np.zeros((0, 1))),
+    )
 
 
 def run_one(g: Grasp, opts: PlanOptions, cone_margin: FloatArray) -> tuple[int, Space, FloatArray]:

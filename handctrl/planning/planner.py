@@ -643,6 +643,7 @@ def _compiled_module(opts: PlanOptions) -> Any:
                 detail=f"backend 'numba' needs Numba (pip install 'handctrl[fast]'): {exc}",
             ) from None
         return None
+    compiled.preload(4, 8, 64)  # the batch entry point too (one load of the whole kernel)
     _KERNEL.append((compiled, compiled_report))
     return _KERNEL[0]
 
