@@ -38,6 +38,7 @@ __all__ = [
     "INT_RANK",
     "Rows",
     "add_cuts",
+    "bounds_and_refresh",
     "eigh3",
     "load_rows",
     "new_rows",
@@ -442,6 +443,29 @@ def refresh(
     lo[row_L] = 1.5 * target * inv / L_norm
     for j in range(ints[INT_CUTS]):
         lo[row_L + 1 + j] = (target + rows.cut_aim[j]) * inv / rows.cut_norm[j]
+
+
+@njit(cache=True)
+def bounds_and_refresh(
+    rows: Rows,
+    wrench: FloatArray,
+    center: FloatArray,
+    f_min: FloatArray,
+    f_max: FloatArray,
+    f_ref: FloatArray,
+    has_ref: bool,
+    target: float,
+    on: bool,
+    facets: int,
+    bounds: bool,
+) -> None:
+    """``Layout.set_bounds`` (when ``bounds``: the moment about the geometric centre ``center``
+    (3,), the wrench scale and whether the contacts can balance the wrench) and
+    :func:`refresh`, in one call: the twin of a numpy layout's re-plan.
+    """
+    if bounds:
+        _wrench(rows, wrench, (center[0], center[1], center[2]), rows.geo[GEO_REACH])
+    refresh(rows, wrench, f_min, f_max, f_ref, has_ref, target, on, facets)
 
 
 @njit(cache=True)

@@ -287,6 +287,13 @@ def _cone_margins(opts: PlanOptions, n: int) -> FloatArray:
     return opts.per_contact("cone_margin", n)
 
 
+def _cone_target(delta: FloatArray) -> FloatArray | None:
+    """A plan's ``cone_margin_target``: a copy of the cone margins δ (n,), None if all zero."""
+    if _ZERO_MARGINS.get(delta.shape[0]) is delta:
+        return None
+    return delta.copy() if np.any(delta > 0) else None
+
+
 def _call_grasp(g: Grasp, wrench: Any, opts: PlanOptions) -> Grasp:
     """The grasp of one call: ``g`` with the call's ``wrench`` and the options' ``f_max``."""
     changes: dict[str, FloatArray] = {}
@@ -307,7 +314,8 @@ def _checked_wrench(wrench: Any) -> FloatArray:
     """
     if type(wrench) is np.ndarray and wrench.dtype == np.float64 and wrench.shape == (6,):
         values = wrench.tolist()
-        if all(abs(x) <= MAGNITUDE for x in values):  # False for NaN and ±inf
+        total = sum(values)  # NaN or ±inf if any value is (or if huge ones overflow)
+        if total - total == 0.0 and -MAGNITUDE <= min(values) and max(values) <= MAGNITUDE:
             out = np.array(values)
             out.setflags(write=False)
             return out
@@ -338,7 +346,7 @@ def conclude(
         "margin_target": _margin_target(layout, opts),
         "converged": outcome.converged,
         "planar": opts.planar,
-        "cone_margin_target": delta.copy() if np.any(delta > 0) else None,
+        "cone_margin_target": _cone_target(delta),
         "facets": opts.facets,
         "certified": outcome.certified,
         "margin_bound": outcome.margin_bound,

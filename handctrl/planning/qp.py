@@ -204,6 +204,8 @@ class Layout:
         #: the compiled kernel).
         self.refresher: Any = None
         self._moment = np.zeros(3)  # −w_m + ρ_c × w_f [N·m] (set_bounds)
+        self._bounds_pending = False  # set_bounds left its derived data to refresh
+        self._f_min_top: float | None = None
         self._twin: Any = None  # the compiled Rows viewing these arrays (made on first use)
         self._twin_cm: FloatArray | None = None  # the cone margins the twin holds
         self._twin_module: Any = None  # compiled_rows, once the twin is made
@@ -331,9 +333,19 @@ class Layout:
                 detail="objective='margin' needs a finite f_max at every contact "
                 "(otherwise the margin grows without bound)",
             )
-        w = grasp.wrench
-        self._wrench = w
+        self._wrench = grasp.wrench
         self.f_min, self.f_max = grasp.f_min, grasp.f_max
+        self._f_min_top = None
+        if self._twin_ready():  # the compiled refresh derives the rest (refresh)
+            self._bounds_pending = True
+            return
+        self._bounds_now()
+
+    def _bounds_now(self) -> None:
+        """What :meth:`set_bounds` derives from the kept wrench: the moment about ρ_c, the
+        wrench scale and whether the contacts can balance the wrench.
+        """
+        w = self._wrench
         # the moment about ρ_c that the contacts must balance: −w_m + ρ_c × w_f [N·m]
         c0, c1, c2 = self._center.tolist()
         w0, w1, w2, w3, w4, w5 = w.tolist()
@@ -341,10 +353,9 @@ class Layout:
         moment[0] = -w3 + (c1 * w2 - c2 * w1)
         moment[1] = -w4 + (c2 * w0 - c0 * w2)
         moment[2] = -w5 + (c0 * w1 - c1 * w0)
-        if self._null.shape[0]:  # the part of w that no contact force can balance
-            self.wrench_residual = float(np.sqrt(((self._null @ self._moment) ** 2).sum()))
-        else:
-            self.wrench_residual = 0.0
+        residual = 0.0  # the part of w that no contact force can balance
+        if self._null.shape[0]:
+            residual = float(np.sqrt(((self._null @ self._moment) ** 2).sum()))
         #: |w_f| + |w_m| / R: the wrench's share of the scale of equilibrium residuals [N]
         self.wrench_scale = wrench_scale(w, self.reach)
         if self._twin is not None:
@@ -352,8 +363,8 @@ class Layout:
         size = math.sqrt(w0 * w0 + w1 * w1 + w2 * w2) * self.reach + math.sqrt(
             w3 * w3 + w4 * w4 + w5 * w5
         )
-        self.wrench_ok = self.wrench_residual <= WRENCH_TOL * size
-        self._f_min_top = float(self.f_min.max()) if self.f_min.shape[0] else 0.0
+        self.wrench_ok = residual <= WRENCH_TOL * size
+        self._bounds_pending = False
 
     def set_cone_margin(self, delta: FloatArray) -> None:
         r"""Keep every force at least δ_i [N] inside its cone: each (unit) pyramid row becomes
@@ -376,6 +387,8 @@ class Layout:
         """F of the ``"norm"`` objective (module docstring) [N]; 0 when there is no load."""
         scale = self.wrench_scale
         if self.f_min.shape[0]:
+            if self._f_min_top is None:
+                self._f_min_top = float(self.f_min.max())
             scale = max(scale, self._f_min_top)
         if self.f_ref is not None:
             ref = self.f_ref.reshape(-1, 3)
@@ -390,14 +403,11 @@ class Layout:
         and stability target, in the scaled variables (by :attr:`refresher` when it is set and
         the layout is one it handles: ``"norm"``, not planar, regular pyramids).
         """
-        if (
-            self.refresher is not None
-            and not self.margin_variable
-            and not self.planar
-            and self.cones.regular == self.facets
-        ):
+        if self._twin_ready():
             self._refresh_twin()
             return
+        if self._bounds_pending:
+            self._bounds_now()
         if self.margin_variable:
             F = float(np.max(self.f_max))
             self.empty = False
@@ -439,6 +449,17 @@ class Layout:
             idx = slice(self.off_cut, self.off_cut + k)
             lo[idx] = (target + self.cut_aim[:k]) * inv / self.cut_norm[:k]
 
+    def _twin_ready(self) -> bool:
+        """Whether :meth:`refresh` goes to the compiled twin: a :attr:`refresher` is set and
+        the layout is one it handles (``"norm"``, not planar, regular pyramids).
+        """
+        return (
+            self.refresher is not None
+            and not self.margin_variable
+            and not self.planar
+            and self.cones.regular == self.facets
+        )
+
     def _refresh_twin(self) -> None:
         """:meth:`refresh` by the compiled twin (``compiled_rows.refresh`` on a
         ``compiled_rows.Rows`` viewing this layout's arrays: the same rows, value for value).
@@ -453,9 +474,11 @@ class Layout:
             self._twin_cm = self.cone_margin
         f_ref = self.f_ref
         target = self._target
-        cr.refresh(
+        bounds = self._bounds_pending
+        cr.bounds_and_refresh(
             twin,
             self._wrench,
+            self._center,
             self.f_min,
             self.f_max,
             _NO_REF if f_ref is None else f_ref.reshape(-1, 3),
@@ -463,8 +486,13 @@ class Layout:
             0.0 if target is None else target,
             target is not None,
             self.facets,
+            bounds,
         )
         geo = twin.geo
+        if bounds:  # set_bounds' derived data, from the twin
+            self.wrench_scale = float(geo[cr.GEO_WRENCH_SCALE])
+            self.wrench_ok = bool(geo[cr.GEO_WRENCH_OK] != 0.0)
+            self._bounds_pending = False
         self.force_unit = float(geo[cr.GEO_F])
         self.empty = bool(geo[cr.GEO_EMPTY] != 0.0)
         self._pyramids_zero = False
@@ -502,6 +530,7 @@ class Layout:
         twin, cr = self._twin, self._twin_module
         k = self.r - 3
         twin.W[:k] = self._moment_rows
+        twin.null[: 3 - k] = self._null
         twin.geo[cr.GEO_REACH] = self.reach
         twin.geo[cr.GEO_L_NORM] = self._L_norm
         twin.ints[cr.INT_RANK] = self.r
