@@ -422,8 +422,9 @@ def _fresh(grasp: Grasp, opts: PlanOptions, cones: ConeRows) -> WarmQP:
     layout = Layout(grasp, opts.facets, opts.planar, capacity, opts.objective, cones)
     layout.set_cone_margin(opts.per_contact("cone_margin", grasp.n))
     layout.objective(opts.reference_forces(grasp.normals))
-    qp = WarmQP(layout, make_backend(opts.solver), grasp)  # (a layout used for a few solves:
-    qp.stiffness = compiled_stiffness(opts.kernel)  # its refresh stays numpy)
+    # the refinement's and the fall-backs' QPs stay numpy (stiffness data and refresh): where
+    # the kernel leaves a grasp to them, the answer is the numpy path's, bit for bit
+    qp = WarmQP(layout, make_backend(opts.solver), grasp)
     qp.activate(_stability_target(opts))
     qp.push()
     return qp

@@ -286,6 +286,12 @@ def test_kernel_leaves_what_it_cannot_decide_to_the_numpy_path():
         assert plan_compiled(gs[i], hc.PlanOptions()) is None  # the pyramids need refining
         plan = hc.plan_forces(gs[i], backend="numba")
         assert plan.solver == "daqp" and plan.status == status
+        # refined from the kernel's state (kernel.refined_outcome): the numpy path's answer
+        ref = hc.plan_forces(gs[i], backend="numpy")
+        _same_plan(plan, ref)
+        assert (plan.iterations, plan.cuts) == (ref.iterations, ref.cuts)
+        assert plan.pyramid_facets == ref.pyramid_facets
+        assert plan.certified == ref.certified and plan.message == ref.message
     for opts in ({"objective": "margin", "f_max": 10.0}, {"solver": "proxqp"}, {"planar": True}):
         assert not hc.PlanOptions(backend="numba", **opts).kernel
     decided = plan_compiled(plate_pinch(), hc.PlanOptions())
