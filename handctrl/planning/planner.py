@@ -40,11 +40,11 @@ from __future__ import annotations
 import threading
 import time
 from collections import OrderedDict
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING, Any, Protocol
 
 import numpy as np
 
-from handctrl._validation import FloatArray, as_wrench
+from handctrl._validation import MAGNITUDE, FloatArray, as_wrench
 from handctrl.errors import GraspError, InfeasibleGraspError, SolverError
 from handctrl.planning.backends import make_backend, qp_problem
 from handctrl.planning.diagnosis import least_violating_forces
@@ -53,13 +53,22 @@ from handctrl.planning.kernel import (
     Known,
     Outcome,
     WarmQP,
+    compiled_stiffness,
+    compiled_twin,
     onto_cones,
     plan_qp,
+    refined_outcome,
     stiffness_data,
 )
 from handctrl.planning.options import Objective, PlanOptions
 from handctrl.planning.qp import Layout, PlanGeometry
-from handctrl.planning.result import ForcePlan, PlanStatus, make_plan
+from handctrl.planning.result import (
+    ForcePlan,
+    PlanStatus,
+    assemble_plan,
+    make_plan,
+    new_report,
+)
 from handctrl.theory.stability import StabilityReport, check_planar, stability_report
 
 if TYPE_CHECKING:
@@ -159,11 +168,23 @@ class ForcePlanner:
             )
         return opts
 
-    def _prepare(self, grasp: Grasp | None, wrench: Any, opts: PlanOptions, cold: bool) -> WarmQP:
-        """Load the call's grasp, wrench and options into the warm QP of its objective."""
+    def _prepare(
+        self,
+        grasp: Grasp | None,
+        wrench: Any,
+        opts: PlanOptions,
+        cold: bool,
+        kernel: bool | None = None,
+    ) -> WarmQP:
+        """Load the call's grasp, wrench and options into the warm QP of its objective
+        (``kernel``: the options' :attr:`~handctrl.PlanOptions.kernel`, if known).
+        """
         qp = self._load(grasp, wrench, opts, cold)
+        kernel = opts.kernel if kernel is None else kernel
+        qp.stiffness = compiled_stiffness(kernel)
         layout = qp.layout
-        layout.set_cone_margin(opts.per_contact("cone_margin", layout.n))
+        layout.refresher = compiled_twin(kernel)
+        layout.set_cone_margin(_cone_margins(opts, layout.n))
         layout.objective(opts.reference_forces(qp.grasp.normals))
         qp.activate(_target(opts))
         qp.push()
@@ -232,7 +253,8 @@ class ForcePlanner:
     def _solve(
         self, grasp: Grasp | None, wrench: Any, opts: PlanOptions, t0: float, cold: bool
     ) -> ForcePlan:
-        qp = self._prepare(grasp, wrench, opts, cold)
+        kernel = opts.kernel
+        qp = self._prepare(grasp, wrench, opts, cold, kernel)
         outcome = plan_qp(qp, opts)
         if outcome.failed:
             raise SolverError(
@@ -241,7 +263,7 @@ class ForcePlanner:
                 "numerical trouble), nor on its feasibility",
                 iterations=outcome.iterations,
             )
-        plan = conclude(qp.grasp, qp.layout, outcome, opts, self.solver, t0)
+        plan = conclude(qp.grasp, qp.layout, outcome, opts, self.solver, t0, kernel)
         if opts.strict and plan.status == "infeasible":
             raise InfeasibleGraspError(
                 plan.message, problem=qp.grasp, plan=plan, binding=plan.binding
@@ -249,11 +271,34 @@ class ForcePlanner:
         return plan
 
 
+_ZERO_MARGINS: dict[int, FloatArray] = {}
+
+
+def _cone_margins(opts: PlanOptions, n: int) -> FloatArray:
+    """The options' cone margins (n,) (:meth:`~handctrl.PlanOptions.per_contact`); zero
+    margins as one shared read-only array per n (the default, on the re-plan's hot path).
+    """
+    if isinstance(opts.cone_margin, float) and opts.cone_margin == 0.0:
+        zeros = _ZERO_MARGINS.get(n)
+        if zeros is None:
+            zeros = _ZERO_MARGINS[n] = np.zeros(n)
+            zeros.setflags(write=False)
+        return zeros
+    return opts.per_contact("cone_margin", n)
+
+
+def _cone_target(delta: FloatArray) -> FloatArray | None:
+    """A plan's ``cone_margin_target``: a copy of the cone margins δ (n,), None if all zero."""
+    if _ZERO_MARGINS.get(delta.shape[0]) is delta:
+        return None
+    return delta.copy() if np.any(delta > 0) else None
+
+
 def _call_grasp(g: Grasp, wrench: Any, opts: PlanOptions) -> Grasp:
     """The grasp of one call: ``g`` with the call's ``wrench`` and the options' ``f_max``."""
     changes: dict[str, FloatArray] = {}
     if wrench is not None:
-        changes["wrench"] = as_wrench("wrench", wrench)
+        changes["wrench"] = _checked_wrench(wrench)
     if opts.f_max is not None:
         f_max = opts.per_contact("f_max", g.n)
         if np.any(f_max < g.f_min):
@@ -262,10 +307,53 @@ def _call_grasp(g: Grasp, wrench: Any, opts: PlanOptions) -> Grasp:
     return g._replace_checked_arrays(**changes) if changes else g
 
 
+def _checked_wrench(wrench: Any) -> FloatArray:
+    """:func:`~handctrl._validation.as_wrench` of a call's wrench, as a new read-only array; a
+    float64 (6,) array of finite values within ±MAGNITUDE is taken without numpy's checks (the
+    hot path of a re-plan), anything else goes through ``as_wrench`` (and its errors).
+    """
+    if type(wrench) is np.ndarray and wrench.dtype == np.float64 and wrench.shape == (6,):
+        values = wrench.tolist()
+        total = sum(values)  # NaN or ±inf if any value is (or if huge ones overflow)
+        if total - total == 0.0 and -MAGNITUDE <= min(values) and max(values) <= MAGNITUDE:
+            out = np.array(values)
+            out.setflags(write=False)
+            return out
+    checked = as_wrench("wrench", wrench)
+    return np.array(checked) if checked is wrench else checked
+
+
 def conclude(
-    g: Grasp, layout: PlanGeometry, outcome: Outcome, opts: PlanOptions, solver: str, t0: float
+    g: Grasp,
+    layout: PlanGeometry,
+    outcome: Outcome,
+    opts: PlanOptions,
+    solver: str,
+    t0: float,
+    kernel: bool | None = None,
 ) -> ForcePlan:
-    """The :class:`~handctrl.ForcePlan` of a kernel outcome: its report and verdict."""
+    """The :class:`~handctrl.ForcePlan` of a kernel outcome: its report and verdict (with the
+    compiled certificate, :mod:`~handctrl.planning.compiled_report`, when the options take the
+    compiled kernel — ``kernel``: :attr:`~handctrl.PlanOptions.kernel`, if known; else in
+    numpy — the same fields).
+    """
+    delta = layout.cone_margin
+    cones = outcome.cones if outcome.cones is not None else layout.cones
+    fields: dict[str, Any] = {
+        "iterations": outcome.iterations,
+        "cuts": outcome.cuts,
+        "solver": solver,
+        "margin_target": _margin_target(layout, opts),
+        "converged": outcome.converged,
+        "planar": opts.planar,
+        "cone_margin_target": _cone_target(delta),
+        "facets": opts.facets,
+        "certified": outcome.certified,
+        "margin_bound": outcome.margin_bound,
+        "pyramid_facets": (cones.regular,) * layout.points.shape[0]
+        if cones.regular
+        else tuple(a.shape[0] for a in cones.angles),
+    }
     if outcome.forces is None:
         forces = least_violating_forces(g, opts.facets)
         report = stability_report(
@@ -275,13 +363,23 @@ def conclude(
             "infeasible",
             "infeasible: no equilibrium inside the friction cones and force bounds",
         )
+    elif (opts.kernel if kernel is None else kernel) and _compiled_module(opts) is not None:
+        report, measured = certified(g, outcome, opts, layout.reach, layout.wrench_scale)
+        status, note = _verdict(layout, opts, report, outcome)
+        return assemble_plan(
+            report,
+            measured,
+            status=status,
+            note=note,
+            grasp=g,
+            solve_time=time.perf_counter() - t0,
+            **fields,
+        )
     else:
         forces, moved = onto_cones(g, outcome.forces)
         known = stiffness_data(layout, forces, None if moved else outcome.known)
         report = _report(g, forces, opts, known)
         verdict = _verdict(layout, opts, report, outcome)
-    delta = layout.cone_margin
-    cones = outcome.cones if outcome.cones is not None else layout.cones
     return make_plan(
         g,
         layout.reach,
@@ -290,19 +388,56 @@ def conclude(
         report,
         status=verdict[0],
         note=verdict[1],
-        iterations=outcome.iterations,
-        cuts=outcome.cuts,
         solve_time=time.perf_counter() - t0,
-        solver=solver,
-        margin_target=_margin_target(layout, opts),
-        converged=outcome.converged,
-        planar=opts.planar,
-        cone_margin_target=delta.copy() if np.any(delta > 0) else None,
-        facets=opts.facets,
-        certified=outcome.certified,
-        margin_bound=outcome.margin_bound,
-        pyramid_facets=tuple(a.shape[0] for a in cones.angles),
+        **fields,
     )
+
+
+_NONE3 = np.zeros((3, 3))
+
+
+def _c_array(a: Any) -> FloatArray:
+    """``a`` as a C-contiguous float64 array (itself when it is one already)."""
+    if type(a) is np.ndarray and a.dtype == np.float64 and a.flags.c_contiguous:
+        return a
+    return np.ascontiguousarray(a, dtype=np.float64)
+
+
+def certified(
+    g: Grasp, outcome: Outcome, opts: PlanOptions, reach: float, w_scale: float
+) -> tuple[StabilityReport, dict[str, Any]]:
+    """The report and the measured fields of an outcome's forces (not None) by the compiled
+    certificate (:mod:`~handctrl.planning.compiled_report`: the forces moved onto their cones,
+    the cut loop's stiffness data reused if they stay), for a grasp of reach R and wrench scale
+    |w_f| + |w_m|/R; for options that take the compiled kernel (Numba imported).
+    """
+    certificate = _KERNEL[0][1]
+    forces = _c_array(outcome.forces)
+    known = outcome.known
+    out = np.empty(certificate.certificate_size(g.n))
+    if known is None:
+        M, lam, V, sigma = _NONE3, _NONE3[0], _NONE3, 0.0
+    else:
+        M, lam, V, sigma = known.M, np.array(known.eigenvalues), known.eigenvectors, known.sigma
+    certificate.certify(
+        g.points,
+        g.normals,
+        g.mu,
+        g.wrench,
+        forces,
+        _c_array(M),
+        lam,
+        _c_array(V),
+        sigma,
+        known is not None,
+        opts.margin,
+        opts.tol,
+        reach,
+        w_scale,
+        out,
+    )
+    fields, measured = certificate.fields(out, g.n, opts.tol)
+    return new_report(fields), measured
 
 
 def _report(g: Grasp, forces: FloatArray, opts: PlanOptions, known: Known) -> StabilityReport:
@@ -334,7 +469,7 @@ def _target(opts: PlanOptions) -> float | None:
     return opts.margin if opts.stability else None
 
 
-def _margin_target(layout: PlanGeometry, opts: PlanOptions) -> float:
+def _margin_target(layout: _Verdicted, opts: PlanOptions) -> float:
     """The λ_min a ``"stable"`` plan must reach: the margin (0 for ``"margin"``)."""
     return 0.0 if layout.margin_variable else opts.margin
 
@@ -346,8 +481,18 @@ _UNDECIDED = (
 )
 
 
+class _Verdicted(Protocol):
+    """What :func:`_verdict` reads of a layout."""
+
+    @property
+    def margin_variable(self) -> bool: ...
+
+    @property
+    def empty(self) -> bool: ...
+
+
 def _verdict(
-    layout: PlanGeometry, opts: PlanOptions, report: StabilityReport, outcome: Outcome
+    layout: _Verdicted, opts: PlanOptions, report: StabilityReport, outcome: Outcome
 ) -> tuple[PlanStatus, str]:
     """The status and sentence of admissible forces, from their certificate."""
     lam = report.margin
@@ -477,12 +622,26 @@ def plan_forces(grasp: Grasp, options: PlanOptions | None = None, **overrides: A
     return planner._solve(grasp, None, opts, t0, cold=True)
 
 
-def _plan_compiled(grasp: Grasp, opts: PlanOptions, t0: float) -> ForcePlan | None:
-    """The plan of the compiled kernel (:mod:`~handctrl.planning.compiled`), or None where it
-    gives no verdict (the numpy path decides).
-    """
+class _KernelGeometry:
+    """What :func:`_verdict` reads of the layout of a grasp the kernel planned."""
+
+    __slots__ = ("empty",)
+    margin_variable = False
+
+    def __init__(self, empty: bool) -> None:
+        self.empty = empty
+
+
+_GEOMETRY = (_KernelGeometry(False), _KernelGeometry(True))
+_KERNEL: list[Any] = []  # the compiled module, imported on the first plan that takes it
+
+
+def _compiled_module(opts: PlanOptions) -> Any:
+    """:mod:`~handctrl.planning.compiled` (imported once), or None when Numba is broken."""
+    if _KERNEL:
+        return _KERNEL[0]
     try:
-        from handctrl.planning.compiled import plan_compiled
+        from handctrl.planning import compiled, compiled_report
     except ImportError as exc:  # Numba installed but broken: "auto" plans on the numpy path
         if opts.backend == "numba":
             raise GraspError(
@@ -492,12 +651,73 @@ def _plan_compiled(grasp: Grasp, opts: PlanOptions, t0: float) -> ForcePlan | No
                 detail=f"backend 'numba' needs Numba (pip install 'handctrl[fast]'): {exc}",
             ) from None
         return None
-    g = _call_grasp(grasp, None, opts)
-    decided = plan_compiled(g, opts)
-    if decided is None:
+    compiled.preload(4, 8, 64)  # the batch entry point too (one load of the whole kernel)
+    _KERNEL.append((compiled, compiled_report))
+    return _KERNEL[0]
+
+
+def _plan_compiled(grasp: Grasp, opts: PlanOptions, t0: float) -> ForcePlan | None:
+    """The plan of the compiled kernel (:mod:`~handctrl.planning.compiled`), or None where it
+    gives no verdict (the numpy path decides). The certificate comes from the same compiled call
+    (:mod:`~handctrl.planning.compiled_report`: the fields :func:`conclude` would compute).
+    """
+    modules = _compiled_module(opts)
+    if modules is None:
         return None
-    outcome, layout = decided
-    plan = conclude(g, layout, outcome, opts, "numba", t0)
-    if opts.strict and plan.status == "infeasible":
-        raise InfeasibleGraspError(plan.message, problem=g, plan=plan, binding=plan.binding)
-    return plan
+    compiled, certificate = modules
+    g = _call_grasp(grasp, None, opts)
+    n = g.n
+    cm = opts.cone_margin
+    if isinstance(cm, float):
+        delta = np.full(n, cm)
+        cone_target = None if cm <= 0.0 else np.full(n, cm)
+    else:
+        delta = opts.per_contact("cone_margin", n)
+        cone_target = delta.copy() if np.any(delta > 0) else None
+    code, sp, cert = compiled.run_one(g, opts, delta)
+    if code == compiled.FAILED_CODE:
+        return None
+    if code == compiled.UNDECIDED or code == compiled.REFINE_RELAXED:  # refine the pyramids
+        iterations, cuts, _ = sp.ws.info.tolist()
+        relaxed = np.array(sp.ws.relaxed) if code == compiled.REFINE_RELAXED else None
+        outcome = refined_outcome(g, opts, iterations, cuts, relaxed)
+        layout = compiled.KernelLayout(g, sp.ws, delta, opts.facets)
+        plan = conclude(g, layout, outcome, opts, "daqp", t0, True)
+        if opts.strict and plan.status == "infeasible":
+            raise InfeasibleGraspError(plan.message, problem=g, plan=plan, binding=plan.binding)
+        return plan
+    if code == compiled.NO_BALANCE or code == compiled.INFEASIBLE_CODE:
+        iterations, cuts, _ = sp.ws.info.tolist() if code != compiled.NO_BALANCE else (0, 0, 1)
+        outcome = Outcome(None, None, iterations, cuts, True, False, True)
+        layout = compiled.KernelLayout(g, sp.ws, delta, opts.facets)
+        plan = conclude(g, layout, outcome, opts, "numba", t0)
+        if opts.strict:
+            raise InfeasibleGraspError(plan.message, problem=g, plan=plan, binding=plan.binding)
+        return plan
+    empty = code == compiled.EMPTY
+    if empty:
+        iterations, cuts, converged = 0, 0, True
+    else:
+        iterations, cuts, done = sp.ws.info.tolist()
+        converged = done != 0
+    fell_back = code == compiled.FELL_BACK
+    fields, measured = certificate.fields(cert, n, opts.tol)
+    report = new_report(fields)
+    outcome = Outcome(None, None, iterations, cuts, converged, fell_back, True)
+    status, note = _verdict(_GEOMETRY[empty], opts, report, outcome)
+    return assemble_plan(
+        report,
+        measured,
+        status=status,
+        note=note,
+        iterations=iterations,
+        cuts=cuts,
+        solver="numba",
+        margin_target=opts.margin,
+        converged=converged,
+        grasp=g,
+        cone_margin_target=cone_target,
+        facets=opts.facets,
+        pyramid_facets=(opts.facets,) * n,
+        solve_time=time.perf_counter() - t0,
+    )

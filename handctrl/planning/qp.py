@@ -44,7 +44,7 @@ solver model serves every grasp of a batch.
 from __future__ import annotations
 
 import math
-from typing import Protocol
+from typing import Any, Protocol
 
 import numpy as np
 
@@ -66,6 +66,7 @@ INF = 1e30
 PROXIMAL = 1e-6
 #: A wrench part the contacts cannot exert must be below this, relative to |w_f| R + |w_m|.
 WRENCH_TOL = 1e-9
+_NO_REF = np.zeros((0, 3))
 
 
 def _contact_tensor_eigen(r: FloatArray) -> tuple[tuple[float, ...], tuple[tuple[float, ...], ...]]:
@@ -153,7 +154,9 @@ class Layout:
         if cones is None:
             cones = cone_rows(grasp.normals, grasp.mu, (regular_angles(facets),) * n, "inner")
         self.cones = cones
-        r = equilibrium_rank(grasp.points)
+        center = grasp.points.mean(axis=0)
+        eigen = _contact_tensor_eigen(grasp.points - center)  # J_c's, once (load reuses it)
+        r = 3 + len(_kept(eigen[0], grasp_reach(grasp.points)))
         self.off_pyr = r
         self.off_nrm = r + cones.rows.shape[0]
         self.row_L = self.off_nrm + n
@@ -191,7 +194,21 @@ class Layout:
         self.f_ref: FloatArray | None = None
         #: The least distance δ (n,) [N] asked of every force to its cone surface.
         self.cone_margin = np.zeros(n)
+        self._cm_top = 0.0
+        self._pyramids_zero = False  # the pyramid rows' upper bounds are all -0.0
         self.r = r
+        self._fresh: tuple[Grasp, tuple[tuple[float, ...], tuple[tuple[float, ...], ...]]] | None
+        self._fresh = (grasp, eigen)  # what __init__ computed of the grasp it loads
+        #: :mod:`~handctrl.planning.compiled_rows`, whose ``refresh`` is :meth:`refresh`'s
+        #: compiled twin, or None: numpy (set per call by the planner, for options that take
+        #: the compiled kernel).
+        self.refresher: Any = None
+        self._moment = np.zeros(3)  # −w_m + ρ_c × w_f [N·m] (set_bounds)
+        self._bounds_pending = False  # set_bounds left its derived data to refresh
+        self._f_min_top: float | None = None
+        self._twin: Any = None  # the compiled Rows viewing these arrays (made on first use)
+        self._twin_cm: FloatArray | None = None  # the cone margins the twin holds
+        self._twin_module: Any = None  # compiled_rows, once the twin is made
         self.load(grasp)
         self.set_bounds(grasp)
         self.refresh()
@@ -216,7 +233,9 @@ class Layout:
         reach = grasp_reach(p)  # R [m]
         center = p.mean(axis=0)
         r = p - center
-        lam, vecs = _contact_tensor_eigen(r)
+        fresh, self._fresh = self._fresh, None
+        new = fresh is not None and fresh[0] is grasp  # the grasp __init__ built the rows of
+        lam, vecs = fresh[1] if fresh is not None and new else _contact_tensor_eigen(r)
         kept = _kept(lam, reach)
         if 3 + len(kept) != self.r:
             return False
@@ -226,7 +245,9 @@ class Layout:
         self._center = center
         self._load_equilibrium(r, lam, vecs, kept)
         old = self.cones
-        if old.side == "inner" and old.regular:
+        if new:  # __init__'s cones are this grasp's
+            cones = old
+        elif old.side == "inner" and old.regular:
             rows = pyramid_rows(nrm, grasp.mu, old.regular).reshape(-1, 3)
             cones = old._replace(rows=rows)
         else:
@@ -244,6 +265,8 @@ class Layout:
                 self.A[self.row_L, -1] = trace_t / self._L_row_norm
         if not keep_cuts:
             self.clear_cuts()
+        if self._twin is not None:
+            self._twin_geometry()
         return True
 
     def _load_equilibrium(
@@ -310,29 +333,47 @@ class Layout:
                 detail="objective='margin' needs a finite f_max at every contact "
                 "(otherwise the margin grows without bound)",
             )
-        w = grasp.wrench
-        self._wrench = w
+        self._wrench = grasp.wrench
         self.f_min, self.f_max = grasp.f_min, grasp.f_max
+        self._f_min_top = None
+        if self._twin_ready():  # the compiled refresh derives the rest (refresh)
+            self._bounds_pending = True
+            return
+        self._bounds_now()
+
+    def _bounds_now(self) -> None:
+        """What :meth:`set_bounds` derives from the kept wrench: the moment about ρ_c, the
+        wrench scale and whether the contacts can balance the wrench.
+        """
+        w = self._wrench
         # the moment about ρ_c that the contacts must balance: −w_m + ρ_c × w_f [N·m]
-        c, wf = self._center, w[:3]
-        self._moment = -w[3:] + np.array(
-            [c[1] * wf[2] - c[2] * wf[1], c[2] * wf[0] - c[0] * wf[2], c[0] * wf[1] - c[1] * wf[0]]
-        )
-        if self._null.shape[0]:  # the part of w that no contact force can balance
-            self.wrench_residual = float(np.sqrt(((self._null @ self._moment) ** 2).sum()))
-        else:
-            self.wrench_residual = 0.0
+        c0, c1, c2 = self._center.tolist()
+        w0, w1, w2, w3, w4, w5 = w.tolist()
+        moment = self._moment  # written in place (the compiled twin views it)
+        moment[0] = -w3 + (c1 * w2 - c2 * w1)
+        moment[1] = -w4 + (c2 * w0 - c0 * w2)
+        moment[2] = -w5 + (c0 * w1 - c1 * w0)
+        residual = 0.0  # the part of w that no contact force can balance
+        if self._null.shape[0]:
+            residual = float(np.sqrt(((self._null @ self._moment) ** 2).sum()))
         #: |w_f| + |w_m| / R: the wrench's share of the scale of equilibrium residuals [N]
         self.wrench_scale = wrench_scale(w, self.reach)
-        size = math.sqrt(float(wf @ wf)) * self.reach + math.sqrt(float(w[3:] @ w[3:]))
-        self.wrench_ok = self.wrench_residual <= WRENCH_TOL * size
+        if self._twin is not None:
+            self._twin.geo[self._twin_module.GEO_WRENCH_SCALE] = self.wrench_scale
+        size = math.sqrt(w0 * w0 + w1 * w1 + w2 * w2) * self.reach + math.sqrt(
+            w3 * w3 + w4 * w4 + w5 * w5
+        )
+        self.wrench_ok = residual <= WRENCH_TOL * size
+        self._bounds_pending = False
 
     def set_cone_margin(self, delta: FloatArray) -> None:
         r"""Keep every force at least δ_i [N] inside its cone: each (unit) pyramid row becomes
         :math:`a_k \cdot f \le -\delta_i`, so the ball of radius δ_i around f_i lies in the pyramid,
         hence in the true Coulomb cone (applied by :meth:`refresh`).
         """
-        self.cone_margin = delta
+        if delta is not self.cone_margin:
+            self.cone_margin = delta
+            self._cm_top = float(delta.max(initial=0.0))
 
     def objective(self, f_ref: FloatArray | None) -> None:
         """Keep the reference forces f_ref (3n,) of the objective (None: minimum norm)."""
@@ -346,19 +387,27 @@ class Layout:
         """F of the ``"norm"`` objective (module docstring) [N]; 0 when there is no load."""
         scale = self.wrench_scale
         if self.f_min.shape[0]:
-            scale = max(scale, float(self.f_min.max()))
+            if self._f_min_top is None:
+                self._f_min_top = float(self.f_min.max())
+            scale = max(scale, self._f_min_top)
         if self.f_ref is not None:
             ref = self.f_ref.reshape(-1, 3)
             scale = max(scale, math.sqrt(float(np.einsum("ij,ij->i", ref, ref).max())))
-        scale = max(scale, float(self.cone_margin.max(initial=0.0)))
+        scale = max(scale, self._cm_top)
         if self._target is not None:
             scale = max(scale, self._target / self.reach)
         return scale
 
     def refresh(self) -> None:
         """Write every right-hand side and q for the kept wrench, bounds, cone margin, reference
-        and stability target, in the scaled variables.
+        and stability target, in the scaled variables (by :attr:`refresher` when it is set and
+        the layout is one it handles: ``"norm"``, not planar, regular pyramids).
         """
+        if self._twin_ready():
+            self._refresh_twin()
+            return
+        if self._bounds_pending:
+            self._bounds_now()
         if self.margin_variable:
             F = float(np.max(self.f_max))
             self.empty = False
@@ -375,7 +424,9 @@ class Layout:
         if r > 3:
             lo[3:r] = (self._moment_rows @ self._moment) * inv
         up[:r] = lo[:r]
-        up[self.off_pyr : self.off_nrm] = self.cone_margin[self._cone_contact] * -inv
+        if self._cm_top > 0.0 or not self._pyramids_zero:  # (zero margins: -0.0 whatever F)
+            up[self.off_pyr : self.off_nrm] = self.cone_margin[self._cone_contact] * -inv
+            self._pyramids_zero = self._cm_top == 0.0
         lo[self.off_nrm : self.row_L] = self.f_min * inv
         up[self.off_nrm : self.row_L] = np.minimum(self.f_max * inv, INF)
         q = self.q[: 3 * self.n]
@@ -397,6 +448,93 @@ class Layout:
         if k:
             idx = slice(self.off_cut, self.off_cut + k)
             lo[idx] = (target + self.cut_aim[:k]) * inv / self.cut_norm[:k]
+
+    def _twin_ready(self) -> bool:
+        """Whether :meth:`refresh` goes to the compiled twin: a :attr:`refresher` is set and
+        the layout is one it handles (``"norm"``, not planar, regular pyramids).
+        """
+        return (
+            self.refresher is not None
+            and not self.margin_variable
+            and not self.planar
+            and self.cones.regular == self.facets
+        )
+
+    def _refresh_twin(self) -> None:
+        """:meth:`refresh` by the compiled twin (``compiled_rows.refresh`` on a
+        ``compiled_rows.Rows`` viewing this layout's arrays: the same rows, value for value).
+        """
+        cr = self.refresher
+        twin = self._twin
+        if twin is None:
+            twin = self._make_twin()
+        twin.ints[cr.INT_CUTS] = self.n_cuts
+        if self._twin_cm is not self.cone_margin:
+            twin.cm[:] = self.cone_margin
+            self._twin_cm = self.cone_margin
+        f_ref = self.f_ref
+        target = self._target
+        bounds = self._bounds_pending
+        cr.bounds_and_refresh(
+            twin,
+            self._wrench,
+            self._center,
+            self.f_min,
+            self.f_max,
+            _NO_REF if f_ref is None else f_ref.reshape(-1, 3),
+            f_ref is not None,
+            0.0 if target is None else target,
+            target is not None,
+            self.facets,
+            bounds,
+        )
+        geo = twin.geo
+        if bounds:  # set_bounds' derived data, from the twin
+            self.wrench_scale = float(geo[cr.GEO_WRENCH_SCALE])
+            self.wrench_ok = bool(geo[cr.GEO_WRENCH_OK] != 0.0)
+            self._bounds_pending = False
+        self.force_unit = float(geo[cr.GEO_F])
+        self.empty = bool(geo[cr.GEO_EMPTY] != 0.0)
+        self._pyramids_zero = False
+
+    def _make_twin(self) -> Any:
+        """The compiled ``Rows`` of this layout (``compiled_rows.new_rows``' arrays replaced by
+        views of the layout's own; the pyramid and null rows, unused by ``refresh``, empty).
+        """
+        n = self.n
+        self._twin_module = self.refresher
+        self._twin = self.refresher.Rows(
+            self.A,
+            self.lower,
+            self.upper,
+            self.q,
+            np.zeros((0, 3)),
+            np.zeros((0, 3)),
+            self.cut_norm,
+            self.cut_aim,
+            np.zeros((3, 3)),
+            np.zeros((3, 3)),
+            self._moment,
+            np.zeros(n),
+            np.zeros(n),
+            np.zeros(8),
+            np.zeros(8, dtype=np.int64),
+        )
+        self._twin_cm = None
+        self._twin_geometry()
+        self._twin.geo[self._twin_module.GEO_WRENCH_SCALE] = self.wrench_scale
+        return self._twin
+
+    def _twin_geometry(self) -> None:
+        """Give the twin the geometry of the loaded grasp (its moment rows, R, |∂L/∂f|, r)."""
+        twin, cr = self._twin, self._twin_module
+        k = self.r - 3
+        twin.W[:k] = self._moment_rows
+        twin.null[: 3 - k] = self._null
+        twin.geo[cr.GEO_REACH] = self.reach
+        twin.geo[cr.GEO_L_NORM] = self._L_norm
+        twin.ints[cr.INT_RANK] = self.r
+        twin.ints[cr.INT_KEPT] = k
 
     # -- stability rows ----------------------------------------------------------------------
     def add_cuts(

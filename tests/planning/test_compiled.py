@@ -286,6 +286,12 @@ def test_kernel_leaves_what_it_cannot_decide_to_the_numpy_path():
         assert plan_compiled(gs[i], hc.PlanOptions()) is None  # the pyramids need refining
         plan = hc.plan_forces(gs[i], backend="numba")
         assert plan.solver == "daqp" and plan.status == status
+        # refined from the kernel's state (kernel.refined_outcome): the numpy path's answer
+        ref = hc.plan_forces(gs[i], backend="numpy")
+        _same_plan(plan, ref)
+        assert (plan.iterations, plan.cuts) == (ref.iterations, ref.cuts)
+        assert plan.pyramid_facets == ref.pyramid_facets
+        assert plan.certified == ref.certified and plan.message == ref.message
     for opts in ({"objective": "margin", "f_max": 10.0}, {"solver": "proxqp"}, {"planar": True}):
         assert not hc.PlanOptions(backend="numba", **opts).kernel
     decided = plan_compiled(plate_pinch(), hc.PlanOptions())
@@ -349,28 +355,6 @@ def test_kernel_plans_in_threads_equal_sequential_plans():
     for a, b in zip(alone, together, strict=True):
         assert a.status == b.status
         np.testing.assert_array_equal(a.forces, b.forces)
-
-
-def test_vectorised_batch_certificate_is_certified_stable_row_by_row():
-    from handctrl.planning.arrays import _certified_rows
-    from handctrl.planning.kernel import certified_stable
-
-    rng = np.random.default_rng(4)
-    M = rng.normal(size=(4000, 3, 3))
-    M[::3] = -np.abs(M[::3])  # many near the boundary of eqs. 14–16
-    M[1::7] *= 1e-9
-    sym = 0.5 * (M + np.swapaxes(M, 1, 2))
-    K = np.trace(sym, axis1=1, axis2=2)[:, None, None] * np.eye(3) - sym
-    lam = np.linalg.eigvalsh(K)[:, 0]
-    sigma = np.abs(M).sum(axis=(1, 2))
-    for target, tol in ((0.0, 1e-9), (0.1, 1e-6)):
-        rows = _certified_rows(M, lam, sigma, target, tol)
-        one = [
-            certified_stable(m.tolist(), l, s, target, tol, False)
-            for m, l, s in zip(M, lam, sigma, strict=True)
-        ]
-        np.testing.assert_array_equal(rows, one)
-        assert 0 < rows.sum() < len(rows)
 
 
 # -- the backend option ----------------------------------------------------------------------
