@@ -1,5 +1,7 @@
 """Force planner speed: issue 11's rows with the cvxpy + Clarabel anchor measured beside them
-(interleaved call by call), plus the solvers' table and memory.
+(block-interleaved: each side runs 25 calls in turn, under the same load, as in a loop over
+grasps; the call-by-call figure, each call right after the other library's, is printed too),
+plus the solvers' table and memory.
 
 Rows (budgets of issue 11; the anchor is ``benchmarks/reference.py``: the same problem with
 exact cones and LMI in cvxpy + Clarabel, compiled once with the wrench and the geometry as
@@ -89,7 +91,9 @@ def _opts(backend: str) -> dict[str, str]:
 
 
 def interleaved_all(fns: list, args: list) -> list[float]:
-    """Medians [s] of each of ``fns`` called in turn on every argument of ``args``."""
+    """Medians [s] of each of ``fns`` called in turn on every argument of ``args`` (call by
+    call: each call runs right after the others' calls, with the caches they leave).
+    """
     for fn in fns:
         fn(args[0])
     times: list[list[float]] = [[] for _ in fns]
@@ -101,6 +105,28 @@ def interleaved_all(fns: list, args: list) -> list[float]:
     return [float(np.median(t)) for t in times]
 
 
+BLOCK = 25  # calls of one function in a row in block_interleaved
+
+
+def block_interleaved(fns: list, args: list, block: int = BLOCK) -> list[float]:
+    """Medians [s] of each of ``fns`` over ``args``, the functions taking turns block by block
+    (``block`` consecutive arguments each): side by side in one run under the same load, each
+    timed as it runs in a user's loop over many grasps (its own caches warm), not right after
+    another library's call.
+    """
+    for fn in fns:
+        fn(args[0])
+    times: list[list[float]] = [[] for _ in fns]
+    for start in range(0, len(args), block):
+        chunk = args[start : start + block]
+        for fn, t in zip(fns, times, strict=True):
+            for a in chunk:
+                t0 = time.perf_counter()
+                fn(a)
+                t.append(time.perf_counter() - t0)
+    return [float(np.median(t)) for t in times]
+
+
 def cold_plans(calls: int) -> dict[str, float]:
     """plan_forces on new 4-contact grasps (random tripods, stability on) on each backend, and
     the anchor, called in turn on every grasp.
@@ -109,16 +135,21 @@ def cold_plans(calls: int) -> dict[str, float]:
     model = ReferenceModel(4, "norm")
     names = backends()
     fns = [lambda g, b=b: hc.plan_forces(g, **_opts(b)) for b in names]
-    *ours, anchor = interleaved_all([*fns, lambda g: model.solve(g)], grasps)
+    *ours, anchor = block_interleaved([*fns, lambda g: model.solve(g)], grasps)
+    *cold_ours, cold_anchor = interleaved_all([*fns, lambda g: model.solve(g)], grasps)
     plans = [hc.plan_forces(g, **_opts(names[0])) for g in grasps[:100]]
     solves = float(np.median([p.iterations for p in plans]))
     stable = sum(p.status == "stable" for p in plans)
-    for name, t in zip(names, ours, strict=True):
+    for name, t, tc in zip(names, ours, cold_ours, strict=True):
         label = f" [{name}]" if name else ""
         print(
             f"plan_forces{label}, new 4-contact grasp: {t * 1e6:7.1f} µs, cvxpy+Clarabel "
             f"{anchor * 1e6:7.1f} µs, {anchor / t:5.1f}× (QP solves {solves:.0f}, "
             f"{stable}/100 stable)   budget <= 100 µs, >= 20×"
+        )
+        print(
+            f"  call by call after each other's calls: {tc * 1e6:7.1f} µs vs "
+            f"{cold_anchor * 1e6:7.1f} µs, {cold_anchor / tc:5.1f}×"
         )
     if len(ours) == 2:
         print(f"  compiled kernel vs numpy path: {ours[1] / ours[0]:.2f}× faster")
@@ -131,12 +162,19 @@ def warm_plans(calls: int) -> dict[str, float]:
     planner = hc.ForcePlanner(g)
     model = ReferenceModel(4, "norm")
     ws = wrenches(g, calls)
-    ours, anchor = interleaved(
+    ours, anchor = block_interleaved(
+        [lambda w: planner.solve(wrench=w), lambda w: model.solve(g, wrench=w)], ws
+    )
+    cold_ours, cold_anchor = interleaved(
         lambda w: planner.solve(wrench=w), lambda w: model.solve(g, wrench=w), ws
     )
     print(
         f"ForcePlanner.solve(wrench=…), plate: {ours * 1e6:7.1f} µs, cvxpy+Clarabel "
         f"{anchor * 1e6:7.1f} µs, {anchor / ours:5.1f}×   budget <= 40 µs, >= 30×"
+    )
+    print(
+        f"  call by call after each other's calls: {cold_ours * 1e6:7.1f} µs vs "
+        f"{cold_anchor * 1e6:7.1f} µs, {cold_anchor / cold_ours:5.1f}×"
     )
     return {"warm": ours, "warm_ratio": anchor / ours}
 
