@@ -103,13 +103,17 @@ from handctrl.gains.pads import ContactKinematics, rolling_maps
 from handctrl.theory.spatial import skew
 
 __all__ = [
+    "RESPONSE_ROWS",
     "ContactResponse",
     "PadGeometry",
     "PadStiffness",
     "combined_stiffness",
     "contact_response",
+    "eliminate",
     "force_tensor",
     "pad_stiffness",
+    "respond",
+    "response_maps",
 ]
 
 
@@ -132,6 +136,8 @@ class PadStiffness:
     ``qp`` (..., n, 6, m), ``pq`` (..., n, m, 6), ``pp`` (..., n, m, m) the couplings with pad i's
     coordinates (m = 3 rotations; soft contacts m = 2 rolling coordinates ξ_i), and ``phi_q``
     (n, 3, 6), ``phi_x`` (n, 3, m) the map φ_i = phi_q q + phi_x ξ_i (identity for hard contacts).
+    ``full`` (..., n, 6 + m, 6 + m) holds the four blocks in one array (they are its views) and
+    ``hard`` says that φ_i = ξ_i (no coordinate map).
     """
 
     qq: FloatArray
@@ -140,6 +146,17 @@ class PadStiffness:
     pp: FloatArray
     phi_q: FloatArray
     phi_x: FloatArray
+    full: FloatArray
+    hard: bool
+
+    @classmethod
+    def from_full(
+        cls, H: FloatArray, phi_q: FloatArray, phi_x: FloatArray, hard: bool
+    ) -> PadStiffness:
+        """The blocks of H (..., n, 6 + m, 6 + m) as views."""
+        return cls(
+            H[..., :6, :6], H[..., :6, 6:], H[..., 6:, :6], H[..., 6:, 6:], phi_q, phi_x, H, hard
+        )
 
 
 @dataclass(frozen=True, eq=False)
@@ -300,19 +317,11 @@ def pad_stiffness(
     if geom.P is not None:  # soft: H' = Pᵀ H P
         P = geom.P
         H = np.einsum("nia,...nij,njb->...nab", P, H, P)
-        phi_q, phi_x, m = P[:, 6:, :6], P[:, 6:, 6:], P.shape[2] - 6
+        phi_q, phi_x = P[:, 6:, :6], P[:, 6:, 6:]
     else:
         phi_q = np.zeros((n_c, 3, 6))
         phi_x = np.broadcast_to(np.eye(3), (n_c, 3, 3))
-        m = 3
-    return PadStiffness(
-        qq=H[..., :6, :6],
-        qp=H[..., :6, 6 : 6 + m],
-        pq=H[..., 6 : 6 + m, :6],
-        pp=H[..., 6 : 6 + m, 6 : 6 + m],
-        phi_q=phi_q,
-        phi_x=np.asarray(phi_x),
-    )
+    return PadStiffness.from_full(H, phi_q, np.asarray(phi_x), geom.P is None)
 
 
 def combined_stiffness(blocks: PadStiffness) -> FloatArray:
@@ -407,33 +416,98 @@ def _pad_solve(pp: FloatArray, pq: FloatArray, qp: FloatArray) -> FloatArray:
     return out
 
 
-def contact_response(geom: PadGeometry, K: FloatArray, blocks: PadStiffness) -> ContactResponse:
-    r"""Eliminate the pads (step 6) for finger stiffnesses ``K`` (..., n, 6, 6) with the blocks of
-    H at those K (:func:`pad_stiffness`) and return the object's stiffness and every contact's
-    first-order response (:class:`ContactResponse`).
+#: Rows of the response maps (:func:`response_maps`): ∂F_i (3), ∂n_i (3), ∂ρ_i (3), ∂τ_i (1).
+RESPONSE_ROWS = 10
+
+
+def response_maps(
+    geom: PadGeometry, K: FloatArray, constant: bool = True
+) -> tuple[FloatArray, FloatArray]:
+    r"""Every contact's first-order response as a linear function of its pad's rotations
+    :math:`\Phi_i = \partial\varphi_i/\partial q` (3, 6): :math:`Y_i = C_i + D_i\Phi_i`,
+    Y_i (..., n, 10, 6) the rows (∂F_i, ∂n_i, ∂ρ_i, ∂τ_i) of :class:`ContactResponse`, for finger
+    stiffnesses ``K`` (..., n, 6, 6). Returns (C (..., n, 10, 6), D (..., n, 10, 3)).
+
+    The maps are affine in K (the contact point, the normal, the pads' reactions' force-induced
+    part and an elastic spin do not depend on it): ``constant=False`` gives the linear part
+    alone, so that the maps of :math:`K = K_0 + kW` are ``response_maps(K0) + k
+    response_maps(W, constant=False)``. The rows (module doc, steps 2, 6–9): the control frame's
+    displacement :math:`e_i = \mathcal G_{q,i} + \mathcal G_{\varphi,i}\Phi_i`, the finger's
+    wrench on the pad :math:`-K_ie_i + N_i\lambda_i` (rigid directions: :math:`\lambda_i` from
+    the pad's equilibrium, :func:`constrained_coordinates`), the force its first three rows; the
+    rolling maps of the point and the normal; the torsion of a soft contact (the moment about
+    the contact point along n_i) or of an elastic spin.
+    """
+    G = geom.G
+    Gq, Gp = G[:, :, :6], G[:, :, 6:]
+    lead = K.shape[:-3]
+    n_c = G.shape[0]
+    KC, KD = K @ Gq, K @ Gp  # −(the finger's wrench): K e = K G_q + K G_φ Φ
+    if geom.reaction is not None and geom.react_solve is not None:  # step 8: the reactions
+        c = geom.reaction.shape[-1]
+        NR = geom.reaction @ geom.react_solve[:, :c, :]  # (n, 6, 3): N λ = NR (H_φz Z)
+        Hp = geom.Gam @ K @ G  # the pad's generalised force H_φz (…, n, 3, 9)
+        if constant:
+            Hp = Hp + geom.geometric[:, 6:, :]
+        KC = KC - NR @ Hp[..., :6]
+        KD = KD - NR @ Hp[..., 6:]
+    C = np.zeros((*lead, n_c, RESPONSE_ROWS, 6))
+    D = np.zeros((*lead, n_c, RESPONSE_ROWS, 3))
+    C[..., 0:3, :], D[..., 0:3, :] = -KC[..., :3, :], -KD[..., :3, :]
+    if constant:
+        C[..., 3:6, :], D[..., 3:6, :] = geom.Nq, geom.Np
+        C[..., 6:9, :], D[..., 6:9, :] = geom.Dq, geom.Dp
+    if geom.kin.soft:  # the moment about the contact point: dM = −Γ K e − Ω(f) δa
+        MC, MD = -(geom.Gam @ KC), -(geom.Gam @ KD)
+        if constant:  # δa = −Ω(s) Φ − r δn
+            r = np.asarray(geom.kin.radius)[:, None, None]
+            MC = MC + geom.skew_forces @ (r * geom.Nq)
+            MD = MD + geom.skew_forces @ (geom.skew_offset + r * geom.Np)
+        C[..., 9, :] = np.einsum("na,...nab->...nb", geom.normals, MC)
+        D[..., 9, :] = np.einsum("na,...nab->...nb", geom.normals, MD)
+    elif geom.kin.spin_stiffness is not None and constant:  # step 9: τ = k_t n·(φ − θ)
+        kt = np.asarray(geom.kin.spin_stiffness)[:, None]
+        C[..., 9, 3:] = -kt * geom.normals
+        D[..., 9, :] = kt * geom.normals
+    return C, D
+
+
+def eliminate(blocks: PadStiffness) -> tuple[FloatArray, FloatArray]:
+    r"""Eliminate the pads (step 6): the object's stiffness :math:`K_{roll}` (..., 6, 6) and the
+    pads' rotations :math:`\Phi_i = \partial\varphi_i/\partial q` (..., n, 3, 6) from the blocks
+    of H (:func:`pad_stiffness`).
     """
     b = blocks
     Xi = _pad_solve(b.pp, b.pq, b.qp)  # (..., n, m, 6)
-    Kroll = (b.qq + b.qp @ Xi).sum(axis=-3)
-    Phi = b.phi_q + b.phi_x @ Xi  # (..., n, 3, 6): the pads' rotations
-    drho = geom.Dq + geom.Dp @ Phi
-    dn = geom.Nq + geom.Np @ Phi
-    e = geom.G[:, :, :6] + geom.G[:, :, 6:] @ Phi  # (..., n, 6, 6): control-frame displacement
-    Ke = K @ e
-    if geom.reaction is not None and geom.react_solve is not None:  # step 8: the reactions
-        Z = np.concatenate([np.broadcast_to(np.eye(6), (*Phi.shape[:-2], 6, 6)), Phi], axis=-2)
-        Hp = np.swapaxes(geom.G[:, :, 6:], -1, -2) @ K @ geom.G + geom.geometric[:, 6:, :]
-        lam = (geom.react_solve @ (Hp @ Z))[..., : geom.reaction.shape[-1], :]
-        Ke = Ke - geom.reaction @ lam  # the finger's wrench on the pad is −K e + N λ
-    dF = -Ke[..., :3, :]
-    if geom.kin.soft:
-        da = -geom.skew_offset @ Phi - np.asarray(geom.kin.radius)[:, None, None] * dn
-        dM = -(geom.Gam @ Ke) - geom.skew_forces @ da  # the moment about the contact point
-        dtau = np.einsum("na,...nab->...nb", geom.normals, dM)
-    elif geom.kin.spin_stiffness is not None:  # step 9: τ = k_t n·(φ − θ)
-        spin = np.einsum("na,...nab->...nb", geom.normals, Phi)
-        spin[..., 3:] -= geom.normals
-        dtau = np.asarray(geom.kin.spin_stiffness)[:, None] * spin
-    else:
-        dtau = np.zeros((*dF.shape[:-2], 6))
-    return ContactResponse(stiffness=Kroll, force=dF, normal=dn, point=drho, pad=Phi, torsion=dtau)
+    Kroll: FloatArray = (b.qq + b.qp @ Xi).sum(axis=-3)
+    Phi: FloatArray = Xi if b.hard else b.phi_q + b.phi_x @ Xi  # the pads' rotations
+    return Kroll, Phi
+
+
+def respond(
+    C: FloatArray, D: FloatArray, blocks: PadStiffness
+) -> tuple[ContactResponse, FloatArray]:
+    r"""Eliminate the pads (step 6) with the blocks of H (:func:`pad_stiffness`) and evaluate the
+    response maps (C, D) (:func:`response_maps`, at the same finger stiffnesses; more rows than
+    the ten of :class:`ContactResponse` are evaluated too): the :class:`ContactResponse` and the
+    evaluated rows Y = C + D Φ (..., n, r, 6).
+    """
+    Kroll, Phi = eliminate(blocks)
+    Y = C + D @ Phi
+    r = ContactResponse(
+        stiffness=Kroll,
+        force=Y[..., 0:3, :],
+        normal=Y[..., 3:6, :],
+        point=Y[..., 6:9, :],
+        pad=Phi,
+        torsion=Y[..., 9, :],
+    )
+    return r, Y
+
+
+def contact_response(geom: PadGeometry, K: FloatArray, blocks: PadStiffness) -> ContactResponse:
+    r"""Eliminate the pads (step 6) for finger stiffnesses ``K`` (..., n, 6, 6) with the blocks of
+    H at those K (:func:`pad_stiffness`) and return the object's stiffness and every contact's
+    first-order response (:class:`ContactResponse`; :func:`response_maps`, :func:`respond`).
+    """
+    return respond(*response_maps(geom, K), blocks)[0]

@@ -55,13 +55,16 @@ from handctrl.errors import GraspError
 from handctrl.gains.contact import cone_support_ratio
 from handctrl.gains.liapunov import LowerBound, least_psd_gain, named_lower_bound
 from handctrl.gains.pads import ContactKinematics
+from handctrl.planning.options import use_compiled
 from handctrl.gains.rolling import (
     ContactResponse,
     PadGeometry,
     PadStiffness,
     combined_stiffness,
-    contact_response,
+    eliminate,
     pad_stiffness,
+    respond,
+    response_maps,
 )
 from handctrl.theory.spatial import tangents
 
@@ -83,14 +86,7 @@ _SECANT = 6  # secant steps on each end of a contact's interval
 def _add(a: PadStiffness, b: PadStiffness, k: FloatArray | float) -> PadStiffness:
     """The blocks of a + k b (k broadcast over the leading axes of a gain grid, or per contact)."""
     kk = np.asarray(k, dtype=np.float64)[..., None, None]
-    return PadStiffness(
-        qq=a.qq + kk * b.qq,
-        qp=a.qp + kk * b.qp,
-        pq=a.pq + kk * b.pq,
-        pp=a.pp + kk * b.pp,
-        phi_q=a.phi_q,
-        phi_x=a.phi_x,
-    )
+    return PadStiffness.from_full(a.full + kk * b.full, a.phi_q, a.phi_x, a.hard)
 
 
 @dataclass(frozen=True, eq=False)
@@ -100,7 +96,10 @@ class RollingGrasp:
     :math:`H(k) = H_0 + kH_1`.
 
     Build it with :meth:`create`; ``response(k)`` gives the :class:`ContactResponse` at gains k
-    (a scalar, (G,) for a grid, or (n,) one gain per contact).
+    (a scalar, (G,) for a grid, or (n,) one gain per contact). The response maps
+    (:func:`~handctrl.gains.rolling.response_maps`) are affine in k too, :math:`C(k) = C_0 +
+    kC_1`, :math:`D(k) = D_0 + kD_1`, with the force rates in the turning frame
+    (:func:`_turning_rates`) as three more rows: each gain costs one elimination of the pads.
     """
 
     points: FloatArray
@@ -115,6 +114,7 @@ class RollingGrasp:
     geometry: PadGeometry
     fixed: PadStiffness
     scaled: PadStiffness
+    maps: tuple[FloatArray, FloatArray, FloatArray, FloatArray]
 
     @classmethod
     def create(
@@ -130,12 +130,18 @@ class RollingGrasp:
     ) -> RollingGrasp:
         """The model of a grasp (inputs validated by the caller)."""
         geom = PadGeometry.create(points, normals, forces, kin, torsions)
-        fixed = pad_stiffness(geom, np.asarray(kin.base_stiffness))
+        K0 = np.asarray(kin.base_stiffness)
+        fixed = pad_stiffness(geom, K0)
         scaled = pad_stiffness(geom, W, geometric=False)
         reach = max(float(np.sqrt((points * points).sum(axis=1).max())), 1e-12)
+        maps = []
+        for C, D in (response_maps(geom, K0), response_maps(geom, W, constant=False)):
+            maps += [_with_turning(C, geom), _with_turning(D, geom)]
+        C0, D0, C1, D1 = maps
         return cls(
-            points, normals, forces, mu, kin, W, torsions, planar, reach, geom, fixed, scaled
-        )
+            points, normals, forces, mu, kin, W, torsions, planar, reach, geom, fixed, scaled,
+            (C0, C1, D0, D1),
+        )  # fmt: skip
 
     def stiffness(self, k: FloatArray | float) -> FloatArray:
         """K_i = k W_i + K_0,i (..., n, 6, 6)."""
@@ -143,12 +149,24 @@ class RollingGrasp:
         out: FloatArray = kk * self.W + np.asarray(self.kin.base_stiffness)
         return out
 
+    def blocks(self, k: FloatArray | float) -> PadStiffness:
+        """The blocks of H(k) = H_0 + kH_1 at gains k (the leading axes of :meth:`response`)."""
+        return _add(self.fixed, self.scaled, k)
+
+    def evaluate(self, k: FloatArray | float) -> tuple[ContactResponse, FloatArray]:
+        """:meth:`response` and the evaluated rows (..., n, 13, 6) of the response maps: the ten
+        of :class:`ContactResponse`, then the force rates in the turning frame.
+        """
+        kk = np.asarray(k, dtype=np.float64)[..., None, None]
+        C0, C1, D0, D1 = self.maps
+        return respond(C0 + kk * C1, D0 + kk * D1, self.blocks(k))
+
     def response(self, k: FloatArray | float) -> ContactResponse:
         """The contacts' first-order response at gains k: a scalar (one gain), (..., n) (one
         gain per contact) or (G, 1) (a grid of common gains); the results have the leading
         axes of k without its last (module doc of the rolling model).
         """
-        return contact_response(self.geometry, self.stiffness(k), _add(self.fixed, self.scaled, k))
+        return self.evaluate(k)[0]
 
     @property
     def q_index(self) -> list[int]:
@@ -159,6 +177,13 @@ class RollingGrasp:
     def scale(self) -> FloatArray:
         """(6,) the scaling (R, R, R, 1, 1, 1) that puts every entry in N·m."""
         return np.array([self.reach] * 3 + [1.0] * 3)
+
+
+def _with_turning(M: FloatArray, geom: PadGeometry) -> FloatArray:
+    """Response maps (n, 10, c) with the rows of the force rate in the turning frame appended
+    (n, 13, c) (:func:`_turning_rates`: linear in the rows of force and normal).
+    """
+    return np.concatenate([M, _turning_rates(M[:, 0:3], M[:, 3:6], geom)], axis=1)
 
 
 # -- lower bound ---------------------------------------------------------------------------------
@@ -209,13 +234,16 @@ def _margin_fn(grasp: RollingGrasp, neutral: FloatArray, scale: float) -> Score:
     null = sv < 1e-10 * top
     shift = np.einsum("nk,nki,nkj->nij", null * scale, Vt, Vt)
 
+    Cs = s[:, None] * C  # the scaling and the projection in one map
+    full = len(idx) == 6
+
     def margin(ks: FloatArray) -> FloatArray:
-        r = grasp.response(ks[:, None])  # a common gain per row
-        K = r.stiffness[..., idx, :][..., :, idx] * s[:, None] * s
+        blocks = grasp.blocks(ks[:, None])  # a common gain per row
+        Kr = eliminate(blocks)[0]
+        K = Kr[..., idx, :][..., :, idx] * s[:, None] * s
         Ks = C.T @ (0.5 * (K + np.swapaxes(K, -1, -2))) @ C
         obj = np.linalg.eigvalsh(Ks)[..., 0] if Ks.shape[-1] else np.full(ks.shape, np.inf)
-        pads = _add(grasp.fixed, grasp.scaled, ks[:, None]).pp + shift
-        pad = _hurwitz_margin(pads).min(axis=-1)
+        pad = _hurwitz_margin(blocks.pp + shift).min(axis=-1)
         out: FloatArray = np.minimum(obj / scale, pad)
         return out
 
@@ -296,8 +324,14 @@ def rolling_lower_bound(
         crit, asym = _critical(grasp, float(ks[-1]), neutral)
         return _named(np.inf, center, neutral, crit, grasp), asym
 
-    def f(k: FloatArray) -> FloatArray:
-        return np.array([_safe(margin, float(x)) + tol for x in k])
+    def f(k: FloatArray) -> FloatArray:  # one gain per call (the root search has one row)
+        return np.array([_safe(margin, float(x)) + tol for x in k]) if k.size > 1 else _one(k)
+
+    def _one(k: FloatArray) -> FloatArray:
+        try:
+            return margin(k) + tol
+        except GraspError:
+            return np.full(k.shape, -np.inf)
 
     lo, hi = np.array([ks[j - 1]]), np.array([ks[j]])
     k_star = float(
@@ -359,9 +393,11 @@ def _named(
 
 
 # -- upper bound ---------------------------------------------------------------------------------
-def _turning_rates(r: ContactResponse, grasp: RollingGrasp) -> FloatArray:
-    r"""E_i (..., n, 3, 6): the force rate in the frame turning with the normal (module doc)."""
-    out: FloatArray = r.force + grasp.geometry.turn @ r.normal  # + Ω(f)Ω(n) δn
+def _turning_rates(force: FloatArray, normal: FloatArray, geom: PadGeometry) -> FloatArray:
+    r"""E_i (..., n, 3, c): the force rate in the frame turning with the normal (module doc),
+    from the rates of the contact force and the normal (..., n, 3, c).
+    """
+    out: FloatArray = force + geom.turn @ normal  # + Ω(f)Ω(n) δn
     return out
 
 
@@ -382,8 +418,8 @@ def _margins(
     relative cone margin with a rotation — and the largest translation radius [m] at that gain
     (module doc). Soft contacts include the torsion limit.
     """
-    r = grasp.response(ks)
-    E = _turning_rates(r, grasp)
+    r, Y = grasp.evaluate(ks)
+    E = Y[..., 10:13, :]  # _turning_rates, evaluated with the maps
     Et, Er = _support_parts(E, grasp)
     f, n, mu = grasp.forces, grasp.normals, grasp.mu
     shape = ks.shape
@@ -395,7 +431,7 @@ def _margins(
     Et2 = Et.reshape(-1, 3, Et.shape[-1])
     Er2 = Er.reshape(-1, 3, Er.shape[-1])
     if theta == 0.0:
-        radius, _ = cone_support_ratio(ff, nn, mm, Et2)
+        radius, _ = _support_ratio()(ff, nn, mm, Et2)
         margin = None
     else:
         t1, t2 = tangents(nn)
@@ -434,6 +470,17 @@ def _margins(
     else:
         score = margin
     return score.reshape(shape), radius.reshape(shape)
+
+
+def _support_ratio() -> Callable[..., tuple[FloatArray, FloatArray]]:
+    """:func:`~handctrl.gains.contact.cone_support_ratio`, compiled when the planning path is
+    (:func:`~handctrl.planning.options.use_compiled`; :mod:`handctrl.gains.compiled_cone`).
+    """
+    if not use_compiled():
+        return cone_support_ratio
+    from handctrl.gains.compiled_cone import cone_support_ratio as compiled
+
+    return compiled
 
 
 def _radius(held: FloatArray, support: FloatArray) -> FloatArray:
