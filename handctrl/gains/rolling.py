@@ -110,6 +110,7 @@ __all__ = [
     "combined_stiffness",
     "contact_response",
     "eliminate",
+    "evaluate_maps",
     "force_tensor",
     "pad_stiffness",
     "respond",
@@ -493,6 +494,15 @@ def respond(
     evaluated rows Y = C + D Φ (..., n, r, 6).
     """
     Kroll, Phi = eliminate(blocks)
+    return evaluate_maps(Kroll, Phi, C, D)
+
+
+def evaluate_maps(
+    Kroll: FloatArray, Phi: FloatArray, C: FloatArray, D: FloatArray
+) -> tuple[ContactResponse, FloatArray]:
+    r"""The :class:`ContactResponse` and the rows Y = C + D Φ (..., n, r, 6) of the response maps
+    (:func:`response_maps`) for the pads eliminated (:func:`eliminate`: K_roll, Φ).
+    """
     Y = C + D @ Phi
     r = ContactResponse(
         stiffness=Kroll,

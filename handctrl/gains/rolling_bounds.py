@@ -62,8 +62,8 @@ from handctrl.gains.rolling import (
     PadStiffness,
     combined_stiffness,
     eliminate,
+    evaluate_maps,
     pad_stiffness,
-    respond,
     response_maps,
 )
 from handctrl.theory.spatial import tangents
@@ -131,8 +131,8 @@ class RollingGrasp:
         """The model of a grasp (inputs validated by the caller)."""
         geom = PadGeometry.create(points, normals, forces, kin, torsions)
         K0 = np.asarray(kin.base_stiffness)
-        fixed = pad_stiffness(geom, K0)
-        scaled = pad_stiffness(geom, W, geometric=False)
+        fixed = _contiguous(pad_stiffness(geom, K0))
+        scaled = _contiguous(pad_stiffness(geom, W, geometric=False))
         reach = max(float(np.sqrt((points * points).sum(axis=1).max())), 1e-12)
         maps = []
         for C, D in (response_maps(geom, K0), response_maps(geom, W, constant=False)):
@@ -153,13 +153,40 @@ class RollingGrasp:
         """The blocks of H(k) = H_0 + kH_1 at gains k (the leading axes of :meth:`response`)."""
         return _add(self.fixed, self.scaled, k)
 
+    def eliminate(self, k: FloatArray | float) -> tuple[FloatArray, FloatArray, FloatArray]:
+        r"""The pads eliminated at gains k (the leading axes of :meth:`response`): K_roll
+        (..., 6, 6), the pads' rotations Φ (..., n, 3, 6) and the pad blocks
+        :math:`H_{\varphi\varphi}(k)` (..., n, m, m) (:func:`~handctrl.gains.rolling.eliminate`;
+        compiled when the planning path is, :mod:`handctrl.gains.compiled_rolling`).
+        """
+        if use_compiled():
+            from handctrl.gains.compiled_rolling import eliminate_pads
+
+            n = self.forces.shape[0]
+            kk = np.broadcast_to(
+                np.asarray(k, dtype=np.float64), np.broadcast_shapes(np.shape(k), (n,))
+            )
+            lead = kk.shape[:-1]
+            out = eliminate_pads(self.fixed.full, self.scaled.full, kk.reshape(-1, n))
+            if out is not None:  # else a singular pad block: the numpy path decides
+                Kr, Xi, pp = out
+                m = Xi.shape[-2]
+                Xi = Xi.reshape(*lead, n, m, 6)
+                b = self.fixed
+                Phi = Xi if b.hard else b.phi_q + b.phi_x @ Xi
+                return Kr.reshape(*lead, 6, 6), Phi, pp.reshape(*lead, n, m, m)
+        blocks = self.blocks(k)
+        Kr, Phi = eliminate(blocks)
+        return Kr, Phi, blocks.pp
+
     def evaluate(self, k: FloatArray | float) -> tuple[ContactResponse, FloatArray]:
         """:meth:`response` and the evaluated rows (..., n, 13, 6) of the response maps: the ten
         of :class:`ContactResponse`, then the force rates in the turning frame.
         """
         kk = np.asarray(k, dtype=np.float64)[..., None, None]
         C0, C1, D0, D1 = self.maps
-        return respond(C0 + kk * C1, D0 + kk * D1, self.blocks(k))
+        Kr, Phi, _ = self.eliminate(k)
+        return evaluate_maps(Kr, Phi, C0 + kk * C1, D0 + kk * D1)
 
     def response(self, k: FloatArray | float) -> ContactResponse:
         """The contacts' first-order response at gains k: a scalar (one gain), (..., n) (one
@@ -177,6 +204,11 @@ class RollingGrasp:
     def scale(self) -> FloatArray:
         """(6,) the scaling (R, R, R, 1, 1, 1) that puts every entry in N·m."""
         return np.array([self.reach] * 3 + [1.0] * 3)
+
+
+def _contiguous(b: PadStiffness) -> PadStiffness:
+    """The blocks with their full array in C order (the compiled elimination reads it)."""
+    return PadStiffness.from_full(np.ascontiguousarray(b.full), b.phi_q, b.phi_x, b.hard)
 
 
 def _with_turning(M: FloatArray, geom: PadGeometry) -> FloatArray:
@@ -238,12 +270,11 @@ def _margin_fn(grasp: RollingGrasp, neutral: FloatArray, scale: float) -> Score:
     full = len(idx) == 6
 
     def margin(ks: FloatArray) -> FloatArray:
-        blocks = grasp.blocks(ks[:, None])  # a common gain per row
-        Kr = eliminate(blocks)[0]
+        Kr, _, pp = grasp.eliminate(ks[:, None])  # a common gain per row
         K = Kr[..., idx, :][..., :, idx] * s[:, None] * s
         Ks = C.T @ (0.5 * (K + np.swapaxes(K, -1, -2))) @ C
         obj = np.linalg.eigvalsh(Ks)[..., 0] if Ks.shape[-1] else np.full(ks.shape, np.inf)
-        pad = _hurwitz_margin(blocks.pp + shift).min(axis=-1)
+        pad = _hurwitz_margin(pp + shift).min(axis=-1)
         out: FloatArray = np.minimum(obj / scale, pad)
         return out
 
