@@ -23,7 +23,7 @@ from numba import njit
 
 from handctrl._validation import FloatArray
 
-__all__ = ["eliminate_pads"]
+__all__ = ["eliminate_pads", "energy_margin"]
 
 
 @njit(cache=True)
@@ -116,3 +116,170 @@ def eliminate_pads(
     if not _eliminate(H0, H1, np.ascontiguousarray(ks, dtype=np.float64), Kroll, Xi, pp):
         return None
     return Kroll, Xi, pp
+
+
+@njit(cache=True)
+def _det(A: FloatArray) -> float:
+    """det A (m, m) by LU with partial pivoting (numpy.linalg.det: getrf), A left intact."""
+    m = A.shape[0]
+    U = A.copy()
+    det = 1.0
+    for j in range(m):
+        p = j
+        for a in range(j + 1, m):
+            if abs(U[a, j]) > abs(U[p, j]):
+                p = a
+        if p != j:
+            det = -det
+            for b in range(m):
+                U[j, b], U[p, b] = U[p, b], U[j, b]
+        det *= U[j, j]
+        if U[j, j] != 0.0:
+            for a in range(j + 1, m):
+                f = U[a, j] / U[j, j]
+                for b in range(j + 1, m):
+                    U[a, b] -= f * U[j, b]
+    return det
+
+
+@njit(cache=True)
+def _hurwitz(A: FloatArray) -> float:  # rolling_bounds._hurwitz_margin, one block
+    m = A.shape[0]
+    if m == 0:
+        return np.inf
+    size = 0.0
+    for a in range(m):
+        for b in range(m):
+            size += A[a, b] * A[a, b]
+    size = max(np.sqrt(size), 1e-300)
+    if m == 1:
+        return A[0, 0] / size
+    if m == 2:
+        tr = A[0, 0] + A[1, 1]
+        det = A[0, 0] * A[1, 1] - A[0, 1] * A[1, 0]
+        return min(tr / size, det / size**2)
+    a2 = A[0, 0] + A[1, 1] + A[2, 2]
+    a1 = (
+        A[0, 0] * A[1, 1] - A[0, 1] * A[1, 0]
+        + A[0, 0] * A[2, 2] - A[0, 2] * A[2, 0]
+        + A[1, 1] * A[2, 2] - A[1, 2] * A[2, 1]
+    )  # fmt: skip
+    a0 = _det(A)
+    return min(min(a2 / size, a0 / size**3), (a2 * a1 - a0) / size**3)
+
+
+@njit(cache=True)
+def _least_eigenvalue(S: FloatArray) -> float:
+    """The least eigenvalue of the symmetric S (c, c) by cyclic Jacobi rotations (in place):
+    numpy.linalg.eigvalsh's to rounding (both backward stable).
+    """
+    c = S.shape[0]
+    for _ in range(50):
+        off, diag = 0.0, 0.0
+        for a in range(c):
+            diag += S[a, a] * S[a, a]
+            for b in range(a + 1, c):
+                off += S[a, b] * S[a, b]
+        if off <= 1e-36 * diag or off == 0.0:
+            break
+        for p in range(c - 1):
+            for q in range(p + 1, c):
+                apq = S[p, q]
+                if apq == 0.0:
+                    continue
+                theta = (S[q, q] - S[p, p]) / (2.0 * apq)
+                t = 1.0 / (abs(theta) + np.sqrt(theta * theta + 1.0))
+                if theta < 0.0:
+                    t = -t
+                cs = 1.0 / np.sqrt(t * t + 1.0)
+                sn = t * cs
+                for r in range(c):  # S ← S J (columns p, q), then Jᵀ S (rows p, q)
+                    srp, srq = S[r, p], S[r, q]
+                    S[r, p] = cs * srp - sn * srq
+                    S[r, q] = sn * srp + cs * srq
+                for r in range(c):
+                    spr, sqr = S[p, r], S[q, r]
+                    S[p, r] = cs * spr - sn * sqr
+                    S[q, r] = sn * spr + cs * sqr
+                S[p, q] = 0.0
+                S[q, p] = 0.0
+    out = S[0, 0]
+    for a in range(1, c):
+        out = min(out, S[a, a])
+    return out
+
+
+@njit(cache=True)
+def _energy(
+    Kroll: FloatArray,
+    pp: FloatArray,
+    idx: np.ndarray,
+    s: FloatArray,
+    C: FloatArray,
+    shift: FloatArray,
+    scale: float,
+    out: FloatArray,
+) -> None:  # rolling_bounds._margin_fn's margin, one gain per row
+    R, n, m = pp.shape[0], pp.shape[1], pp.shape[2]
+    d, c = C.shape
+    K = np.empty((d, d))
+    S = np.empty((c, c))
+    A = np.empty((m, m))
+    for r in range(R):
+        for a in range(d):  # the scaled coordinates, symmetrised
+            for b in range(d):
+                K[a, b] = Kroll[r, idx[a], idx[b]] * s[a] * s[b]
+        for a in range(d):
+            for b in range(a + 1, d):
+                K[a, b] = K[b, a] = 0.5 * (K[a, b] + K[b, a])
+        obj = np.inf
+        if c:
+            for a in range(c):  # Cᵀ sym K C
+                for b in range(c):
+                    v = 0.0
+                    for e in range(d):
+                        w = 0.0
+                        for f in range(d):
+                            w += K[e, f] * C[f, b]
+                        v += C[e, a] * w
+                    S[a, b] = v
+            for a in range(c):
+                for b in range(a + 1, c):
+                    S[a, b] = S[b, a] = 0.5 * (S[a, b] + S[b, a])
+            obj = _least_eigenvalue(S)
+        pad = np.inf
+        for i in range(n):
+            for a in range(m):
+                for b in range(m):
+                    A[a, b] = pp[r, i, a, b] + shift[i, a, b]
+            pad = min(pad, _hurwitz(A))
+        out[r] = min(obj / scale, pad)
+
+
+def energy_margin(
+    H0: FloatArray,
+    H1: FloatArray,
+    ks: FloatArray,
+    idx: np.ndarray,
+    s: FloatArray,
+    C: FloatArray,
+    shift: FloatArray,
+    scale: float,
+) -> FloatArray | None:
+    """The energy criterion's margin (G,) at the common gains ``ks`` (G,)
+    (``rolling_bounds._margin_fn``: the object's coordinates ``idx``, their scaling ``s``, the
+    complement C of the neutral twists, the pads' neutral shift and the scale [N·m]), or None
+    where a pad block is singular (then the numpy path decides).
+    """
+    n = H0.shape[0]
+    done = eliminate_pads(H0, H1, np.repeat(np.asarray(ks, np.float64)[:, None], n, axis=1))
+    if done is None:
+        return None
+    Kroll, _, pp = done
+    out = np.empty(ks.shape[0])
+    _energy(
+        Kroll, pp, np.asarray(idx, np.int64), np.ascontiguousarray(s, np.float64),
+        np.ascontiguousarray(C, np.float64), np.ascontiguousarray(shift, np.float64),
+        float(scale), out,
+    )  # fmt: skip
+    return out

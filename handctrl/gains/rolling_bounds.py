@@ -266,10 +266,17 @@ def _margin_fn(grasp: RollingGrasp, neutral: FloatArray, scale: float) -> Score:
     null = sv < 1e-10 * top
     shift = np.einsum("nk,nki,nkj->nij", null * scale, Vt, Vt)
 
-    Cs = s[:, None] * C  # the scaling and the projection in one map
-    full = len(idx) == 6
+    compiled = use_compiled()
+    index = np.array(idx)
 
     def margin(ks: FloatArray) -> FloatArray:
+        if compiled:
+            from handctrl.gains.compiled_rolling import energy_margin
+
+            H0, H1 = grasp.fixed.full, grasp.scaled.full
+            done = energy_margin(H0, H1, ks, index, s, C, shift, scale)
+            if done is not None:  # else a singular pad block: the numpy path decides
+                return done
         Kr, _, pp = grasp.eliminate(ks[:, None])  # a common gain per row
         K = Kr[..., idx, :][..., :, idx] * s[:, None] * s
         Ks = C.T @ (0.5 * (K + np.swapaxes(K, -1, -2))) @ C
