@@ -120,7 +120,9 @@ def _support_ratio(
     q = np.empty(5)
     best = np.empty(5)
     roots = np.empty(4, np.complex128)
-    for i in range(forces.shape[0]):
+    nf = forces.shape[0]
+    for row in range(E.shape[0]):
+        i = row % nf  # the contact of the row (rows: the leading axes, then the contacts)
         nx, ny, nz = normals[i, 0], normals[i, 1], normals[i, 2]
         sign = 1.0 if nz >= 0.0 else -1.0  # spatial.tangents
         a = -1.0 / (sign + nz)
@@ -133,9 +135,9 @@ def _support_ratio(
         f2 = fx * t2[0] + fy * t2[1] + fz * t2[2]
         dots[:] = 0.0
         for k in range(m):
-            ek = mu[i] * (E[i, 0, k] * nx + E[i, 1, k] * ny + E[i, 2, k] * nz)
-            bk = E[i, 0, k] * t1[0] + E[i, 1, k] * t1[1] + E[i, 2, k] * t1[2]
-            tk = E[i, 0, k] * t2[0] + E[i, 1, k] * t2[1] + E[i, 2, k] * t2[2]
+            ek = mu[i] * (E[row, 0, k] * nx + E[row, 1, k] * ny + E[row, 2, k] * nz)
+            bk = E[row, 0, k] * t1[0] + E[row, 1, k] * t1[1] + E[row, 2, k] * t1[2]
+            tk = E[row, 0, k] * t2[0] + E[row, 1, k] * t2[1] + E[row, 2, k] * t2[2]
             dots[0] += ek * ek
             dots[1] += bk * bk
             dots[2] += tk * tk
@@ -168,26 +170,27 @@ def _support_ratio(
                 v = _ratio(f0, f1, f2, dots, cand)
                 if v < val:
                     val, phi = v, cand
-        out[i] = val * (1.0 - 1e-12)
-        angle[i] = phi
+        out[row] = val * (1.0 - 1e-12)
+        angle[row] = phi
 
 
 def cone_support_ratio(
     forces: FloatArray, normals: FloatArray, mu: FloatArray, E: FloatArray
 ) -> tuple[FloatArray, FloatArray]:
-    """:func:`~handctrl.gains.contact.cone_support_ratio` compiled (module doc): the ratio (n,)
-    and the minimising generator angle (n,) for forces, normals (n, 3), μ (n,), E (n, 3, m).
+    """:func:`~handctrl.gains.contact.cone_support_ratio` compiled (module doc): the ratio and
+    the minimising generator angle (..., n) for forces, normals (n, 3), μ (n,) and E
+    (..., n, 3, m) (leading axes: the same contacts at other maps, e.g. other gains).
     """
-    n = forces.shape[0]
-    out, angle = np.empty(n), np.empty(n)
+    lead = E.shape[:-2]
+    out, angle = np.empty(lead), np.empty(lead)
     _support_ratio(
         np.ascontiguousarray(forces, dtype=np.float64),
         np.ascontiguousarray(normals, dtype=np.float64),
         np.ascontiguousarray(mu, dtype=np.float64),
-        np.ascontiguousarray(E, dtype=np.float64),
+        np.ascontiguousarray(E, dtype=np.float64).reshape(-1, 3, E.shape[-1]),
         _ORIGINS,
         _COARSE,
-        out,
-        angle,
+        out.reshape(-1),
+        angle.reshape(-1),
     )
     return out, angle

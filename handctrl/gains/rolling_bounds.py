@@ -99,7 +99,8 @@ class RollingGrasp:
     (a scalar, (G,) for a grid, or (n,) one gain per contact). The response maps
     (:func:`~handctrl.gains.rolling.response_maps`) are affine in k too, :math:`C(k) = C_0 +
     kC_1`, :math:`D(k) = D_0 + kD_1`, with the force rates in the turning frame
-    (:func:`_turning_rates`) as three more rows: each gain costs one elimination of the pads.
+    (:func:`_turning_rates`) as three more rows (``maps``; ``rate_maps`` the torsion and those
+    three, what the contact limits evaluate): each gain costs one elimination of the pads.
     """
 
     points: FloatArray
@@ -115,6 +116,7 @@ class RollingGrasp:
     fixed: PadStiffness
     scaled: PadStiffness
     maps: tuple[FloatArray, FloatArray, FloatArray, FloatArray]
+    rate_maps: tuple[FloatArray, FloatArray, FloatArray, FloatArray]
 
     @classmethod
     def create(
@@ -140,7 +142,7 @@ class RollingGrasp:
         C0, D0, C1, D1 = maps
         return cls(
             points, normals, forces, mu, kin, W, torsions, planar, reach, geom, fixed, scaled,
-            (C0, C1, D0, D1),
+            (C0, C1, D0, D1), tuple(np.ascontiguousarray(M[:, 9:]) for M in (C0, C1, D0, D1)),
         )  # fmt: skip
 
     def stiffness(self, k: FloatArray | float) -> FloatArray:
@@ -187,6 +189,16 @@ class RollingGrasp:
         C0, C1, D0, D1 = self.maps
         Kr, Phi, _ = self.eliminate(k)
         return evaluate_maps(Kr, Phi, C0 + kk * C1, D0 + kk * D1)
+
+    def rates(self, k: FloatArray | float) -> tuple[FloatArray, FloatArray]:
+        """What the contact limits need at gains k (the leading axes of :meth:`response`): the
+        force rates in the turning frame E (..., n, 3, 6) and the torsion rates (..., n, 6).
+        """
+        kk = np.asarray(k, dtype=np.float64)[..., None, None]
+        C0, C1, D0, D1 = self.rate_maps
+        Phi = self.eliminate(k)[1]
+        Y = (C0 + kk * C1) + (D0 + kk * D1) @ Phi
+        return Y[..., 1:, :], Y[..., 0, :]
 
     def response(self, k: FloatArray | float) -> ContactResponse:
         """The contacts' first-order response at gains k: a scalar (one gain), (..., n) (one
@@ -456,11 +468,17 @@ def _margins(
     relative cone margin with a rotation — and the largest translation radius [m] at that gain
     (module doc). Soft contacts include the torsion limit.
     """
-    r, Y = grasp.evaluate(ks)
-    E = Y[..., 10:13, :]  # _turning_rates, evaluated with the maps
+    E, dtau = grasp.rates(ks)
     Et, Er = _support_parts(E, grasp)
     f, n, mu = grasp.forces, grasp.normals, grasp.mu
     shape = ks.shape
+    if theta == 0.0 and grasp.kin.gamma is None and use_compiled():
+        from handctrl.gains.compiled_cone import cone_support_ratio as compiled
+
+        radius = compiled(f, n, mu, Et)[0]  # every leading row at once
+        with np.errstate(divide="ignore"):
+            score = np.log(np.maximum(radius, 1e-300) / max(d, 1e-300))
+        return score, radius
     lead = int(np.prod(shape[:-1])) if len(shape) > 1 else 1
     nc = f.shape[0]
     ff = np.broadcast_to(f, (lead, nc, 3)).reshape(-1, 3)
@@ -469,7 +487,7 @@ def _margins(
     Et2 = Et.reshape(-1, 3, Et.shape[-1])
     Er2 = Er.reshape(-1, 3, Er.shape[-1])
     if theta == 0.0:
-        radius, _ = _support_ratio()(ff, nn, mm, Et2)
+        radius, _ = cone_support_ratio(ff, nn, mm, Et2)
         margin = None
     else:
         t1, t2 = tangents(nn)
@@ -490,7 +508,7 @@ def _margins(
         gam = np.broadcast_to(np.asarray(grasp.kin.gamma), (lead, nc)).reshape(-1)
         tau0 = np.zeros(nc) if grasp.torsions is None else grasp.torsions
         t0 = np.broadcast_to(tau0, (lead, nc)).reshape(-1)
-        dtau = r.torsion.reshape(-1, 6)
+        dtau = dtau.reshape(-1, 6)
         fn = np.einsum("ra,ra->r", ff, nn)
         dfn = np.einsum("ra,rak->rk", nn, E.reshape(-1, 3, 6))
         tidx, ridx = ([0, 1], [5]) if grasp.planar else ([0, 1, 2], [3, 4, 5])
@@ -508,17 +526,6 @@ def _margins(
     else:
         score = margin
     return score.reshape(shape), radius.reshape(shape)
-
-
-def _support_ratio() -> Callable[..., tuple[FloatArray, FloatArray]]:
-    """:func:`~handctrl.gains.contact.cone_support_ratio`, compiled when the planning path is
-    (:func:`~handctrl.planning.options.use_compiled`; :mod:`handctrl.gains.compiled_cone`).
-    """
-    if not use_compiled():
-        return cone_support_ratio
-    from handctrl.gains.compiled_cone import cone_support_ratio as compiled
-
-    return compiled
 
 
 def _radius(held: FloatArray, support: FloatArray) -> FloatArray:
