@@ -120,7 +120,7 @@ def eliminate_pads(
 
 @njit(cache=True)
 def _det(A: FloatArray) -> float:
-    """det A (m, m) by LU with partial pivoting (numpy.linalg.det: getrf), A left intact."""
+    """Det A (m, m) by LU with partial pivoting (numpy.linalg.det: getrf), A left intact."""
     m = A.shape[0]
     U = A.copy()
     det = 1.0
@@ -223,6 +223,7 @@ def _energy(
     R, n, m = pp.shape[0], pp.shape[1], pp.shape[2]
     d, c = C.shape
     K = np.empty((d, d))
+    KC = np.empty((d, c))
     S = np.empty((c, c))
     A = np.empty((m, m))
     for r in range(R):
@@ -234,14 +235,17 @@ def _energy(
                 K[a, b] = K[b, a] = 0.5 * (K[a, b] + K[b, a])
         obj = np.inf
         if c:
-            for a in range(c):  # Cᵀ sym K C
+            for e in range(d):  # K C, then Cᵀ (K C)
+                for b in range(c):
+                    w = 0.0
+                    for f in range(d):
+                        w += K[e, f] * C[f, b]
+                    KC[e, b] = w
+            for a in range(c):
                 for b in range(c):
                     v = 0.0
                     for e in range(d):
-                        w = 0.0
-                        for f in range(d):
-                            w += K[e, f] * C[f, b]
-                        v += C[e, a] * w
+                        v += C[e, a] * KC[e, b]
                     S[a, b] = v
             for a in range(c):
                 for b in range(a + 1, c):

@@ -45,6 +45,7 @@ nonlinear exit size agrees within a few per cent (the tests check ±10 %).
 
 from __future__ import annotations
 
+import math
 from collections.abc import Callable
 from dataclasses import dataclass
 
@@ -55,7 +56,6 @@ from handctrl.errors import GraspError
 from handctrl.gains.contact import cone_support_ratio
 from handctrl.gains.liapunov import LowerBound, least_psd_gain, named_lower_bound
 from handctrl.gains.pads import ContactKinematics
-from handctrl.planning.options import use_compiled
 from handctrl.gains.rolling import (
     ContactResponse,
     PadGeometry,
@@ -66,6 +66,7 @@ from handctrl.gains.rolling import (
     pad_stiffness,
     response_maps,
 )
+from handctrl.planning.options import use_compiled
 from handctrl.theory.spatial import tangents
 
 __all__ = [
@@ -399,7 +400,7 @@ def _critical(grasp: RollingGrasp, k: float, neutral: FloatArray) -> tuple[Float
     idx = grasp.q_index
     s = grasp.scale[idx]
     try:
-        K = grasp.response(float(k)).stiffness[np.ix_(idx, idx)] * s[:, None] * s
+        K = grasp.eliminate(float(k))[0][np.ix_(idx, idx)] * s[:, None] * s
     except GraspError:
         return np.zeros(6), float("nan")
     asym = float(np.abs(K - K.T).max()) / max(float(np.abs(K).max()), 1e-300)
@@ -547,25 +548,33 @@ def _illinois(
     the good end, where 0 <= fn <= 1e-9 or within 1e-9 (relative) of the root, after at most 60
     calls of ``fn``.
     """
-    g, b = np.log(good), np.log(bad)
-    side = np.zeros(g.shape)
+    # the rows are contacts (a few): their bookkeeping in floats, one call of fn per step
+    g, b = [math.log(x) for x in good], [math.log(x) for x in bad]
+    fg, fb = [float(x) for x in fg], [float(x) for x in fb]
+    side = [0.0] * len(g)
     for _ in range(60):
-        live = (np.abs(b - g) > 1e-9) & (fg > 1e-9)  # done: a tiny bracket or a root found
-        if not np.any(live):
+        live = [abs(bi - gi) > 1e-9 and fgi > 1e-9 for gi, bi, fgi in zip(g, b, fg, strict=True)]
+        if not any(live):  # done: a tiny bracket or a root found
             break
-        den = np.where(fg - fb > 0, fg - fb, 1.0)
-        w = np.clip(fg / den, 1e-3, 1 - 1e-3)
-        t = np.where(live, g + w * (b - g), g)
-        ft = fn(np.exp(t))
-        up = (ft >= 0) & live
-        down = ~up & live
-        # Illinois: halve the value kept at the end that did not move twice in a row
-        fb = np.where(up & (side > 0), 0.5 * fb, fb)
-        fg = np.where(down & (side < 0), 0.5 * fg, fg)
-        g, fg = np.where(up, t, g), np.where(up, ft, fg)
-        b, fb = np.where(down, t, b), np.where(down, ft, fb)
-        side = np.where(up, 1.0, np.where(down, -1.0, side))
-    out: FloatArray = np.exp(g)
+        t = list(g)
+        for i, on in enumerate(live):
+            if on:
+                den = fg[i] - fb[i] if fg[i] - fb[i] > 0 else 1.0
+                t[i] = g[i] + min(max(fg[i] / den, 1e-3), 1 - 1e-3) * (b[i] - g[i])
+        ft = fn(np.exp(np.array(t)))
+        for i, on in enumerate(live):
+            if not on:
+                continue
+            f = float(ft[i])
+            if f >= 0:
+                if side[i] > 0:  # Illinois: halve the value kept at the end that did not
+                    fb[i] *= 0.5  # move twice in a row
+                g[i], fg[i], side[i] = t[i], f, 1.0
+            else:
+                if side[i] < 0:
+                    fg[i] *= 0.5
+                b[i], fb[i], side[i] = t[i], f, -1.0
+    out: FloatArray = np.exp(np.array(g))
     return out
 
 
