@@ -286,3 +286,35 @@ def test_spin_stiffness_and_torsional_friction_exclude_each_other():
         contact_kinematics(pads, N, 3)
     with pytest.raises(GraspError, match="spin_stiffness"):
         contact_kinematics(sh.pads(P, rc.PAD, spin_stiffness=-1.0), N, 3)
+
+
+@pytest.mark.parametrize("variant", ["centre", "soft", "spin", "rigid"])
+def test_response_maps_are_affine_in_the_finger_stiffness(variant):
+    """response_maps(K0 + kW) = response_maps(K0) + k response_maps(W, constant=False), so the
+    bounds' RollingGrasp (maps and blocks precomputed, affine in k) gives contact_response at
+    K = K0 + kW."""
+    from handctrl.gains.rolling import response_maps
+    from handctrl.gains.rolling_bounds import RollingGrasp
+
+    sh, _, P, N, F, K, _ = rc.grasp("cylinder", 3, seed=12)
+    kw = {"soft": {"torsional_friction": 0.01}, "spin": {"spin_stiffness": 0.02}}.get(variant, {})
+    W = K / 300.0
+    if variant == "rigid":
+        Ns, K = _rigid_directions(np.random.default_rng(1), 3, K)
+        W, kw = K / 300.0, {"constraints": Ns}
+    pads = sh.pads(P, rc.PAD, base_stiffness=0.2 * K, **kw)
+    kin = contact_kinematics(pads, N, 3)
+    geom = PadGeometry.create(P, N, F, kin)
+    K0, k = np.asarray(kin.base_stiffness), 37.0
+    C, D = response_maps(geom, K0 + k * W)
+    C0, D0 = response_maps(geom, K0)
+    C1, D1 = response_maps(geom, W, constant=False)
+    np.testing.assert_allclose(C0 + k * C1, C, rtol=1e-12, atol=1e-12 * np.abs(C).max())
+    np.testing.assert_allclose(D0 + k * D1, D, rtol=1e-12, atol=1e-12 * np.abs(D).max())
+    model = RollingGrasp.create(P, N, F, np.full(3, 0.8), kin, W, None, False)
+    Kk = K0 + k * W
+    want = contact_response(geom, Kk, pad_stiffness(geom, Kk))
+    got = model.response(k)
+    for name in ("stiffness", "force", "normal", "point", "pad", "torsion"):
+        a, b = getattr(got, name), getattr(want, name)
+        np.testing.assert_allclose(a, b, rtol=1e-9, atol=1e-10 * np.abs(b).max(initial=1e-300))
