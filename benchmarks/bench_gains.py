@@ -7,7 +7,8 @@ Rows (issue 11 item 5, issue 14):
 - ``gain_bounds_batch`` over (B, 4, 3) arrays: budget >= 200 000 grasps/s/core, beside the batch
   L-S-V screening (``analyze_batch``) as its anchor;
 - the rolling contact model against the point model with the same 6×6 weights and disturbance
-  (the 4 cm ball of issue 14, 12 mm pads, the 200 g weight carried by friction): budget <= 3×.
+  (the 4 cm ball of issue 14, 12 mm pads, the 200 g weight carried by friction): budget <= 3×
+  (interleaved, the median of the per-repetition ratios; the rolling NumPy path beside it).
 
 The anchor of the single-grasp rows is one ``numpy.linalg.eigh`` of a 3×3 (the machine's numpy
 call cost): on a loaded machine read the ratios, not the microseconds.
@@ -115,25 +116,31 @@ def main(argv: list[str] | None = None) -> int:
         f"   (anchor analyze_batch {B / ts[0]:.0f}/s)"
     )
 
-    # rolling against point, same inputs
+    # rolling against point, same inputs, interleaved (each repetition times both: the ratio is
+    # the median of the per-repetition ratios); the rolling model's NumPy path beside it
     grasp, f, W = ball()
     for control in ("centre", "contact"):
         pads = Sphere(0.04).pads(grasp.points, 0.012, control=control)
-        tp = best(lambda: hc.gain_bounds(grasp, f, weights=W, disturbance=1e-3), 20, rep)
-        tr = best(
-            lambda pads=pads: hc.gain_bounds(
-                grasp, f, weights=W, disturbance=1e-3, contact_model="rolling", pads=pads
-            ),
-            5,
-            rep,
-        )
-        ratio = tr[1] / tp[1]
+        point = partial(hc.gain_bounds, grasp, f, weights=W, disturbance=1e-3)
+        rolling = partial(point, contact_model="rolling", pads=pads)
+        rolling()  # the compiled kernels' first call (cached compile) outside the timing
+        t_p, t_r, t_n = [], [], []
+        for _ in range(rep):
+            os.environ.pop(BACKEND_ENV, None)
+            t_p.append(timeit.timeit(point, number=20) / 20)
+            t_r.append(timeit.timeit(rolling, number=5) / 5)
+            os.environ[BACKEND_ENV] = "numpy"
+            t_n.append(timeit.timeit(rolling, number=5) / 5)
+        os.environ.pop(BACKEND_ENV, None)
+        ratio = float(np.median(np.array(t_r) / np.array(t_p)))
         good = ratio <= 3.0
         ok &= good
+        tr, tp, tn = (float(np.median(t)) for t in (t_r, t_p, t_n))
         print(
-            f"{'rolling/point, ball, ' + control:<44} {tr[0] * 1e3:8.2f}ms {tr[1] * 1e3:8.2f}ms"
+            f"{'rolling/point, ball, ' + control:<44} {min(t_r) * 1e3:8.2f}ms {tr * 1e3:8.2f}ms"
             f" {ratio:7.2f}× {'<= 3×':>12}  {'yes' if good else 'MISSED'}"
-            f"   (point {tp[1] * 1e3:.2f} ms)"
+            f"   (point {tp * 1e3:.2f} ms; rolling NumPy path {tn * 1e3:.2f} ms: "
+            f"{float(np.median(np.array(t_n) / np.array(t_p))):.2f}× the point model)"
         )
 
     grasp = c.grasp(mu, f_min=0.0)

@@ -307,17 +307,13 @@ def pad_stiffness(
     spring part alone (H is linear in K and in the forces: :math:`H(k) = H_f + H(K_0) + kH(W)`).
     """
     G = geom.G
-    H = (
-        np.zeros((*G.shape[:1], 9, 9))
-        if K is None
-        else np.einsum("nai,...nab,nbj->...nij", G, K, G)
-    )
+    H = np.zeros((*G.shape[:1], 9, 9)) if K is None else np.swapaxes(G, -1, -2) @ K @ G
     if geometric:
         H = H + geom.geometric
     n_c = G.shape[0]
     if geom.P is not None:  # soft: H' = Pᵀ H P
         P = geom.P
-        H = np.einsum("nia,...nij,njb->...nab", P, H, P)
+        H = np.swapaxes(P, -1, -2) @ H @ P
         phi_q, phi_x = P[:, 6:, :6], P[:, 6:, 6:]
     else:
         phi_q = np.zeros((n_c, 3, 6))

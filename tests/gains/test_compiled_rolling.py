@@ -117,13 +117,17 @@ def _bounds_cases():
             out.append((g, F, dict(weights=lever(0.012), contact_model="rolling", pads=pads, **kw)))
     soft = Pads(0.0, torsional_friction=0.005, control="contact")
     out.append(
-        (g, F, dict(weights=lever(0.012), contact_model="soft", pads=soft, disturbance=1e-3))
+        (
+            g,
+            F,
+            {"weights": lever(0.012), "contact_model": "soft", "pads": soft, "disturbance": 1e-3},
+        )
     )
     for shape, n in (("box", 3), ("cylinder", 4), ("superellipse4", 3)):
         sh, _, P, N, Fr, K, _ = rc.grasp(shape, n, seed=2)
         gr = hc.Grasp(P, N, 0.8, f_min=0.0)
         pads = sh.pads(P, rc.PAD, control="centre")
-        kw = dict(weights=K / 300.0, contact_model="rolling", pads=pads, disturbance=1e-3)
+        kw = {"weights": K / 300.0, "contact_model": "rolling", "pads": pads, "disturbance": 1e-3}
         out.append((gr, Fr, kw))
     return out
 
