@@ -11,8 +11,15 @@ same order of operations: the blocks at k (``rolling_bounds._add``), the pads' s
 test on the determinant), and the object's stiffness :math:`K_{roll} = \sum_i (H_{qq,i} +
 H_{q\varphi,i}\Xi_i)` (:func:`~handctrl.gains.rolling.eliminate`). A singular pad block (the
 least-squares branch of ``_pad_solve`` and its errors) is not compiled: the kernel says so and
-the caller takes the numpy path. ``tests/gains/test_compiled_rolling.py`` compares the two paths
-array by array. Importing this module imports Numba (``import handctrl`` never does); it is
+the caller takes the numpy path.
+
+:func:`energy_margin` is the lower bound's margin at common gains (``rolling_bounds._margin_fn``:
+the least eigenvalue of :math:`C^T\operatorname{sym}K_{roll}C` in the scaled coordinates over the
+scale, and the pads' Routh–Hurwitz margin ``rolling_bounds._hurwitz_margin``, the least of the
+two), transliterated line by line except for one step that differs in method, not in result:
+the least eigenvalue by cyclic Jacobi rotations instead of LAPACK's syevd (a LAPACK call per gain
+costs more than the whole margin), both backward stable. ``tests/gains/test_compiled_rolling.py``
+compares the two paths array by array. Importing this module imports Numba (``import handctrl`` never does); it is
 compiled once per machine (``cache=True``).
 """
 

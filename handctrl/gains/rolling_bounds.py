@@ -41,6 +41,14 @@ same form without φ. Each contact's admissible gains are found along k (a log-g
 steps on each end), and the contact that leaves its cone first — at the least gain — is the
 limiting contact. The model is first order in the disturbance: for millimetre disturbances the
 nonlinear exit size agrees within a few per cent (the tests check ±10 %).
+
+**Cost.** Every step of these searches eliminates the pads at a gain: :class:`RollingGrasp` keeps
+the blocks of H and the response maps (:func:`~handctrl.gains.rolling.response_maps`) affine in
+k, so a step is one elimination and one matrix product. On the compiled planning path
+(:func:`~handctrl.planning.options.use_compiled`) the elimination and the lower bound's margin
+run in :mod:`handctrl.gains.compiled_rolling`, the cone ratio in
+:mod:`handctrl.gains.compiled_cone`; the numpy path stays (and decides where a pad block is
+singular).
 """
 
 from __future__ import annotations
@@ -141,9 +149,10 @@ class RollingGrasp:
         for C, D in (response_maps(geom, K0), response_maps(geom, W, constant=False)):
             maps += [_with_turning(C, geom), _with_turning(D, geom)]
         C0, D0, C1, D1 = maps
+        r0, r1, s0, s1 = (np.ascontiguousarray(M[:, 9:]) for M in (C0, C1, D0, D1))
         return cls(
             points, normals, forces, mu, kin, W, torsions, planar, reach, geom, fixed, scaled,
-            (C0, C1, D0, D1), tuple(np.ascontiguousarray(M[:, 9:]) for M in (C0, C1, D0, D1)),
+            (C0, C1, D0, D1), (r0, r1, s0, s1),
         )  # fmt: skip
 
     def stiffness(self, k: FloatArray | float) -> FloatArray:
@@ -543,24 +552,24 @@ def _radius(held: FloatArray, support: FloatArray) -> FloatArray:
 def _illinois(
     fn: Score, good: FloatArray, bad: FloatArray, fg: FloatArray, fb: FloatArray
 ) -> FloatArray:
-    """Vectorised Illinois (regula falsi) root search in log x on [good, bad] per row
-    (fn(good) >= 0 > fn(bad), either order; good = bad for a row that needs nothing): returns
-    the good end, where 0 <= fn <= 1e-9 or within 1e-9 (relative) of the root, after at most 60
-    calls of ``fn``.
+    """Illinois (regula falsi) root search in log x on [good, bad] per row, all rows with one
+    call of ``fn`` per step (fn(good) >= 0 > fn(bad), either order; good = bad for a row that
+    needs nothing): returns the good end, where 0 <= fn <= 1e-9 or within 1e-9 (relative) of
+    the root, after at most 60 calls of ``fn``.
     """
     # the rows are contacts (a few): their bookkeeping in floats, one call of fn per step
     g, b = [math.log(x) for x in good], [math.log(x) for x in bad]
-    fg, fb = [float(x) for x in fg], [float(x) for x in fb]
+    vg, vb = [float(x) for x in fg], [float(x) for x in fb]
     side = [0.0] * len(g)
     for _ in range(60):
-        live = [abs(bi - gi) > 1e-9 and fgi > 1e-9 for gi, bi, fgi in zip(g, b, fg, strict=True)]
+        live = [abs(bi - gi) > 1e-9 and fgi > 1e-9 for gi, bi, fgi in zip(g, b, vg, strict=True)]
         if not any(live):  # done: a tiny bracket or a root found
             break
         t = list(g)
         for i, on in enumerate(live):
             if on:
-                den = fg[i] - fb[i] if fg[i] - fb[i] > 0 else 1.0
-                t[i] = g[i] + min(max(fg[i] / den, 1e-3), 1 - 1e-3) * (b[i] - g[i])
+                den = vg[i] - vb[i] if vg[i] - vb[i] > 0 else 1.0
+                t[i] = g[i] + min(max(vg[i] / den, 1e-3), 1 - 1e-3) * (b[i] - g[i])
         ft = fn(np.exp(np.array(t)))
         for i, on in enumerate(live):
             if not on:
@@ -568,12 +577,12 @@ def _illinois(
             f = float(ft[i])
             if f >= 0:
                 if side[i] > 0:  # Illinois: halve the value kept at the end that did not
-                    fb[i] *= 0.5  # move twice in a row
-                g[i], fg[i], side[i] = t[i], f, 1.0
+                    vb[i] *= 0.5  # move twice in a row
+                g[i], vg[i], side[i] = t[i], f, 1.0
             else:
                 if side[i] < 0:
-                    fg[i] *= 0.5
-                b[i], fb[i], side[i] = t[i], f, -1.0
+                    vg[i] *= 0.5
+                b[i], vb[i], side[i] = t[i], f, -1.0
     out: FloatArray = np.exp(np.array(g))
     return out
 
