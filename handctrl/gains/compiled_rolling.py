@@ -19,8 +19,8 @@ scale, and the pads' Routh–Hurwitz margin ``rolling_bounds._hurwitz_margin``, 
 two), transliterated line by line except for one step that differs in method, not in result:
 the least eigenvalue by cyclic Jacobi rotations instead of LAPACK's syevd (a LAPACK call per gain
 costs more than the whole margin), both backward stable. ``tests/gains/test_compiled_rolling.py``
-compares the two paths array by array. Importing this module imports Numba (``import handctrl`` never does); it is
-compiled once per machine (``cache=True``).
+compares the two paths array by array. Importing this module imports Numba (``import handctrl``
+never does); it is compiled once per machine (``cache=True``).
 """
 
 from __future__ import annotations
