@@ -8,6 +8,7 @@ May import: ``handctrl.errors``, ``handctrl._validation``, ``handctrl.theory``.
 
 from handctrl.planning.arrays import BatchCheck, BatchPlan
 from handctrl.planning.batch import plan_batch, plan_many
+from handctrl.planning.engines import shutdown_workers
 from handctrl.planning.grasp import DEFAULT_F_MIN, Grasp
 from handctrl.planning.options import OBJECTIVES, Objective, PlanOptions
 from handctrl.planning.planner import ForcePlanner, plan_forces
@@ -32,4 +33,5 @@ __all__ = [
     "plan_file",
     "plan_forces",
     "plan_many",
+    "shutdown_workers",
 ]

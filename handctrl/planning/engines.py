@@ -7,6 +7,11 @@ arrays, or a shard task that reads its rows from a file and writes its results
 gives the same arrays. Chunks are
 sized so that sending them costs little beside planning them (:func:`chunk_rows`); each worker
 keeps its warm planners between chunks (one per problem size, module-level in the worker).
+``engine="process"`` keeps its pool of local processes between calls (one pool per worker
+count, like joblib's reusable executor): a dataset planned shard by shard, or batch after batch,
+starts its workers (imports, the compiled kernel's load: about 0.5 s) once, not per call;
+:func:`shutdown_workers` stops them (the interpreter's exit does too). A call that fails or is
+interrupted drops its pool.
 
 ``engine="dask"`` uses the running :class:`distributed.Client` if there is one (a cluster:
 ``docs/batch.md``), else starts a local cluster of ``workers`` single-threaded processes for the
@@ -20,12 +25,13 @@ import os
 import sys
 from collections.abc import Callable, Iterator, Sequence
 from concurrent.futures import ProcessPoolExecutor
+from concurrent.futures.process import BrokenProcessPool
 from typing import Any, Literal
 
 from handctrl._validation import as_choice
 from handctrl.errors import GraspError
 
-__all__ = ["ENGINES", "Engine", "chunk_rows", "cpu_count", "run_chunks"]
+__all__ = ["ENGINES", "Engine", "chunk_rows", "cpu_count", "run_chunks", "shutdown_workers"]
 
 Engine = Literal["process", "dask", "ray"]
 #: The engines a batch can run on.
@@ -61,11 +67,55 @@ def _serial(task: Task, calls: Sequence[tuple[Any, ...]]) -> Results:
         yield i, task(*args)
 
 
+#: The local pools, one per worker count, kept between calls (module doc).
+_POOLS: dict[int, ProcessPoolExecutor] = {}
+
+
+def shutdown_workers() -> None:
+    """Stop the local worker processes that ``engine="process"`` keeps between calls (they
+    hold their warm planners; they are also stopped when the interpreter exits).
+    """
+    while _POOLS:
+        _, pool = _POOLS.popitem()
+        pool.shutdown(wait=True, cancel_futures=True)
+
+
+def _handctrl_environment() -> dict[str, str]:
+    """The caller's ``HANDCTRL_*`` variables (e.g. $HANDCTRL_PLAN_BACKEND, read at each call)."""
+    return {k: v for k, v in os.environ.items() if k.startswith("HANDCTRL_")}
+
+
+def _in_environment(env: dict[str, str], task: Task, *args: Any) -> Any:
+    """``task(*args)`` in a kept worker with the caller's ``HANDCTRL_*`` variables of this call
+    (the worker was started by an earlier call, with the environment of then).
+    """
+    for key in [k for k in os.environ if k.startswith("HANDCTRL_") and k not in env]:
+        del os.environ[key]
+    os.environ.update(env)
+    return task(*args)
+
+
 def _processes(task: Task, calls: Sequence[tuple[Any, ...]], workers: int) -> Results:
-    with ProcessPoolExecutor(max_workers=workers) as pool:
-        futures = [pool.submit(task, *args) for args in calls]
+    pool = _POOLS.get(workers)
+    if pool is None:
+        pool = _POOLS[workers] = ProcessPoolExecutor(max_workers=workers)
+    env = _handctrl_environment()
+    try:
+        try:
+            futures = [pool.submit(_in_environment, env, task, *args) for args in calls]
+        except BrokenProcessPool:  # a worker of an earlier call died: a fresh pool
+            pool.shutdown(wait=False, cancel_futures=True)
+            pool = _POOLS[workers] = ProcessPoolExecutor(max_workers=workers)
+            futures = [pool.submit(_in_environment, env, task, *args) for args in calls]
         for i, fut in enumerate(futures):
             yield i, fut.result()
+    except BaseException:
+        # a failed chunk, a dead worker or an interrupted caller: drop the pool (the next call
+        # starts a new one) rather than leave it busy with this call's chunks
+        if _POOLS.get(workers) is pool:
+            del _POOLS[workers]
+        pool.shutdown(wait=False, cancel_futures=True)
+        raise
 
 
 def _dask(task: Task, calls: Sequence[tuple[Any, ...]], workers: int) -> Results:

@@ -2,13 +2,15 @@
 
 from __future__ import annotations
 
+import os
+
 import numpy as np
 import pytest
 
 import handctrl as hc
 from handctrl.cases import random_grasps
 from handctrl.planning.batch import plan_batch
-from handctrl.planning.engines import chunk_rows
+from handctrl.planning.engines import chunk_rows, run_chunks
 
 
 def _arrays(count: int):
@@ -65,3 +67,41 @@ def test_unknown_engine_is_refused():
     with pytest.raises(hc.GraspError) as info:
         plan_batch(**_arrays(2), engine="spark")
     assert info.value.argument == "engine"
+
+
+def test_process_workers_are_kept_between_calls_and_see_the_callers_environment(monkeypatch):
+    """engine="process" keeps its pool between calls (the workers start once), each task runs
+    with the caller's HANDCTRL_* variables of that call, and shutdown_workers stops the pool."""
+    from handctrl.planning import shutdown_workers
+
+    shutdown_workers()
+    calls, sizes = [()] * 6, [1] * 6
+    first = set(run_chunks(os.getpid, calls, sizes, workers=2))
+    second = set(run_chunks(os.getpid, calls, sizes, workers=2))
+    assert os.getpid() not in first
+    assert second <= first  # the same processes
+    name = "HANDCTRL_TEST_ENGINE_VARIABLE"
+    monkeypatch.setenv(name, "one")
+    assert run_chunks(os.getenv, [(name,)] * 4, [1] * 4, workers=2) == ["one"] * 4
+    monkeypatch.delenv(name)
+    assert run_chunks(os.getenv, [(name,)] * 4, [1] * 4, workers=2) == [None] * 4
+    shutdown_workers()
+    third = set(run_chunks(os.getpid, calls, sizes, workers=2))
+    assert not third & first  # new processes
+    shutdown_workers()
+
+
+def _fail(x):
+    raise ValueError(f"chunk {x}")
+
+
+def test_a_failed_call_drops_its_pool_and_the_next_call_runs():
+    from handctrl.planning import shutdown_workers
+
+    shutdown_workers()
+    before = set(run_chunks(os.getpid, [()] * 4, [1] * 4, workers=2))
+    with pytest.raises(ValueError, match="chunk"):
+        run_chunks(_fail, [(1,), (2,)], [1, 1], workers=2)
+    after = set(run_chunks(os.getpid, [()] * 4, [1] * 4, workers=2))
+    assert not after & before
+    shutdown_workers()
