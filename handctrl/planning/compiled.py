@@ -41,7 +41,7 @@ from numba import njit
 
 from handctrl._validation import FloatArray
 from handctrl.planning import compiled_rows as cr
-from handctrl.planning.compiled_report import certificate_size, certify
+from handctrl.planning.compiled_report import certificate_size, certify, stiffness
 from handctrl.planning.compiled_rows import (
     GEO_EMPTY,
     GEO_F,
@@ -265,32 +265,15 @@ def views(floats: FloatArray, ints: np.ndarray, n: int, facets: int, capacity: i
 
 @njit(cache=True)
 def _iterate(ws: Workspace, p: FloatArray, F: float, n: int) -> None:
-    """Forces f = z F (n, 3), M = Σ ρ_i f_iᵀ, the eigenpairs of sym K = L I − sym M (eq. 3), σ."""
-    z, f, M = ws.work.z, ws.forces, ws.M
-    sigma = 0.0
-    for a in range(3):
-        for b in range(3):
-            M[a, b] = 0.0
+    """Forces f = z F (n, 3), then M, the eigenpairs of sym K = L I − sym M (eq. 3) and σ by
+    :func:`~handctrl.planning.compiled_report.stiffness` (the certificate's, the same sums).
+    """
+    z, f = ws.work.z, ws.forces
     for i in range(n):
-        s = 0.0
         for c in range(3):
             f[i, c] = z[3 * i + c] * F
-            s += f[i, c] * f[i, c]
-        sigma += math.sqrt(p[i, 0] ** 2 + p[i, 1] ** 2 + p[i, 2] ** 2) * math.sqrt(s)
-        for a in range(3):
-            for b in range(3):
-                M[a, b] += p[i, a] * f[i, b]
-    L = M[0, 0] + M[1, 1] + M[2, 2]
-    lam = cr.eigh3(
-        L - M[0, 0],
-        -0.5 * (M[0, 1] + M[1, 0]),
-        -0.5 * (M[0, 2] + M[2, 0]),
-        L - M[1, 1],
-        -0.5 * (M[1, 2] + M[2, 1]),
-        L - M[2, 2],
-        ws.V,
-    )
-    ws.lam[0], ws.lam[1], ws.lam[2] = lam[0], lam[1], lam[2]
+    lam0, lam1, lam2, sigma = stiffness(p, f, ws.M, ws.V)
+    ws.lam[0], ws.lam[1], ws.lam[2] = lam0, lam1, lam2
     ws.sigma[0] = sigma
 
 

@@ -241,20 +241,36 @@ _STIFFNESS: list[Any] = []
 _ROWS: list[Any] = []
 
 
+def _load_once(cache: list[Any], load: Any) -> Any:
+    """``load()`` once (kept in ``cache``), or None when Numba is installed but does not import
+    (the numpy path).
+    """
+    if not cache:
+        try:
+            cache.append(load())
+        except ImportError:
+            return None
+    return cache[0]
+
+
+def _rows_module() -> Any:
+    from handctrl.planning import compiled_rows
+
+    return compiled_rows
+
+
+def _stiffness_function() -> Any:
+    from handctrl.planning.compiled_report import stiffness
+
+    return stiffness
+
+
 def compiled_twin(kernel: bool) -> Any:
     """:mod:`~handctrl.planning.compiled_rows` (the layout's compiled twin, whose ``refresh``
     :meth:`~handctrl.planning.qp.Layout.refresh` then uses) for options that take the compiled
     kernel (``kernel``) when Numba imports, else None (numpy).
     """
-    if not kernel:
-        return None
-    if not _ROWS:
-        try:
-            from handctrl.planning import compiled_rows
-        except ImportError:  # Numba installed but broken: the numpy path
-            return None
-        _ROWS.append(compiled_rows)
-    return _ROWS[0]
+    return _load_once(_ROWS, _rows_module) if kernel else None
 
 
 def compiled_stiffness(kernel: bool) -> Any:
@@ -262,15 +278,7 @@ def compiled_stiffness(kernel: bool) -> Any:
     kernel (``kernel``: :attr:`~handctrl.PlanOptions.kernel`) when Numba imports, else None
     (the cut loop computes the stiffness data in numpy).
     """
-    if not kernel:
-        return None
-    if not _STIFFNESS:
-        try:
-            from handctrl.planning.compiled_report import stiffness
-        except ImportError:  # Numba installed but broken: the numpy path
-            return None
-        _STIFFNESS.append(stiffness)
-    return _STIFFNESS[0]
+    return _load_once(_STIFFNESS, _stiffness_function) if kernel else None
 
 
 def _stability_target(opts: PlanOptions) -> float | None:

@@ -105,6 +105,7 @@ def test_interval_ends_hold_and_just_outside_fail():
     its distance to an inner anchor).
     """
     phi = np.linspace(0.0, 2.0 * np.pi, 20001)
+    checked = 0
     for f, p, n, mu in CASES[:6]:
         w = np.ones(len(f))
         b = Bracket(f, p, n, mu, w, 0.004, 0.1, False)
@@ -119,6 +120,8 @@ def test_interval_ends_hold_and_just_outside_fail():
             grid = np.broadcast_to(phi, (int(ok.sum()), phi.size))
             val, _ = b.value(rows[ok], outside[ok], grid)
             assert np.all(val.min(axis=1) < 0.0)
+            checked += int(ok.sum())
+    assert checked >= 8  # both ends of the paper sphere's four contacts at least
 
 
 @pytest.mark.parametrize("planar", [False, True])
