@@ -49,9 +49,9 @@ def _creep(case: dict[str, Any]) -> str:
 def transition_table(data: dict[str, Any]) -> list[str]:
     lines = [
         "| grasp | palm | control point | point model k_p,min [N/m] (realised shapes) | rolling "
-        "model k_p,min [N/m], spin free | rolling, spin locked [N/m] | measured k* [N/m] "
-        "(bracket) | k*/point | k*/rolling (free; locked) | rolling within ±15 % | k* between "
-        "locked and free |",
+        "model k_p,min [N/m], spin free | rolling, spin held (the scene's contact) [N/m] | "
+        "measured k* [N/m] (bracket) | k*/point | k*/rolling (free; held) | rolling (spin held) "
+        "within ±15 % | k* between held and free |",
         "|---|---|---|---|---|---|---|---|---|---|---|",
     ]
     for key, c in data.get("transition", {}).items():
@@ -63,7 +63,7 @@ def transition_table(data: dict[str, Any]) -> list[str]:
             lo, hi = c["bracket"]
             meas = f"{_f(k)} ({_f(lo)}–{_f(hi)})"
             r1, r2 = _f(k / pb, 2), f"{_f(k / rb, 2)}; {_f(k / rl, 2)}"
-            ok = "yes" if abs(k / rb - 1) <= 0.15 else "no"
+            ok = "yes" if abs(k / rl - 1) <= 0.15 else "no"
             between = "yes" if min(rl, rb) <= k <= max(rl, rb) else "no"
         else:
             meas = c["transition"] + (f"; creep {_creep(c)}" if _creep(c) else "")
@@ -103,10 +103,44 @@ def transition_summary(data: dict[str, Any]) -> list[str]:
             <= max(c["rolling_bound"], c.get("rolling_locked_bound", -np.inf))
         )
     ]
+    by_point = {
+        point: sum(
+            abs(c["k_star"] / c.get("rolling_locked_bound", np.nan) - 1) <= 0.15
+            for key, c in data["transition"].items()
+            if c["transition"] == "measured" and key.endswith("|" + point)
+        )
+        for point in ("contact", "pad")
+    }
+    counts = {
+        point: sum(
+            c["transition"] == "measured" and key.endswith("|" + point)
+            for key, c in data["transition"].items()
+        )
+        for point in ("contact", "pad")
+    }
+    before = data.get("transition_before_moment_fix", {})
+    history = ""
+    if before:
+        pairs = [
+            f"{key.replace('|', ' ')} {_f(v['k_star'])} → {_f(data['transition'][key]['k_star'])}"
+            for key, v in before.items()
+            if key in data["transition"] and data["transition"][key]["transition"] == "measured"
+        ]
+        history = (
+            " Before the pad-centre law applied the planned forces at the contact points "
+            "(HandController's arms: the moment a_i × f_i about the pad centre), the pad-centre "
+            "grasps settled away from the plan by an offset growing as 1/k_p (4 mm and 2.7° at "
+            "67 N/m on the ball, palm up; 0.03 mm with the moments) and k* measured the loss of "
+            "that offset, not the stability of the plan: k* [N/m] then → now: "
+            + "; ".join(pairs)
+            + "."
+        )
     return [
-        f"Of {n} measured transitions: the rolling bound (pads spin freely on the object) is "
-        f"within ±15 % of k* in {within}, the rolling bound with the spin locked in "
-        f"{within_locked}; k* lies below the point bound in {sum(r <= 1 for r in pt)} (k*/point "
+        f"Of {n} measured transitions: the rolling bound with the spin held — the scene's "
+        f"contact, condim 4 with torsional friction — is within ±15 % of k* in {within_locked} "
+        f"(pad-centre control {by_point['pad']} of {counts['pad']}, contact-point control "
+        f"{by_point['contact']} of {counts['contact']}), the free-spin bound (a condim-3 "
+        f"contact) in {within}; k* lies below the point bound in {sum(r <= 1 for r in pt)} (k*/point "
         f"{min(pt):.2g}–{max(pt):.2g}), below the free-spin rolling bound in "
         f"{sum(r <= 1 for r in ro)} (k*/rolling {min(ro):.2g}–{max(ro):.2g}) and above the "
         f"locked-spin bound in {sum(r >= 1 for r in lk)} (k*/locked {min(lk):.2g}–{max(lk):.2g}): "
@@ -117,7 +151,8 @@ def transition_summary(data: dict[str, Any]) -> list[str]:
         "model takes as rigid (Pads.spin_stiffness = 10⁴ N·m/rad, from the scene's description, "
         "not fitted to k*): where k* is bracketed the engine's spin is held, but not rigidly. "
         "Both are static linearisations with rigid pads and massless fingers; the scene's normal "
-        "contacts are soft (solref 5 ms) and the fingers have inertia, which neither model has.",
+        "contacts are soft (solref 5 ms) and the fingers have inertia, which neither model has."
+        + history,
     ]
 
 

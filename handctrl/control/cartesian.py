@@ -1,11 +1,15 @@
 r"""The Cartesian fingertip law, realised through joint torques (paper eq. 61 at the fingertips).
 
 .. math:: \tau = g(q) + \sum_i J_i^T\big(f_{d,i} + K_i (x_{d,i} - x_i) - D_i \dot x_i\big)
-          + N^T\big(K_n (q_p - q) - D_n \dot q\big),
+          + \sum_i J_{\omega,i}^T m_{d,i} + N^T\big(K_n (q_p - q) - D_n \dot q\big),
 
 with :math:`x_i` the fingertip (pad centre) positions and :math:`J_i` their translational Jacobians
 (palm frame) on finger i's own joints, :math:`f_{d,i}` the forces the fingers apply **on the
-object**, and :math:`N = I - J^+ J` (damped :math:`J^+ = J^T (J J^T + λ^2 I)^{-1}`) the projector
+object**, :math:`m_{d,i} = a_i\times f_{d,i}` their moments about the control points when they act
+at the planned contact points :math:`x_{d,i} + a_i` (:class:`~handctrl.control.ImpedancePlan`;
+:math:`J_{\omega,i}` the angular rows of the finger's world Jacobian: at the plan the joints then
+carry :math:`J_{p,i}^T f_{d,i}`, the contact point's Jacobian, and the pad is in equilibrium), and
+:math:`N = I - J^+ J` (damped :math:`J^+ = J^T (J J^T + λ^2 I)^{-1}`) the projector
 onto the finger motions the fingertip law does not control: a 4-joint finger holding a 3-D contact
 would otherwise roll its pad and let the object creep. :math:`N^T y = y - J^T (J J^T + λ^2 I)^{-1}
 J y` costs one 3n × 3n Cholesky factorisation.
@@ -208,6 +212,7 @@ class CartesianLaw:
         "_J",
         "_JT",
         "_KD",
+        "_Mw",
         "_S",
         "_Y",
         "_damp",
@@ -216,6 +221,7 @@ class CartesianLaw:
         "_hand",
         "_llt",
         "_model",
+        "_moments",
         "_plan",
         "_posture",
         "_q",
@@ -265,6 +271,8 @@ class CartesianLaw:
         self._llt = _llt(np.eye(m3))
         self._KD = np.zeros((m3, 6 * n + 1))
         self._Y = np.zeros((nv, 2 * nv + 1))
+        self._Mw = np.zeros((3, nv))  # column k: the moment of the finger joint k moves
+        self._moments = False
         self._plan = plan
         self.set_plan(plan, rebuild=True)
         self.gravity_view = live_gravity(hand, self._data)
@@ -289,12 +297,25 @@ class CartesianLaw:
         """Y (nv, 2nv + 1) = [−K_n, −D_n, K_n q_p]: y = Y [q; dq; 1] (the law's matrix)."""
         return self._Y
 
+    @property
+    def moment_columns(self) -> FloatArray:
+        r"""M (3, nv): column k the desired moment :math:`m_{d,i}` of the finger joint k moves
+        (zero on idle joints): :math:`\sum_i J_{\omega,i}^T m_{d,i} = \sum_a M_{ak}
+        J_{\omega,ak}` (the law's matrix).
+        """
+        return self._Mw
+
+    def _set_moments(self, plan: ImpedancePlan) -> None:
+        self._moments = plan.has_moments
+        self._Mw[:] = plan.moment_columns(self._hand)
+
     def set_plan(self, plan: ImpedancePlan, *, rebuild: bool = False) -> None:
         """Follow ``plan``; only the constant term is recomputed when only the targets and the
         forces changed (the other arrays are the same objects), unless ``rebuild``.
         """
         old, self._plan = self._plan, plan
         gains = ("kp", "kv", "q_posture", "null_kp", "null_kv")
+        self._set_moments(plan)
         if not rebuild and all(getattr(plan, k) is getattr(old, k) for k in gains):
             self._KD[:, 0] = plan.fingertip_bias()
             return
@@ -327,6 +348,9 @@ class CartesianLaw:
             F -= llt.solve(r)  # Nᵀ y = y − Jᵀ (J Jᵀ + λ²I)⁻¹ J y
         np.dot(self._GT, self._Fy, out=tau)  # Jᵀ F + y (y = 0 without a posture term)
         tau += g
+        if self._moments:  # Σ_i J_ω,iᵀ m_i: the forces act at the contact points
+            Jw = (self.tips.J_world if self.tips.views_are_live else self._data.J)[3:]
+            tau += np.einsum("ak,ak->k", self._Mw, Jw)
         return tau
 
 

@@ -160,6 +160,12 @@ class HandController:
         Desired forces f_d (n, 3) [N] each finger applies on the object, palm frame.
     kp, kv
         Fingertip stiffness [N/m] and damping [N·s/m]: scalar, (n,) or (n, 3, 3).
+    arms
+        Where each force acts relative to its target, a_i (n, 3) [m], palm frame: the law
+        adds the moment :math:`a_i \times f_{d,i}` about the control point, so that a finger
+        driven at its pad centre applies f_d at the contact point :math:`x_{d,i} + a_i` (the
+        pad is then in equilibrium at the plan). Default zero; :meth:`from_plan` sets the
+        planned contact points.
     q_posture
         Null-space posture (nq,) [rad]; default ``q_target``, else ``hand.q_default``.
     null_kp, null_kv
@@ -249,6 +255,7 @@ class HandController:
         idle_kv: Any = IDLE_KV,
         joint_order: Any = None,
         backend: str | None = None,
+        arms: Any = None,
     ) -> None:
         if not isinstance(hand, Hand):
             raise GraspError("hand", "a handctrl Hand", describe(hand))
@@ -273,6 +280,7 @@ class HandController:
             null_kv=null_kv,
             idle_kp=idle_kp,
             idle_kv=idle_kv,
+            arms=arms,
         )
         self._guard = _build_guard(hand, q_planned, torque_limits, q_margin, dq_max, self._order)
         sample = self._guard.sample
@@ -298,6 +306,7 @@ class HandController:
         null_kv: Any = None,
         idle_kp: Any = None,
         idle_kv: Any = None,
+        arms: Any = None,
     ) -> None:
         """Change the plan or the gains between ticks (re-planning hook); ``gains=(kp, kv)`` is
         shorthand. Validated like the constructor (model order, the contact fingers' order);
@@ -318,6 +327,7 @@ class HandController:
             null_kv=null_kv,
             idle_kp=idle_kp,
             idle_kv=idle_kv,
+            arms=arms,
         )
         self._law.set_plan(self._plan)
         if self._compiled is not None:
@@ -391,6 +401,7 @@ class HandController:
             kv = float(kv) if np.isfinite(kv) else 0.0
         if sp.q_target is not None:
             kwargs.setdefault("q_target", sp.q_target)
+        kwargs.setdefault("arms", sp.arms)
         return cls(sp.hand, sp.targets, sp.forces, kp=kp, kv=kv, **kwargs)
 
     # -- the tick -----------------------------------------------------------------------------

@@ -3,12 +3,13 @@ r"""The joint-space law: the fingertip law linearised at the planned configurati
 Through the equivalent joint stiffness of :func:`handctrl.hand.joint_stiffness` (geometric term
 included):
 
-.. math:: \tau = g(q) + J^T F_d + K_q (q_d - q) - D_q \dot q, \qquad
+.. math:: \tau = g(q) + J^T F_d + J_\omega^T m_d + K_q (q_d - q) - D_q \dot q, \qquad
           F_d = f_d + K (x_d - x(q_d)),
 
-.. math:: K_q = J^T K J + k_n N + K_g(F_d), \qquad D_q = J^T D J + d_n N
+.. math:: K_q = J^T K J + k_n N + K_g(F_d, m_d), \qquad D_q = J^T D J + d_n N
 
-(:math:`J`, :math:`N = I - J^+ J` at :math:`q_d`, block-diagonal by finger; joints shared by
+(:math:`J`, :math:`N = I - J^+ J` at :math:`q_d`, :math:`m_d` the moments of forces acting off
+the control points, :class:`~handctrl.control.ImpedancePlan`; block-diagonal by finger; joints shared by
 fingers get :math:`k_n`, :math:`d_n`; idle joints their idle gains). A tick is one matrix product
 and Pinocchio's gravity.
 """
@@ -100,7 +101,8 @@ class JointLaw:
         J = hand.fingertip_jacobians(qd)
         x = hand.fingertip_positions(qd)
         Fd = plan.forces + np.einsum("nab,nb->na", plan.kp, plan.targets - x)
-        Kq = joint_stiffness(hand, qd, plan.kp, Fd, null_stiffness=plan.null_kp)
+        m = plan.moments if plan.has_moments else None  # fixed in the palm frame
+        Kq = joint_stiffness(hand, qd, plan.kp, Fd, null_stiffness=plan.null_kp, moments=m)
         idle = list(hand.idle_joints)
         Kq[idle, idle] = plan.idle_kp  # idle fingers: their own joint stiffness, no K_g
         Dq = np.diag(plan.joint_null_gains(hand)[1])  # joints of no finger keep d_n
@@ -112,6 +114,9 @@ class JointLaw:
         # τ − g = Jᵀ F_d + K_q (q_d − q) − D_q dq = [−K_q, −D_q, Jᵀ F_d + K_q q_d] [q; dq; 1]
         self._Y[:, :nv], self._Y[:, nv : 2 * nv] = -Kq, -Dq
         self._Y[:, -1] = np.einsum("nav,na->v", J, Fd) + Kq @ qd
+        if m is not None:  # + J_ωᵀ m at q_d (the angular rows of the world joint Jacobian)
+            pin.computeJointJacobians(self._model, self._data, qd)
+            self._Y[:, -1] += np.einsum("ak,ak->k", plan.moment_columns(hand), self._data.J[3:])
         self._plan = plan
 
     def compute(self, tau: FloatArray) -> FloatArray:

@@ -51,11 +51,13 @@ _CARTESIAN_SIGNATURE = types.int64(
     _VEC,
     _MAT,
     _MAT,
+    _MAT,
     _INDEX,
     _INDEX,
     _VEC,
     _VEC,
     types.float64,
+    types.boolean,
     types.boolean,
     _VEC,
 )
@@ -105,22 +107,26 @@ def cartesian_tick(  # pragma: no cover  (compiled; its twin in NumPy is Cartesi
     g: FloatArray,
     KD: FloatArray,
     Y: FloatArray,
+    Mw: FloatArray,
     tips: np.ndarray,
     owner: np.ndarray,
     ranges: FloatArray,
     work: FloatArray,
     lam2: float,
     posture: bool,
+    moments: bool,
     tau: FloatArray,
 ) -> int:
     r"""The Cartesian law and the guard's check in one call (module docstring).
 
     Parameters: the sample q, dq (model order); the live views of Pinocchio's ``Data`` (all
     frames' translations (nframes, 3), ``J`` (6, nv), ``g`` (nv,)); the law's constant matrices
-    KD (3n, 6n + 1) = [K x_d + f_d, −K, −D] and Y (nv, 2nv + 1) = [−K_n, −D_n, K_n q_p]; the
-    fingertip frame indices (n,); the finger moving each joint (nv,) (−1: none); the guard's
-    constants (:func:`pack_range`); a work buffer (≥ 9n + 6nv + 1); λ²; whether the posture acts;
-    the torque slot τ (nv,).
+    KD (3n, 6n + 1) = [K x_d + f_d, −K, −D], Y (nv, 2nv + 1) = [−K_n, −D_n, K_n q_p] and the
+    moment columns Mw (3, nv) (:attr:`CartesianLaw.moment_columns
+    <handctrl.control.CartesianLaw.moment_columns>`); the fingertip frame indices (n,); the
+    finger moving each joint (nv,) (−1: none); the guard's constants (:func:`pack_range`); a
+    work buffer (≥ 9n + 6nv + 1); λ²; whether the posture and the moments act; the torque slot
+    τ (nv,).
 
     Returns the number of saturated joints (≥ 0, τ clipped) or −1: the NumPy path decides.
     """
@@ -194,11 +200,13 @@ def cartesian_tick(  # pragma: no cover  (compiled; its twin in NumPy is Cartesi
             F[3 * i] -= z0
             F[3 * i + 1] -= z1
             F[3 * i + 2] -= z2
-    for k in range(nv):  # τ = g + Jᵀ F + y
+    for k in range(nv):  # τ = g + Jᵀ F + J_ωᵀ m + y
         i = owner[k]
         t = g[k] + y[k]
         if i >= 0:
             t += Jc[k, 0] * F[3 * i] + Jc[k, 1] * F[3 * i + 1] + Jc[k, 2] * F[3 * i + 2]
+        if moments:
+            t += Mw[0, k] * J_world[3, k] + Mw[1, k] * J_world[4, k] + Mw[2, k] * J_world[5, k]
         tau[k] = t
     return _finish(tau, ranges, nv)
 
@@ -243,6 +251,7 @@ class CompiledTick:
     __slots__ = (
         "_J_world",
         "_KD",
+        "_Mw",
         "_Y",
         "_compute",
         "_data",
@@ -254,6 +263,7 @@ class CompiledTick:
         "_lam2",
         "_law",
         "_model",
+        "_moments",
         "_owner",
         "_perm",
         "_posture",
@@ -302,8 +312,10 @@ class CompiledTick:
         self._Y = np.ascontiguousarray(law.affine_rows)
         if not self._joint:
             self._KD = np.ascontiguousarray(law.fingertip_rows)
+            self._Mw = np.ascontiguousarray(law.moment_columns)
             self._lam2 = float(law.null_damping) ** 2
             self._posture = bool(law.plan.has_posture)
+            self._moments = bool(law.plan.has_moments)
 
     def step(self, q: Any, dq: Any, out: Any) -> Any:
         """One tick (the guard's :meth:`~handctrl.control.SampleGuard.run` contract)."""
@@ -338,12 +350,14 @@ class CompiledTick:
                     self._g,
                     self._KD,
                     self._Y,
+                    self._Mw,
                     self._tips,
                     self._owner,
                     self._ranges,
                     self._work,
                     self._lam2,
                     self._posture,
+                    self._moments,
                     guard.tau,
                 )
         except (AttributeError, ValueError, TypeError):

@@ -4,7 +4,15 @@ fingertip impedance around them and the null-space posture, validated once, froz
 The fingertip law it parametrises (paper eq. 61 at the fingertips, :mod:`handctrl.control`):
 
 .. math:: F_i = f_{d,i} + K_i (x_{d,i} - x_i) - D_i \dot x_i ,
+          \qquad m_{d,i} = a_i \times f_{d,i},
           \qquad y = K_n (q_p - q) - D_n \dot q \ \text{(posture, in the null space)}.
+
+The desired force acts at the point :math:`x_i + a_i` (the planned contact point; the arm
+:math:`a_i` is fixed in the palm frame): at the control point it is the wrench
+:math:`(f_{d,i}, m_{d,i})`. With the control point at the pad centre and a force with a
+tangential part, :math:`m_{d,i} \ne 0`: without it the finger would push at the pad centre, the
+pad would have to balance the moment :math:`(x_i - p_i)\times f_{d,i}` of the contact force, and
+the object would settle away from the plan by an offset that grows as 1/k_p.
 
 Idle fingers (the joints of a hand on no fingertip's chain, :attr:`Hand.idle_joints
 <handctrl.hand.Hand.idle_joints>`, e.g. the ring finger of a thumb–index–middle grasp) carry no
@@ -36,7 +44,7 @@ IDLE_KV = 0.005
 def _checked(hand: Hand, name: str, value: Any) -> FloatArray:
     """``value`` validated as the field ``name`` of an :class:`ImpedancePlan` for ``hand``."""
     n = hand.n
-    if name in ("targets", "forces"):
+    if name in ("targets", "forces", "arms"):
         return read_only(as_vectors(name, value, rows=n, per="row per finger"))
     if name in ("kp", "kv"):
         return read_only(as_gains(name, value, n, matrix=True))
@@ -69,6 +77,9 @@ class ImpedancePlan:
     idle_kp, idle_kv
         Joint stiffness [N·m/rad] and damping [N·m·s/rad] of the idle joints, one per
         ``hand.idle_joints`` (empty when every finger is in contact).
+    arms
+        Where each desired force acts, relative to its target: :math:`a_i` (n, 3) [m], palm
+        frame (the planned contact point minus the pad centre; zero: at the control point).
     """
 
     targets: FloatArray
@@ -80,6 +91,7 @@ class ImpedancePlan:
     null_kv: FloatArray
     idle_kp: FloatArray
     idle_kv: FloatArray
+    arms: FloatArray
 
     # The keywords of HandController, deliberately: the plan is what they describe.
     @classmethod
@@ -96,10 +108,11 @@ class ImpedancePlan:
         null_kv: Any = 0.0,
         idle_kp: Any = IDLE_KP,
         idle_kv: Any = IDLE_KV,
+        arms: Any = None,
     ) -> ImpedancePlan:
         """A validated plan for ``hand``: gains as a scalar, (n,), (3, 3) or (n, 3, 3); null
         gains scalar or (n,); idle gains scalar or one per idle joint; ``q_posture`` default
-        ``hand.q_default``.
+        ``hand.q_default``; ``arms`` default zero (the forces act at the control points).
         """
         posture = hand.q_default if q_posture is None else q_posture
         values = {
@@ -112,6 +125,7 @@ class ImpedancePlan:
             "null_kv": null_kv,
             "idle_kp": idle_kp,
             "idle_kv": idle_kv,
+            "arms": np.zeros((hand.n, 3)) if arms is None else arms,
         }
         return cls(**{name: _checked(hand, name, v) for name, v in values.items()})
 
@@ -125,6 +139,32 @@ class ImpedancePlan:
         """Whether a posture term acts (some null-space or idle gain is positive)."""
         gains = (self.null_kp, self.null_kv, self.idle_kp, self.idle_kv)
         return bool(any(np.any(g > 0.0) for g in gains))
+
+    @property
+    def moments(self) -> FloatArray:
+        r"""The desired moments about the control points, :math:`m_{d,i} = a_i \times f_{d,i}`
+        (n, 3) [N·m], palm frame: the desired force acting at :math:`x_i + a_i`.
+        """
+        out: FloatArray = np.cross(self.arms, self.forces)
+        return out
+
+    @property
+    def has_moments(self) -> bool:
+        """Whether some desired force acts off its control point (an arm is not zero)."""
+        return bool(np.any(self.arms != 0.0))
+
+    def moment_columns(self, hand: Hand) -> FloatArray:
+        r"""M (3, nv): column k the desired moment of the finger joint k moves (the sum over the
+        fingers sharing it; zero on idle joints), so that
+        :math:`\sum_i J_{\omega,i}^T m_{d,i} = \sum_a M_{ak} J_{\omega,ak}` with
+        :math:`J_\omega` the angular rows of the world joint Jacobian.
+        """
+        out = np.zeros((3, hand.nv))
+        if self.has_moments:
+            m = self.moments
+            for i, cols in enumerate(hand.finger_joints):
+                out[:, cols] += m[i][:, None]
+        return out
 
     def fingertip_bias(self) -> FloatArray:
         """The constant part of the fingertip law, :math:`K_i x_{d,i} + f_{d,i}` stacked (3n,)."""

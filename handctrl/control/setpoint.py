@@ -65,6 +65,11 @@ class PalmSetpoint:
         The object pose (4, 4) used.
     control_point
         ``"pad"`` or ``"contact"``.
+    arms
+        Where each force acts relative to its target (k, 3) [m], palm frame: the planned
+        contact point minus the pad centre (``"pad"``), zero (``"contact"``); the
+        :attr:`ImpedancePlan.arms <handctrl.control.ImpedancePlan.arms>` that make the fingers
+        apply the planned forces at the planned contact points.
     """
 
     hand: Hand
@@ -74,6 +79,7 @@ class PalmSetpoint:
     fingers: tuple[str, ...]
     transform_object_to_palm: FloatArray
     control_point: str
+    arms: FloatArray
 
 
 def _plan_parts(plan: Any) -> tuple[Grasp, FloatArray]:
@@ -190,7 +196,14 @@ def palm_setpoint(
         T = _palm_pose(hand, transform_object_to_palm, frame)
         _, _, targets = pad_targets(sub, T, grasp.points, grasp.normals)
         return PalmSetpoint(
-            sub, read_only(targets), read_only(rotate_vectors(T, forces)), None, fingers, T, point
+            sub,
+            read_only(targets),
+            read_only(rotate_vectors(T, forces)),
+            None,
+            fingers,
+            T,
+            point,
+            read_only(_contacts(T, grasp) - targets),
         )
     T = as_transform("placement.transform_object_to_palm", placement.transform_object_to_palm)
     if transform_object_to_palm is not None:
@@ -207,8 +220,10 @@ def palm_setpoint(
     if point == "contact":
         sub = contact_point_hand(hand, placement)
         targets = sub.fingertip_positions(q)
+        arms = np.zeros_like(targets)  # the control points are the contact points
     else:
         targets = np.asarray(placement.fingertip_positions, dtype=np.float64)
+        arms = _contacts(T, grasp) - targets
     return PalmSetpoint(
         sub,
         read_only(targets),
@@ -217,7 +232,14 @@ def palm_setpoint(
         fingers,
         T,
         point,
+        read_only(arms),
     )
+
+
+def _contacts(T: FloatArray, grasp: Grasp) -> FloatArray:
+    """The planned contact points (n, 3) [m], palm frame."""
+    out: FloatArray = grasp.points @ T[:3, :3].T + T[:3, 3]
+    return out
 
 
 def plan_damping(grasp: Grasp, forces: Any, kp: float) -> float:

@@ -2,24 +2,25 @@ r"""The stiffness a :class:`~handctrl.HandController` actually realises, at the 
 fingertips (the gain selector's weights, issue 14's rolling model).
 
 Cartesian law at rest (:math:`\dot q = 0`, :mod:`handctrl.control.cartesian`):
-:math:`\tau - g = J^T F + N^T y` with :math:`F = f_d + K (x_d - x(q))`, :math:`y = K_n (q_p -
+:math:`\tau - g = J^T F + J_\omega^T m_d + N^T y` with :math:`F = f_d + K (x_d - x(q))`, :math:`y = K_n (q_p -
 q)`, :math:`N = I - J^T S^{-1} J`, :math:`S = J J^T + \lambda^2 I`. Its joint stiffness
 :math:`K_q = -\partial(\tau - g)/\partial q` is, exactly,
 
-.. math:: K_q = J^T K J_x + K_g(F) + N^T K_n + D_N, \qquad
+.. math:: K_q = J^T K J_x + K_g(F, m_d) + N^T K_n + D_N, \qquad
           (D_N)_{:,k} = H_k^T r + J^T S^{-1}\big(H_k y - H_k J^T r - J H_k^T r\big),
           \quad r = S^{-1} J y
 
 (:math:`J_x = \partial x/\partial q`, :math:`J` the law's Jacobian — the same on a hand without
 joints shared by fingers —, :math:`H_k = \partial J/\partial q_k` from Pinocchio's kinematic
-Hessians, :math:`K_g(F) = -\partial(J^T F)/\partial q|_F` the loaded fingers' geometric term;
+Hessians, :math:`K_g(F, m_d) = -\partial(J^T F + J_\omega^T m_d)/\partial q|_{F, m_d}` the loaded fingers'
+geometric term (the moments :math:`m_d` of forces acting off the control points, fixed in space);
 :math:`D_N` is the turning of the null-space projector, zero at the posture where y = 0). The
 joint law's :math:`K_q` is its constant matrix (:attr:`JointLaw.stiffness
 <handctrl.control.JointLaw.stiffness>`).
 
 At the fingertips, under the load F the fingers carry, the compliance the object feels is
 :func:`~handctrl.hand.fingertip_compliance` of that :math:`K_q`:
-:math:`C_i = J_i (K_q - K_g(F))^{-1} J_i^T` (6 × 6 at the controller's control points: its pad
+:math:`C_i = J_i (K_q - K_g(F, m_d))^{-1} J_i^T` (6 × 6 at the controller's control points: its pad
 centres, or the contact points of a :func:`~handctrl.hand.contact_point_hand`). At the plan the
 translational part is the commanded K (the null-space term stiffens only what the fingertip law
 leaves free: the pad's rotation about the directions a 4-joint finger can roll), and the
@@ -72,9 +73,10 @@ def commanded_forces(controller: HandController, q: Any = None) -> FloatArray:
 
 def _masked_hessians(
     controller: HandController, q: FloatArray
-) -> tuple[FloatArray, FloatArray, FloatArray]:
+) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray]:
     """The law's stacked Jacobian J (3n, nv) and ∂J/∂q_k as H (3n, nv, nv), each finger's rows
-    on its own joints (the law's mask), and the full translational Jacobian J_x (3n, nv).
+    on its own joints (the law's mask), the full translational Jacobian J_x (3n, nv), and the
+    angular rows' ∂J_ω/∂q_k (3n, nv, nv) on the same mask.
     """
     hand = controller.hand
     H6 = fingertip_hessians(hand, q)  # (n, 6, nv, nv), kinematics at q on hand.data
@@ -85,7 +87,8 @@ def _masked_hessians(
         mask[i, cols] = 1.0
     J = (J6 * mask[:, None, :]).reshape(3 * n, nv)
     H = (H6[:, :3] * mask[:, None, :, None]).reshape(3 * n, nv, nv)
-    return J, H, J6.reshape(3 * n, nv)
+    Hw = (H6[:, 3:] * mask[:, None, :, None]).reshape(3 * n, nv, nv)
+    return J, H, J6.reshape(3 * n, nv), Hw
 
 
 def realised_joint_stiffness(controller: HandController, q: Any = None) -> FloatArray:
@@ -97,7 +100,7 @@ def realised_joint_stiffness(controller: HandController, q: Any = None) -> Float
         return law.stiffness
     hand, plan = controller.hand, controller.plan
     qq = _configuration(controller, q)
-    J, H, Jx = _masked_hessians(controller, qq)
+    J, H, Jx, Hw = _masked_hessians(controller, qq)
     n = hand.n
     Kblk = np.zeros((3 * n, 3 * n))
     for i in range(n):
@@ -105,6 +108,8 @@ def realised_joint_stiffness(controller: HandController, q: Any = None) -> Float
     F = commanded_forces(controller, qq)
     # −∂(Jᵀ F)/∂q = Jᵀ K J_x + K_g(F), K_g per finger on the law's rows
     Kq = J.T @ Kblk @ Jx - np.einsum("a,ajk->jk", F.ravel(), H)
+    if plan.has_moments:  # −∂(J_ωᵀ m_d)/∂q, m_d fixed in space
+        Kq -= np.einsum("a,ajk->jk", plan.moments.ravel(), Hw)
     if not plan.has_posture:
         return Kq
     kn, _ = plan.joint_null_gains(hand)
@@ -143,7 +148,9 @@ def realised_compliance(
     qq = _configuration(controller, q)
     Kq = realised_joint_stiffness(controller, qq)
     F = commanded_forces(controller, qq)
-    return fingertip_compliance(hand, qq, Kq, forces=F, length=length, rcond=rcond)
+    plan = controller.plan
+    m = plan.moments if plan.has_moments else None
+    return fingertip_compliance(hand, qq, Kq, forces=F, moments=m, length=length, rcond=rcond)
 
 
 def stiffness_split(

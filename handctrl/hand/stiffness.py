@@ -212,7 +212,13 @@ def null_projectors(J: Any, damping: float = 0.0) -> FloatArray:
 
 
 def joint_stiffness(
-    hand: Hand, q: Any, cartesian_stiffness: Any, forces: Any = None, *, null_stiffness: Any = 0.0
+    hand: Hand,
+    q: Any,
+    cartesian_stiffness: Any,
+    forces: Any = None,
+    *,
+    null_stiffness: Any = 0.0,
+    moments: Any = None,
 ) -> FloatArray:
     r"""The joint stiffness realising fingertip stiffnesses K_x under a load (module docstring).
 
@@ -227,6 +233,9 @@ def joint_stiffness(
         Fingertip forces on the object (n, 3) [N], palm frame; None: unloaded (K_g = 0).
     null_stiffness
         k_n [N·m/rad], scalar or (n,): stiffness of each finger's null-space motion.
+    moments
+        Fingertip moments on the object (n, 3) [N·m] about the fingertip frames, palm frame,
+        with ``forces`` (their part of :func:`geometric_stiffness`); None: none.
 
     Returns
     -------
@@ -248,7 +257,7 @@ def joint_stiffness(
     for k in np.flatnonzero(~owned):  # joints of no finger (e.g. a wrist): held by k_n
         Kq[k, k] = kn.max()
     if f is not None:
-        Kq += geometric_stiffness(hand, q, f)
+        Kq += geometric_stiffness(hand, q, f, moments=moments)
     return Kq
 
 

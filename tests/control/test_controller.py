@@ -432,12 +432,40 @@ def test_from_plan_is_the_controller_built_by_hand(
         q_target=placed.q,
         mode=mode,
         null_kp=0.05,
+        arms=placed.contact_points - targets,  # zero at the contact points
     )
     rng = np.random.default_rng(5)
     for _ in range(4):
         q, dq = placed.q + 0.01 * rng.normal(size=16), 0.1 * rng.normal(size=16)
         np.testing.assert_allclose(ctrl.step(q, dq), manual.step(q, dq), atol=1e-11)
     np.testing.assert_allclose(ctrl.plan.kp[0], plan.kp * np.eye(3))
+
+
+@pytest.mark.parametrize("mode", ["cartesian", "joint"])
+@pytest.mark.parametrize("control_point", ["pad", "contact"])
+def test_from_plan_applies_the_planned_forces_at_the_contact_points(
+    allegro: Hand, planned_ball: dict, mode: str, control_point: str
+) -> None:
+    """At the plan (q = q_d, dq = 0) the joints carry exactly what the planned contact forces
+    need, Σ J_p,iᵀ f_i with J_p,i the Jacobian of the pad's material point at the contact
+    (Pinocchio, through contact_point_hand): the pad is in equilibrium whichever point the
+    stiffness acts at. Without the moments a_i × f_i a pad-centre law misses it by the
+    moment of the tangential forces about the pad centre (checked to differ)."""
+    from handctrl.hand import contact_point_hand
+
+    placed, plan, R = planned_ball["placed"], planned_ball["plan"], planned_ball["R"]
+    ctrl = HandController.from_plan(
+        allegro, plan, placed, control_point=control_point, mode=mode, null_kp=0.05
+    )
+    q = placed.q
+    f = np.einsum("ab,nb->na", R, plan.forces)
+    Jp = contact_point_hand(allegro, placed).fingertip_jacobians(q)  # (n, 3, nv)
+    need = np.einsum("nav,na->v", Jp, f)
+    tau = ctrl.step(q, np.zeros(16)) - allegro.gravity_torques(q)
+    np.testing.assert_allclose(tau, need, atol=1e-10)
+    if control_point == "pad":
+        at_centre = np.einsum("nav,na->v", allegro.fingertip_jacobians(q), f)
+        assert np.abs(at_centre - need).max() > 1e-3  # the moments matter on this grasp
 
 
 def test_from_plan_gains(allegro: Hand, planned_ball: dict) -> None:

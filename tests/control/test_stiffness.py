@@ -27,7 +27,17 @@ def torque_jacobian(ctrl: HandController, fd_jacobian, q: np.ndarray) -> np.ndar
 
 
 @pytest.mark.parametrize(
-    "case", ["at_plan", "off_posture", "matrix_gains", "subset", "contact_points", "joint_mode"]
+    "case",
+    [
+        "at_plan",
+        "off_posture",
+        "matrix_gains",
+        "subset",
+        "contact_points",
+        "joint_mode",
+        "arms",
+        "arms_joint_mode",
+    ],
 )
 def test_the_realised_joint_stiffness_is_the_torque_jacobian(
     allegro: Hand, allegro_placement, fd_jacobian, case: str
@@ -54,6 +64,10 @@ def test_the_realised_joint_stiffness_is_the_torque_jacobian(
     if case == "contact_points":
         hand = contact_point_hand(allegro, placed)
         targets = placed.contact_points
+    arms = None
+    if case.startswith("arms"):  # forces acting 12 mm off the pad centres: the moments' K_g
+        arms = 0.012 * rng.normal(size=(4, 3))
+        forces = forces + 0.4 * rng.normal(size=(4, 3))
     ctrl = HandController(
         hand,
         targets,
@@ -65,9 +79,10 @@ def test_the_realised_joint_stiffness_is_the_torque_jacobian(
         q_target=placed.q,
         torque_limits=np.inf,
         fingers=fingers,
-        mode="joint" if case == "joint_mode" else "cartesian",
+        mode="joint" if case.endswith("joint_mode") else "cartesian",
+        arms=arms,
     )
-    q = placed.q + (0.03 * rng.normal(size=16) if case == "off_posture" else 0.0)
+    q = placed.q + (0.03 * rng.normal(size=16) if case in ("off_posture", "arms") else 0.0)
     K = realised_joint_stiffness(ctrl, q)
     K_fd = torque_jacobian(ctrl, fd_jacobian, q)
     assert np.abs(K_fd).max() > 0.1

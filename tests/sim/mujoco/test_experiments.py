@@ -104,16 +104,18 @@ def test_pinned_ball_slides_at_the_static_upper_bound(
 def test_friction_contacts_move_the_transition_off_the_point_bound(
     allegro: Hand, ball: Sphere, grasps: dict
 ) -> None:
-    """Friction contacts, 10 s, a rotational kick: with the springs at the pad centres the ball
-    is lost at 0.45x the point model's bound and held at 1x; with them at the contact points it
-    is held at 0.3x, where the point model calls it unstable (docs/results/mujoco_proof.md)."""
+    """Friction contacts, 10 s, a rotational kick about the second principal axis: with the
+    springs at the pad centres the ball is lost at 0.15x the point model's bound (7.5 N/m, below
+    the rolling model's 12.3 N/m with the spin held) and held at 0.45x; with them at the contact
+    points it is held at 0.3x: the point model calls both unstable (docs/results/mujoco_proof.md:
+    k* = 0.26x and 0.1x)."""
     from benchmarks.mujoco_proof import kicks, size
 
     placement, plan = grasps["up"]
     lower = plan.gains.lower
-    push = kicks(ball, placement)[0][1]
+    push = kicks(ball, placement)[1][1]  # about the second principal axis
     verdicts = {}
-    for point, factor in (("pad", 0.45), ("pad", 1.0), ("contact", 0.3)):
+    for point, factor in (("pad", 0.15), ("pad", 0.45), ("contact", 0.3)):
         kp = factor * lower
         kv = critical_damping(plan.grasp, plan.forces, kp)
         r = run_mujoco(
@@ -121,6 +123,6 @@ def test_friction_contacts_move_the_transition_off_the_point_bound(
             control_point=point,
         )  # fmt: skip
         verdicts[point, factor] = r.response(1.0, size(ball))
-    assert verdicts["pad", 0.45].unstable
-    assert not verdicts["pad", 1.0].unstable
+    assert verdicts["pad", 0.15].unstable
+    assert not verdicts["pad", 0.45].unstable
     assert not verdicts["contact", 0.3].unstable

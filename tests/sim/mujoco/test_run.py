@@ -33,6 +33,24 @@ def test_allegro_holds_ball_for_3_s(allegro: Hand, ball: Sphere, grasps: dict, p
     assert hand.gravity[2] == pytest.approx(-9.81)  # restored
 
 
+@pytest.mark.parametrize("point", ["pad", "contact"])
+def test_the_grasp_rests_at_its_plan_whatever_the_control_point(
+    allegro: Hand, ball: Sphere, grasps: dict, point: str
+) -> None:
+    """At a low gain (67 N/m, 1.34× the point model's bound) the ball stays where it was
+    planned: the fingers apply the planned forces at the planned contact points (for the pad
+    centre through the moments a_i × f_i of HandController's arms; without them the ball
+    settled 4 mm and 2.7° away, an offset growing as 1/k_p), and MuJoCo's contact forces are
+    the planned ones."""
+    placement, plan = grasps["up"]
+    r = run_mujoco(
+        allegro, placement, plan, shape=ball, duration=1.5, palm="up", control_point=point, kp=67.0
+    )
+    assert r.max_drift < 1e-4 and r.max_rotation < np.radians(0.05)
+    R = placement.transform_object_to_palm[:3, :3]
+    np.testing.assert_allclose(r.force[-50:].mean(axis=0), plan.forces @ R.T, atol=0.02)
+
+
 def test_box_is_held_palm_up(allegro: Hand) -> None:
     box = Box.with_mass((0.06, 0.06, 0.06), 0.2)
     placement, plan = prepare_grasp(allegro, box, palm="up")
