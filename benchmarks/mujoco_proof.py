@@ -5,7 +5,7 @@ static and dynamic upper bounds, and the robustness of the holds.
 
 Run (CPU-heavy: ~30-60 min on a loaded 2-core machine; parts with --only):
 
-    python -m benchmarks.mujoco_proof [--only transition,creep,slip,robust] [--quick]
+    python -m benchmarks.mujoco_proof [--only transition,spin,slip,robust] [--quick]
     python -m benchmarks.mujoco_proof --predictions-only   # the models' columns only, seconds
 
 Writes docs/results/mujoco_proof.json (every run's numbers), docs/results/mujoco_proof.md (the
@@ -187,9 +187,10 @@ def probe(
     kp: float,
     *,
     early_exit: bool,
+    torsional_friction: float = 0.005,
 ) -> list[Response]:
     """Run the six kicks at gain kp (critical damping of eq. 62); stop at the first unstable
-    one when ``early_exit``."""
+    one when ``early_exit``; ``torsional_friction`` γ [m] of the scene's contacts."""
     shape = GRASPS[name]
     L = size(shape)
     kv = critical_damping(plan.grasp, plan.forces, kp)
@@ -206,6 +207,7 @@ def probe(
             kp=kp,
             kv=kv,
             push=push,
+            torsional_friction=torsional_friction,
         )
         out.append(response(r, label, L))
         if early_exit and out[-1].verdict in ("drops", "diverges"):
@@ -225,13 +227,22 @@ def transition(
     lo: float = 0.05,
     hi: float = 4.0,
     iters: int = 7,
+    torsional_friction: float = 0.005,
 ) -> None:
     """Bisect k* (multipliers of the point bound, geometric) on the axis-free criterion."""
     base = case.point_bound
 
     def run(m: float) -> bool:
         rs = probe(
-            hand, case.grasp, case.palm, case.point, placement, plan, m * base, early_exit=True
+            hand,
+            case.grasp,
+            case.palm,
+            case.point,
+            placement,
+            plan,
+            m * base,
+            early_exit=True,
+            torsional_friction=torsional_friction,
         )
         case.probes[f"{m:.4g}"] = [asdict(x) for x in rs]
         print(
@@ -347,6 +358,43 @@ def run_transitions(
                 save(path, data)
 
 
+#: The spin experiment: the scene's torsional friction γ [m] set to the two limits of the
+#: rolling model, free spin (γ = 0) and held spin (γ = 10× MuJoCo's default, 5 cm), on the
+#: palm-up grasps of the ball, the box and the cylinder with both control points.
+SPIN_GAMMAS = {"free": 0.0, "held": 0.05}
+SPIN_CASES = tuple(f"{g}|up|{p}" for g in ("ball", "box", "cylinder") for p in POINTS)
+
+
+def run_spin(hand: Hand, data: dict[str, Any], path: Path, iters: int = 6) -> None:
+    """k* at the two limits of the pads' spin (:data:`SPIN_GAMMAS`), beside the rolling model's
+    free-spin and held-spin bounds: the model's two limits tested one at a time."""
+    data.setdefault("spin", {})
+    for key in SPIN_CASES:
+        name, palm, point = key.split("|")
+        placement, plan = grasp(hand, name, palm)
+        for label, gamma in SPIN_GAMMAS.items():
+            k = f"{key}|{label}"
+            if k in data["spin"]:
+                continue
+            t0 = time.perf_counter()
+            case = models(hand, name, palm, point, placement, plan)
+            # hi 1.2×: both rolling bounds lie below the point bound on these grasps (with the
+            # spin free the 4× gain of the main table creeps fast enough to read as growth)
+            transition(hand, case, placement, plan, hi=1.2, iters=iters, torsional_friction=gamma)
+            model = case.rolling_bound if label == "free" else case.rolling_locked_bound
+            data["spin"][k] = asdict(case) | {
+                "torsional_friction": gamma,
+                "model_bound": model,
+                "wall_s": time.perf_counter() - t0,
+            }
+            print(
+                f"  spin {k}: k* {case.k_star:.4g} N/m, rolling model ({label} spin) "
+                f"{model:.4g} N/m",
+                flush=True,
+            )
+            save(path, data)
+
+
 def rolling_pinned_onset(hand: Hand, name: str, point: str, placement: Any, plan: Any) -> float:
     """The rolling model's (spin free) slip onset for the pinned experiment [N/m]: the least k_p
     at which a contact leaves its cone when every target steps by −d u (d = D_STEP, u the point
@@ -426,7 +474,7 @@ def main(argv: list[str] | None = None) -> int:
         action="store_true",
         help="recompute the models' predictions of the cases in the JSON, keep the measurements",
     )
-    ap.add_argument("--only", default="transition,slip,robust")
+    ap.add_argument("--only", default="transition,spin,slip,robust")
     ap.add_argument("--quick", action="store_true")
     ap.add_argument("--iters", type=int, default=7, help="bisection steps of k*")
     ap.add_argument("--skip", default="", help="grasp|palm pairs to leave out, comma-separated")
@@ -445,6 +493,8 @@ def main(argv: list[str] | None = None) -> int:
     if "transition" in parts:
         skip = tuple(x for x in args.skip.split(",") if x)
         run_transitions(hand, data, path, args.quick, args.iters, skip)
+    if "spin" in parts:
+        run_spin(hand, data, path, iters=4 if args.quick else 6)
     if "slip" in parts:
         run_slip(hand, data, path, args.quick)
     if "robust" in parts:

@@ -156,6 +156,49 @@ def transition_summary(data: dict[str, Any]) -> list[str]:
     ]
 
 
+def spin_table(data: dict[str, Any]) -> list[str]:
+    """k* with the scene's torsional friction at the rolling model's two limits."""
+    spin = data.get("spin", {})
+    if not spin:
+        return []
+    lines = [
+        "| grasp | palm | control point | γ [m] | pads' spin | rolling model k_p,min [N/m] | "
+        "measured k* [N/m] (bracket) | k*/model | within ±15 % | k* at γ = 5 mm (main table) |",
+        "|---|---|---|---|---|---|---|---|---|---|",
+    ]
+    within = total = 0
+    for key, c in spin.items():
+        g, palm, point, label = key.split("|")
+        base = data.get("transition", {}).get(f"{g}|{palm}|{point}", {})
+        ref = _f(base["k_star"]) if base.get("transition") == "measured" else "–"
+        model = c["model_bound"]
+        if c["transition"] == "measured":
+            k = c["k_star"]
+            lo, hi = c["bracket"]
+            ok = abs(k / model - 1) <= 0.15
+            within, total = within + ok, total + 1
+            meas, ratio, mark = (
+                f"{_f(k)} ({_f(lo)}–{_f(hi)})",
+                _f(k / model, 2),
+                "yes" if ok else "no",
+            )
+        else:
+            meas, ratio, mark = c["transition"], "–", "–"
+        lines.append(
+            f"| {g} | {palm} | {point} | {c['torsional_friction']:g} | {label} | {_f(model)} | "
+            f"{meas} | {ratio} | {mark} | {ref} |"
+        )
+    lines += [
+        "",
+        f"With the pads' spin at either limit of the rolling model — no torsional friction "
+        f"(γ = 0), or ten times MuJoCo's default (γ = 5 cm) — the model's bound for that limit is "
+        f"within ±15 % of k* in {within} of {total}. The scene's default γ = 5 mm holds the spin "
+        "only up to γ f_n (a few mN·m here): the kicks make the pads' spin slip, and k* of the "
+        "main table lies between the two bounds.",
+    ]
+    return lines
+
+
 def slip_table(data: dict[str, Any]) -> list[str]:
     lines = [
         "| grasp | control point | static upper [N/m] | measured onset, pinned [N/m] (ratio) | "
@@ -288,6 +331,10 @@ def main() -> int:
         *transition_table(data),
         "",
         *transition_summary(data),
+        "",
+        "## The pads' spin: the scene's torsional friction at the model's two limits",
+        "",
+        *spin_table(data),
         "",
         "## Upper bound: slip onset after a 1 mm target step along the worst direction",
         "",

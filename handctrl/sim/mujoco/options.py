@@ -87,9 +87,9 @@ class MujocoOptions:
         Motor limits [N·m] (scalar or (nv,)); None: the hand's.
     urdf
         The hand's URDF file; None: its registry entry's.
-    solref, impratio, noslip_iterations, joint_damping, armature
+    solref, impratio, noslip_iterations, joint_damping, armature, torsional_friction
         Engine settings of :func:`~handctrl.sim.mujoco.build_scene`: [s], –, –, [N·m·s/rad],
-        [kg·m²].
+        [kg·m²], [m] (γ: a pad resists spinning on the object up to γ f_n; 0: free spin).
     urdf_joint_dynamics
         Keep the URDF's own joint damping and friction (instead of ``joint_damping``,
         ``armature`` and no friction).
@@ -128,6 +128,7 @@ class MujocoOptions:
     noslip_iterations: int = 20
     joint_damping: float = 0.02
     armature: float = 1e-4
+    torsional_friction: float = 0.005
     urdf_joint_dynamics: bool = False
     pinned: bool = False
     object_mass: float | None = None
@@ -150,6 +151,10 @@ class MujocoOptions:
         put("drop_distance", as_scalar("drop_distance", self.drop_distance, minimum=0.0))
         put("joint_damping", as_scalar("joint_damping", self.joint_damping, minimum=0.0))
         put("armature", as_scalar("armature", self.armature, minimum=0.0))
+        put(
+            "torsional_friction",
+            as_scalar("torsional_friction", self.torsional_friction, minimum=0.0),
+        )
         put("noslip_iterations", as_int("noslip_iterations", self.noslip_iterations, minimum=0))
         put("urdf_joint_dynamics", as_bool("urdf_joint_dynamics", self.urdf_joint_dynamics))
         put("pinned", as_bool("pinned", self.pinned))

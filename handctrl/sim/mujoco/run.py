@@ -179,6 +179,7 @@ def run_mujoco(
         pinned=opt.pinned,
         object_mass=opt.object_mass,
         object_offset=opt.object_offset,
+        torsional_friction=opt.torsional_friction,
     )
     step = None if opt.target_step is None else np.asarray(opt.target_step)
     if step is not None and step.ndim == 2 and step.shape != (hand.n, 3):

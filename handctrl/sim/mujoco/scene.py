@@ -225,6 +225,7 @@ def build_scene(
     pinned: bool = False,
     object_mass: float | None = None,
     object_offset: Any = None,
+    torsional_friction: float = 0.005,
 ) -> MujocoScene:
     r"""Compile the scene of the module docstring.
 
@@ -253,6 +254,9 @@ def build_scene(
     pinned, object_mass, object_offset
         The object fixed at its placement; its mass in the scene [kg] (default the shape's);
         its offset from the placement (3,) [m], palm frame (module doc).
+    torsional_friction
+        γ [m] of the condim-4 contacts: a pad resists spinning on the object up to
+        :math:`\gamma f_n` (MuJoCo's default 0.005; 0: the pads spin freely).
     """
     mujoco = require_mujoco()
     contact = as_choice("contact", contact, CONTACT_MODELS)
@@ -284,7 +288,8 @@ def build_scene(
             joint.damping = np.array([joint_damping, 0.0, 0.0])
             joint.frictionloss, joint.armature = 0.0, armature
     _add_missing_pads(mujoco, spec, hand)
-    _set_hand_contacts(mujoco, spec, hand, mus, contact == "friction", collide, solref)
+    gamma = as_scalar("torsional_friction", torsional_friction, minimum=0.0)
+    _set_hand_contacts(mujoco, spec, hand, mus, contact == "friction", collide, solref, gamma)
     _add_object(
         mujoco,
         spec,
@@ -295,6 +300,7 @@ def build_scene(
         solref,
         bool(pinned),
         mass,
+        gamma,
     )
     if contact == "sticky":
         _stick(mujoco, spec, hand, solref)
@@ -348,9 +354,11 @@ def _set_hand_contacts(
     friction: bool,
     collide: str,
     solref: float,
+    gamma: float,
 ) -> None:
     """Which hand geoms touch the object (none with sticky contacts), their contact settings, and
-    the pads: friction μ_i, priority over the object, named ``pad_<finger>``.
+    the pads: friction μ_i and torsional friction γ, priority over the object, named
+    ``pad_<finger>``.
     """
     tips = set(hand.fingertips)
     for geom in spec.geoms:
@@ -360,7 +368,7 @@ def _set_hand_contacts(
         geom.condim, geom.solref = 4, [solref, 1.0]
         if is_pad:
             i = hand.fingertips.index(geom.parent.name)
-            geom.friction, geom.priority = [mus[i], 0.005, 1e-4], 1
+            geom.friction, geom.priority = [mus[i], gamma, 1e-4], 1
             geom.name = f"pad_{hand.fingers[i]}"
 
 
@@ -388,6 +396,7 @@ def _add_object(
     solref: float,
     pinned: bool,
     mass: float,
+    gamma: float,
 ) -> None:
     """The object: a free body at the placement's pose (a mocap body when pinned), its mass and
     inertia about its centre (the shape's inertia scaled by mass / shape.mass).
@@ -417,7 +426,7 @@ def _add_object(
         contype=0,
         conaffinity=_PAD_BIT if friction else _IDLE_BIT,
         condim=4,
-        friction=[float(mus.max()), 0.005, 1e-4],
+        friction=[float(mus.max()), gamma, 1e-4],
         solref=[solref, 1.0],
     )
 

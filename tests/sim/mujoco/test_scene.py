@@ -119,3 +119,27 @@ def test_bad_scene_arguments_are_named(allegro: Hand, ball: Sphere, grasps: dict
         build_scene(allegro, ball, placement, gravity=palm_gravity("up"), collide="some")
     with pytest.raises(GraspError, match="shape"):
         build_scene(allegro, Cylinder(0.03, 0.02, 4.0, 0.05), placement, gravity=(0, 0, -9.81))
+
+
+def test_the_torsional_friction_is_the_pads_and_the_objects(
+    allegro: Hand, ball: Sphere, grasps: dict
+) -> None:
+    """γ of the condim-4 contacts, on every pad and on the object (the default MuJoCo's 5 mm);
+    a negative or non-finite γ is named."""
+    placement, _ = grasps["up"]
+    g = palm_gravity("up")
+    for gamma in (0.005, 0.0, 0.05):
+        kw = {} if gamma == 0.005 else {"torsional_friction": gamma}
+        m = build_scene(allegro, ball, placement, gravity=g, **kw).model
+        pads = [
+            k
+            for k in range(m.ngeom)
+            if (mujoco.mj_id2name(m, mujoco.mjtObj.mjOBJ_GEOM, k) or "").startswith("pad_")
+        ]
+        obj = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_GEOM, "object_geom")
+        assert len(pads) == 4
+        np.testing.assert_array_equal(m.geom_friction[[*pads, obj], 1], gamma)
+        assert np.all(m.geom_condim[[*pads, obj]] == 4)
+    for bad in (-1e-3, float("nan")):
+        with pytest.raises(GraspError, match="torsional_friction"):
+            build_scene(allegro, ball, placement, gravity=g, torsional_friction=bad)
