@@ -166,7 +166,8 @@ def spin_table(data: dict[str, Any]) -> list[str]:
         "measured k* [N/m] (bracket) | k*/model | within ±15 % | k* at γ = 5 mm (main table) |",
         "|---|---|---|---|---|---|---|---|---|---|",
     ]
-    within = total = 0
+    count: dict[str, list[int]] = {"free": [0, 0], "held": [0, 0]}
+    ratios: dict[str, list[float]] = {"free": [], "held": []}
     for key, c in spin.items():
         g, palm, point, label = key.split("|")
         base = data.get("transition", {}).get(f"{g}|{palm}|{point}", {})
@@ -176,7 +177,9 @@ def spin_table(data: dict[str, Any]) -> list[str]:
             k = c["k_star"]
             lo, hi = c["bracket"]
             ok = abs(k / model - 1) <= 0.15
-            within, total = within + ok, total + 1
+            count[label][0] += ok
+            count[label][1] += 1
+            ratios[label].append(k / model)
             meas, ratio, mark = (
                 f"{_f(k)} ({_f(lo)}–{_f(hi)})",
                 _f(k / model, 2),
@@ -188,13 +191,21 @@ def spin_table(data: dict[str, Any]) -> list[str]:
             f"| {g} | {palm} | {point} | {c['torsional_friction']:g} | {label} | {_f(model)} | "
             f"{meas} | {ratio} | {mark} | {ref} |"
         )
+
+    def span(label: str) -> str:
+        r = ratios[label]
+        return f"k*/model {min(r):.2f}–{max(r):.2f}" if r else "none measured"
+
     lines += [
         "",
-        f"With the pads' spin at either limit of the rolling model — no torsional friction "
-        f"(γ = 0), or ten times MuJoCo's default (γ = 5 cm) — the model's bound for that limit is "
-        f"within ±15 % of k* in {within} of {total}. The scene's default γ = 5 mm holds the spin "
-        "only up to γ f_n (a few mN·m here): the kicks make the pads' spin slip, and k* of the "
-        "main table lies between the two bounds.",
+        f"Free spin (γ = 0): the rolling model's free-spin bound is within ±15 % of k* in "
+        f"{count['free'][0]} of {count['free'][1]} ({span('free')}). Ten times MuJoCo's "
+        f"torsional friction (γ = 5 cm): the held-spin bound in {count['held'][0]} of "
+        f"{count['held'][1]} ({span('held')}); where it misses, k* stays near the free-spin "
+        "bound: the spin the held model needs at the kicks' amplitude is more than γ f_n, and "
+        "MuJoCo's friction holds it only that far (its torsion is a soft, velocity-based "
+        "constraint that the no-slip iterations tighten but do not lock). The scene's default "
+        "γ = 5 mm lies between the two: the counts above.",
     ]
     return lines
 
