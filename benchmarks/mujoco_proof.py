@@ -359,23 +359,26 @@ def run_transitions(
 
 
 #: The spin experiment: the scene's torsional friction γ [m] set to the two limits of the
-#: rolling model, free spin (γ = 0) and held spin (γ = 10× MuJoCo's default, 5 cm), on the
-#: palm-up grasps of the ball, the box and the cylinder with both control points.
+#: rolling model, free spin (γ = 0: every grasp, palm and control point of the main table) and
+#: held spin (γ = 10× MuJoCo's default, 5 cm: the palm-up ball, box and cylinder).
 SPIN_GAMMAS = {"free": 0.0, "held": 0.05}
-SPIN_CASES = tuple(f"{g}|up|{p}" for g in ("ball", "box", "cylinder") for p in POINTS)
+SPIN_CASES = {
+    "free": tuple(f"{g}|{palm}|{p}" for g in GRASPS for palm in PALMS for p in POINTS),
+    "held": tuple(f"{g}|up|{p}" for g in ("ball", "box", "cylinder") for p in POINTS),
+}
 
 
 def run_spin(hand: Hand, data: dict[str, Any], path: Path, iters: int = 6) -> None:
     """k* at the two limits of the pads' spin (:data:`SPIN_GAMMAS`), beside the rolling model's
     free-spin and held-spin bounds: the model's two limits tested one at a time."""
     data.setdefault("spin", {})
-    for key in SPIN_CASES:
-        name, palm, point = key.split("|")
-        placement, plan = grasp(hand, name, palm)
-        for label, gamma in SPIN_GAMMAS.items():
+    for label, gamma in SPIN_GAMMAS.items():
+        for key in SPIN_CASES[label]:
             k = f"{key}|{label}"
             if k in data["spin"]:
                 continue
+            name, palm, point = key.split("|")
+            placement, plan = grasp(hand, name, palm)
             t0 = time.perf_counter()
             case = models(hand, name, palm, point, placement, plan)
             # hi 1.2×: both rolling bounds lie below the point bound on these grasps (with the

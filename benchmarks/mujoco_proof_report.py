@@ -168,7 +168,8 @@ def spin_table(data: dict[str, Any]) -> list[str]:
     ]
     count: dict[str, list[int]] = {"free": [0, 0], "held": [0, 0]}
     ratios: dict[str, list[float]] = {"free": [], "held": []}
-    for key, c in spin.items():
+    order = {"free": 0, "held": 1}
+    for key, c in sorted(spin.items(), key=lambda kv: order.get(kv[0].rsplit("|", 1)[1], 2)):
         g, palm, point, label = key.split("|")
         base = data.get("transition", {}).get(f"{g}|{palm}|{point}", {})
         ref = _f(base["k_star"]) if base.get("transition") == "measured" else "–"
