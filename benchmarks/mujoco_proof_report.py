@@ -208,6 +208,19 @@ def spin_table(data: dict[str, Any]) -> list[str]:
         "constraint that the no-slip iterations tighten but do not lock). The scene's default "
         "γ = 5 mm lies between the two: the counts above.",
     ]
+    before = data.get("spin_before_departs", {})
+    if before:
+        pairs = "; ".join(
+            f"{k.replace('|', ' ')} {_f(v['k_star'])} → {_f(spin[k]['k_star'])}"
+            for k, v in before.items()
+            if k in spin and spin[k]["transition"] == "measured"
+        )
+        lines[-1] += (
+            " A run also counts as unstable when the object turns more than 10° (or moves more "
+            "than 5 mm) from its planned pose, before the kick included: below k* a grasp may "
+            "roll away while settling and rest far from the plan, which the growth fit after "
+            f"the kick does not see (k* [N/m] before this rule → with it: {pairs})."
+        )
     return lines
 
 
