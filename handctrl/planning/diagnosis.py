@@ -1,17 +1,19 @@
 r"""Why a grasp has no admissible forces: which limit binds, and by how much — in the TRUE cones.
 
 Computed on demand (:attr:`~handctrl.ForcePlan.diagnosis`), from the plan's stored problem. Each
-limit is relaxed in turn — friction (μ → ∞), the upper bound f_max (→ ∞), the grip f_min (→ 0)
-— and feasibility decided again; a limit whose relaxation alone restores feasibility *binds*, and
-bisection finds how much of it is needed (the least μ at every contact, the least f_max). Every
-feasibility test is the planner's own verdict for the true Coulomb cones
+limit is relaxed in turn — friction (μ → ∞), the torsion limit of soft contacts (γ → ∞), the
+upper bound f_max (→ ∞), the grip f_min (→ 0) — and feasibility decided again; a limit whose
+relaxation alone restores feasibility *binds*, and bisection finds how much of it is needed (the
+least μ at every contact, the least γ at every soft contact, the least f_max). Every feasibility
+test is the planner's own verdict for the true Coulomb cones
 (:func:`~handctrl.planning.kernel.admissible`: inner pyramids, confirmed by outer ones, refined
 where they disagree), so "needs μ ≥ 1.01" means it. If no relaxation helps, the wrench itself is
 out of reach of these contacts. The plan also carries the least-violating forces, the solution of
 
 .. math:: \min_f \tfrac12 \|G f + w\|^2 + \tfrac{\epsilon}{2} \|f\|^2 \ \text{ s.t. cones and bounds},
 
-whose wrench residual says by how much equilibrium is missed.
+whose wrench residual says by how much equilibrium is missed (soft contacts: over (f, τ), with
+:math:`G f + T\tau + w` and the torsion limits).
 """
 
 from __future__ import annotations
@@ -26,17 +28,20 @@ from handctrl.planning.grasp import Grasp, grasp_reach
 from handctrl.planning.kernel import admissible
 from handctrl.planning.qp import Layout
 
-__all__ = ["Diagnosis", "diagnose", "least_violating_forces"]
+__all__ = ["Diagnosis", "diagnose", "least_violating_forces", "least_violating_loads"]
 
 _INF = 1e30
 _BIG_MU = 1e6
+#: The "no limit" torsional friction of the relaxation, in units of the grasp's reach.
+_BIG_GAMMA = 1e6
 
 
 @dataclass(frozen=True)
 class Diagnosis:
     """Binding limits, a sentence, the least-violating forces (3n,) [N], and how much of a
-    binding limit equilibrium needs: the least μ [-] and the least largest f_max [N] (``None``
-    when that limit does not bind).
+    binding limit equilibrium needs: the least μ [-], the least largest f_max [N] and the least
+    torsional friction γ [m] of soft contacts (``None`` when that limit does not bind); the
+    least-violating torsions (n,) [N·m] of soft contacts (else ``None``).
     """
 
     binding: tuple[str, ...]
@@ -44,6 +49,8 @@ class Diagnosis:
     forces: FloatArray
     required_mu: float | None = None
     required_f_max: float | None = None
+    required_torsional_friction: float | None = None
+    torsions: FloatArray | None = None
 
 
 def _solve(layout: Layout, H: FloatArray, q: FloatArray, rows: slice) -> tuple[int, FloatArray]:
@@ -51,7 +58,9 @@ def _solve(layout: Layout, H: FloatArray, q: FloatArray, rows: slice) -> tuple[i
     import daqp
 
     F = layout.force_unit
-    A, eq = layout.A[rows, : 3 * layout.n], layout.eq[rows]
+    columns = 3 * layout.n + layout.n_tau  # forces (and torsions), not t
+    unit = layout.scale[:columns] / F  # 1, and R for the torsions (z = x / (F unit))
+    A, eq = layout.A[rows, :columns] / unit, layout.eq[rows]
     lo = np.clip(layout.lower[rows] * F, -_INF, _INF)
     up = np.clip(layout.upper[rows] * F, -_INF, _INF)
     sense = np.where(eq, 5, 0).astype(np.int32)
@@ -78,24 +87,37 @@ def _bisect(feasible_at: Callable[[float], bool], lo: float, hi: float, steps: i
 
 
 def _least_violating(grasp: Grasp, facets: int) -> tuple[FloatArray, FloatArray]:
+    """The solution x = [f.ravel(), τ] (τ of soft contacts only) and its residual G f + T τ + w."""
     layout = Layout(grasp, facets, planar=False, capacity=0)
     G = grasp.grasp_matrix
+    if grasp.torsional_friction is not None:
+        G = np.hstack([G, grasp.torsion_matrix])
     reach = grasp_reach(grasp.points)
     W = np.diag([1.0, 1.0, 1.0, 1.0 / reach, 1.0 / reach, 1.0 / reach])
     GW = W @ G
-    H = GW.T @ GW + 1e-9 * np.eye(3 * grasp.n)
+    weights = np.ones(G.shape[1])
+    weights[3 * grasp.n :] = 1.0 / reach**2  # the torsions weighed as forces at the reach R
+    H = GW.T @ GW + 1e-9 * np.diag(weights)
     q = GW.T @ (W @ grasp.wrench)
     flag, x = _solve(layout, H, q, slice(layout.r, layout.row_L))
     if flag < 1:  # the bounds alone are contradictory (cannot happen for a valid Grasp)
-        x = np.zeros(3 * grasp.n)
+        x = np.zeros(G.shape[1])
     return x, G @ x + grasp.wrench
 
 
-def least_violating_forces(grasp: Grasp, facets: int) -> FloatArray:
-    """The forces (n, 3) [N] inside the inner pyramids and bounds that come closest to
-    equilibrium (module docstring): what an infeasible plan shows.
+def least_violating_loads(grasp: Grasp, facets: int) -> tuple[FloatArray, FloatArray | None]:
+    """The forces (n, 3) [N] inside the inner pyramids and bounds — and the torsions (n,)
+    [N·m] within their limits for soft contacts, else None — that come closest to equilibrium
+    (module docstring): what an infeasible plan shows.
     """
-    return _least_violating(grasp, facets)[0].reshape(-1, 3)
+    x = _least_violating(grasp, facets)[0]
+    n3 = 3 * grasp.n
+    return x[:n3].reshape(-1, 3), None if grasp.torsional_friction is None else x[n3:]
+
+
+def least_violating_forces(grasp: Grasp, facets: int) -> FloatArray:
+    """The forces (n, 3) of :func:`least_violating_loads`."""
+    return least_violating_loads(grasp, facets)[0]
 
 
 def diagnose(
@@ -106,7 +128,9 @@ def diagnose(
     ``certified`` False says that the planner could not confirm the infeasibility in the
     true cones (the refinement ran out of rounds at the boundary).
     """
-    forces, residual = _least_violating(grasp, facets)
+    x, residual = _least_violating(grasp, facets)
+    n3 = 3 * grasp.n
+    forces, torsions = x[:n3], None if grasp.torsional_friction is None else x[n3:]
     undecided = (
         ""
         if certified
@@ -121,6 +145,7 @@ def diagnose(
             f"({float(asked.max()):.3g} N) cannot be met; without it equilibrium "
             "exists inside the friction cones" + undecided,
             forces,
+            torsions=torsions,
         )
     miss = (
         f"the closest admissible forces miss equilibrium by {np.linalg.norm(residual[:3]):.3g} N"
@@ -130,39 +155,49 @@ def diagnose(
         return Diagnosis(
             ("wrench",),
             "infeasible: these contacts cannot exert the required wrench "
-            "at all (e.g. a moment about the line through collinear contacts); " + miss,
+            "at all (e.g. a moment about the line through collinear contacts"
+            + ("" if grasp.soft else ", which soft contacts could resist")
+            + "); "
+            + miss,
             forces,
+            torsions=torsions,
         )
-    binding, parts, required_mu, required_f_max = _binding_limits(grasp, facets)
+    binding, parts, required = _binding_limits(grasp, facets)
     return Diagnosis(
         binding,
         "infeasible" + undecided + ": " + "; ".join(parts) + "; " + miss,
         forces,
-        required_mu,
-        required_f_max,
+        required.get("friction"),
+        required.get("f_max"),
+        required.get("torsion"),
+        torsions,
     )
 
 
 def _binding_limits(
     grasp: Grasp, facets: int
-) -> tuple[tuple[str, ...], list[str], float | None, float | None]:
+) -> tuple[tuple[str, ...], list[str], dict[str, float]]:
     """The limits whose relaxation alone admits equilibrium (else those that must be relaxed
-    together, else the wrench), a clause for each, and the least μ and f_max needed.
+    together, else the wrench), a clause for each, and the least μ, γ and f_max needed (by the
+    name of their limit: "friction", "torsion", "f_max").
     """
     mu = grasp.mu
+    gamma = grasp.torsional_friction
     has_fmax = bool(np.any(np.isfinite(grasp.f_max)))
     has_fmin = bool(np.any(grasp.f_min > 0.0))
+    big_gamma = _BIG_GAMMA * grasp_reach(grasp.points)
     relax = {
         "friction": grasp.replace(mu=np.full(grasp.n, _BIG_MU)),
+        "torsion": None if gamma is None else grasp.replace(torsional_friction=big_gamma),
         "f_max": grasp.replace(f_max=np.inf) if has_fmax else None,
         "f_min": grasp.replace(f_min=0.0) if has_fmin else None,
     }
     binding = tuple(k for k, g in relax.items() if g is not None and _feasible(g, facets))
     parts: list[str] = []
-    required_mu = required_f_max = None
+    required: dict[str, float] = {}
     if "friction" in binding:
         lo = max(float(mu.min()), 1e-6)
-        required_mu = _bisect(
+        required_mu = required["friction"] = _bisect(
             lambda m: _feasible(grasp.replace(mu=np.maximum(mu, m)), facets), lo, _BIG_MU
         )
         have = (
@@ -174,6 +209,22 @@ def _binding_limits(
             f"friction too low: equilibrium needs μ ≥ {required_mu:.3g} at every contact "
             f"(have {have})"
         )
+    if "torsion" in binding and gamma is not None:
+        g_lo = max(float(gamma.min()), 1e-9 * big_gamma)
+        required_gamma = required["torsion"] = _bisect(
+            lambda m: _feasible(grasp.replace(torsional_friction=np.maximum(gamma, m)), facets),
+            g_lo,
+            big_gamma,
+        )
+        have = (
+            f"{float(gamma.min()):.3g} m"
+            if float(gamma.min()) == float(gamma.max())
+            else f"{float(gamma.min()):.3g} to {float(gamma.max()):.3g} m"
+        )
+        parts.append(
+            "torsional friction too low: equilibrium needs γ ≥ "
+            f"{required_gamma:.3g} m at every contact (have {have})"
+        )
     if "f_max" in binding:
         fm = grasp.f_max
         finite = np.isfinite(fm)
@@ -182,7 +233,7 @@ def _binding_limits(
             1.0,
             1e9,
         )
-        required_f_max = float(np.max(fm[finite]) * s)
+        required_f_max = required["f_max"] = float(np.max(fm[finite]) * s)
         parts.append(
             f"f_max too small: equilibrium needs f_max ≥ {required_f_max:.3g} N "
             f"(have {float(np.max(fm[finite])):.3g} N)"
@@ -193,10 +244,16 @@ def _binding_limits(
             "cannot squeeze against each other"
         )
     if binding:
-        return binding, parts, required_mu, required_f_max
-    if _feasible(grasp.replace(mu=np.full(grasp.n, _BIG_MU), f_max=np.inf, f_min=0.0), facets):
+        return binding, parts, required
+    everything = grasp.replace(mu=np.full(grasp.n, _BIG_MU), f_max=np.inf, f_min=0.0)
+    if gamma is not None:
+        everything = everything.replace(torsional_friction=big_gamma)
+    if _feasible(everything, facets):
         binding = (
-            ("friction",) + (("f_max",) if has_fmax else ()) + (("f_min",) if has_fmin else ())
+            ("friction",)
+            + (("torsion",) if gamma is not None else ())
+            + (("f_max",) if has_fmax else ())
+            + (("f_min",) if has_fmin else ())
         )
         parts.append(
             "no single limit is to blame: only relaxing "
@@ -209,4 +266,4 @@ def _binding_limits(
             "the wrench is too large or points where these contacts cannot push: "
             "no equilibrium exists even without friction and force limits"
         )
-    return binding, parts, None, None
+    return binding, parts, {}

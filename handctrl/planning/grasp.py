@@ -4,6 +4,12 @@ Equilibrium convention (forces applied **by the fingers on the object**, wrench 
 mass O of everything else acting on the object, e.g. gravity):
 
 .. math:: \sum_i f_i + w_f = 0, \qquad \sum_i \rho_i \times f_i + w_m = 0.
+
+Soft contacts (``torsional_friction`` γ_i given: the soft-finger model of GraspIt! and Drake)
+also transmit a torsion τ_i [N·m] about their inward normal, limited by
+:math:`|\tau_i| \le \gamma_i f_{n,i}`; the moment balance becomes
+:math:`\sum_i \rho_i \times f_i + \sum_i \tau_i n_i + w_m = 0`
+(:func:`~handctrl.theory.spatial.torsion_matrix`).
 """
 
 from __future__ import annotations
@@ -26,8 +32,8 @@ from handctrl._validation import (
     same_shape,
 )
 from handctrl.errors import GraspError
-from handctrl.theory.friction import cone_margin
-from handctrl.theory.spatial import grasp_matrix
+from handctrl.theory.friction import cone_margin, normal_parts, torsion_distance
+from handctrl.theory.spatial import grasp_matrix, torsion_matrix
 
 __all__ = ["DEFAULT_F_MIN", "Grasp", "grasp_reach", "wrench_scale"]
 
@@ -78,6 +84,11 @@ class Grasp:
         used by the gain selector's damping and by the simulator.
     labels
         Optional names of the contacts (e.g. the fingers), n strings.
+    torsional_friction
+        γ_i >= 0 [m], scalar or (n,): soft contacts that also transmit a torsion τ_i about their
+        normal with :math:`|\tau_i| \le \gamma_i f_{n,i}` (the soft-finger model; the planner
+        then plans the torsions, :attr:`~handctrl.ForcePlan.torsions`). ``None`` (the default)
+        or all zeros: hard point contacts (stored as ``None``); else stored as (n,).
     """
 
     points: FloatArray
@@ -89,6 +100,7 @@ class Grasp:
     mass: float | None = None
     inertia: FloatArray | None = None
     labels: tuple[str, ...] | None = None
+    torsional_friction: Any = None  # (n,) FloatArray or None after construction [m]
 
     def __post_init__(self) -> None:
         p = as_vectors("points", self.points)
@@ -134,6 +146,10 @@ class Grasp:
             labels = tuple(str(s) for s in self.labels)
             if len(labels) != k:
                 raise GraspError("labels", f"{k} names", f"{len(labels)}")
+        gamma = None
+        if self.torsional_friction is not None:
+            gamma = as_per_contact("torsional_friction", self.torsional_friction, k, minimum=0.0)
+            gamma = _frozen(gamma) if np.any(gamma > 0.0) else None
         for name, value in (
             ("points", p),
             ("normals", n),
@@ -146,6 +162,7 @@ class Grasp:
         object.__setattr__(self, "mass", mass)
         object.__setattr__(self, "inertia", None if inertia is None else _frozen(inertia))
         object.__setattr__(self, "labels", labels)
+        object.__setattr__(self, "torsional_friction", gamma)
 
     # -- construction helpers -------------------------------------------------------------
     @classmethod
@@ -197,6 +214,7 @@ class Grasp:
             mass=None,
             inertia=None,
             labels=None,
+            torsional_friction=None,
         )
         return new
 
@@ -219,19 +237,67 @@ class Grasp:
         return int(self.points.shape[0])
 
     @property
+    def soft(self) -> bool:
+        """Whether the contacts are soft (``torsional_friction`` given, not all zero)."""
+        return self.torsional_friction is not None
+
+    @property
     def grasp_matrix(self) -> FloatArray:
         """G (6, 3n): ``G @ f.ravel()`` is the fingers' wrench about O (eq. 20)."""
         return grasp_matrix(self.points)
 
-    def equilibrium_residual(self, forces: Any) -> FloatArray:
-        """``G f + w`` (6,): zero at equilibrium [N, N·m]."""
+    @property
+    def torsion_matrix(self) -> FloatArray:
+        """T (6, n): ``T @ tau`` is the wrench of the soft contacts' torsions τ_i n_i
+        (:func:`~handctrl.theory.spatial.torsion_matrix`); the grasp map of soft contacts is
+        ``[G, T]``.
+        """
+        return torsion_matrix(self.normals)
+
+    def checked_torsions(self, torsions: Any) -> FloatArray | None:
+        """Torsions τ (n,) [N·m] validated for this grasp: None for hard contacts (``torsions``
+        None or all zero), else (n,) finite (zeros when None); a :class:`~handctrl.GraspError`
+        naming ``torsions`` when a hard grasp is given nonzero torsions.
+        """
+        if torsions is None:
+            return None if self.torsional_friction is None else np.zeros(self.n)
+        tau = as_per_contact("torsions", torsions, self.n, minimum=None)
+        if self.torsional_friction is None:
+            if np.any(tau != 0.0):
+                raise GraspError(
+                    "torsions",
+                    "no torsions for hard contacts (give the Grasp torsional_friction)",
+                    f"{float(np.abs(tau).max()):g} N·m",
+                )
+            return None
+        return tau
+
+    def equilibrium_residual(self, forces: Any, torsions: Any = None) -> FloatArray:
+        """``G f + T τ + w`` (6,): zero at equilibrium [N, N·m] (τ: the torsions (n,) [N·m] of
+        soft contacts, default zero).
+        """
         f = as_vectors("forces", forces)
         same_shape("points", self.points, "forces", f)
-        return np.concatenate([f.sum(axis=0), np.cross(self.points, f).sum(axis=0)]) + self.wrench
+        out = np.concatenate([f.sum(axis=0), np.cross(self.points, f).sum(axis=0)]) + self.wrench
+        tau = self.checked_torsions(torsions)
+        if tau is not None:
+            out = out + self.torsion_matrix @ tau
+        return out
 
     def cone_margins(self, forces: Any) -> FloatArray:
         """Signed distance of each force to its true Coulomb cone (n,) [N]; >= 0 inside."""
         return cone_margin(forces, self.normals, self.mu)
+
+    def torsion_margins(self, forces: Any, torsions: Any = None) -> FloatArray | None:
+        """γ_i f_n,i − |τ_i| (n,) [N·m] of soft contacts (>= 0 inside the torsion limit;
+        :func:`~handctrl.theory.friction.torsion_distance`); None for hard contacts.
+        """
+        f = as_vectors("forces", forces)
+        same_shape("points", self.points, "forces", f)
+        tau = self.checked_torsions(torsions)
+        if tau is None or self.torsional_friction is None:
+            return None
+        return torsion_distance(normal_parts(f, self.normals)[0], tau, self.torsional_friction)
 
     def __repr__(self) -> str:
         return (

@@ -142,6 +142,7 @@ class Outcome(NamedTuple):
     margin_bound: float | None = None  #: upper bound on λ_min in the true cones ("margin")
     failed: bool = False  #: the solver gave no verdict
     degraded: bool = False  #: "margin" gave no verdict: least-norm admissible forces instead
+    torsions: FloatArray | None = None  #: the torsions (n,) [N·m] of soft contacts with forces
 
 
 def _infeasible(iterations: int, cuts: int, certified: bool = True) -> Outcome:
@@ -329,7 +330,8 @@ def plan_qp(qp: WarmQP, opts: PlanOptions) -> Outcome:
     """
     layout = qp.layout
     if layout.empty:  # no load, no grip, no reference: f = 0 exactly
-        return Outcome(np.zeros((layout.n, 3)), None, 0, 0, True, False, True)
+        zeros = np.zeros((layout.n, 3))
+        return Outcome(zeros, None, 0, 0, True, False, True, torsions=layout.torsions(None))
     if not layout.wrench_ok:  # no force can balance this wrench (exact: not a cone question)
         return _infeasible(0, 0)
     run = cut_loop(qp, opts)
@@ -339,7 +341,16 @@ def plan_qp(qp: WarmQP, opts: PlanOptions) -> Outcome:
         return _margin_outcome(qp, opts, run)
     if run.status == "optimal":
         forces, known = _forces(qp, run)
-        return Outcome(forces, known, run.iterations, run.cuts, run.converged, False, True)
+        return Outcome(
+            forces,
+            known,
+            run.iterations,
+            run.cuts,
+            run.converged,
+            False,
+            True,
+            torsions=layout.torsions(run.z),
+        )
     iterations, cuts = run.iterations, run.cuts
     target = qp.target
     if isinstance(target, float):  # are the stability rows to blame? solve without them
@@ -349,12 +360,14 @@ def plan_qp(qp: WarmQP, opts: PlanOptions) -> Outcome:
             qp.activate(target)
             return _failed(qp, opts, iterations, cuts)
         if status == "optimal" and z is not None:
-            forces = layout.solution(z)[0]
+            forces, tau = layout.solution(z)[0], layout.torsions(z)
             confirmed, extra = _confirm(qp, opts, target)
             qp.activate(target)
             if not confirmed:
-                return refined_outcome(qp.grasp, opts, iterations + extra, cuts, forces)
-            return Outcome(forces, None, iterations + extra, cuts, run.converged, True, True)
+                return refined_outcome(qp.grasp, opts, iterations + extra, cuts, forces, tau)
+            return Outcome(
+                forces, None, iterations + extra, cuts, run.converged, True, True, torsions=tau
+            )
     confirmed, extra = _confirm(qp, opts, None)
     qp.activate(target if isinstance(target, float) else None)
     if not confirmed:
@@ -363,19 +376,27 @@ def plan_qp(qp: WarmQP, opts: PlanOptions) -> Outcome:
 
 
 def refined_outcome(
-    grasp: Grasp, opts: PlanOptions, iterations: int, cuts: int, relaxed: FloatArray | None
+    grasp: Grasp,
+    opts: PlanOptions,
+    iterations: int,
+    cuts: int,
+    relaxed: FloatArray | None,
+    relaxed_torsions: FloatArray | None = None,
 ) -> Outcome:
     """What :func:`plan_qp` decides when the default pyramids leave the verdict open (the outer
     problem feasible) after ``iterations`` QP solves and ``cuts`` cut rounds: the refined
     pyramids' outcome (:func:`_refined`) — or, when stable forces were asked for and the
     inner problem had only the admissible ``relaxed`` forces (n, 3), those, if refining finds
-    no stable ones either. Also where the compiled kernel leaves a grasp
+    no stable ones either (with their torsions ``relaxed_torsions`` (n,) of soft contacts).
+    Also where the compiled kernel leaves a grasp
     (:data:`~handctrl.planning.compiled.UNDECIDED`, ``REFINE_RELAXED``).
     """
     refined = _refined(grasp, opts, iterations, cuts)
     if relaxed is not None and (refined.forces is None or refined.fell_back):  # still no stable
         # forces: the best admissible ones of the default pyramids, as without refining
-        return refined._replace(forces=relaxed, known=None, cones=None, fell_back=True)
+        return refined._replace(
+            forces=relaxed, known=None, cones=None, fell_back=True, torsions=relaxed_torsions
+        )
     return refined
 
 
@@ -399,8 +420,10 @@ def _failed(qp: WarmQP, opts: PlanOptions, iterations: int, cuts: int) -> Outcom
         if refined.forces is not None and qp.layout.margin_variable:
             return refined._replace(known=None, converged=False, degraded=True)
     if status == "optimal" and z is not None and qp.layout.margin_variable:
-        forces = fresh.layout.solution(z)[0]
-        return Outcome(forces, None, iterations + 1, cuts, False, False, True, degraded=True)
+        forces, tau = fresh.layout.solution(z)[0], fresh.layout.torsions(z)
+        return Outcome(
+            forces, None, iterations + 1, cuts, False, False, True, degraded=True, torsions=tau
+        )
     return Outcome(None, None, iterations + 1, cuts, False, False, False, failed=True)
 
 
@@ -441,16 +464,22 @@ def _fresh(grasp: Grasp, opts: PlanOptions, cones: ConeRows) -> WarmQP:
 def _inner_attempt(qp: WarmQP, opts: PlanOptions) -> Outcome:
     """The cut loop and its stability fall-back on ``qp``'s own pyramids (not confirmed)."""
     run = cut_loop(qp, opts)
+    layout = qp.layout
     if run.status == "optimal":
         forces, known = _forces(qp, run)
-        return Outcome(forces, known, run.iterations, run.cuts, run.converged, False, False)
+        tau = layout.torsions(run.z)
+        return Outcome(
+            forces, known, run.iterations, run.cuts, run.converged, False, False, torsions=tau
+        )
     target = qp.target
     if isinstance(target, float):
         status, z = _solve_relaxed(qp)
         qp.activate(target)
         if status == "optimal" and z is not None:
-            forces = qp.layout.solution(z)[0]
-            return Outcome(forces, None, run.iterations + 1, run.cuts, True, True, False)
+            forces, tau = layout.solution(z)[0], layout.torsions(z)
+            return Outcome(
+                forces, None, run.iterations + 1, run.cuts, True, True, False, torsions=tau
+            )
     return _infeasible(run.iterations, run.cuts, certified=False)
 
 
@@ -506,7 +535,18 @@ def _margin_outcome(qp: WarmQP, opts: PlanOptions, run: Run) -> Outcome:
         refined = _refined_margin(qp.grasp, opts, iterations, cuts)
         if refined.forces is not None:
             return refined
-    return Outcome(forces, known, iterations, cuts, run.converged, False, True, margin_bound=bound)
+    tau = qp.layout.torsions(run.z)
+    return Outcome(
+        forces,
+        known,
+        iterations,
+        cuts,
+        run.converged,
+        False,
+        True,
+        margin_bound=bound,
+        torsions=tau,
+    )
 
 
 def _polished(
@@ -545,8 +585,8 @@ def _least_eigenvalue(layout: Layout, forces: FloatArray, known: Known | None) -
 def _margin_bound(layout: Layout, z: FloatArray) -> float:
     r"""A certified upper bound [N·m/rad] on t over the QP's polytope from its proximal
     solution z (``"margin"``): t* <= t_z + (ε/2)|z* − z_ref|², with |z*| bounded through
-    f_n <= f_max and |f_t| <= μ f_n / cos(π/N) (the outer pyramid's vertices), and
-    |t| <= R Σ|f_i|.
+    f_n <= f_max and |f_t| <= μ f_n / cos(π/N) (the outer pyramid's vertices), |τ_i| <=
+    γ_i f_max,i (soft contacts), and |t| <= R Σ|f_i|.
     """
     F, R = layout.force_unit, layout.reach
     mu_vertex = layout.mu / math.cos(math.pi / layout.facets)
@@ -556,6 +596,8 @@ def _margin_bound(layout: Layout, z: FloatArray) -> float:
         f_ref = layout.f_ref.reshape(-1, 3)
         ref = np.sqrt(np.einsum("ij,ij->i", f_ref, f_ref)) / F
     spread = float(((top + ref) ** 2).sum()) + float(top.sum()) ** 2
+    if layout.gamma is not None:  # |τ_i| / (R F) <= γ_i f_max,i / (R F)
+        spread += float(((layout.gamma * layout.f_max / (F * R)) ** 2).sum())
     return (float(z[-1]) + 0.5 * PROXIMAL * spread) * R * F
 
 
@@ -606,6 +648,7 @@ def _refined_margin(grasp: Grasp, opts: PlanOptions, iterations: int, cuts: int)
                 decided,
                 inner.layout.cones,
                 bound,
+                torsions=inner.layout.torsions(run_i.z),
             )
             if decided:
                 return best

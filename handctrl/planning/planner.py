@@ -47,7 +47,7 @@ import numpy as np
 from handctrl._validation import MAGNITUDE, FloatArray, as_wrench
 from handctrl.errors import GraspError, InfeasibleGraspError, SolverError
 from handctrl.planning.backends import make_backend, qp_problem
-from handctrl.planning.diagnosis import least_violating_forces
+from handctrl.planning.diagnosis import least_violating_loads
 from handctrl.planning.grasp import Grasp
 from handctrl.planning.kernel import (
     Known,
@@ -180,7 +180,7 @@ class ForcePlanner:
         (``kernel``: the options' :attr:`~handctrl.PlanOptions.kernel`, if known).
         """
         qp = self._load(grasp, wrench, opts, cold)
-        kernel = opts.kernel if kernel is None else kernel
+        kernel = (opts.kernel if kernel is None else kernel) and not qp.grasp.soft
         qp.stiffness = compiled_stiffness(kernel)
         layout = qp.layout
         layout.refresher = compiled_twin(kernel)
@@ -253,8 +253,8 @@ class ForcePlanner:
     def _solve(
         self, grasp: Grasp | None, wrench: Any, opts: PlanOptions, t0: float, cold: bool
     ) -> ForcePlan:
-        kernel = opts.kernel
-        qp = self._prepare(grasp, wrench, opts, cold, kernel)
+        qp = self._prepare(grasp, wrench, opts, cold)
+        kernel = opts.kernel and not qp.grasp.soft  # soft contacts: the numpy path (docstring)
         outcome = plan_qp(qp, opts)
         if outcome.failed:
             raise SolverError(
@@ -354,10 +354,11 @@ def conclude(
         if cones.regular
         else tuple(a.shape[0] for a in cones.angles),
     }
+    torsions = None
     if outcome.forces is None:
-        forces = least_violating_forces(g, opts.facets)
+        forces, torsions = least_violating_loads(g, opts.facets)
         report = stability_report(
-            g.points, forces, planar=opts.planar, tol=opts.tol, wrench=g.wrench
+            g.points, forces, planar=opts.planar, tol=opts.tol, wrench=_loads(g, torsions)
         )
         verdict: tuple[PlanStatus, str] = (
             "infeasible",
@@ -377,9 +378,12 @@ def conclude(
         )
     else:
         forces, moved = onto_cones(g, outcome.forces)
+        torsions = onto_torsion_limits(g, forces, outcome.torsions)
         known = stiffness_data(layout, forces, None if moved else outcome.known)
-        report = _report(g, forces, opts, known)
+        report = _report(g, forces, opts, known, _loads(g, torsions))
         verdict = _verdict(layout, opts, report, outcome)
+    if torsions is not None:
+        fields["torsions"] = torsions
     return make_plan(
         g,
         layout.reach,
@@ -440,14 +444,45 @@ def certified(
     return new_report(fields), measured
 
 
-def _report(g: Grasp, forces: FloatArray, opts: PlanOptions, known: Known) -> StabilityReport:
-    """The forces' L-S-V report, from the cut loop's M, eigenpairs and σ."""
+def _loads(g: Grasp, torsions: FloatArray | None) -> FloatArray:
+    r"""The wrench besides the contact forces: the external one, plus the soft contacts' couples
+    :math:`T\tau` (:attr:`~handctrl.Grasp.torsion_matrix`) — constant couples fixed in space,
+    which the L-S-V report treats as it treats w_m (module docstring: they add nothing to the
+    stiffness).
+    """
+    if torsions is None:
+        return g.wrench
+    return g.wrench + g.torsion_matrix @ torsions
+
+
+def onto_torsion_limits(
+    g: Grasp, forces: FloatArray, torsions: FloatArray | None
+) -> FloatArray | None:
+    r"""Torsions (n,) [N·m] the solver left outside :math:`|\tau_i| \le \gamma_i f_{n,i}` by its
+    tolerance, clipped onto the limit of the (moved) forces (n, 3) — as :func:`onto_cones` does
+    for the forces; None for hard contacts.
+    """
+    gamma = g.torsional_friction
+    if gamma is None:
+        return None
+    if torsions is None:
+        return np.zeros(g.n)
+    top = gamma * np.maximum(np.einsum("ij,ij->i", forces, g.normals), 0.0)
+    return np.clip(torsions, -top, top)
+
+
+def _report(
+    g: Grasp, forces: FloatArray, opts: PlanOptions, known: Known, loads: FloatArray
+) -> StabilityReport:
+    """The forces' L-S-V report, from the cut loop's M, eigenpairs and σ (``loads``: the
+    wrench besides the forces, :func:`_loads`).
+    """
     return stability_report(
         g.points,
         forces,
         planar=opts.planar,
         tol=opts.tol,
-        wrench=g.wrench,
+        wrench=loads,
         M=known.M,
         eig=(np.array(known.eigenvalues), np.array(known.eigenvectors).T),
         scale=known.sigma,
@@ -455,7 +490,10 @@ def _report(g: Grasp, forces: FloatArray, opts: PlanOptions, known: Known) -> St
 
 
 def _same_geometry(a: Grasp, b: Grasp) -> bool:
-    """Whether two grasps have the same rows (points, normals, μ): only their bounds differ."""
+    """Whether two grasps have the same rows (points, normals, μ, γ): only their bounds differ."""
+    ga, gb = a.torsional_friction, b.torsional_friction
+    if ga is not gb and (ga is None or gb is None or not np.array_equal(ga, gb)):
+        return False
     return all(
         x is y or (x.shape == y.shape and np.array_equal(x, y))
         for x, y in ((a.points, b.points), (a.normals, b.normals), (a.mu, b.mu))
@@ -611,7 +649,7 @@ def plan_forces(grasp: Grasp, options: PlanOptions | None = None, **overrides: A
     opts = PlanOptions.resolve(options, overrides)
     if not isinstance(grasp, Grasp):
         raise GraspError("grasp", "a handctrl.Grasp", type(grasp).__name__)
-    if opts.kernel:
+    if opts.kernel and grasp.torsional_friction is None:  # soft contacts: the numpy path
         plan = _plan_compiled(grasp, opts, t0)
         if plan is not None:
             return plan

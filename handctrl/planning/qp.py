@@ -35,10 +35,22 @@ one row               the trace of the LMI, paper's condition (14): 2L >= 3(ε +
                       rows are off
 ====================  ======================================================================
 
-(t = 0 for ``"norm"``, ε = 0 for ``"margin"``.) A layout is allocated once for a shape — the
-number of contacts, the rank of the equilibrium rows, the friction rows — and :meth:`Layout.load`
-puts another grasp of that shape into the same arrays (a few vectorised assignments), so one
-solver model serves every grasp of a batch.
+(t = 0 for ``"norm"``, ε = 0 for ``"margin"``.)
+
+Soft contacts (a grasp with ``torsional_friction`` γ): the variables gain the torsions τ (n,)
+[N·m] about the inward normals, scaled as τ / (R F), after the forces (before t): z = [f / F,
+τ / (R F), (t / (R F))]. The equilibrium rows then span the moment map :math:`[\Omega(r_1)
+\dots \Omega(r_n)\ |\ R\, n_1 \dots R\, n_n]` of the scaled variables (the torsion columns
+of :func:`~handctrl.theory.spatial.torsion_matrix`): orthonormal rows from the eigenvectors of
+its Gram matrix :math:`J_c + R^2 \sum_i n_i n_i^T` (a moment about the line of collinear
+contacts is now in reach when their normals have a part along it — the two-finger pinch), and
+2n rows ``±τ_i − γ_i n_i·f_i <= 0`` (exact: no pyramid) follow the normal-force bounds; the
+``"norm"`` objective becomes :math:`\tfrac12(|f - f_{ref}|^2 + |\tau|^2/R^2)` (H = I in z).
+The cuts and the trace row have no torsion column: K (eq. 3) depends on the forces alone.
+
+A layout is allocated once for a shape — the number of contacts, the rank of the equilibrium
+rows, the friction rows — and :meth:`Layout.load` puts another grasp of that shape into the same
+arrays (a few vectorised assignments), so one solver model serves every grasp of a batch.
 """
 
 from __future__ import annotations
@@ -56,6 +68,7 @@ from handctrl.planning.options import Objective
 from handctrl.theory.decomposition import COLLINEAR_TOL
 from handctrl.theory.eigen import eigh3
 from handctrl.theory.friction import pyramid_rows
+from handctrl.theory.spatial import torsion_matrix
 from handctrl.theory.stability import directional_stiffness_row
 
 __all__ = ["INF", "PROXIMAL", "Layout", "PlanGeometry", "equilibrium_rank"]
@@ -76,6 +89,21 @@ def _contact_tensor_eigen(r: FloatArray) -> tuple[tuple[float, ...], tuple[tuple
     (s00, s01, s02), (_, s11, s12), (_, _, s22) = (r.T @ r).tolist()
     tr = s00 + s11 + s22
     return eigh3(tr - s00, -s01, -s02, tr - s11, -s12, tr - s22)
+
+
+def _moment_eigen(
+    r: FloatArray, gamma: FloatArray | None, normals: FloatArray, reach: float
+) -> tuple[tuple[float, ...], tuple[tuple[float, ...], ...]]:
+    r"""Eigenvalues and eigenvectors of the Gram matrix of the moment rows: J_c of centred points
+    r (n, 3) for hard contacts (:func:`_contact_tensor_eigen`); for soft ones (γ not None)
+    :math:`J_c + R^2 \sum_i n_i n_i^T` (the torsion columns, scaled by the reach R).
+    """
+    if gamma is None:
+        return _contact_tensor_eigen(r)
+    S = r.T @ r
+    J = np.trace(S) * np.eye(3) - S + (reach * reach) * (normals.T @ normals)
+    (s00, s01, s02), (_, s11, s12), (_, _, s22) = J.tolist()
+    return eigh3(s00, s01, s02, s11, s12, s22)
 
 
 def _kept(lam: tuple[float, ...], reach: float) -> list[int]:
@@ -150,16 +178,21 @@ class Layout:
         self.objective_name: Objective = objective
         #: The stability target t is a variable (the ``"margin"`` objective): the last column.
         self.margin_variable = objective == "margin"
-        self.nx = 3 * n + (1 if self.margin_variable else 0)
+        #: γ (n,) [m] of soft contacts (the torsion variables τ follow the forces), or None.
+        self.gamma = grasp.torsional_friction
+        self.n_tau = 0 if self.gamma is None else n
+        self.nx = 3 * n + self.n_tau + (1 if self.margin_variable else 0)
         if cones is None:
             cones = cone_rows(grasp.normals, grasp.mu, (regular_angles(facets),) * n, "inner")
         self.cones = cones
         center = grasp.points.mean(axis=0)
-        eigen = _contact_tensor_eigen(grasp.points - center)  # J_c's, once (load reuses it)
-        r = 3 + len(_kept(eigen[0], grasp_reach(grasp.points)))
+        reach = grasp_reach(grasp.points)
+        eigen = _moment_eigen(grasp.points - center, self.gamma, grasp.normals, reach)  # once
+        r = 3 + len(_kept(eigen[0], reach))
         self.off_pyr = r
         self.off_nrm = r + cones.rows.shape[0]
-        self.row_L = self.off_nrm + n
+        self.off_tor = self.off_nrm + n  # the torsion rows (2 per soft contact)
+        self.row_L = self.off_tor + 2 * self.n_tau
         self.off_cut = self.row_L + 1
         self.capacity = capacity
         m = self.off_cut + capacity
@@ -177,6 +210,7 @@ class Layout:
         self.upper = np.full(m, INF)
         self.eq = np.zeros(m, dtype=bool)
         self.eq[:r] = True
+        self.upper[self.off_tor : self.row_L] = 0.0  # ±τ_i − γ_i n_i·f_i <= 0
         self.A[:3, : 3 * n] = np.tile(np.eye(3), n) / math.sqrt(n)  # Σ f_i, orthonormal rows
         self.H = (PROXIMAL if self.margin_variable else 1.0) * np.eye(self.nx)
         self.q = np.zeros(self.nx)
@@ -219,7 +253,10 @@ class Layout:
         inner pyramids (its equilibrium rank is checked by :meth:`load`).
         """
         return (
-            grasp.n == self.n and self.cones.side == "inner" and self.cones.regular == self.facets
+            grasp.n == self.n
+            and self.cones.side == "inner"
+            and self.cones.regular == self.facets
+            and (grasp.torsional_friction is None) == (self.gamma is None)
         )
 
     def load(self, grasp: Grasp, keep_cuts: bool = False) -> bool:
@@ -235,7 +272,8 @@ class Layout:
         r = p - center
         fresh, self._fresh = self._fresh, None
         new = fresh is not None and fresh[0] is grasp  # the grasp __init__ built the rows of
-        lam, vecs = fresh[1] if fresh is not None and new else _contact_tensor_eigen(r)
+        gamma = grasp.torsional_friction
+        lam, vecs = fresh[1] if fresh is not None and new else _moment_eigen(r, gamma, nrm, reach)
         kept = _kept(lam, reach)
         if 3 + len(kept) != self.r:
             return False
@@ -243,7 +281,8 @@ class Layout:
         self.point_norms = np.sqrt(np.einsum("ij,ij->i", p, p))  # |ρ_i| (n,) [m]
         self.reach = reach
         self._center = center
-        self._load_equilibrium(r, lam, vecs, kept)
+        self.gamma = gamma
+        self._load_equilibrium(r, lam, vecs, kept, nrm)
         old = self.cones
         if new:  # __init__'s cones are this grasp's
             cones = old
@@ -255,6 +294,8 @@ class Layout:
         self.cones = cones
         self._A_flat[self._block_idx] = np.concatenate([cones.rows.ravel(), nrm.ravel()])
         self.mu = grasp.mu
+        if gamma is not None:
+            self._load_torsion_rows(nrm, gamma, reach)
         self._t_coeff = -reach if self.margin_variable else 0.0
         self._L_norm = float(np.sqrt(self.point_norms @ self.point_norms))  # |∂L/∂f|
         trace_t = self._L_coeff * self._t_coeff
@@ -275,10 +316,13 @@ class Layout:
         lam: tuple[float, ...],
         vecs: tuple[tuple[float, ...], ...],
         kept: list[int],
+        normals: FloatArray,
     ) -> None:
         r"""The moment rows :math:`\Lambda^{-1/2} Q^T [\Omega(r_1) \dots \Omega(r_n)]` from the
         eigen-decomposition :math:`J_c = Q \Lambda Q^T` (kept directions only) of the centred
-        points r (n, 3), and the dropped (null) directions.
+        points r (n, 3), and the dropped (null) directions; for soft contacts the torsion
+        columns :math:`\Lambda^{-1/2} Q^T R\,[n_1 \dots n_n]` too, with Q, Λ of
+        :math:`J_c + R^2 \sum_i n_i n_i^T` (module docstring).
         """
         n = self.n
         if kept:
@@ -288,10 +332,26 @@ class Layout:
             D[1, 0::3], D[1, 2::3] = r[:, 2], -r[:, 0]
             D[2, 0::3], D[2, 1::3] = -r[:, 1], r[:, 0]
             self.A[3 : 3 + len(kept), : 3 * n] = W @ D
+            if self.n_tau:  # the torsions' moments τ_i n_i, in the scaled τ / (R F)
+                T = torsion_matrix(normals)[3:] * self.reach
+                self.A[3 : 3 + len(kept), 3 * n : 4 * n] = W @ T
         else:
             W = np.zeros((0, 3))
         self._moment_rows = W  # (r − 3, 3)
         self._null = np.array([vecs[k] for k in range(3) if k not in kept]).reshape(-1, 3)
+
+    def _load_torsion_rows(self, normals: FloatArray, gamma: FloatArray, reach: float) -> None:
+        r"""The rows :math:`(\pm R\, z_{\tau,i} - \gamma_i n_i\cdot z_{f,i}) / \sqrt{R^2 +
+        \gamma_i^2} \le 0` of :math:`|\tau_i| \le \gamma_i f_{n,i}` in the scaled variables.
+        """
+        n = self.n
+        norm = np.sqrt(reach * reach + gamma * gamma)  # (n,)
+        rows = self.off_tor + 2 * np.arange(n)
+        cols = 3 * np.arange(n)
+        for sign, offset in ((1.0, 0), (-1.0, 1)):
+            for c in range(3):
+                self.A[rows + offset, cols + c] = -(gamma / norm) * normals[:, c]
+            self.A[rows + offset, 3 * n + np.arange(n)] = sign * reach / norm
 
     def set_cone_rows(self, cones: ConeRows) -> None:
         """Replace the friction rows by ``cones`` of the same contacts and row count (e.g. the
@@ -303,11 +363,12 @@ class Layout:
     # -- variables ----------------------------------------------------------------------------
     @property
     def scale(self) -> FloatArray:
-        """The variable scale D (nx,) with z = x / D (x = [f.ravel(), t])."""
+        """The variable scale D (nx,) with z = x / D (x = [f.ravel(), τ, t])."""
         F = self.force_unit
-        if not self.margin_variable:
+        if not self.margin_variable and not self.n_tau:
             return np.full(3 * self.n, F)
-        return np.concatenate([np.full(3 * self.n, F), [self.reach * F]])
+        extra = self.n_tau + (1 if self.margin_variable else 0)
+        return np.concatenate([np.full(3 * self.n, F), np.full(extra, self.reach * F)])
 
     def stiffness_scale(self, f: FloatArray) -> float:
         r"""σ = Σ|ρ_i||f_i| [N·m] of forces f (n, 3): :func:`~handctrl.theory.stability.stiffness_scale`
@@ -318,9 +379,21 @@ class Layout:
     def solution(self, z: FloatArray) -> tuple[FloatArray, float]:
         """The forces (n, 3) [N] and the target t [N·m/rad] (0 for ``"norm"``) of a solution z."""
         F = self.force_unit
-        if not self.margin_variable:
+        if not self.margin_variable and not self.n_tau:
             return (z * F).reshape(-1, 3), 0.0
-        return (z[:-1] * F).reshape(-1, 3), float(z[-1]) * self.reach * F
+        f = (z[: 3 * self.n] * F).reshape(-1, 3)
+        return f, float(z[-1]) * self.reach * F if self.margin_variable else 0.0
+
+    def torsions(self, z: FloatArray | None) -> FloatArray | None:
+        """The torsions τ (n,) [N·m] of a solution z (soft contacts; zeros for z None), or
+        None for hard contacts.
+        """
+        if not self.n_tau:
+            return None
+        if z is None:
+            return np.zeros(self.n)
+        n3 = 3 * self.n
+        return z[n3 : n3 + self.n_tau] * (self.reach * self.force_unit)
 
     # -- right-hand sides -------------------------------------------------------------------
     def set_bounds(self, grasp: Grasp) -> None:
@@ -427,8 +500,8 @@ class Layout:
         if self._cm_top > 0.0 or not self._pyramids_zero:  # (zero margins: -0.0 whatever F)
             up[self.off_pyr : self.off_nrm] = self.cone_margin[self._cone_contact] * -inv
             self._pyramids_zero = self._cm_top == 0.0
-        lo[self.off_nrm : self.row_L] = self.f_min * inv
-        up[self.off_nrm : self.row_L] = np.minimum(self.f_max * inv, INF)
+        lo[self.off_nrm : self.off_tor] = self.f_min * inv
+        up[self.off_nrm : self.off_tor] = np.minimum(self.f_max * inv, INF)
         q = self.q[: 3 * self.n]
         f_ref = self.f_ref
         if f_ref is None:
@@ -455,6 +528,7 @@ class Layout:
         """
         return (
             self.refresher is not None
+            and not self.n_tau
             and not self.margin_variable
             and not self.planar
             and self.cones.regular == self.facets

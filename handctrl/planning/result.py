@@ -2,9 +2,11 @@ r"""The result of force planning, :class:`ForcePlan`, which carries and re-check
 
 A plan is built the same way for forces the planner found (:func:`make_plan`, the planner's hot
 path) and for forces a user gives (:func:`evaluate_forces`): the equilibrium residual
-:math:`G f + w` and its relative size (:func:`relative_residual`), the signed distances to the
-**true** Coulomb cones (eq. 46), the normal and tangential parts, and the L-S-V report
-(eqs. 3, 10–18). :meth:`ForcePlan.check` recomputes all of it from scratch.
+:math:`G f + w` (soft contacts: :math:`G f + T\tau + w`, with the torsions τ) and its relative
+size (:func:`relative_residual`), the signed distances to the **true** Coulomb cones (eq. 46)
+and, for soft contacts, the margins to the torsion limits :math:`|\tau_i| \le \gamma_i
+f_{n,i}`, the normal and tangential parts, and the L-S-V report (eqs. 3, 10–18).
+:meth:`ForcePlan.check` recomputes all of it from scratch.
 
 Words: ``margin`` is always the least stiffness eigenvalue λ_min(sym K) [N·m/rad];
 ``cone_margin`` the distance of a force to the surface of its friction cone [N].
@@ -29,7 +31,7 @@ from handctrl.errors import GraspError, InfeasibleGraspError
 from handctrl.planning.diagnosis import Diagnosis, diagnose
 from handctrl.planning.grasp import Grasp, grasp_reach, wrench_scale
 from handctrl.planning.options import PlanOptions
-from handctrl.theory.friction import cone_distance, normal_parts
+from handctrl.theory.friction import cone_distance, normal_parts, torsion_distance
 from handctrl.theory.stability import StabilityReport, check_planar, stability_report
 
 __all__ = [
@@ -85,7 +87,8 @@ class ForcePlan:
     report
         :class:`~handctrl.StabilityReport` of the forces (L, S, V, eigenvalues, margin).
     residual
-        Equilibrium residual ``G f + w`` (6,) [N, N·m].
+        Equilibrium residual ``G f + w`` (6,) [N, N·m] (soft contacts: ``G f + T τ + w``, the
+        torsions' couples included).
     residual_norm
         ``|G f + w|`` relative to the scale of the forces and wrench (dimensionless, see
         :func:`relative_residual`).
@@ -106,8 +109,9 @@ class ForcePlan:
     margin_target
         The requested stability margin [N·m/rad].
     binding
-        For ``"infeasible"``: which limits bind, among ``"friction"``, ``"f_max"``, ``"f_min"``,
-        ``"cone_margin"``, ``"wrench"`` (from :attr:`diagnosis` for planned forces).
+        For ``"infeasible"``: which limits bind, among ``"friction"``, ``"torsion"`` (the
+        torsion limit of soft contacts), ``"f_max"``, ``"f_min"``, ``"cone_margin"``,
+        ``"wrench"`` (from :attr:`diagnosis` for planned forces).
     converged
         ``False`` when the cut loop hit its iteration cap before certifying stability.
     grasp
@@ -133,6 +137,13 @@ class ForcePlan:
         distribution in the true cones [N·m/rad] (the forces reach ``report.margin``); else None.
     pyramid_facets
         Facets of the (possibly refined) inner pyramids the forces satisfy, per contact.
+    torsions
+        Soft contacts (a grasp with ``torsional_friction``): the torsions τ_i (n,) [N·m] the
+        fingers apply about the inward normals, couples τ_i n_i on the object (for
+        :func:`~handctrl.gain_bounds` with ``contact_model="soft", torsions=plan.torsions``);
+        ``None`` for hard contacts.
+    torsion_margins
+        Soft contacts: γ_i f_n,i − |τ_i| (n,) [N·m], >= 0 inside the torsion limits; else None.
     """
 
     forces: FloatArray
@@ -158,6 +169,8 @@ class ForcePlan:
     certified: bool = True
     margin_bound: float | None = None
     pyramid_facets: tuple[int, ...] = ()
+    torsions: FloatArray | None = None
+    torsion_margins: FloatArray | None = None
 
     @cached_property
     def diagnosis(self) -> Diagnosis | None:
@@ -188,6 +201,14 @@ class ForcePlan:
         return None if d is None else d.required_mu
 
     @property
+    def required_torsional_friction(self) -> float | None:
+        """The least γ [m] at every soft contact that admits equilibrium (the torsion limit
+        binds), else None.
+        """
+        d = self.diagnosis
+        return None if d is None else d.required_torsional_friction
+
+    @property
     def required_f_max(self) -> float | None:
         """The least largest f_max that admits equilibrium (f_max binds), else None."""
         d = self.diagnosis
@@ -215,12 +236,13 @@ class ForcePlan:
         """
         g = self.grasp
         f = np.asarray(self.forces, dtype=np.float64)
-        rel = relative_residual(g, f, g.equilibrium_residual(f))
+        tau = g.checked_torsions(self.torsions)
+        rel = relative_residual(g, f, g.equilibrium_residual(f, tau), tau)
         fn, ft = normal_parts(f, g.normals)
         margins = cone_distance(fn, ft, g.mu)
         fmax = max(float(np.abs(f).max(initial=0.0)), 1e-300)
         report = stability_report(
-            g.points, f, planar=self.planar, tol=self.report.tol, wrench=g.wrench
+            g.points, f, planar=self.planar, tol=self.report.tol, wrench=_loads(g, tau)
         )
         problems: list[str] = []
         if self.status == "infeasible":
@@ -239,6 +261,15 @@ class ForcePlan:
             bound_tol = cone_tol * fmax
             if np.any(fn < g.f_min - bound_tol) or np.any(fn > g.f_max + bound_tol):
                 problems.append("a normal force violates f_min <= f·n <= f_max")
+            if tau is not None and g.torsional_friction is not None:
+                t_margin = torsion_distance(fn, tau, g.torsional_friction)
+                reach = grasp_reach(g.points)
+                if t_margin.min() < -cone_tol * fmax * reach:
+                    i = int(np.argmin(t_margin))
+                    problems.append(
+                        f"contact {i} exceeds its torsion limit by {-t_margin[i]:.3g} N·m "
+                        "(|τ_i| <= γ_i f_n,i)"
+                    )
         target_met = report.margin >= self.margin_target - report.tol * report.scale
         stable = bool(report.stable and target_met)
         if self.status == "stable" and not stable:
@@ -282,7 +313,8 @@ class ForcePlan:
 
 def _residual_ratio(residual: FloatArray, force_sum: float, w_scale: float, reach: float) -> float:
     r"""The one residual formula: :math:`\| [r_f, r_m / R] \| / (\sum|f_i| + |w_f| + |w_m|/R)`
-    for r = G f + w (6,), Σ|f_i| = ``force_sum`` [N], |w_f| + |w_m|/R = ``w_scale`` [N].
+    for r = G f + w (6,), Σ|f_i| = ``force_sum`` [N], |w_f| + |w_m|/R = ``w_scale`` [N] (soft
+    contacts: r = G f + T τ + w, and Σ|τ_i|/R is part of ``force_sum``).
     """
     r = residual.tolist()
     rf = r[0] ** 2 + r[1] ** 2 + r[2] ** 2
@@ -290,27 +322,45 @@ def _residual_ratio(residual: FloatArray, force_sum: float, w_scale: float, reac
     return float((rf + rm) ** 0.5 / max(force_sum + w_scale, 1e-12))
 
 
-def relative_residual(g: Grasp, f: FloatArray, residual: FloatArray) -> float:
+def relative_residual(
+    g: Grasp, f: FloatArray, residual: FloatArray, torsions: FloatArray | None = None
+) -> float:
     r"""|G f + w| relative to the loads, moments divided by the grasp's reach R = max|ρ_i|.
 
-    :math:`\| [r_f, r_m / R] \| / (\sum|f_i| + |w_f| + |w_m|/R)` (dimensionless) for the forces
-    f (n, 3) [N] and their residual r = G f + w (6,).
+    :math:`\| [r_f, r_m / R] \| / (\sum|f_i| + \sum|\tau_i|/R + |w_f| + |w_m|/R)`
+    (dimensionless) for the forces f (n, 3) [N], the torsions τ (n,) [N·m] of soft contacts
+    (default none) and their residual r = G f + T τ + w (6,).
     """
     reach = grasp_reach(g.points)
     force_sum = float(np.sqrt(np.einsum("ij,ij->i", f, f)).sum())
+    if torsions is not None:
+        force_sum += float(np.abs(torsions).sum()) / reach
     return _residual_ratio(residual, force_sum, wrench_scale(g.wrench, reach), reach)
 
 
+def _loads(g: Grasp, torsions: FloatArray | None) -> FloatArray:
+    """The wrench besides the forces: w, plus the couples T τ of soft contacts' torsions."""
+    if torsions is None:
+        return g.wrench
+    return g.wrench + g.torsion_matrix @ torsions
+
+
 def _measured(
-    g: Grasp, forces: FloatArray, residual: FloatArray, reach: float, w_scale: float
+    g: Grasp,
+    forces: FloatArray,
+    residual: FloatArray,
+    reach: float,
+    w_scale: float,
+    torsions: FloatArray | None = None,
 ) -> dict[str, Any]:
-    """The measured fields of a :class:`ForcePlan` of ``forces`` (n, 3) with residual G f + w:
-    the relative residual (for the grasp's ``reach`` and the wrench's ``w_scale``), the true-cone
-    margins and the normal/tangential parts.
+    """The measured fields of a :class:`ForcePlan` of ``forces`` (n, 3) (and the ``torsions``
+    (n,) of soft contacts) with residual G f + T τ + w: the relative residual (for the grasp's
+    ``reach`` and the wrench's ``w_scale``), the true-cone margins, the torsion margins and the
+    normal/tangential parts.
     """
     fn, ft = normal_parts(forces, g.normals)
     force_sum = float(np.sqrt(fn * fn + ft * ft).sum())  # Σ|f_i| [N]
-    return {
+    out = {
         "forces": forces,
         "residual": residual,
         "residual_norm": _residual_ratio(residual, force_sum, w_scale, reach),
@@ -319,6 +369,12 @@ def _measured(
         "tangential_forces": ft,
         "grasp": g,
     }
+    if torsions is not None and g.torsional_friction is not None:
+        force_sum += float(np.abs(torsions).sum()) / reach
+        out["residual_norm"] = _residual_ratio(residual, force_sum, w_scale, reach)
+        out["torsions"] = torsions
+        out["torsion_margins"] = torsion_distance(fn, torsions, g.torsional_friction)
+    return out
 
 
 def make_plan(
@@ -332,10 +388,11 @@ def make_plan(
     """Assemble a ForcePlan from the solver's ``forces`` (n, 3) and their ``report`` (made with
     the grasp's wrench: its net force and moment are the residual G f + w), with the grasp's
     ``reach`` R and wrench scale |w_f| + |w_m|/R precomputed (the planner's hot path);
-    ``outcome`` holds the remaining fields of :class:`ForcePlan` (status, note, iterations, …).
+    ``outcome`` holds the remaining fields of :class:`ForcePlan` (status, note, iterations, …;
+    ``torsions`` (n,) of soft contacts, whose couples the report's wrench includes).
     """
     residual = np.concatenate([report.net_force, report.net_moment])
-    measured = _measured(g, forces, residual, reach, w_scale)
+    measured = _measured(g, forces, residual, reach, w_scale, outcome.pop("torsions", None))
     return ForcePlan(report=report, **measured, **outcome)
 
 
@@ -372,7 +429,12 @@ def assemble_plan(report: StabilityReport, measured: dict[str, Any], **outcome: 
 
 
 def evaluate_forces(
-    grasp: Grasp, forces: Any, options: PlanOptions | None = None, **overrides: Any
+    grasp: Grasp,
+    forces: Any,
+    options: PlanOptions | None = None,
+    *,
+    torsions: Any = None,
+    **overrides: Any,
 ) -> ForcePlan:
     r"""The certified :class:`ForcePlan` of GIVEN forces: analysed, not planned.
 
@@ -386,12 +448,17 @@ def evaluate_forces(
         A :class:`~handctrl.PlanOptions` and fields replacing some of it. Used: ``margin`` (the
         stability target), ``cone_margin`` (the least distance to the true cones), ``f_max``
         (replacing the grasp's), ``planar``, ``tol`` and ``strict``.
+    torsions
+        The torsions τ (n,) [N·m] about the normals of soft contacts (a grasp with
+        ``torsional_friction``; default zero); hard contacts take none
+        (:class:`~handctrl.GraspError`).
 
     Returns
     -------
     ForcePlan
         ``"infeasible"`` when the forces violate a limit — the true friction cone
-        (``"friction"``), the asked ``"cone_margin"``, ``"f_min"``, ``"f_max"``, or equilibrium
+        (``"friction"``), the torsion limit of soft contacts (``"torsion"``), the asked
+        ``"cone_margin"``, ``"f_min"``, ``"f_max"``, or equilibrium
         (``"wrench"``: relative residual above :data:`EQUILIBRIUM_TOL`) — named in ``binding``;
         else ``"stable"`` when the L-S-V conditions hold with λ_min >= margin, ``"unstable"``
         otherwise. ``solver`` is ``"given"``, with no iterations or cuts.
@@ -404,14 +471,15 @@ def evaluate_forces(
     same_shape("points", grasp.points, "forces", f)
     if opts.planar:
         check_planar(grasp.points, opts.tol)
+    tau = grasp.checked_torsions(torsions)
     if opts.f_max is not None:
         grasp = grasp.replace(f_max=opts.per_contact("f_max", grasp.n))
     delta = opts.per_contact("cone_margin", grasp.n)
     reach = grasp_reach(grasp.points)
-    residual = grasp.equilibrium_residual(f)
-    measured = _measured(grasp, f, residual, reach, wrench_scale(grasp.wrench, reach))
+    residual = grasp.equilibrium_residual(f, tau)
+    measured = _measured(grasp, f, residual, reach, wrench_scale(grasp.wrench, reach), tau)
     report = stability_report(
-        grasp.points, f, planar=opts.planar, tol=opts.tol, wrench=grasp.wrench
+        grasp.points, f, planar=opts.planar, tol=opts.tol, wrench=_loads(grasp, tau)
     )
     binding = _violated(grasp, measured, delta)
     status: PlanStatus
@@ -453,10 +521,13 @@ def _violated(grasp: Grasp, measured: dict[str, Any], delta: FloatArray) -> tupl
     """
     margins, fn = measured["cone_margins"], measured["normal_forces"]
     tol = 1e-9 * max(float(np.abs(measured["forces"]).max(initial=0.0)), 1e-300)
+    t_margins = measured.get("torsion_margins")
+    t_tol = tol * grasp_reach(grasp.points)
     return tuple(
         name
         for name, bad in (
             ("friction", np.any(margins < -tol)),
+            ("torsion", t_margins is not None and np.any(t_margins < -t_tol)),
             ("cone_margin", np.any(delta > 0) and np.any(margins < delta - tol)),
             ("f_min", np.any(fn < grasp.f_min - tol)),
             ("f_max", np.any(fn > grasp.f_max + tol)),

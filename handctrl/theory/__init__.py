@@ -12,6 +12,7 @@ equation                       function
 contact frame [t1 t2 n]        :func:`.spatial.tangents` (checked: :func:`tangent_basis`,
                                :func:`contact_frames`)
 G = B_o (eq. 20)               :func:`.spatial.grasp_matrix`
+[G T], soft contacts' τ_i n_i  :func:`.spatial.torsion_matrix`
 C_6 = Σ G_iᵀ W_i G_i (§6)      :func:`.spatial.grasp_stiffness`
 rotations, one convention      :func:`.spatial.rotation_matrix` (Rodrigues),
                                :func:`.spatial.quaternion_to_matrix` (x, y, z, w),
@@ -19,6 +20,7 @@ rotations, one convention      :func:`.spatial.rotation_matrix` (Rodrigues),
 p_A = R p_B + t, v_A = R v_B   :func:`.spatial.transform_points`, :func:`.spatial.rotate_vectors`
 Coulomb cone (eq. 46)          :func:`.friction.cone_distance` (checked: :func:`cone_margin`,
                                :func:`in_cone`); f_n, |f_t|: :func:`.friction.normal_parts`
+|τ_i| <= γ_i f_n,i (soft)      :func:`.friction.torsion_distance`
 inner pyramid                  :func:`.friction.pyramid_rows` (checked: :func:`friction_pyramid`)
 M = Σ ρ_i f_iᵀ (eq. 3)         :func:`.stability.moment_matrix`
 K (eq. 3), sym K               :func:`stiffness_tensor`, :func:`.stability.sym_stiffness`

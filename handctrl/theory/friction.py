@@ -36,6 +36,7 @@ __all__ = [
     "in_cone",
     "normal_tangential",
     "pyramid_rows",
+    "torsion_distance",
 ]
 
 
@@ -50,6 +51,16 @@ def cone_distance(fn: FloatArray, ft: FloatArray, mu: FloatArray) -> FloatArray:
     lateral = (mu * fn - ft) / np.sqrt(1.0 + mu * mu)
     apex = -np.hypot(fn, ft)  # |f| (no underflow for tiny forces)
     out: FloatArray = np.where(mu * ft + fn >= 0.0, lateral, apex)
+    return out
+
+
+def torsion_distance(fn: FloatArray, tau: FloatArray, gamma: FloatArray) -> FloatArray:
+    r"""Margin [N·m] of torsions ``tau`` about the normals to the soft-contact limit
+    :math:`|\tau| \le \gamma f_n` (torsional friction γ [m], normal part ``fn`` [N]):
+    :math:`\gamma f_n - |\tau|`, >= 0 inside; broadcasts. The limit is the two linear
+    conditions :math:`\pm\tau \le \gamma f_n` (exact: no pyramid is needed).
+    """
+    out: FloatArray = gamma * fn - np.abs(tau)
     return out
 
 

@@ -36,6 +36,7 @@ __all__ = [
     "skew",
     "tangent_basis",
     "tangents",
+    "torsion_matrix",
     "transform_points",
 ]
 
@@ -121,6 +122,20 @@ def grasp_matrix(points: ArrayLike) -> FloatArray:
     G[0:3, :] = np.tile(np.eye(3), n)
     G[3:6, :] = skew(p).transpose(1, 0, 2).reshape(3, 3 * n)
     return G
+
+
+def torsion_matrix(normals: FloatArray) -> FloatArray:
+    r"""The columns :math:`T = [0;\ n_1 \dots n_n] \in \mathbb{R}^{6\times n}` that the torsions of
+    soft contacts add to the grasp map (no checks: unit normals (n, 3) as validated by the caller).
+
+    A soft contact transmits, besides its force f_i, a couple :math:`\tau_i n_i` about its inward
+    unit normal (a scalar torsion τ_i [N·m]), so the fingers' wrench on the object is
+    :math:`G f + T \tau` and equilibrium with an external wrench w is :math:`G f + T\tau + w = 0`.
+    """
+    n = normals.shape[0]
+    T = np.zeros((6, n))
+    T[3:6, :] = normals.T
+    return T
 
 
 def grasp_stiffness(points: FloatArray, weights: FloatArray) -> FloatArray:
