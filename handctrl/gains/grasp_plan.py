@@ -2,6 +2,7 @@ r"""Plan forces and select gains in one call: the :class:`GraspPlan` the control
 
 from __future__ import annotations
 
+import dataclasses
 import os
 from collections.abc import Mapping
 from dataclasses import dataclass
@@ -13,6 +14,7 @@ import numpy as np
 from handctrl import files
 from handctrl._validation import FloatArray
 from handctrl.errors import InfeasibleGraspError
+from handctrl.gains.pads import Pads
 from handctrl.gains.selector import GainBounds, gain_bounds
 from handctrl.planning.grasp import Grasp
 from handctrl.planning.options import PlanOptions
@@ -93,6 +95,8 @@ class GraspPlan:
             "normal_forces": fp.normal_forces.tolist(),
             "tangential_forces": fp.tangential_forces.tolist(),
             "cone_margins": fp.cone_margins.tolist(),
+            "torsions": None if fp.torsions is None else fp.torsions.tolist(),
+            "torsion_margins": None if fp.torsion_margins is None else fp.torsion_margins.tolist(),
             "equilibrium_residual": fp.residual_norm,
             "L": rep.L,
             "S": rep.S,
@@ -156,6 +160,27 @@ def _finite(x: float) -> float | None:
     return float(x) if np.isfinite(x) else None
 
 
+def _soft_inputs(
+    grasp: Grasp, fp: ForcePlan, contact_model: str, pads: Any, torsions: Any
+) -> tuple[Any, Any]:
+    """The pads and torsions :func:`plan_grasp` gives the gains (its Notes)."""
+    gamma = grasp.torsional_friction
+    if gamma is None or fp.torsions is None:
+        return pads, torsions
+    if contact_model == "point":
+        return pads, fp.torsions if torsions is None else torsions
+    if contact_model == "soft":
+        if pads is None:
+            pads = Pads(radius=0.0, torsional_friction=gamma)
+        elif isinstance(pads, Pads) and pads.torsional_friction is None:
+            pads = dataclasses.replace(pads, torsional_friction=gamma)
+        if torsions is None:
+            torsions = fp.torsions
+    elif contact_model == "rolling" and torsions is None and np.any(fp.torsions != 0.0):
+        torsions = fp.torsions
+    return pads, torsions
+
+
 def plan_grasp(
     grasp: Grasp,
     options: PlanOptions | None = None,
@@ -185,12 +210,24 @@ def plan_grasp(
     disturbance, rotation, weights, contact_model, pads, torsions, upper_bound, fingertip_inertia
         As in :func:`~handctrl.gain_bounds` (one simultaneous disturbance; the contact model of
         the gain window, ``"point"`` the paper's).
+
+    Notes
+    -----
+    Soft contacts (a grasp with ``torsional_friction``): the planned torsions
+    (:attr:`~handctrl.ForcePlan.torsions`) are the gains' ``torsions`` unless given — for the
+    ``"soft"`` and ``"point"`` models always (the point model uses them in its equilibrium check
+    only: constant couples add nothing to its stiffness, :mod:`handctrl.planning.planner`), for
+    ``"rolling"`` when they are not all zero (hard pads take none). ``contact_model="soft"``
+    without ``pads`` takes point pads with the grasp's γ (``Pads(radius=0,
+    torsional_friction=grasp.torsional_friction)``), and pads without a torsional friction take
+    the grasp's.
     """
     opts = PlanOptions.resolve(options, overrides)
     planar, strict = opts.planar, opts.strict
     fp = plan_forces(grasp, opts)
     if fp.status == "infeasible":
         return GraspPlan(grasp, fp, None, "infeasible", fp.message)
+    pads, torsions = _soft_inputs(grasp, fp, contact_model, pads, torsions)
     gb = gain_bounds(
         grasp,
         fp.forces,

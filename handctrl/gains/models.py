@@ -231,7 +231,7 @@ def model_bounds(
     the disturbance (d [m], θ [rad]); ``lower``: the point model's Liapunov bound if already known.
     """
     if model == "point":
-        if torsions is not None:
+        if torsions is not None and grasp.torsional_friction is None:
             raise GraspError(
                 "torsions", "no torsions for the point model (use contact_model='soft')", "torsions"
             )

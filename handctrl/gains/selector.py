@@ -43,6 +43,7 @@ from handctrl._validation import (
     as_bool,
     as_choice,
     as_float_array,
+    as_per_contact,
     as_scalar,
     as_vectors,
     same_shape,
@@ -165,6 +166,9 @@ class GainBounds:
     model
         The rolling/soft model's data (:class:`~handctrl.gains.rolling_bounds.RollingGrasp`),
         None for the point model.
+    torsions
+        The planned torsions (n,) [N·m] of soft contacts that were given (their couples are part
+        of the equilibrium check of ``report``), or None.
     max_disturbance, kv, damping_ratio, lower_check, in_equilibrium, dynamics_stable,
     lower_direction
         Properties, see each (computed on first access).
@@ -198,6 +202,7 @@ class GainBounds:
     natural_gain: float = field(repr=False)
     model: RollingGrasp | None = field(repr=False, default=None)
     critical: FloatArray | None = field(repr=False, default=None)
+    torsions: FloatArray | None = field(repr=False, default=None)
 
     @cached_property
     def lower_direction(self) -> FloatArray:
@@ -222,7 +227,14 @@ class GainBounds:
         """
         p, f = self.grasp.points, self.forces
         M = moment_matrix(p, f)
-        return stability_report(p, f, planar=self.planar, M=M, wrench=self.grasp.wrench)
+        return stability_report(p, f, planar=self.planar, M=M, wrench=self._loads)
+
+    @property
+    def _loads(self) -> FloatArray:
+        """The wrench besides the forces: the grasp's, plus the couples T τ of given torsions."""
+        if self.torsions is None:
+            return self.grasp.wrench
+        return self.grasp.wrench + self.grasp.torsion_matrix @ self.torsions
 
     @cached_property
     def _paper(self) -> tuple[float, float]:
@@ -369,7 +381,7 @@ class GainBounds:
         p = self.grasp.points
         if self.weights.ndim != 1:
             K6 = self.object_stiffness(k_check)
-            return relaxed_rotation_report(p, self.forces, K6, self.planar, self.grasp.wrench)
+            return relaxed_rotation_report(p, self.forces, K6, self.planar, self._loads)
         return modified_forces_report(p, self.forces, k_check * self.weights, self.planar)
 
     @property
@@ -397,6 +409,7 @@ class GainBounds:
             rotation=self.rotation,
             weights=self.weights,
             planar=self.planar,
+            torsions=self.torsions,
         )
 
     # -- files (handctrl.files: JSON or npz, schema-versioned, object frame) --------------------
@@ -534,7 +547,10 @@ def gain_bounds(
         contacts, the control point, the fixed part of the fingertip stiffness, the torsional
         friction); e.g. ``shape.pads(grasp.points, radius=0.012)``. Not used by ``"point"``.
     torsions
-        Planned torsions τ_i about the normals (n,) [N·m] of soft contacts (default 0).
+        Planned torsions τ_i about the normals (n,) [N·m] of soft contacts (default 0), e.g.
+        :attr:`~handctrl.ForcePlan.torsions`. The point model takes them only for a grasp with
+        ``torsional_friction``, for the equilibrium check alone (constant couples fixed in space
+        add nothing to its stiffness: :mod:`handctrl.planning.planner`).
     upper_bound
         ``"static"`` (object pinned, the paper's §7) or ``"dynamic"`` (the force step on a free
         object when the targets move, needs ``fingertip_inertia`` and the grasp's mass and
@@ -606,7 +622,17 @@ def gain_bounds(
         natural_gain=k_nat,
         model=mb.model,
         critical=mb.lower.critical,
+        torsions=_given_torsions(grasp, model, torsions),
     )
+
+
+def _given_torsions(grasp: Grasp, model: str, torsions: Any) -> FloatArray | None:
+    """The torsions (n,) a window was given (validated by its model), or None."""
+    if torsions is None:
+        return None
+    if model == "point":
+        return grasp.checked_torsions(torsions)
+    return as_per_contact("torsions", torsions, grasp.n, minimum=None)
 
 
 def _inertia(inertia: Any, n: int) -> FloatArray:

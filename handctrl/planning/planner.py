@@ -26,10 +26,47 @@ LMI by the single row :math:`L \ge \epsilon + t` (in-plane rotation, eq. 4). "In
 pyramids); the diagnosis of an infeasible grasp is computed on demand
 (:attr:`~handctrl.ForcePlan.diagnosis`).
 
+**Soft contacts** (a :class:`~handctrl.Grasp` with ``torsional_friction`` γ_i: the soft-finger
+model of GraspIt! and Drake). Each contact also transmits a torsion τ_i [N·m] about its inward
+normal, a couple τ_i n_i on the object. The QP gains the variables τ (n,), equilibrium becomes
+:math:`G f + T\tau + w = 0` with the torsion columns :math:`T = [0;\ n_1 \dots n_n]`
+(:func:`~handctrl.theory.spatial.torsion_matrix`), and the limits
+:math:`|\tau_i| \le \gamma_i\, n_i\cdot f_i` are the two exact linear rows
+:math:`\pm\tau_i - \gamma_i\, n_i\cdot f_i \le 0` (no pyramid); ``"norm"`` minimises
+:math:`\tfrac12(|f - f_{ref}|^2 + |\tau|^2/R^2)` (:mod:`~handctrl.planning.qp`). A two-finger
+pinch, which hard contacts leave free to spin about its axis (no moment about the line through
+the contacts), resists such a moment with the torsions. The plan carries
+:attr:`~handctrl.ForcePlan.torsions` and :attr:`~handctrl.ForcePlan.torsion_margins`, its
+residual includes the couples, and the diagnosis names a binding ``"torsion"`` limit with the
+least γ that admits equilibrium.
+
+The stability cuts stay those of the paper's point model (forces fixed in space), and a
+constant couple fixed in space adds nothing to the stiffness. With the object turned by the
+small rotation vector θ, :math:`R(\theta) = I + \Omega(\theta) + \tfrac12\Omega(\theta)^2 +
+O(\theta^3)`, the potential of the forces fixed in space and of the couples
+:math:`c = T\tau` (whose work is c·θ) is
+
+.. math:: U(\theta) = -\sum_i f_i\cdot(R(\theta)\rho_i - \rho_i) - c\cdot\theta
+   = -\theta\cdot\Big(\sum_i \rho_i\times f_i + c\Big)
+     - \tfrac12\sum_i \big[(f_i\cdot\theta)(\rho_i\cdot\theta)
+       - (f_i\cdot\rho_i)|\theta|^2\big] + O(\theta^3),
+
+using :math:`f\cdot\Omega(\theta)^2\rho = (f\cdot\theta)(\rho\cdot\theta) - (f\cdot\rho)
+|\theta|^2`. The gradient at θ = 0 is the moment balance (zero at equilibrium, couples
+included), and the Hessian is :math:`\sum_i (\rho_i^T f_i) I - \operatorname{sym}(\rho_i
+f_i^T) = \operatorname{sym} K(f)` (eq. 3): the term c·θ is linear in θ. The couples enter the
+L-S-V report as the external moment w_m does (its equilibrium check), never its stiffness. So
+the cuts, the trace row and the certificate are unchanged, and a soft plan's λ_min is that of
+its forces alone. The finger-side effect of locked spins (the fingers' rotational stiffness
+about the normals) is the gains' ``contact_model="soft"``
+(:func:`~handctrl.gain_bounds` with ``torsions=plan.torsions``).
+
 :func:`plan_forces` plans a new grasp with the compiled kernel when
 :attr:`~handctrl.PlanOptions.kernel` says so (:mod:`~handctrl.planning.compiled`: Numba
 installed, ``objective="norm"``, ``solver="daqp"``, not planar), which decides it as the code
-below does — or leaves it to it (pyramids to refine). Otherwise it keeps one planner per thread
+below does — or leaves it to it (pyramids to refine); the kernel plans hard contacts only, so a
+grasp with torsional friction goes to the numpy path on either ``backend`` (its plan's
+``solver`` is the QP backend's, never ``"numba"``). Otherwise it keeps one planner per thread
 and problem size and loads each new grasp into it in place
 (:meth:`~handctrl.planning.qp.Layout.load`). Either way the grasp is solved from a cold start,
 so that its answer does not depend on what was planned before.
@@ -139,7 +176,9 @@ class ForcePlanner:
         :class:`qpsolvers.Problem` (P, q, G, h, A, b; no box bounds), with the kept cuts.
 
         Its variable is x = f.ravel() (3n) [N] for ``objective="norm"`` (objective ½|x − f_ref|²),
-        and x = [f.ravel(), t] (3n + 1) for ``"margin"`` (t the stiffness target [N·m/rad]).
+        and x = [f.ravel(), t] (3n + 1) for ``"margin"`` (t the stiffness target [N·m/rad]);
+        soft contacts insert their torsions τ (n) [N·m] after the forces (x = [f.ravel(), τ]
+        and [f.ravel(), τ, t]; ``"norm"``'s objective ½(|f − f_ref|² + |τ|²/R²)).
         When no further cut is needed, its minimiser is the plan's forces; else :meth:`solve`
         adds cuts until the stability certificate holds.
         """
