@@ -190,6 +190,20 @@ def plan_lines(scenario: Scenario) -> list[str]:
         f"{fp.cuts} cuts, {fp.solve_time * 1e6:.0f} µs ({fp.solver})",
         f"grasp: {plan.label} — {plan.message}",
     ]
+    if fp.torsions is not None:  # soft contacts: the torsions about the normals
+        margins = fp.torsion_margins if fp.torsion_margins is not None else fp.torsions * 0.0
+        gamma = scenario.grasp.torsional_friction
+        assert gamma is not None
+        t_rows = [
+            (lab, tau, g * fn, m)
+            for lab, tau, g, fn, m in zip(
+                labels, fp.torsions, gamma, fp.normal_forces, margins, strict=True
+            )
+        ]
+        lines[3:3] = [
+            "",
+            table(("contact", "torsion τ [N·m]", "γ f_n [N·m]", "torsion margin [N·m]"), t_rows),
+        ]
     return lines
 
 

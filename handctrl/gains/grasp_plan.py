@@ -169,16 +169,11 @@ def _soft_inputs(
         return pads, torsions
     if contact_model == "point":
         return pads, fp.torsions if torsions is None else torsions
-    if contact_model == "soft":
-        if pads is None:
-            pads = Pads(radius=0.0, torsional_friction=gamma)
-        elif isinstance(pads, Pads) and pads.torsional_friction is None:
-            pads = dataclasses.replace(pads, torsional_friction=gamma)
-        if torsions is None:
-            torsions = fp.torsions
-    elif contact_model == "rolling" and torsions is None and np.any(fp.torsions != 0.0):
-        torsions = fp.torsions
-    return pads, torsions
+    if pads is None and contact_model == "soft":
+        pads = Pads(radius=0.0, torsional_friction=gamma)
+    elif isinstance(pads, Pads) and pads.torsional_friction is None and pads.spin_stiffness is None:
+        pads = dataclasses.replace(pads, torsional_friction=gamma)
+    return pads, fp.torsions if torsions is None else torsions
 
 
 def plan_grasp(
@@ -214,13 +209,12 @@ def plan_grasp(
     Notes
     -----
     Soft contacts (a grasp with ``torsional_friction``): the planned torsions
-    (:attr:`~handctrl.ForcePlan.torsions`) are the gains' ``torsions`` unless given — for the
-    ``"soft"`` and ``"point"`` models always (the point model uses them in its equilibrium check
-    only: constant couples add nothing to its stiffness, :mod:`handctrl.planning.planner`), for
-    ``"rolling"`` when they are not all zero (hard pads take none). ``contact_model="soft"``
-    without ``pads`` takes point pads with the grasp's γ (``Pads(radius=0,
-    torsional_friction=grasp.torsional_friction)``), and pads without a torsional friction take
-    the grasp's.
+    (:attr:`~handctrl.ForcePlan.torsions`) are the gains' ``torsions`` unless given (the point
+    model uses them in its equilibrium check only: constant couples add nothing to its
+    stiffness, :mod:`handctrl.planning.planner`). ``contact_model="soft"`` without ``pads``
+    takes point pads with the grasp's γ (``Pads(radius=0,
+    torsional_friction=grasp.torsional_friction)``), and pads with neither a torsional friction
+    nor a spin stiffness take the grasp's γ (their spin locked, as the planner assumed).
     """
     opts = PlanOptions.resolve(options, overrides)
     planar, strict = opts.planar, opts.strict

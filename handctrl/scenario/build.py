@@ -87,6 +87,7 @@ EQUILIBRIUM_TOL = 1e-6
 #: Config field named by an error about a Grasp/planner argument.
 _FIELDS = {
     "mu": "friction",
+    "torsional_friction": "torsional_friction",
     "f_min": "forces.f_min",
     "f_max": "forces.f_max",
     "reference": "forces.grip",
@@ -512,6 +513,9 @@ def _place(
                 f_min=f_min,
                 f_max=f_max,
             )
+    if cfg.torsional_friction is not None:
+        with _named(cfg, "torsional_friction"):
+            grasp = grasp.replace(torsional_friction=_per_contact(cfg.torsional_friction))
     if cfg.planar:
         z = float(np.abs(grasp.points[:, 2]).max())
         if z > 1e-9:

@@ -107,10 +107,19 @@ def gains_summary(gb: GainBounds) -> dict[str, Any]:
 def force_plan_summary(fp: ForcePlan) -> dict[str, Any]:
     """A :class:`~handctrl.ForcePlan` as JSON values: forces [N] (object frame), their parts,
     true-cone margins, the equilibrium residual, the solver's work (solves, cuts) and the
-    certificate (:func:`stability_summary`).
+    certificate (:func:`stability_summary`); for soft contacts also the torsions [N·m], their
+    margins to the limits |τ_i| <= γ_i f_n,i and the least γ an infeasible grasp needs.
     """
+    soft = {}
+    if fp.torsions is not None:
+        soft = {
+            "torsions": fp.torsions,
+            "torsion_margins": fp.torsion_margins,
+            "required_torsional_friction": fp.required_torsional_friction,
+        }
     return json_ready(
         {
+            **soft,
             "status": fp.status,
             "message": fp.message,
             "forces": fp.forces,

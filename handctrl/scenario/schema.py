@@ -461,6 +461,13 @@ class ScenarioConfig(_Model):
     friction: PerContactNonNegative = Field(
         description="Coulomb friction μ >= 0, one number or one per contact"
     )
+    torsional_friction: PerContactNonNegative | None = Field(
+        None,
+        description="soft contacts: torsional friction γ >= 0 [m], one number or one per "
+        "contact, with |τ_i| <= γ_i f_n,i for the torsion τ_i about each normal (the "
+        "soft-finger model); the planner plans the torsions and the gains get them (default: "
+        "none, hard point contacts)",
+    )
     gravity: Vec3 = Field(
         default_factory=lambda: [0.0, 0.0, -9.81],
         description="gravity in the palm frame [m/s²], three numbers",
