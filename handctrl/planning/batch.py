@@ -72,8 +72,9 @@ def plan_many(
     Notes
     -----
     Each plan is the one :func:`plan_forces` gives (each worker reuses one QP per problem size,
-    from a cold start). For datasets, :func:`plan_batch` takes arrays and returns arrays, with
-    no Python object per grasp.
+    from a cold start); soft grasps (``torsional_friction``) too, planned on the numpy path.
+    For datasets, :func:`plan_batch` takes arrays and returns arrays, with no Python object per
+    grasp.
     """
     opts = PlanOptions.resolve(options, overrides)
     items = list(grasps)
@@ -159,7 +160,20 @@ def plan_batch(
         Forces (B, n, 3), status codes, λ_min, true-cone margins and residuals; every row is
         the plan :func:`plan_forces` gives for that grasp. :meth:`BatchPlan.check` re-verifies
         them from scratch.
+
+    Notes
+    -----
+    Hard point contacts only: the arrays carry no torsional friction (a ``torsional_friction``
+    keyword is refused with a :class:`~handctrl.GraspError`); :func:`plan_many` takes soft
+    :class:`~handctrl.Grasp` objects.
     """
+    if "torsional_friction" in overrides:
+        raise GraspError(
+            "torsional_friction",
+            "hard point contacts: plan_batch's arrays carry no torsional friction (plan soft "
+            "grasps with plan_many or plan_forces)",
+            "torsional_friction",
+        )
     opts = PlanOptions.resolve(options, overrides)
     inputs = batch_inputs(points, normals, mu, wrench, f_min, f_max)
     workers = _workers(workers)

@@ -185,3 +185,35 @@ def test_plan_objective_margin_keeps_the_force_bounds(capsys):
     fp = data["force_plan"]
     assert max(fp["normal_forces"]) <= float(np.max(s.grasp.f_max)) + 1e-6
     assert fp["stability"]["eigenvalues"][0] >= s.grasp_plan.force_plan.report.margin - 1e-9
+
+
+def _soft_pinch_config(tmp_path, gamma):
+    """A two-finger pinch whose contact line passes beside the centre of mass: gravity has a
+    moment about it, which hard contacts cannot exert (written with or without γ)."""
+    data = {
+        "name": "soft_pinch",
+        "object": {"shape": "sphere", "radius": 0.04, "mass": 0.2},
+        "hand": None,
+        "contacts": {"directions": [[1.0, 0.5, 0.0], [-1.0, 0.5, 0.0]]},
+        "friction": 1.0,
+        "forces": {"f_min": 1.0},
+        "disturbance": {"translation": 0.0005},
+    }
+    if gamma is not None:
+        data["torsional_friction"] = gamma
+    path = tmp_path / f"pinch_{gamma}.yaml"
+    path.write_text(yaml.safe_dump(data))
+    return path
+
+
+def test_plan_prints_the_torsions_of_soft_contacts(tmp_path, capsys):
+    code, out, _ = run(capsys, "plan", str(_soft_pinch_config(tmp_path, None)))
+    assert code == 1 and "infeasible" in out and "torsion" not in out.split("\n")[2]
+    code, out, _ = run(capsys, "plan", str(_soft_pinch_config(tmp_path, 0.01)))
+    assert code == 0 and "torsion τ [N·m]" in out and "torsion margin [N·m]" in out
+    code, out, _ = run(capsys, "plan", str(_soft_pinch_config(tmp_path, 0.01)), "--json")
+    data = json.loads(out)
+    fp = data["force_plan"]
+    tau = np.array(fp["torsions"])
+    assert tau.shape == (2,) and np.abs(tau).max() > 0
+    assert min(fp["torsion_margins"]) >= -1e-12

@@ -44,3 +44,40 @@ def test_status_values_have_no_spaces():
     values = typing.get_args(GraspStatus)
     assert set(values) == {"stable", "stabilized", "no_compatible_gain", "infeasible"}
     assert all(" " not in v for v in values)
+
+
+def _pinch(moment, gamma=0.01):
+    p = np.array([[0.04, 0.0, 0.0], [-0.04, 0.0, 0.0]])
+    return hc.Grasp(
+        p, -p / 0.04, 0.5, wrench=[0, 0, 0, moment, 0, 0], f_min=1.0, torsional_friction=gamma
+    )
+
+
+def test_plan_grasp_feeds_the_planned_torsions_to_the_gains():
+    """A soft pinch holding a moment about its axis: the planned torsions go to the gains —
+    the soft model (default point pads with the grasp's γ) and the point model (equilibrium
+    check only; its window is that of the forces alone)."""
+    W = np.zeros((2, 6, 6))
+    W[:, :3, :3] = np.eye(3)
+    W[:, 3:, 3:] = 0.012**2 * np.eye(3)
+    g = _pinch(0.005)
+    soft = hc.plan_grasp(g, contact_model="soft", weights=W, disturbance=1e-3)
+    assert soft.ok and soft.gains.contact_model == "soft"
+    np.testing.assert_array_equal(soft.gains.torsions, soft.force_plan.torsions)
+    np.testing.assert_array_equal(soft.gains.model.torsions, soft.force_plan.torsions)
+    assert soft.gains.in_equilibrium and "WARNING" not in soft.message
+    point = hc.plan_grasp(g, disturbance=1e-3)
+    assert point.ok and point.gains.in_equilibrium and "WARNING" not in point.message
+    alone = hc.gain_bounds(g.replace(wrench=np.zeros(6)), point.forces, disturbance=1e-3)
+    assert point.gains.lower == alone.lower and point.gains.upper == alone.upper
+    summary = point.summary()
+    assert summary["torsions"] == point.force_plan.torsions.tolist()
+    # the paper's point-model numbers stand (sphere: 10 N/m, 19.6 N/m, 1.96 cm)
+    from handctrl.cases import paper_sphere
+
+    sphere = paper_sphere().grasp(0.2)
+    for g in (sphere, sphere.replace(torsional_friction=0.01)):  # hard, and soft (τ = 0)
+        paper = hc.plan_grasp(g, reference=1.0, disturbance=0.01)
+        assert paper.gains.lower == pytest.approx(10.0, rel=1e-9)
+        assert paper.gains.upper == pytest.approx(0.2 / np.sqrt(1.04) / 0.01, rel=1e-9)
+        assert paper.gains.max_disturbance == pytest.approx(0.1 * 0.2 / np.sqrt(1.04), rel=1e-9)

@@ -61,3 +61,31 @@ def test_bad_batch_arguments(kwargs, argument):
     with pytest.raises(hc.GraspError) as info:
         hc.plan_many([g], **kwargs)
     assert info.value.argument == argument
+
+
+def test_plan_many_accepts_soft_grasps():
+    """plan_many takes grasps with torsional friction (each is plan_forces's plan, on the numpy
+    path); plan_batch's arrays have no γ: hard contacts only."""
+    rng = np.random.default_rng(8)
+    grasps = []
+    for _ in range(4):
+        g = random_grasp(rng, 3, gravity=True, mu=0.8)
+        moment = np.array([0, 0, 0, 0.01, 0, 0])
+        grasps += [g, g.replace(torsional_friction=0.005, wrench=g.wrench + moment)]
+    plans = hc.plan_many(grasps, workers=2, chunksize=3)
+    for g, plan in zip(grasps, plans, strict=True):
+        single = plan_forces(g)
+        assert plan.status == single.status
+        np.testing.assert_allclose(plan.forces, single.forces, atol=1e-9)
+        if g.soft:
+            np.testing.assert_allclose(plan.torsions, single.torsions, atol=1e-12)
+        else:
+            assert plan.torsions is None
+    with pytest.raises(hc.GraspError, match="torsional_friction") as info:
+        hc.plan_batch(
+            np.stack([g.points for g in grasps[:1]]),
+            np.stack([g.normals for g in grasps[:1]]),
+            0.8,
+            torsional_friction=0.01,
+        )
+    assert info.value.argument == "torsional_friction"

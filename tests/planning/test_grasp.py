@@ -98,3 +98,41 @@ def test_with_gravity_bad_input():
         Grasp.with_gravity(P, N, 0.5, mass=-1.0)
     with pytest.raises(hc.GraspError, match="gravity"):
         Grasp.with_gravity(P, N, 0.5, mass=1.0, gravity=(0.0, -9.81))
+
+
+# -- soft contacts (torsional friction) ------------------------------------------------------
+@pytest.mark.parametrize(
+    "gamma", [-0.01, np.nan, np.inf, [0.01, 0.01], [[0.01, 0.01, 0.01]], "soft"]
+)
+def test_bad_torsional_friction_names_it(gamma):
+    with pytest.raises(hc.GraspError) as info:
+        Grasp(P, N, 0.5, torsional_friction=gamma)
+    assert info.value.argument == "torsional_friction"
+    assert "torsional_friction" in str(info.value)
+
+
+def test_torsional_friction_is_stored_per_contact_and_zero_means_hard():
+    g = Grasp(P, N, 0.5, torsional_friction=0.01)
+    assert (
+        g.soft and g.torsional_friction.shape == (3,) and not g.torsional_friction.flags.writeable
+    )
+    assert np.all(g.torsional_friction == 0.01)
+    for hard in (None, 0.0, [0.0, 0.0, 0.0]):
+        h = Grasp(P, N, 0.5, torsional_friction=hard)
+        assert not h.soft and h.torsional_friction is None
+    mixed = Grasp(P, N, 0.5, torsional_friction=[0.0, 0.02, 0.01])
+    np.testing.assert_array_equal(mixed.torsional_friction, [0.0, 0.02, 0.01])
+
+
+def test_residual_and_torsion_margins_include_the_torsions():
+    g = Grasp(P, N, 0.5, torsional_friction=0.01)
+    f = N.copy()  # 1 N along each normal
+    tau = np.array([0.005, -0.02, 0.0])
+    want = g.equilibrium_residual(f)
+    want[3:] += N.T @ tau  # the couples τ_i n_i
+    np.testing.assert_allclose(g.equilibrium_residual(f, tau), want, atol=1e-15)
+    np.testing.assert_allclose(g.torsion_margins(f, tau), [0.005, -0.01, 0.01], atol=1e-15)
+    assert g.torsion_matrix.shape == (6, 3)
+    with pytest.raises(hc.GraspError, match="torsions"):
+        Grasp(P, N, 0.5).equilibrium_residual(f, tau)  # hard contacts take no torsion
+    assert Grasp(P, N, 0.5).torsion_margins(f) is None

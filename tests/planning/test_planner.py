@@ -347,3 +347,235 @@ def test_plan_forces_does_not_depend_on_what_was_planned_before():
             a.forces
         ).max()  # a is the compiled kernel's with $HANDCTRL_PLAN_BACKEND=numba
         np.testing.assert_allclose(fresh.forces, a.forces, rtol=0, atol=1e-9 * scale)
+
+
+# -- soft contacts (torsional friction) ------------------------------------------------------
+from hypothesis import given, settings  # noqa: E402
+from hypothesis import strategies as st  # noqa: E402
+from scipy.spatial.transform import Rotation  # noqa: E402
+
+from handctrl.planning.options import BACKEND_ENV  # noqa: E402
+
+RADIUS = 0.04  # [m] the ball of the pinch
+
+
+def pinch(moment: float, gamma: float | None, **kw):
+    """Two fingers squeezing a ball along x, and a moment about that (grasp) axis [N·m]."""
+    p = np.array([[RADIUS, 0.0, 0.0], [-RADIUS, 0.0, 0.0]])
+    return Grasp(
+        p, -p / RADIUS, 0.5, wrench=[0, 0, 0, moment, 0, 0], f_min=1.0, torsional_friction=gamma,
+        **kw,
+    )  # fmt: skip
+
+
+def _check_soft(plan, g):
+    """Equilibrium with the couples, every force in its cone and every torsion in its limit."""
+    tau, f = plan.torsions, plan.forces
+    fn = np.einsum("ij,ij->i", f, g.normals)
+    residual = g.equilibrium_residual(f, tau)
+    np.testing.assert_allclose(plan.residual, residual, atol=1e-12)
+    scale = np.abs(f).sum() + np.abs(tau).sum() / RADIUS + np.abs(g.wrench).sum() / RADIUS
+    assert np.abs(residual).max() <= 1e-12 * max(scale, 1.0)
+    assert np.all(np.abs(tau) <= g.torsional_friction * fn + 1e-12 * scale * RADIUS)
+    assert np.all(hc.cone_margin(f, g.normals, g.mu) >= -1e-12 * scale)
+    np.testing.assert_allclose(
+        plan.torsion_margins, g.torsional_friction * fn - np.abs(tau), atol=1e-15
+    )
+    assert plan.check().ok, plan.check().problems
+
+
+@pytest.mark.parametrize("backend", ["numba", "numpy"])
+def test_soft_pinch_resists_a_moment_about_its_axis(backend, monkeypatch):
+    """Hard point contacts cannot exert a moment about the line through them; soft ones can,
+    with |τ_i| <= γ f_n,i, on either backend (soft grasps go to the numpy path)."""
+    monkeypatch.setenv(BACKEND_ENV, backend)
+    hard = plan_forces(pinch(0.01, None))
+    assert hard.status == "infeasible" and hard.binding == ("wrench",)
+    assert hard.torsions is None and hard.torsion_margins is None
+    g = pinch(0.01, 0.01)
+    soft = plan_forces(g)
+    assert soft.feasible and soft.solver == "daqp"  # never the compiled kernel
+    _check_soft(soft, g)
+    assert soft.residual_norm <= 1e-12
+    moment = g.torsion_matrix @ soft.torsions
+    np.testing.assert_allclose(moment[3:], [-0.01, 0, 0], atol=1e-12)  # the couples balance it
+    # the planner path with a ForcePlanner gives the same plan
+    again = ForcePlanner(g).solve()
+    np.testing.assert_allclose(again.forces, soft.forces, atol=1e-12)
+    np.testing.assert_allclose(again.torsions, soft.torsions, atol=1e-12)
+
+
+def test_soft_planner_reloads_gamma_and_the_moment():
+    """A warm ForcePlanner takes a new wrench and a new γ on the same points (rows reloaded)."""
+    planner = ForcePlanner(pinch(0.01, 0.01))
+    first = planner.solve()
+    assert first.feasible
+    smaller = planner.solve(pinch(0.01, 0.004))  # γ f_min = 0.004 < the moment's 0.005 share
+    assert smaller.feasible
+    _check_soft(smaller, pinch(0.01, 0.004))
+    assert np.all(smaller.normal_forces >= 0.01 / 2 / 0.004 - 1e-9)  # squeezes harder
+    bigger = planner.solve(wrench=[0, 0, 0, 0.03, 0, 0])
+    _check_soft(bigger, planner.grasp)
+
+
+@pytest.mark.parametrize("backend", ["numba", "numpy"])
+def test_torsion_limit_binds_when_the_moment_grows(backend, monkeypatch):
+    """With f_max the couples are at most 2 γ f_max: beyond it the torsion limit binds, and the
+    diagnosis gives the least γ (= moment / (2 f_max)) alongside the least f_max."""
+    monkeypatch.setenv(BACKEND_ENV, backend)
+    gamma, f_max = 0.005, 4.0
+    ok = plan_forces(pinch(2 * gamma * f_max * 0.99, gamma, f_max=f_max))
+    assert ok.feasible
+    assert ok.torsion_margins.min() <= 1e-9  # at the limit: f_n up to f_max
+    plan = plan_forces(pinch(0.08, gamma, f_max=f_max))
+    assert plan.status == "infeasible"
+    assert "torsion" in plan.binding and "f_max" in plan.binding
+    assert plan.required_torsional_friction == pytest.approx(0.08 / (2 * f_max), rel=1e-3)
+    assert plan.required_f_max == pytest.approx(0.08 / (2 * gamma), rel=1e-3)
+    assert "torsional friction too low" in plan.message
+    assert plan.diagnosis.torsions is not None and plan.torsions is not None
+    with pytest.raises(hc.InfeasibleGraspError):
+        plan_forces(pinch(0.08, gamma, f_max=f_max), strict=True)
+
+
+@pytest.mark.parametrize("backend", ["numba", "numpy"])
+def test_hard_problem_unchanged_by_zero_torsional_friction(backend, monkeypatch):
+    """γ = 0 is the hard problem itself: the same plan, bit for bit, on the same backend."""
+    monkeypatch.setenv(BACKEND_ENV, backend)
+    rng = np.random.default_rng(14)
+    for _ in range(10):
+        g = random_grasp(rng, 4, gravity=True, mu=0.8)
+        a = plan_forces(g)
+        b = plan_forces(g.replace(torsional_friction=0.0))
+        assert a.status == b.status and a.solver == b.solver
+        np.testing.assert_array_equal(a.forces, b.forces)
+        assert b.torsions is None
+
+
+def test_soft_grasp_with_no_moment_plans_the_hard_forces():
+    """Without a moment about the grasp axis the torsions are zero and the forces are the hard
+    plan's (the |τ|²/R² term of the objective vanishes at τ = 0)."""
+    rng = np.random.default_rng(3)
+    for _ in range(5):
+        g = random_grasp(rng, 3, gravity=True, mu=0.8)
+        hard = plan_forces(g, backend="numpy")
+        if not hard.feasible:
+            continue
+        soft = plan_forces(g.replace(torsional_friction=1e-4), backend="numpy")
+        assert soft.feasible
+        # the soft problem is a relaxation: its objective is at most the hard one's
+        ref = (
+            np.sum(soft.forces**2)
+            + np.sum(soft.torsions**2) / np.max(np.linalg.norm(g.points, axis=1)) ** 2
+        )
+        assert ref <= np.sum(hard.forces**2) * (1 + 1e-9)
+
+
+def test_soft_margin_objective_and_stability_certificate():
+    """objective='margin' and the stability cuts work with torsion variables: the most stable
+    soft plan is admissible, below its bound, and a stable soft plan meets its margin."""
+    rng = np.random.default_rng(5)
+    stable_seen = 0
+    for _ in range(20):
+        g = random_grasp(rng, 4, gravity=True, mu=0.8, kind="tripod").replace(f_max=20.0)
+        soft = g.replace(torsional_friction=0.01)
+        best = plan_forces(soft, objective="margin")
+        hard = plan_forces(g, objective="margin")
+        if not best.feasible:
+            continue
+        assert best.check().ok, best.check().problems
+        assert best.report.margin <= best.margin_bound + 1e-9
+        assert best.report.margin >= hard.report.margin - 1e-6  # soft contacts relax the problem
+        if best.report.margin > 1e-3:
+            target = 0.5 * best.report.margin
+            plan = plan_forces(soft, margin=target)
+            assert plan.status == "stable"
+            assert plan.report.margin >= target - 1e-9 * plan.report.scale
+            assert plan.check().ok
+            stable_seen += 1
+    assert stable_seen >= 3
+
+
+def moments(g, plan):
+    """Σ ρ_i × f_i of a plan's forces [N·m]."""
+    return np.cross(g.points, plan.forces).sum(axis=0)
+
+
+def _potential(points, forces, couple, theta):
+    """U(θ) of forces fixed in space at points turned by R(θ) = exp(Ω(θ)), and of constant
+    couples c (work c·θ): the point model's potential with the soft contacts' couples."""
+    R = Rotation.from_rotvec(theta).as_matrix()  # exp(Ω(θ)), independent of handctrl
+    moved = points @ R.T - points
+    return -np.sum(forces * moved) - couple @ theta
+
+
+@pytest.mark.parametrize("moment", [0.0, 0.004, 0.01])
+def test_constant_couples_add_nothing_to_the_stiffness(moment):
+    """The soft plan's stiffness under the point model (forces fixed in space) is that of its
+    forces alone: the finite-difference Hessian of U (couples' work included) equals sym K(f),
+    and the point model's gain window with the torsions equals the one without."""
+    g = pinch(moment, 0.01)
+    plan = plan_forces(g)
+    assert plan.feasible
+    couple = (g.torsion_matrix @ plan.torsions)[3:] + g.wrench[3:]  # couples and load moment
+    h = 1e-4
+    H = np.zeros((3, 3))
+    eye = np.eye(3)
+    for a in range(3):
+        for b in range(3):
+            H[a, b] = (
+                _potential(g.points, plan.forces, couple, h * (eye[a] + eye[b]))
+                - _potential(g.points, plan.forces, couple, h * (eye[a] - eye[b]))
+                - _potential(g.points, plan.forces, couple, h * (eye[b] - eye[a]))
+                + _potential(g.points, plan.forces, couple, -h * (eye[a] + eye[b]))
+            ) / (4 * h * h)
+    K = hc.stiffness_tensor(g.points, plan.forces)
+    sym_k = 0.5 * (K + K.T)
+    scale = np.abs(sym_k).max()
+    np.testing.assert_allclose(H, sym_k, atol=1e-6 * scale)
+    np.testing.assert_allclose(
+        np.sort(np.linalg.eigvalsh(H)), plan.report.eigenvalues, atol=1e-6 * scale
+    )
+    # the gradient of U at 0 is the moment balance with the couples: zero at equilibrium
+    grad = np.array(
+        [
+            (
+                _potential(g.points, plan.forces, couple, h * e)
+                - _potential(g.points, plan.forces, couple, -h * e)
+            )
+            / (2 * h)
+            for e in eye
+        ]
+    )
+    np.testing.assert_allclose(grad, -(couple + moments(g, plan)), atol=1e-12)
+    np.testing.assert_allclose(grad, 0.0, atol=1e-9)
+    with_tau = hc.gain_bounds(g, plan.forces, disturbance=1e-3, torsions=plan.torsions)
+    without = hc.gain_bounds(g.replace(wrench=np.zeros(6)), plan.forces, disturbance=1e-3)
+    assert with_tau.lower == without.lower and with_tau.upper == without.upper
+    assert with_tau.in_equilibrium  # the couples balance the moment
+
+
+@settings(max_examples=40, deadline=None)
+@given(
+    seed=st.integers(0, 2**31),
+    n=st.integers(2, 5),
+    gamma=st.floats(1e-4, 0.05),
+    moment=st.floats(-0.2, 0.2),
+)
+def test_every_soft_plan_is_in_its_cones_and_torsion_limits(seed, n, gamma, moment):
+    rng = np.random.default_rng(seed)
+    g = random_grasp(rng, n, gravity=True, mu=0.6)
+    axis = rng.normal(size=3)
+    w = g.wrench + np.concatenate([np.zeros(3), moment * axis / np.linalg.norm(axis)])
+    soft = g.replace(torsional_friction=gamma, wrench=w)
+    plan = plan_forces(soft)
+    if not plan.feasible:
+        assert plan.binding
+        return
+    tau, f = plan.torsions, plan.forces
+    fn = np.einsum("ij,ij->i", f, soft.normals)
+    top = max(float(np.abs(f).max()), 1e-12)
+    assert np.all(np.abs(tau) <= gamma * fn + 1e-9 * top * gamma)
+    assert np.all(hc.cone_margin(f, soft.normals, soft.mu) >= -1e-9 * top)
+    assert plan.residual_norm <= 1e-8
+    assert plan.check().ok, plan.check().problems

@@ -145,3 +145,45 @@ def test_evaluate_forces_checks_its_input():
     with pytest.raises(hc.GraspError) as info:
         evaluate_forces(lifted, c.forces, planar=True)
     assert info.value.argument == "points"
+
+
+# -- soft contacts (torsional friction) ------------------------------------------------------
+def _soft_pinch(moment=0.01, gamma=0.01):
+    p = np.array([[0.04, 0.0, 0.0], [-0.04, 0.0, 0.0]])
+    return hc.Grasp(
+        p, -p / 0.04, 0.5, wrench=[0, 0, 0, moment, 0, 0], f_min=1.0, torsional_friction=gamma
+    )
+
+
+def test_evaluate_given_torsions():
+    g = _soft_pinch()
+    f = g.normals * 2.0  # a 2 N squeeze
+    ok = evaluate_forces(g, f, torsions=[0.005, -0.005])
+    assert ok.feasible and ok.residual_norm < 1e-15
+    np.testing.assert_allclose(ok.torsion_margins, [0.015, 0.015])
+    short = evaluate_forces(g, f)  # no torsions: the moment is not balanced
+    assert short.binding == ("wrench",)
+    over = evaluate_forces(g, f, torsions=[0.03, -0.03])  # 0.03 > γ f_n = 0.02, off balance too
+    assert "torsion" in over.binding
+    limit = evaluate_forces(g, f * 1.5, torsions=[0.0, -0.01])
+    assert limit.feasible
+    over = evaluate_forces(g, f * 0.5, torsions=[0.0, -0.01])  # γ f_n = 0.01 ... at the limit
+    assert over.feasible
+    over = evaluate_forces(g, f * 0.4, torsions=[0.0, -0.01])  # γ f_n = 0.008 < 0.01
+    assert over.binding == ("torsion", "f_min")  # (and 0.8 N < f_min)
+    with pytest.raises(hc.GraspError, match="torsions"):
+        evaluate_forces(g.replace(torsional_friction=None), f, torsions=[0.005, -0.005])
+
+
+def test_soft_plan_round_trips_and_is_rechecked(tmp_path):
+    plan = plan_forces(_soft_pinch())
+    assert plan.feasible
+    for suffix in (".json", ".npz"):
+        path = plan.save(tmp_path / f"soft{suffix}")
+        back = hc.ForcePlan.load(path)
+        np.testing.assert_array_equal(back.torsions, plan.torsions)
+        np.testing.assert_array_equal(back.grasp.torsional_friction, plan.grasp.torsional_friction)
+        assert back.check().ok
+    tampered = dataclasses.replace(plan, torsions=plan.torsions * 3.0)
+    problems = tampered.check().problems
+    assert any("torsion limit" in p for p in problems) and any("residual" in p for p in problems)

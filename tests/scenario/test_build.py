@@ -561,3 +561,31 @@ def test_a_planar_scenario_is_planned_and_simulated_as_planar(monkeypatch) -> No
     monkeypatch.setattr(sim, "run_simulation_report", spy)
     assert main(["simulate", "paper_superellipse_planar"]) == 2
     assert given and given[0].force_plan.planar and given[0].gains.planar
+
+
+def _pinch(**extra: Any) -> dict[str, Any]:
+    """A bare two-finger pinch beside the centre of mass (gravity has a moment about its line)."""
+    return {
+        "object": {"shape": "sphere", "radius": 0.04, "mass": 0.2},
+        "hand": None,
+        "contacts": {"directions": [[1.0, 0.5, 0.0], [-1.0, 0.5, 0.0]]},
+        "friction": 1.0,
+        "forces": {"f_min": 1.0},
+        **extra,
+    }
+
+
+def test_torsional_friction_makes_soft_contacts():
+    hard = build_scenario(_pinch())
+    assert hard.grasp.torsional_friction is None and hard.grasp_plan.status == "infeasible"
+    soft = build_scenario(_pinch(torsional_friction=[0.01, 0.02]))
+    np.testing.assert_array_equal(soft.grasp.torsional_friction, [0.01, 0.02])
+    fp = soft.grasp_plan.force_plan
+    assert fp.feasible and fp.torsions is not None and fp.torsion_margins.min() >= -1e-12
+    assert soft.grasp_plan.gains is not None
+    np.testing.assert_array_equal(soft.grasp_plan.gains.torsions, fp.torsions)
+    assert soft.grasp_plan.gains.in_equilibrium  # the couples are part of its check
+    with pytest.raises(ConfigError, match="torsional_friction"):
+        build_scenario(_pinch(torsional_friction=-0.01))
+    with pytest.raises(ConfigError, match="torsional_friction"):
+        build_scenario(_pinch(torsional_friction=[0.01, 0.01, 0.01]))

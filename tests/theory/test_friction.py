@@ -100,3 +100,10 @@ def test_bad_input(call, argument):
     with pytest.raises(hc.GraspError) as info:
         call()
     assert info.value.argument == argument
+
+
+def test_torsion_distance_is_the_exact_linear_limit():
+    from handctrl.theory.friction import torsion_distance
+
+    out = torsion_distance(np.array([2.0, 1.0, 0.0]), np.array([-0.01, 0.03, 0.0]), 0.01)
+    np.testing.assert_allclose(out, [0.01, -0.02, 0.0])

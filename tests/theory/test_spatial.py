@@ -109,3 +109,13 @@ def test_bad_input(call, argument):
     with pytest.raises(hc.GraspError) as info:
         call()
     assert info.value.argument == argument
+
+
+def test_torsion_matrix_columns_are_the_normal_couples():
+    from handctrl.theory.spatial import torsion_matrix
+
+    n = np.array([[1.0, 0, 0], [0, 0.6, 0.8]])
+    T = torsion_matrix(n)
+    assert T.shape == (6, 2)
+    np.testing.assert_array_equal(T[:3], 0.0)
+    np.testing.assert_array_equal(T[3:] @ [2.0, -1.0], 2.0 * n[0] - n[1])
