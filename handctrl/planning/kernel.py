@@ -341,16 +341,8 @@ def plan_qp(qp: WarmQP, opts: PlanOptions) -> Outcome:
         return _margin_outcome(qp, opts, run)
     if run.status == "optimal":
         forces, known = _forces(qp, run)
-        return Outcome(
-            forces,
-            known,
-            run.iterations,
-            run.cuts,
-            run.converged,
-            False,
-            True,
-            torsions=layout.torsions(run.z),
-        )
+        done = Outcome(forces, known, run.iterations, run.cuts, run.converged, False, True)
+        return done._replace(torsions=layout.torsions(run.z)) if layout.n_tau else done
     iterations, cuts = run.iterations, run.cuts
     target = qp.target
     if isinstance(target, float):  # are the stability rows to blame? solve without them

@@ -219,7 +219,9 @@ class ForcePlanner:
         (``kernel``: the options' :attr:`~handctrl.PlanOptions.kernel`, if known).
         """
         qp = self._load(grasp, wrench, opts, cold)
-        kernel = (opts.kernel if kernel is None else kernel) and not qp.grasp.soft
+        kernel = opts.kernel if kernel is None else kernel
+        if kernel and qp.grasp.torsional_friction is not None:
+            kernel = False  # soft contacts: the numpy path (module docstring)
         qp.stiffness = compiled_stiffness(kernel)
         layout = qp.layout
         layout.refresher = compiled_twin(kernel)
@@ -292,8 +294,10 @@ class ForcePlanner:
     def _solve(
         self, grasp: Grasp | None, wrench: Any, opts: PlanOptions, t0: float, cold: bool
     ) -> ForcePlan:
-        qp = self._prepare(grasp, wrench, opts, cold)
-        kernel = opts.kernel and not qp.grasp.soft  # soft contacts: the numpy path (docstring)
+        kernel = opts.kernel
+        qp = self._prepare(grasp, wrench, opts, cold, kernel)
+        if kernel and qp.grasp.torsional_friction is not None:
+            kernel = False  # soft contacts: the numpy path (module docstring)
         outcome = plan_qp(qp, opts)
         if outcome.failed:
             raise SolverError(
@@ -635,7 +639,8 @@ def _margin_verdict(
     )
 
 
-#: Planners kept by :func:`plan_forces`, per thread: (QP-shaping options, contacts) → planner.
+#: Planners kept by :func:`plan_forces`, per thread: (QP-shaping options, contacts, soft) →
+#: planner (soft contacts have more variables and rows: their own planner).
 _CACHE = threading.local()
 _CACHE_SIZE = 16
 
@@ -645,7 +650,7 @@ def _cached_planner(grasp: Grasp, opts: PlanOptions) -> ForcePlanner | None:
     cache: OrderedDict[tuple[Any, ...], ForcePlanner] | None = getattr(_CACHE, "planners", None)
     if cache is None:
         cache = _CACHE.planners = OrderedDict()
-    key = (opts.build, grasp.n)
+    key = (opts.build, grasp.n, grasp.torsional_friction is not None)
     planner = cache.get(key)
     if planner is not None:
         cache.move_to_end(key)
@@ -654,7 +659,7 @@ def _cached_planner(grasp: Grasp, opts: PlanOptions) -> ForcePlanner | None:
 
 def _keep_planner(grasp: Grasp, opts: PlanOptions, planner: ForcePlanner) -> None:
     cache: OrderedDict[tuple[Any, ...], ForcePlanner] = _CACHE.planners
-    cache[(opts.build, grasp.n)] = planner
+    cache[(opts.build, grasp.n, grasp.torsional_friction is not None)] = planner
     while len(cache) > _CACHE_SIZE:
         cache.popitem(last=False)
 
