@@ -72,6 +72,10 @@ def test_plan_grasp_feeds_the_planned_torsions_to_the_gains():
     assert point.gains.lower == alone.lower and point.gains.upper == alone.upper
     summary = point.summary()
     assert summary["torsions"] == point.force_plan.torsions.tolist()
+    for plan in (point, soft):  # saved and re-checked (the point window re-computed with them)
+        back = hc.GraspPlan.from_dict(plan.to_dict())
+        np.testing.assert_array_equal(back.gains.torsions, plan.force_plan.torsions)
+        assert back.gains.in_equilibrium and back.status == plan.status
     # the paper's point-model numbers stand (sphere: 10 N/m, 19.6 N/m, 1.96 cm)
     from handctrl.cases import paper_sphere
 
