@@ -26,10 +26,47 @@ LMI by the single row :math:`L \ge \epsilon + t` (in-plane rotation, eq. 4). "In
 pyramids); the diagnosis of an infeasible grasp is computed on demand
 (:attr:`~handctrl.ForcePlan.diagnosis`).
 
+**Soft contacts** (a :class:`~handctrl.Grasp` with ``torsional_friction`` γ_i: the soft-finger
+model of GraspIt! and Drake). Each contact also transmits a torsion τ_i [N·m] about its inward
+normal, a couple τ_i n_i on the object. The QP gains the variables τ (n,), equilibrium becomes
+:math:`G f + T\tau + w = 0` with the torsion columns :math:`T = [0;\ n_1 \dots n_n]`
+(:func:`~handctrl.theory.spatial.torsion_matrix`), and the limits
+:math:`|\tau_i| \le \gamma_i\, n_i\cdot f_i` are the two exact linear rows
+:math:`\pm\tau_i - \gamma_i\, n_i\cdot f_i \le 0` (no pyramid); ``"norm"`` minimises
+:math:`\tfrac12(|f - f_{ref}|^2 + |\tau|^2/R^2)` (:mod:`~handctrl.planning.qp`). A two-finger
+pinch, which hard contacts leave free to spin about its axis (no moment about the line through
+the contacts), resists such a moment with the torsions. The plan carries
+:attr:`~handctrl.ForcePlan.torsions` and :attr:`~handctrl.ForcePlan.torsion_margins`, its
+residual includes the couples, and the diagnosis names a binding ``"torsion"`` limit with the
+least γ that admits equilibrium.
+
+The stability cuts stay those of the paper's point model (forces fixed in space), and a
+constant couple fixed in space adds nothing to the stiffness. With the object turned by the
+small rotation vector θ, :math:`R(\theta) = I + \Omega(\theta) + \tfrac12\Omega(\theta)^2 +
+O(\theta^3)`, the potential of the forces fixed in space and of the couples
+:math:`c = T\tau` (whose work is c·θ) is
+
+.. math:: U(\theta) = -\sum_i f_i\cdot(R(\theta)\rho_i - \rho_i) - c\cdot\theta
+   = -\theta\cdot\Big(\sum_i \rho_i\times f_i + c\Big)
+     - \tfrac12\sum_i \big[(f_i\cdot\theta)(\rho_i\cdot\theta)
+       - (f_i\cdot\rho_i)|\theta|^2\big] + O(\theta^3),
+
+using :math:`f\cdot\Omega(\theta)^2\rho = (f\cdot\theta)(\rho\cdot\theta) - (f\cdot\rho)
+|\theta|^2`. The gradient at θ = 0 is the moment balance (zero at equilibrium, couples
+included), and the Hessian is :math:`\sum_i (\rho_i^T f_i) I - \operatorname{sym}(\rho_i
+f_i^T) = \operatorname{sym} K(f)` (eq. 3): the term c·θ is linear in θ. The couples enter the
+L-S-V report as the external moment w_m does (its equilibrium check), never its stiffness. So
+the cuts, the trace row and the certificate are unchanged, and a soft plan's λ_min is that of
+its forces alone. The finger-side effect of locked spins (the fingers' rotational stiffness
+about the normals) is the gains' ``contact_model="soft"``
+(:func:`~handctrl.gain_bounds` with ``torsions=plan.torsions``).
+
 :func:`plan_forces` plans a new grasp with the compiled kernel when
 :attr:`~handctrl.PlanOptions.kernel` says so (:mod:`~handctrl.planning.compiled`: Numba
 installed, ``objective="norm"``, ``solver="daqp"``, not planar), which decides it as the code
-below does — or leaves it to it (pyramids to refine). Otherwise it keeps one planner per thread
+below does — or leaves it to it (pyramids to refine); the kernel plans hard contacts only, so a
+grasp with torsional friction goes to the numpy path on either ``backend`` (its plan's
+``solver`` is the QP backend's, never ``"numba"``). Otherwise it keeps one planner per thread
 and problem size and loads each new grasp into it in place
 (:meth:`~handctrl.planning.qp.Layout.load`). Either way the grasp is solved from a cold start,
 so that its answer does not depend on what was planned before.
@@ -47,7 +84,7 @@ import numpy as np
 from handctrl._validation import MAGNITUDE, FloatArray, as_wrench
 from handctrl.errors import GraspError, InfeasibleGraspError, SolverError
 from handctrl.planning.backends import make_backend, qp_problem
-from handctrl.planning.diagnosis import least_violating_forces
+from handctrl.planning.diagnosis import least_violating_loads
 from handctrl.planning.grasp import Grasp
 from handctrl.planning.kernel import (
     Known,
@@ -139,7 +176,9 @@ class ForcePlanner:
         :class:`qpsolvers.Problem` (P, q, G, h, A, b; no box bounds), with the kept cuts.
 
         Its variable is x = f.ravel() (3n) [N] for ``objective="norm"`` (objective ½|x − f_ref|²),
-        and x = [f.ravel(), t] (3n + 1) for ``"margin"`` (t the stiffness target [N·m/rad]).
+        and x = [f.ravel(), t] (3n + 1) for ``"margin"`` (t the stiffness target [N·m/rad]);
+        soft contacts insert their torsions τ (n) [N·m] after the forces (x = [f.ravel(), τ]
+        and [f.ravel(), τ, t]; ``"norm"``'s objective ½(|f − f_ref|² + |τ|²/R²)).
         When no further cut is needed, its minimiser is the plan's forces; else :meth:`solve`
         adds cuts until the stability certificate holds.
         """
@@ -181,6 +220,8 @@ class ForcePlanner:
         """
         qp = self._load(grasp, wrench, opts, cold)
         kernel = opts.kernel if kernel is None else kernel
+        if kernel and qp.grasp.torsional_friction is not None:
+            kernel = False  # soft contacts: the numpy path (module docstring)
         qp.stiffness = compiled_stiffness(kernel)
         layout = qp.layout
         layout.refresher = compiled_twin(kernel)
@@ -255,6 +296,8 @@ class ForcePlanner:
     ) -> ForcePlan:
         kernel = opts.kernel
         qp = self._prepare(grasp, wrench, opts, cold, kernel)
+        if kernel and qp.grasp.torsional_friction is not None:
+            kernel = False  # soft contacts: the numpy path (module docstring)
         outcome = plan_qp(qp, opts)
         if outcome.failed:
             raise SolverError(
@@ -354,10 +397,11 @@ def conclude(
         if cones.regular
         else tuple(a.shape[0] for a in cones.angles),
     }
+    torsions = None
     if outcome.forces is None:
-        forces = least_violating_forces(g, opts.facets)
+        forces, torsions = least_violating_loads(g, opts.facets)
         report = stability_report(
-            g.points, forces, planar=opts.planar, tol=opts.tol, wrench=g.wrench
+            g.points, forces, planar=opts.planar, tol=opts.tol, wrench=_loads(g, torsions)
         )
         verdict: tuple[PlanStatus, str] = (
             "infeasible",
@@ -377,9 +421,12 @@ def conclude(
         )
     else:
         forces, moved = onto_cones(g, outcome.forces)
+        torsions = onto_torsion_limits(g, forces, outcome.torsions)
         known = stiffness_data(layout, forces, None if moved else outcome.known)
-        report = _report(g, forces, opts, known)
+        report = _report(g, forces, opts, known, _loads(g, torsions))
         verdict = _verdict(layout, opts, report, outcome)
+    if torsions is not None:
+        fields["torsions"] = torsions
     return make_plan(
         g,
         layout.reach,
@@ -440,14 +487,45 @@ def certified(
     return new_report(fields), measured
 
 
-def _report(g: Grasp, forces: FloatArray, opts: PlanOptions, known: Known) -> StabilityReport:
-    """The forces' L-S-V report, from the cut loop's M, eigenpairs and σ."""
+def _loads(g: Grasp, torsions: FloatArray | None) -> FloatArray:
+    r"""The wrench besides the contact forces: the external one, plus the soft contacts' couples
+    :math:`T\tau` (:attr:`~handctrl.Grasp.torsion_matrix`) — constant couples fixed in space,
+    which the L-S-V report treats as it treats w_m (module docstring: they add nothing to the
+    stiffness).
+    """
+    if torsions is None:
+        return g.wrench
+    return g.wrench + g.torsion_matrix @ torsions
+
+
+def onto_torsion_limits(
+    g: Grasp, forces: FloatArray, torsions: FloatArray | None
+) -> FloatArray | None:
+    r"""Torsions (n,) [N·m] the solver left outside :math:`|\tau_i| \le \gamma_i f_{n,i}` by its
+    tolerance, clipped onto the limit of the (moved) forces (n, 3) — as :func:`onto_cones` does
+    for the forces; None for hard contacts.
+    """
+    gamma = g.torsional_friction
+    if gamma is None:
+        return None
+    if torsions is None:
+        return np.zeros(g.n)
+    top = gamma * np.maximum(np.einsum("ij,ij->i", forces, g.normals), 0.0)
+    return np.clip(torsions, -top, top)
+
+
+def _report(
+    g: Grasp, forces: FloatArray, opts: PlanOptions, known: Known, loads: FloatArray
+) -> StabilityReport:
+    """The forces' L-S-V report, from the cut loop's M, eigenpairs and σ (``loads``: the
+    wrench besides the forces, :func:`_loads`).
+    """
     return stability_report(
         g.points,
         forces,
         planar=opts.planar,
         tol=opts.tol,
-        wrench=g.wrench,
+        wrench=loads,
         M=known.M,
         eig=(np.array(known.eigenvalues), np.array(known.eigenvectors).T),
         scale=known.sigma,
@@ -455,7 +533,10 @@ def _report(g: Grasp, forces: FloatArray, opts: PlanOptions, known: Known) -> St
 
 
 def _same_geometry(a: Grasp, b: Grasp) -> bool:
-    """Whether two grasps have the same rows (points, normals, μ): only their bounds differ."""
+    """Whether two grasps have the same rows (points, normals, μ, γ): only their bounds differ."""
+    ga, gb = a.torsional_friction, b.torsional_friction
+    if ga is not gb and (ga is None or gb is None or not np.array_equal(ga, gb)):
+        return False
     return all(
         x is y or (x.shape == y.shape and np.array_equal(x, y))
         for x, y in ((a.points, b.points), (a.normals, b.normals), (a.mu, b.mu))
@@ -558,7 +639,8 @@ def _margin_verdict(
     )
 
 
-#: Planners kept by :func:`plan_forces`, per thread: (QP-shaping options, contacts) → planner.
+#: Planners kept by :func:`plan_forces`, per thread: (QP-shaping options, contacts, soft) →
+#: planner (soft contacts have more variables and rows: their own planner).
 _CACHE = threading.local()
 _CACHE_SIZE = 16
 
@@ -568,7 +650,7 @@ def _cached_planner(grasp: Grasp, opts: PlanOptions) -> ForcePlanner | None:
     cache: OrderedDict[tuple[Any, ...], ForcePlanner] | None = getattr(_CACHE, "planners", None)
     if cache is None:
         cache = _CACHE.planners = OrderedDict()
-    key = (opts.build, grasp.n)
+    key = (opts.build, grasp.n, grasp.torsional_friction is not None)
     planner = cache.get(key)
     if planner is not None:
         cache.move_to_end(key)
@@ -577,7 +659,7 @@ def _cached_planner(grasp: Grasp, opts: PlanOptions) -> ForcePlanner | None:
 
 def _keep_planner(grasp: Grasp, opts: PlanOptions, planner: ForcePlanner) -> None:
     cache: OrderedDict[tuple[Any, ...], ForcePlanner] = _CACHE.planners
-    cache[(opts.build, grasp.n)] = planner
+    cache[(opts.build, grasp.n, grasp.torsional_friction is not None)] = planner
     while len(cache) > _CACHE_SIZE:
         cache.popitem(last=False)
 
@@ -611,7 +693,7 @@ def plan_forces(grasp: Grasp, options: PlanOptions | None = None, **overrides: A
     opts = PlanOptions.resolve(options, overrides)
     if not isinstance(grasp, Grasp):
         raise GraspError("grasp", "a handctrl.Grasp", type(grasp).__name__)
-    if opts.kernel:
+    if opts.kernel and grasp.torsional_friction is None:  # soft contacts: the numpy path
         plan = _plan_compiled(grasp, opts, t0)
         if plan is not None:
             return plan
