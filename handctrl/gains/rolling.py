@@ -75,6 +75,24 @@ stability"). In the paper's letters:
    so every condition keeps its rank. As :math:`k_t \to \infty` the bounds converge to those
    of a locked spin (for fingertip-scale grasps within 1 % from about 10³ N·m/rad).
 
+10. **An extra wrench at the control point, object held** (:func:`wrench_response`): finger i
+   applies :math:`w_i` (force; moment about :math:`x_i`) on top of its law while the object is
+   fixed (q = 0). Its pad's free coordinates balance it,
+   :math:`(\Phi_{x,i}^TH_{\varphi_i\varphi_i}\Phi_{x,i})\,\xi_i = \Phi_{x,i}^T\Gamma_iw_i`,
+   :math:`\varphi_i = \Phi_{x,i}\xi_i` (:math:`\Gamma_i = \mathcal G_{\varphi,i}^T`, the
+   generalised force of a wrench at the control point on the pad's rotation about the contact),
+   the reactions of the rigid directions take the rest,
+   :math:`\lambda_i = (\Gamma_iN_i)^+(H_{\varphi_i z}z - \Gamma_iw_i)`, and the contact force
+   changes by :math:`D_i\varphi_i + [(I - N_i(\Gamma_iN_i)^+\Gamma_i)\,w_i]_{force}` (D_i the
+   pad rows of :func:`response_maps`). Two uses: a **target step** δ_i of a Cartesian law with
+   translational stiffness k_p I is :math:`w_i = (k_p\delta_i, 0)` — not the object moving by
+   −δ_i, which would drag the finger's joints through its posture and rigid directions — and the
+   **settled state of a force-only law**: steps 2–3 take the nominal pad in equilibrium, i.e. a
+   finger moment :math:`m_i = -a_i\times f_i` at the control point; a law that commands a force
+   alone there (handctrl's Cartesian law at the pad centre) leaves :math:`w_i = (0, a_i\times
+   f_i)` unapplied, so before any disturbance the reactions and the pad's roll shift the contact
+   force by the response to that wrench (zero at the contact point, a_i = 0).
+
 Checks of the result: glued pads (φ_i = θ) give the paper's K_o at any control point; control at
 the pad's material contact point with a pad free to rotate gives :math:`K_{roll} = K_o` exactly;
 r = 0 gives K_o with the finger's translational stiffness with its rotation relaxed,
@@ -115,6 +133,7 @@ __all__ = [
     "pad_stiffness",
     "respond",
     "response_maps",
+    "wrench_response",
 ]
 
 
@@ -517,3 +536,41 @@ def contact_response(geom: PadGeometry, K: FloatArray, blocks: PadStiffness) -> 
     first-order response (:class:`ContactResponse`; :func:`response_maps`, :func:`respond`).
     """
     return respond(*response_maps(geom, K), blocks)[0]
+
+
+def wrench_response(
+    geom: PadGeometry, blocks: PadStiffness, D: FloatArray, wrench: FloatArray
+) -> tuple[FloatArray, FloatArray]:
+    r"""The first-order response to an extra wrench ``wrench`` (..., n, 6) [N; N·m] (force, moment
+    about the control point) applied by each finger at its control point with the object held
+    fixed (module doc, step 10): the pads' rotations φ (..., n, 3) and the rows
+    :math:`D_iarphi_i + [(I - N_i(\Gamma_iN_i)^+\Gamma_i)w_i]_{force}` (..., n, r) of the
+    response maps (``D`` (..., n, r, 3) of :func:`response_maps` at the same finger stiffnesses
+    as ``blocks``; the direct part enters the force rows 0–2 and, when r >= 13, the force rates
+    in the turning frame 10–12, the rows :mod:`handctrl.gains.rolling_bounds` appends).
+
+    Hard contacts only (a soft contact's locked spin carries the moment's normal part as a
+    torsion, which these rows leave out): GraspError for soft contacts. A singular pad block
+    is solved in the least-squares sense (a free pad rotation takes no load).
+    """
+    if geom.kin.soft:
+        raise GraspError(
+            "pads.torsional_friction",
+            "hard contacts (None) for the response to a wrench at the control point",
+            "soft contacts",
+        )
+    gw = np.einsum("nab,...nb->...na", geom.Gam, wrench)  # Γ w (..., n, 3)
+    phx = np.asarray(blocks.phi_x)  # (n, 3, m): the pads' free coordinates (q = 0)
+    rhs = np.einsum("nam,...na->...nm", phx, gw)
+    xi = np.einsum("...nmk,...nk->...nm", np.linalg.pinv(blocks.pp, rcond=1e-10), rhs)
+    phi = np.einsum("nam,...nm->...na", phx, xi)
+    direct = np.array(wrench[..., :3], dtype=np.float64)
+    if geom.reaction is not None and geom.react_solve is not None:
+        c = geom.reaction.shape[-1]
+        NR = geom.reaction @ geom.react_solve[:, :c, :]  # (n, 6, 3): N (Γ N)⁺
+        direct = direct - np.einsum("nab,...nb->...na", NR, gw)[..., :3]
+    rows = np.einsum("...nra,...na->...nr", D, phi)
+    rows[..., 0:3] += direct
+    if rows.shape[-1] >= 13:
+        rows[..., 10:13] += direct
+    return phi, rows

@@ -73,12 +73,15 @@ from handctrl.gains.rolling import (
     evaluate_maps,
     pad_stiffness,
     response_maps,
+    wrench_response,
 )
 from handctrl.planning.options import use_compiled
+from handctrl.theory.friction import cone_distance, normal_parts
 from handctrl.theory.spatial import tangents
 
 __all__ = [
     "RollingGrasp",
+    "pinned_step_limits",
     "rolling_contact_limits",
     "rolling_lower_bound",
     "rolling_max_disturbance",
@@ -216,6 +219,29 @@ class RollingGrasp:
         axes of k without its last (module doc of the rolling model).
         """
         return self.evaluate(k)[0]
+
+    def wrench_rates(self, k: float, wrench: FloatArray) -> FloatArray:
+        r"""The contact forces' change (n, 3) [N] in the frame turning with the normal when each
+        finger applies the extra wrench ``wrench`` (n, 6) at its control point with the object
+        held fixed, at the common gain k (:func:`~handctrl.gains.rolling.wrench_response`).
+        """
+        _, _, D0, D1 = self.maps
+        out: FloatArray = wrench_response(self.geometry, self.blocks(k), D0 + k * D1, wrench)[1]
+        return out[:, 10:13]
+
+    def settled_forces(self, k: float) -> FloatArray:
+        r"""The contact forces (n, 3) [N] of a law that commands a force alone at each control
+        point (no moment: handctrl's Cartesian law), with the object held, at gain k: the planned
+        forces plus the response to the moment :math:`a_i\times f_i` the nominal state assumes
+        and such a law does not apply (module doc of the rolling model, step 10); the planned
+        forces where the control point is the contact (a_i = 0).
+        """
+        arm = np.asarray(self.kin.arm)
+        if not np.any(arm):
+            return np.array(self.forces)
+        w = np.concatenate([np.zeros_like(arm), np.cross(arm, self.forces)], axis=1)
+        out: FloatArray = self.forces + self.wrench_rates(k, w)
+        return out
 
     @property
     def q_index(self) -> list[int]:
@@ -676,3 +702,46 @@ def rolling_max_disturbance(
             best_k, best = float(np.exp(grid[j])), float(r[j])
         lo, hi = grid[max(j - 1, 0)], grid[min(j + 1, grid.size - 1)]
     return max(best, 0.0), best_k
+
+
+def pinned_step_limits(
+    grasp: RollingGrasp, d: float, direction: FloatArray | None = None
+) -> FloatArray:
+    r"""Per-contact upper limits (n,) [N/m] of the gain for the **pinned** experiment: the
+    object held fixed, every finger's target stepped by δ (|δ| <= d, or δ = d·``direction`` (3,)
+    for one direction) under a Cartesian law with translational stiffness k I at the control
+    point (the extra wrench :math:`(k\delta, 0)`), from the settled forces of that force-only law
+    (:meth:`RollingGrasp.settled_forces`). Contact i holds at gain k iff its settled force plus
+    the step's rates stays in its cone: :math:`\min_c c\cdot f_i'(k) - k d|E_i(k)^Tc| \ge 0`
+    with :math:`E_i(k)` the rates per unit wrench force (the exact ratio of
+    :func:`~handctrl.gains.contact.cone_support_ratio`; along one direction the cone distance).
+    The pads are independent with the object held, so each contact's limit is its own: the
+    greatest k of the held interval that starts at 0, by bisection in log k (60 steps, from
+    1e-6 to 1e9 N/m); inf where no gain there leaves the cone. Hard contacts.
+    """
+    n = grasp.forces.shape[0]
+    nrm, mu = grasp.normals, grasp.mu
+    if d <= 0.0:
+        return np.full(n, np.inf)
+    unit = np.zeros((3, n, 6))
+    for a in range(3):
+        unit[a, :, a] = 1.0
+
+    def held(k: float) -> FloatArray:
+        f = grasp.settled_forces(k)
+        if direction is not None:
+            w = np.zeros((n, 6))
+            w[:, :3] = k * d * np.asarray(direction, dtype=np.float64)
+            out: FloatArray = cone_distance(*normal_parts(f + grasp.wrench_rates(k, w), nrm), mu)
+            return out
+        E = np.stack([grasp.wrench_rates(k, unit[a]) for a in range(3)], axis=2)  # (n, 3, 3)
+        ratio, _ = cone_support_ratio(f, nrm, mu, E)
+        return ratio - k * d
+
+    lo, hi = np.full(n, 1e-6), np.full(n, 1e9)
+    top = held(1e9) >= 0.0
+    for _ in range(60):
+        mid = np.sqrt(lo * hi)
+        ok = np.array([held(float(m))[i] >= 0.0 for i, m in enumerate(mid)])
+        lo, hi = np.where(ok, mid, lo), np.where(ok, hi, mid)
+    return np.where(top, np.inf, lo)
