@@ -7,6 +7,7 @@ Run (CPU-heavy: ~30-60 min on a loaded 2-core machine; parts with --only):
 
     python -m benchmarks.mujoco_proof [--only transition,spin,slip,robust] [--quick]
     python -m benchmarks.mujoco_proof --predictions-only   # the models' columns only, seconds
+    python -m benchmarks.mujoco_proof --only slip --redo --out docs/results/mujoco_proof_slip.json
 
 Writes docs/results/mujoco_proof.json (every run's numbers), docs/results/mujoco_proof.md (the
 tables) and docs/results/mujoco_proof.png (the figure).
@@ -406,24 +407,33 @@ def run_spin(hand: Hand, data: dict[str, Any], path: Path, iters: int = 6) -> No
             save(path, data)
 
 
-def rolling_pinned_onset(hand: Hand, name: str, point: str, placement: Any, plan: Any) -> float:
-    """The rolling model's (spin free) slip onset for the pinned experiment [N/m]: the least k_p
-    at which a contact leaves its cone when every target steps by −d u (d = D_STEP, u the point
-    model's worst direction), i.e. under the object translation d u with the pads in
-    equilibrium (first order, bisection on k_p over the model's force rates)."""
+def _rolling_model(hand: Hand, name: str, point: str, placement: Any, plan: Any) -> Any:
+    """The rolling model (spin free) of the grasp with the controller's fingertip stiffness."""
     from benchmarks.contact_models import run_controller
     from handctrl.control import fingertip_pads
     from handctrl.gains import gain_bounds
-    from handctrl.theory.friction import cone_distance, normal_parts
 
-    u, _ = step_direction(plan)
     ctrl = run_controller(hand, placement, plan, 1.0, point)
     fp = fingertip_pads(
         ctrl, GRASPS[name], plan.grasp.points, placement.transform_object_to_palm,
         radius=hand.pad_radius, control_point=point,
     )  # fmt: skip
     g, f = plan.grasp, plan.forces
-    model = gain_bounds(g, f, weights=fp.weights, contact_model="rolling", pads=fp.pads).model
+    return gain_bounds(g, f, weights=fp.weights, contact_model="rolling", pads=fp.pads).model
+
+
+def rolling_translation_onset(
+    hand: Hand, name: str, point: str, placement: Any, plan: Any
+) -> float:
+    """The earlier (session 17) prediction, kept for the before → after table: the least k_p at
+    which a contact leaves its cone under the object translation d u with the pads in
+    equilibrium about the planned (unsettled) forces — the target step read as the object moving
+    the other way (first order, bisection on k_p over the model's force rates)."""
+    from handctrl.theory.friction import cone_distance, normal_parts
+
+    u, _ = step_direction(plan)
+    g, f = plan.grasp, plan.forces
+    model = _rolling_model(hand, name, point, placement, plan)
 
     def margin(k: float) -> float:
         dF = model.response(k).force[:, :, :3] @ (D_STEP * u)
@@ -438,16 +448,39 @@ def rolling_pinned_onset(hand: Hand, name: str, point: str, placement: Any, plan
     return float(np.sqrt(lo * hi))
 
 
+def rolling_pinned_onset(
+    hand: Hand, name: str, point: str, placement: Any, plan: Any
+) -> dict[str, float]:
+    """The rolling model's (spin free) pinned slip onset [N/m] for the experiment: the object held,
+    every target stepped by −d u (d = D_STEP, u the point model's worst direction) under the
+    Cartesian law k_p I at the control point, from the forces that law settles to
+    (:func:`handctrl.gains.rolling_bounds.pinned_step_limits`, along −u); also the bound over
+    every step direction |δ| <= d, and the object-translation reading of before."""
+    from handctrl.gains.rolling_bounds import pinned_step_limits
+
+    u, _ = step_direction(plan)
+    model = _rolling_model(hand, name, point, placement, plan)
+    return {
+        "along": float(pinned_step_limits(model, D_STEP, -u).min()),
+        "worst": float(pinned_step_limits(model, D_STEP).min()),
+        "translation": rolling_translation_onset(hand, name, point, placement, plan),
+    }
+
+
 def update_slip_predictions(hand: Hand, path: Path) -> None:
     """The rolling model's pinned slip onset beside each measured one (no MuJoCo run)."""
     data = load(path)
     for key, s in data.get("slip", {}).items():
         name, palm, point = key.split("|")
         placement, plan = grasp(hand, name, palm)
-        s["rolling_pinned_onset"] = rolling_pinned_onset(hand, name, point, placement, plan)
+        ro = rolling_pinned_onset(hand, name, point, placement, plan)
+        s["rolling_pinned_onset"] = ro["along"]
+        s["rolling_pinned_worst"] = ro["worst"]
+        s["rolling_translation_onset"] = ro["translation"]
         print(
-            f"  {key}: pinned onset {s['pinned_onset']:.4g}, rolling model "
-            f"{s['rolling_pinned_onset']:.4g} N/m",
+            f"  {key}: pinned onset {s['pinned_onset']:.4g}, rolling model (settled, target "
+            f"step) {ro['along']:.4g} (any direction {ro['worst']:.4g}; object translation "
+            f"{ro['translation']:.4g}) N/m",
             flush=True,
         )
     save(path, data)
@@ -487,6 +520,12 @@ def main(argv: list[str] | None = None) -> int:
     )
     ap.add_argument("--only", default="transition,spin,slip,robust")
     ap.add_argument("--quick", action="store_true")
+    ap.add_argument(
+        "--redo",
+        action="store_true",
+        help="measure the parts of --only again (drop their cases from the JSON first; the "
+        "other parts are kept)",
+    )
     ap.add_argument("--iters", type=int, default=7, help="bisection steps of k*")
     ap.add_argument("--skip", default="", help="grasp|palm pairs to leave out, comma-separated")
     ap.add_argument("--out", default=str(OUT / "mujoco_proof.json"))
@@ -501,6 +540,9 @@ def main(argv: list[str] | None = None) -> int:
             update_slip_predictions(hand, slip)
         return 0
     parts = set(args.only.split(","))
+    if args.redo:
+        for part in parts:
+            data.pop(part, None)
     if "transition" in parts:
         skip = tuple(x for x in args.skip.split(",") if x)
         run_transitions(hand, data, path, args.quick, args.iters, skip)
@@ -725,6 +767,10 @@ def run_slip(hand: Hand, data: dict[str, Any], path: Path, quick: bool) -> None:
                 res["multiplier"] = m
                 free.append(res)
             out["free_runs"] = free
+            ro = rolling_pinned_onset(hand, name, point, placement, plan)
+            out["rolling_pinned_onset"] = ro["along"]
+            out["rolling_pinned_worst"] = ro["worst"]
+            out["rolling_translation_onset"] = ro["translation"]
             out["free_crossing"] = crossing(
                 [r["kp"] for r in free], [r["max_slide_mm"] for r in free], SLIDE_THRESHOLD * 1e3
             )

@@ -226,11 +226,13 @@ def spin_table(data: dict[str, Any]) -> list[str]:
 
 def slip_table(data: dict[str, Any]) -> list[str]:
     lines = [
-        "| grasp | control point | static upper [N/m] | measured onset, pinned [N/m] (ratio) | "
-        "rolling model's onset, pinned [N/m] (measured / model) | "
+        "| grasp | control point | static upper (point model) [N/m] | measured onset, pinned "
+        "[N/m] (/ static) | rolling model before: object translation, planned forces [N/m] "
+        "(measured / model) | rolling model now: target step, settled forces [N/m] (measured / "
+        "model) | now, any step direction [N/m] | "
         "dynamic upper [N/m] | measured crossing, free [N/m] (ratio to dynamic) | free slide "
         "over 0.5 s [mm] at k_p/static = 0.5, 1, 1.5, 2, 3, 4, 6 | predicted cone use |",
-        "|---|---|---|---|---|---|---|---|---|",
+        "|---|---|---|---|---|---|---|---|---|---|---|",
     ]
     for key, s in data.get("slip", {}).items():
         g, _, point = key.split("|")
@@ -248,11 +250,58 @@ def slip_table(data: dict[str, Any]) -> list[str]:
         else:
             cross = f"none up to {top:g}× static"
         ro = s.get("rolling_pinned_onset", float("nan"))
+        rt = s.get("rolling_translation_onset", float("nan"))
+        rw = s.get("rolling_pinned_worst", float("nan"))
         lines.append(
-            f"| {g} | {point} | {_f(st)} | {_f(on)} ({_f(on / st, 3)}) | {_f(ro)} "
-            f"({_f(on / ro, 3)}) | {_f(dy)} | {cross} | {slides} | {cones} |"
+            f"| {g} | {point} | {_f(st)} | {_f(on)} ({_f(on / st, 3)}) | {_f(rt)} "
+            f"({_f(on / rt, 3)}) | {_f(ro)} ({_f(on / ro, 3)}) | {_f(rw)} | {_f(dy)} | {cross} "
+            f"| {slides} | {cones} |"
         )
     return lines
+
+
+def slip_note(data: dict[str, Any]) -> list[str]:
+    """The pinned onset's before → after summary and what the free-object column still lacks."""
+    slip = data.get("slip", {})
+    if not slip:
+        return []
+
+    def span(key: str, point: str) -> str:
+        r = [s["pinned_onset"] / s[key] for k, s in slip.items() if k.endswith(point) and key in s]
+        return f"{min(r):.3g}–{max(r):.3g}" if r else "–"
+
+    return [
+        "",
+        "Measured / model, pinned onset: pad-centre control "
+        f"{span('static_upper', 'pad')} × the point bound, {span('rolling_translation_onset', 'pad')}"
+        " × the rolling model before → "
+        f"**{span('rolling_pinned_onset', 'pad')}** now; contact-point control "
+        f"{span('static_upper', 'contact')} × the point bound, "
+        f"{span('rolling_translation_onset', 'contact')} before → "
+        f"**{span('rolling_pinned_onset', 'contact')}** now. The bound compared is "
+        "`handctrl.gains.rolling_bounds.pinned_step_limits(model, d, −u)` on the rolling model of "
+        "`gain_bounds(contact_model='rolling')` (spin free, the controller's fingertip stiffness): "
+        "the object held, every target stepped by −d u (d = 1 mm, u the point model's worst "
+        "direction, as in the experiment), from the forces the controller's law settles to. What "
+        "the earlier model missed (found by a MuJoCo diagnostic: the contact forces of the pinned "
+        "grasp before any step differ from the planned ones with pad-centre control — ball, "
+        "limiting contact: f_n 1.41 N, |f_t| 0.77 N instead of the planned 1.31 N, 0.85 N): the "
+        "pad-centre law commands a force alone, so the moment a_i × f_i = −r n_i × f_i of a "
+        "tangential force about the pad centre, which the rolling model's nominal state takes as "
+        "applied by the finger, is not; a four-joint finger carries it in its two rigid "
+        "directions, whose reactions change the contact force, and its one free pad rotation "
+        "rolls to balance the rest (handctrl.gains.rolling, step 10; "
+        "`RollingGrasp.settled_forces`). And a target step is not the object moving the other "
+        "way: it loads the finger by the wrench (k_p δ, 0) at the control point without dragging "
+        "its joints through the posture and rigid-direction terms. Parameters: the hand's pad "
+        "radius, joint gains and kinematics, the object's curvature; nothing fitted to the onset.",
+        "",
+        "Free object: the dynamic bound is still the first-order cone use of "
+        "`dynamic_cone_use` (apparent inertia Λ_i, critical damping), not a predicted slide; the "
+        "measured slides stay below 0.05 mm up to 6× static for box and cylinder while the model's "
+        "cone use passes 1 at 3–4×, and the ball's crossing is 1.7–2.4× the dynamic bound: the "
+        "±25 % acceptance of the free-object slide is not met (not addressed in this session).",
+    ]
 
 
 def robust_table(data: dict[str, Any]) -> list[str]:
@@ -364,6 +413,7 @@ def main() -> int:
         "## Upper bound: slip onset after a 1 mm target step along the worst direction",
         "",
         *slip_table(data),
+        *slip_note(data),
         "",
         "## Robustness: the plan's selected gain, 10 s, a rotational kick at 1 s",
         "",

@@ -188,6 +188,7 @@ class NonlinearGrasp:
         )
         self.tau = np.zeros(n) if torsion is None else np.broadcast_to(torsion, (n,)).astype(float)
         self.kt = np.zeros(n) if spin is None else np.broadcast_to(spin, (n,)).astype(float)
+        self.extra = np.zeros((n, 6))  # an extra wrench (force, moment) of each finger at x_i
         self.L = float(np.max(np.linalg.norm(self.rho, axis=1)))
         self.n0 = np.array([_normal_at(shape, p, r) for p, r in zip(self.rho, self.r, strict=True)])
         self.c0 = self.rho - self.r[:, None] * self.n0
@@ -215,6 +216,7 @@ class NonlinearGrasp:
         w = -self.K[i] @ e
         if lam is not None and lam.size:
             w = w + self.N[i] @ lam
+        w = w + self.extra[i]
         return self.f[i] + w[:3], self.m0[i] + w[3:]
 
     def _residual(self, i, z, pose1, pose0, prev):

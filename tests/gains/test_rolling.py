@@ -10,7 +10,13 @@ import pytest
 from handctrl.errors import GraspError
 from handctrl.gains.models import model_weights, relaxed_translation
 from handctrl.gains.pads import Pads, contact_kinematics
-from handctrl.gains.rolling import PadGeometry, contact_response, pad_stiffness
+from handctrl.gains.rolling import (
+    PadGeometry,
+    contact_response,
+    pad_stiffness,
+    response_maps,
+    wrench_response,
+)
 from handctrl.theory import skew, stiffness_tensor
 from tests.gains import nonlinear as nl
 from tests.gains import rolling_cases as rc
@@ -318,3 +324,64 @@ def test_response_maps_are_affine_in_the_finger_stiffness(variant):
     for name in ("stiffness", "force", "normal", "point", "pad", "torsion"):
         a, b = getattr(got, name), getattr(want, name)
         np.testing.assert_allclose(a, b, rtol=1e-9, atol=1e-10 * np.abs(b).max(initial=1e-300))
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize(
+    ("shape", "control", "rigid"),
+    [
+        ("ball", "centre", 2),
+        ("box", "contact", 2),
+        ("cylinder", "centre", 0),
+        ("ball", "centre", 0),
+    ],
+)
+def test_wrench_response_matches_the_nonlinear_model(shape, control, rigid):
+    """An extra wrench of each finger at its control point with the object held (step 10: the
+    pads' balance and the rigid directions' reactions) against finite differences of the
+    nonlinear model's contact forces in the wrench's size. The check fails without the
+    reactions' part."""
+    sh, nsh, P, N, F, K, _ = rc.grasp(shape, 3, seed=21)
+    rng = np.random.default_rng(8)
+    if rigid:
+        Ns, Kc = _rigid_directions(np.random.default_rng(4), 3, K, rigid)
+    else:
+        Ns, Kc = None, K
+    pads = sh.pads(P, rc.PAD, control=control, constraints=Ns)
+    geom = PadGeometry.create(P, N, F, contact_kinematics(pads, N, 3))
+    _, D = response_maps(geom, Kc)
+    w = np.concatenate([rng.normal(size=(3, 3)), 0.02 * rng.normal(size=(3, 3))], axis=1)
+    _, rows = wrench_response(geom, pad_stiffness(geom, Kc), D, w)
+    g = nl.NonlinearGrasp(nsh, P, rc.PAD, F, Kc, control=control, constraints=Ns)
+
+    def forces(s):
+        g.extra = s * w
+        return g.solve(np.zeros(6))["F"]
+
+    h = 1e-3
+    d1 = (forces(h) - forces(-h)) / (2 * h)
+    d2 = (forces(h / 2) - forces(-h / 2)) / h
+    fd = (4 * d2 - d1) / 3  # Richardson
+    assert np.abs(fd - rows[:, 0:3]).max() < TOL * np.abs(fd).max()
+    if rigid:
+        bare = np.einsum("nra,na->nr", D, wrench_response(geom, pad_stiffness(geom, Kc), D, w)[0])
+        assert np.abs(fd - (bare[:, 0:3] + w[:, :3])).max() > 1e-3 * np.abs(fd).max()
+
+
+def test_settled_forces_are_the_planned_ones_at_the_contact_point():
+    """A force-only law at the material contact point leaves no moment unapplied (a_i = 0): the
+    settled forces are the planned ones; at the pad centre they are not (a tangential force's
+    lever r n × f)."""
+    from handctrl.gains.rolling_bounds import RollingGrasp, pinned_step_limits
+
+    sh, _, P, N, F, K, _ = rc.grasp("ball", 3, seed=21)
+    mu = np.full(3, 0.8)
+    out = {}
+    for control in ("contact", "centre"):
+        kin = contact_kinematics(sh.pads(P, rc.PAD, control=control), N, 3)
+        g = RollingGrasp.create(P, N, F, mu, kin, K / 300.0, None, False)
+        out[control] = g.settled_forces(300.0)
+        lim = pinned_step_limits(g, 1e-3)
+        assert lim.shape == (3,) and np.all(lim > 0)
+    assert np.allclose(out["contact"], F, rtol=0, atol=1e-12)
+    assert np.abs(out["centre"] - F).max() > 1e-4 * np.abs(F).max()
