@@ -300,8 +300,79 @@ def slip_note(data: dict[str, Any]) -> list[str]:
         "`dynamic_cone_use` (apparent inertia Λ_i, critical damping), not a predicted slide; the "
         "measured slides stay below 0.05 mm up to 6× static for box and cylinder while the model's "
         "cone use passes 1 at 3–4×, and the ball's crossing is 1.7–2.4× the dynamic bound: the "
-        "±25 % acceptance of the free-object slide is not met (not addressed in this session).",
+        "±25 % acceptance of the free-object slide is not met (diagnostic 2 below shows why).",
     ]
+
+
+def diagnostic_tables(diag: dict[str, Any]) -> list[str]:
+    """The tables of benchmarks/mujoco_proof_diagnostic.py (module doc there)."""
+    if not diag:
+        return []
+    lines = [
+        "",
+        "### Diagnostic 1: the pinned grasp's settled forces, pad-centre control",
+        "",
+        "Before any step, k_p = the static bound; per contact f_n / |f_t| [N] (MuJoCo: its "
+        "contact frame, all four constraint rows; `python -m benchmarks.mujoco_proof_diagnostic`).",
+        "",
+        "| grasp | contact | planned | rolling model, settled (`settled_forces`) | MuJoCo, free "
+        "spin (γ = 0) | MuJoCo, the scene (γ = 5 mm) | the scene's torsion / (γ f_n) |",
+        "|---|---|---|---|---|---|---|",
+    ]
+    gamma = float(diag.get("gamma", 0.005))
+    for name, e in diag.get("settled", {}).items():
+        for i in range(len(e["planned"]["fn"])):
+            cells = [
+                f"{_f(e[k]['fn'][i], 3)} / {_f(e[k]['ft'][i], 3)}"
+                for k in ("planned", "model", "mujoco_free_spin", "mujoco")
+            ]
+            use = abs(e["mujoco"]["tau"][i]) / (gamma * e["mujoco"]["fn"][i])
+            lines.append(f"| {name} | {i} | " + " | ".join(cells) + f" | {_f(use, 2)} |")
+    lines += [
+        "",
+        "### Diagnostic 2: the free object after the 1 mm step, spin and slide per contact",
+        "",
+        "Per contact (0–3): the pad's spin slide on the object over 0.5 s [mrad] and its "
+        "translational slide [µm] (each less the run without the step), beside the kinematic "
+        "spin n_iᵀ J_ω,i J_c,i⁺ δ [mrad] a four-joint finger gives its pad when its control point "
+        "follows the step (compare magnitudes: the two signs are opposite throughout, MuJoCo's row "
+        "measuring the other body's spin); and the "
+        "combined cone use √(|f_t|²/μ² + τ²/γ²)/f_n of MuJoCo's condim-4 contact at the first "
+        "tick after the step.",
+        "",
+        "| grasp | control point | kinematic spin [mrad] | k_p/static | spin slide [mrad] | "
+        "slide [µm] | combined cone use, first tick |",
+        "|---|---|---|---|---|---|---|",
+    ]
+    for key, e in diag.get("free", {}).items():
+        g, point = key.split("|")
+        kin = ", ".join(_f(1e3 * x, 2) for x in e["kinematic_spin"])
+        for r in e["runs"]:
+            spin = ", ".join(_f(1e3 * x, 2) for x in r["spin_slide"])
+            slide = ", ".join(_f(1e3 * x, 2) for x in r["slide_mm"])
+            comb = ", ".join(_f(x, 2) for x in r["first_tick_combined_use"])
+            lines.append(
+                f"| {g} | {point} | {kin} | {r['multiplier']:g} | {spin} | {slide} | {comb} |"
+            )
+    lines += [
+        "",
+        "What the free slide is: already at 0.5× the static bound the combined cone of the "
+        "index and ring contacts (0, 2) is saturated at the first tick after the step, their "
+        "pads slide in **spin** on the object by up to the kinematic spin (ball: 8.3–8.9 mrad at "
+        "6×, kinematics 8.7 and 9.8 mrad; box and cylinder 2.5–6 mrad against 2.4–5.5 mrad, not "
+        "contact by contact: the object turns too), and the translational slide rides on it (on the elliptic "
+        "cone the slip is along the cone's normal, v_t/ω_n = γ²|f_t|/(μ²|τ|), which grows as "
+        "the tangential force takes more of the cone: the slide grows with k_p). The thumb "
+        "(contact 3, the largest normal force) does not slide. So the measured free slide is a "
+        "torsion-coupled slide of MuJoCo's condim-4 contacts driven by the four-joint fingers' "
+        "spin, not a translational cone exit: the dynamic bound (translational cone, glued "
+        "contacts, free spin) is not a prediction of it, and no model in handctrl has the pads' "
+        "spin with the combined cone. A prediction of the same quantity needs the pads' spin "
+        "coordinate with the elliptic cone (γ = 5 mm, the scene's), the finger's spin–translation "
+        "coupling (the kinematic spin above) and the transient of the free object; not done "
+        "here.",
+    ]
+    return lines
 
 
 def robust_table(data: dict[str, Any]) -> list[str]:
@@ -414,6 +485,7 @@ def main() -> int:
         "",
         *slip_table(data),
         *slip_note(data),
+        *diagnostic_tables(_load("mujoco_proof_diagnostic.json")),
         "",
         "## Robustness: the plan's selected gain, 10 s, a rotational kick at 1 s",
         "",

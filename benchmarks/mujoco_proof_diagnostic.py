@@ -1,0 +1,202 @@
+r"""Diagnostics of the MuJoCo proof's upper-bound section (issue 14): what the engine's contacts
+carry, read from all four constraint rows of each pad contact (normal, two tangents and the
+torsion of condim 4, which :class:`handctrl.sim.mujoco.ContactMonitor` does not record).
+
+1. **Pinned, settled forces** (pad-centre control): the contact forces of the pinned grasp before
+   any step, in MuJoCo's contact frame, beside the planned forces and the rolling model's
+   settled forces (:meth:`handctrl.gains.rolling_bounds.RollingGrasp.settled_forces`: the moment
+   a × f that the pad-centre law does not apply), for the scene's torsional friction
+   (γ = 5 mm) and for γ = 0 (free spin: the rolling model's assumption).
+2. **Free object, a 1 mm target step**: per contact the pad's spin slide on the object and the
+   translational slide over the 0.5 s after the step (each less the run without the step),
+   beside the **kinematic spin** of the pad, :math:`n_i^T J_{\omega,i}J_{c,i}^+\delta`: the
+   rotation about the normal that a four-joint finger gives its pad when its control point moves
+   by δ = −d u (the object follows the targets); and the cone use at the first tick after the
+   step, translational (|f_t|/(μ f_n)) and combined (MuJoCo's elliptic cone of condim 4,
+   :math:`\sqrt{|f_t|^2/\mu^2 + \tau^2/\gamma^2}/f_n`).
+
+Run: ``python -m benchmarks.mujoco_proof_diagnostic`` (about a minute); writes
+docs/results/mujoco_proof_diagnostic.json, which ``python -m benchmarks.mujoco_proof_report``
+renders.
+"""
+
+from __future__ import annotations
+
+import json
+import sys
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+if __package__ in (None, ""):  # run as a script: make the repository root importable
+    sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
+
+from benchmarks.mujoco_experiments import critical_damping
+from benchmarks.mujoco_proof import D_STEP, GRASPS, OUT, _rolling_model, grasp, step_direction
+from handctrl import HandController
+from handctrl.gains import gain_bounds
+from handctrl.hand import Hand, contact_point_hand
+from handctrl.sim.mujoco import build_scene, palm_gravity
+from handctrl.theory.friction import normal_parts
+
+GAMMA = 0.005  # [m] the scene's torsional friction (handctrl.sim.mujoco.scene)
+MULTIPLIERS = (0.5, 1.0, 3.0, 6.0)  # k_p / static upper bound, free object
+
+
+def run(
+    hand: Hand,
+    name: str,
+    point: str,
+    kp: float,
+    step: float,
+    *,
+    pinned: bool,
+    gamma: float | None = None,
+    duration: float = 1.0,
+    t_step: float = 0.5,
+) -> tuple[np.ndarray, np.ndarray]:
+    """One run (palm up, the run_mujoco controller and scene; ``gamma`` overrides the pads'
+    torsional friction): the four constraint rows' forces and velocities per tick and pad,
+    (T, n, 4) each ([N, N, N, N·m], [m/s, m/s, m/s, rad/s]; MuJoCo's contact frame)."""
+    import mujoco
+
+    placement, plan = grasp(hand, name, "up")
+    R = placement.transform_object_to_palm[:3, :3]
+    g = palm_gravity("up")
+    u, _ = step_direction(plan)
+    scene = build_scene(hand, GRASPS[name], placement, gravity=g, pinned=pinned)
+    model = scene.model
+    if gamma is not None:
+        for pad in scene.pad_geoms:
+            model.geom_friction[pad, 1] = gamma
+    old = hand.gravity
+    hand.gravity = g
+    try:
+        ctrl = HandController.from_plan(
+            hand, plan, placement, control_point=point, kp=kp,
+            kv=critical_damping(plan.grasp, plan.forces, kp), null_kp=0.5, null_kv=0.01,
+        )  # fmt: skip
+        data = scene.make_data()
+        qi, vi, ai = scene.qpos_index, scene.qvel_index, scene.actuator_index
+        tau = np.zeros(hand.nv)
+        ticks = round(duration / model.opt.timestep)
+        force = np.zeros((ticks, hand.n, 4))
+        vel = np.zeros((ticks, hand.n, 4))
+        stepped = ctrl.targets + R @ (-step * u)
+        pads = {g: i for i, g in enumerate(scene.pad_geoms)}
+        for k in range(ticks):
+            if step and k == round(t_step / model.opt.timestep):
+                ctrl.update(targets=stepped)
+            ctrl.step(data.qpos[qi], data.qvel[vi], tau)
+            data.ctrl[ai] = tau
+            mujoco.mj_step(model, data)
+            for c in range(data.ncon):
+                con = data.contact[c]
+                pair = (int(con.geom1), int(con.geom2))
+                if scene.object_geom not in pair or con.efc_address < 0:
+                    continue
+                other = pair[1] if pair[0] == scene.object_geom else pair[0]
+                if other in pads:
+                    a, dim = int(con.efc_address), int(con.dim)
+                    force[k, pads[other], :dim] = data.efc_force[a : a + dim]
+                    vel[k, pads[other], :dim] = data.efc_vel[a : a + dim]
+    finally:
+        hand.gravity = old
+    return force, vel
+
+
+def kinematic_spin(hand: Hand, name: str, point: str) -> np.ndarray:
+    r"""(n,) [rad] the spin :math:`n_i^TJ_{\omega,i}J_{c,i}^+\delta` of each pad when its control
+    point moves by δ = −d u (palm frame; minimum-norm joint motion on the finger's joints)."""
+    import pinocchio as pin
+
+    placement, plan = grasp(hand, name, "up")
+    R = placement.transform_object_to_palm[:3, :3]
+    u, _ = step_direction(plan)
+    h = contact_point_hand(hand, placement) if point == "contact" else hand
+    model, data = h.model, h.model.createData()
+    q = np.array(placement.q)
+    pin.computeJointJacobians(model, data, q)
+    pin.updateFramePlacements(model, data)
+    normals = plan.grasp.normals @ R.T
+    out = []
+    for i, cols in enumerate(hand.finger_joints):
+        J = pin.getFrameJacobian(model, data, h.tip_frame_ids[i], pin.LOCAL_WORLD_ALIGNED)
+        dq = np.linalg.pinv(J[:3, cols]) @ (R @ (-D_STEP * u))
+        out.append(float(normals[i] @ (J[3:, cols] @ dq)))
+    return np.array(out)
+
+
+def _parts(f: np.ndarray) -> tuple[list[float], list[float], list[float]]:
+    """(f_n, |f_t|, τ) per pad from rows (n, 4)."""
+    return f[:, 0].tolist(), np.hypot(f[:, 1], f[:, 2]).tolist(), f[:, 3].tolist()
+
+
+def settled(hand: Hand) -> dict[str, Any]:
+    """Section 1 of the module doc, at k_p = the static upper bound, pad-centre control."""
+    out: dict[str, Any] = {}
+    for name in GRASPS:
+        placement, plan = grasp(hand, name, "up")
+        g, f = plan.grasp, plan.forces
+        kp = float(gain_bounds(g, f, disturbance=D_STEP).upper)
+        model = _rolling_model(hand, name, "pad", placement, plan)
+        fs = model.settled_forces(kp)
+        entry: dict[str, Any] = {"kp": kp}
+        for label, forces in (("planned", f), ("model", fs)):
+            fn, ft = normal_parts(forces, g.normals)
+            entry[label] = {"fn": fn.tolist(), "ft": ft.tolist()}
+        for label, gamma in (("mujoco", None), ("mujoco_free_spin", 0.0)):
+            rows, _ = run(hand, name, "pad", kp, 0.0, pinned=True, gamma=gamma)
+            fn, ft, tau = _parts(rows[400:500].mean(axis=0))
+            entry[label] = {"fn": fn, "ft": ft, "tau": tau}
+        out[name] = entry
+        print(f"  settled {name}: done", flush=True)
+    return out
+
+
+def free_step(hand: Hand) -> dict[str, Any]:
+    """Section 2 of the module doc, both control points."""
+    out: dict[str, Any] = {}
+    for name in GRASPS:
+        _, plan = grasp(hand, name, "up")
+        upper = float(gain_bounds(plan.grasp, plan.forces, disturbance=D_STEP).upper)
+        for point in ("contact", "pad"):
+            entry: dict[str, Any] = {"kinematic_spin": kinematic_spin(hand, name, point).tolist()}
+            runs = []
+            for m in MULTIPLIERS:
+                kp = m * upper
+                rows, vel = run(hand, name, point, kp, D_STEP, pinned=False)
+                _, vel0 = run(hand, name, point, kp, 0.0, pinned=False)
+                dv = (vel[500:1000] - vel0[500:1000]).sum(axis=0) * 1e-3
+                first = rows[500]
+                fn = np.maximum(first[:, 0], 1e-12)
+                trans = np.hypot(first[:, 1], first[:, 2]) / fn
+                comb = np.sqrt(trans**2 + (first[:, 3] / (GAMMA * fn)) ** 2)
+                runs.append(
+                    {
+                        "multiplier": m,
+                        "kp": kp,
+                        "spin_slide": dv[:, 3].tolist(),
+                        "slide_mm": (np.hypot(dv[:, 1], dv[:, 2]) * 1e3).tolist(),
+                        "first_tick_translational_use": trans.tolist(),
+                        "first_tick_combined_use": comb.tolist(),
+                    }
+                )
+            entry["runs"] = runs
+            out[f"{name}|{point}"] = entry
+            print(f"  free {name} {point}: done", flush=True)
+    return out
+
+
+def main() -> int:
+    hand = Hand.allegro()
+    data = {"settled": settled(hand), "free": free_step(hand), "gamma": GAMMA}
+    path = OUT / "mujoco_proof_diagnostic.json"
+    path.write_text(json.dumps(data, indent=1))
+    print(f"wrote {path}")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
