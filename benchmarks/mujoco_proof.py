@@ -407,8 +407,11 @@ def run_spin(hand: Hand, data: dict[str, Any], path: Path, iters: int = 6) -> No
             save(path, data)
 
 
-def _rolling_model(hand: Hand, name: str, point: str, placement: Any, plan: Any) -> Any:
-    """The rolling model (spin free) of the grasp with the controller's fingertip stiffness."""
+def _rolling_model(
+    hand: Hand, name: str, point: str, placement: Any, plan: Any, **bounds: Any
+) -> Any:
+    """The rolling model (spin free) of the grasp with the controller's fingertip stiffness
+    (``bounds``: more arguments of gain_bounds; with any, the GainBounds is returned)."""
     from benchmarks.contact_models import run_controller
     from handctrl.control import fingertip_pads
     from handctrl.gains import gain_bounds
@@ -419,7 +422,8 @@ def _rolling_model(hand: Hand, name: str, point: str, placement: Any, plan: Any)
         radius=hand.pad_radius, control_point=point,
     )  # fmt: skip
     g, f = plan.grasp, plan.forces
-    return gain_bounds(g, f, weights=fp.weights, contact_model="rolling", pads=fp.pads).model
+    gb = gain_bounds(g, f, weights=fp.weights, contact_model="rolling", pads=fp.pads, **bounds)
+    return gb if bounds else gb.model
 
 
 def rolling_translation_onset(
@@ -455,14 +459,19 @@ def rolling_pinned_onset(
     every target stepped by −d u (d = D_STEP, u the point model's worst direction) under the
     Cartesian law k_p I at the control point, from the forces that law settles to
     (:func:`handctrl.gains.rolling_bounds.pinned_step_limits`, along −u); also the bound over
-    every step direction |δ| <= d, and the object-translation reading of before."""
+    every step direction |δ| <= d (``gain_bounds(..., upper_bound="pinned")``), and the
+    object-translation reading of before."""
     from handctrl.gains.rolling_bounds import pinned_step_limits
 
     u, _ = step_direction(plan)
     model = _rolling_model(hand, name, point, placement, plan)
     return {
         "along": float(pinned_step_limits(model, D_STEP, -u).min()),
-        "worst": float(pinned_step_limits(model, D_STEP).min()),
+        "worst": float(
+            _rolling_model(
+                hand, name, point, placement, plan, disturbance=D_STEP, upper_bound="pinned"
+            ).upper
+        ),
         "translation": rolling_translation_onset(hand, name, point, placement, plan),
     }
 

@@ -229,7 +229,7 @@ def slip_table(data: dict[str, Any]) -> list[str]:
         "| grasp | control point | static upper (point model) [N/m] | measured onset, pinned "
         "[N/m] (/ static) | rolling model before: object translation, planned forces [N/m] "
         "(measured / model) | rolling model now: target step, settled forces [N/m] (measured / "
-        "model) | now, any step direction [N/m] | "
+        "model) | now, any step direction: gain_bounds(upper_bound='pinned') [N/m] | "
         "dynamic upper [N/m] | measured crossing, free [N/m] (ratio to dynamic) | free slide "
         "over 0.5 s [mm] at k_p/static = 0.5, 1, 1.5, 2, 3, 4, 6 | predicted cone use |",
         "|---|---|---|---|---|---|---|---|---|---|---|",
@@ -282,7 +282,9 @@ def slip_note(data: dict[str, Any]) -> list[str]:
         "`handctrl.gains.rolling_bounds.pinned_step_limits(model, d, −u)` on the rolling model of "
         "`gain_bounds(contact_model='rolling')` (spin free, the controller's fingertip stiffness): "
         "the object held, every target stepped by −d u (d = 1 mm, u the point model's worst "
-        "direction, as in the experiment), from the forces the controller's law settles to. What "
+        "direction, as in the experiment), from the forces the controller's law settles to; over "
+        "every step direction |δ| <= d it is what `gain_bounds(..., contact_model='rolling', "
+        "upper_bound='pinned')` reports as `upper` (the column before last). What "
         "the earlier model missed (found by a MuJoCo diagnostic: the contact forces of the pinned "
         "grasp before any step differ from the planned ones with pad-centre control — ball, "
         "limiting contact: f_n 1.41 N, |f_t| 0.77 N instead of the planned 1.31 N, 0.85 N): the "

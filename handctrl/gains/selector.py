@@ -19,7 +19,11 @@ grasp's natural gain Σ|f_i| / (n R) (the paper's f_n/a) when both are unconstra
 fingertip stiffness (:mod:`handctrl.gains.rolling`); ``"soft"`` point contacts with torsional
 friction. Each gives the same window, limiting contact and neutral directions. The reported upper
 bound is the static one (object pinned, the paper's §7) or, with ``upper_bound="dynamic"``, the
-force step a free object sees when the targets move (:mod:`handctrl.gains.dynamic`).
+force step a free object sees when the targets move (:mod:`handctrl.gains.dynamic`), or, with
+``upper_bound="pinned"``, the pinned experiment itself under the rolling model: the object held,
+the fingers' targets stepped by |δ| <= d under a Cartesian law k_p I, from the forces that law
+settles to (:func:`~handctrl.gains.rolling_bounds.pinned_step_limits`; for the point model the same
+numbers as ``"static"``, where a target step is the object moving the other way).
 
 The bounds are computed when :func:`gain_bounds` is called; the expensive extras (the largest
 disturbance under a rotation, the damping suggestion, the L-S-V cross-check) are computed from the
@@ -68,7 +72,11 @@ from handctrl.gains.models import (
     paper_bounds,
 )
 from handctrl.gains.pads import Pads
-from handctrl.gains.rolling_bounds import RollingGrasp, rolling_max_disturbance
+from handctrl.gains.rolling_bounds import (
+    RollingGrasp,
+    pinned_step_limits,
+    rolling_max_disturbance,
+)
 from handctrl.planning.grasp import Grasp
 from handctrl.planning.options import use_compiled
 from handctrl.theory.friction import cone_distance, normal_parts
@@ -125,8 +133,11 @@ class GainBounds:
     upper_translation
         Upper bound for the translation alone [N/m] (inf without a translation).
     upper_bound
-        Which bound ``upper`` is: ``"static"`` (object pinned, targets stepped: the paper's §7)
-        or ``"dynamic"`` (the initial force step on a free object, :mod:`handctrl.gains.dynamic`).
+        Which bound ``upper`` is: ``"static"`` (object pinned, targets stepped: the paper's §7;
+        under the pad models the object displaced with the pads in equilibrium), ``"dynamic"``
+        (the initial force step on a free object, :mod:`handctrl.gains.dynamic`) or ``"pinned"``
+        (the rolling model's pinned target step from the settled forces of a force-only law at
+        the control points, :func:`~handctrl.gains.rolling_bounds.pinned_step_limits`).
     static_upper, dynamic_upper
         Both bounds [N/m]; ``dynamic_upper`` is nan unless ``upper_bound="dynamic"``.
     paper_sufficient_upper, paper_necessary_upper
@@ -552,9 +563,13 @@ def gain_bounds(
         ``torsional_friction``, for the equilibrium check alone (constant couples fixed in space
         add nothing to its stiffness: :mod:`handctrl.planning.planner`).
     upper_bound
-        ``"static"`` (object pinned, the paper's §7) or ``"dynamic"`` (the force step on a free
+        ``"static"`` (object pinned, the paper's §7), ``"dynamic"`` (the force step on a free
         object when the targets move, needs ``fingertip_inertia`` and the grasp's mass and
-        inertia; translations only): which one ``upper`` is. Both are recorded.
+        inertia; translations only) or ``"pinned"`` (the object held and the fingers' targets
+        stepped by |δ| <= ``disturbance`` under a Cartesian law k_p I at the control points,
+        from the forces that law settles to: the rolling model with hard contacts, translations
+        only, not planar; the point model gives its static numbers): which one ``upper`` is.
+        ``static_upper`` is recorded beside it.
     fingertip_inertia
         Λ_i = (J_i M(q)⁻¹ J_iᵀ)⁻¹ (n, 3, 3) [kg]: the fingertips' apparent inertia.
 
@@ -569,7 +584,7 @@ def gain_bounds(
     if theta >= np.pi:
         raise GraspError("rotation", "an angle in [0, π) rad", f"{theta:g}")
     model = as_choice("contact_model", contact_model, CONTACT_MODELS)
-    which = as_choice("upper_bound", upper_bound, ("static", "dynamic"))
+    which = as_choice("upper_bound", upper_bound, ("static", "dynamic", "pinned"))
     planar = as_bool("planar", planar)
     if fingertip_inertia is not None:
         _inertia(fingertip_inertia, grasp.n)
@@ -587,7 +602,9 @@ def gain_bounds(
     )  # fmt: skip
     static = float(mb.contact_upper.min())
     dynamic = _dynamic_upper(grasp, f, mb, which, fingertip_inertia, d, theta, planar)
-    c_hi = mb.contact_upper if which == "static" else dynamic
+    c_hi = {"static": mb.contact_upper, "dynamic": dynamic}.get(which)
+    if c_hi is None:
+        c_hi = _pinned_upper(mb, d, theta, planar)
     upper = float(c_hi.min())
     lower = mb.lower.gain
     contact_lower = float(mb.contact_lower.max())
@@ -662,7 +679,7 @@ def _dynamic_upper(
     """The per-contact dynamic limits (n,) [N/m] when asked for (:mod:`handctrl.gains.dynamic`);
     the static ones otherwise (unused).
     """
-    if which == "static":
+    if which != "dynamic":
         return mb.contact_upper
     n = grasp.n
     if inertia is None:
@@ -694,6 +711,21 @@ def _dynamic_upper(
         f, grasp.normals, grasp.mu, grasp.points, W, K0, lam, float(grasp.mass),
         np.asarray(grasp.inertia), d, planar,
     )  # fmt: skip
+
+
+def _pinned_upper(mb: ModelBounds, d: float, theta: float, planar: bool) -> FloatArray:
+    """The per-contact limits (n,) [N/m] of ``upper_bound="pinned"`` (module doc)."""
+    if mb.model is None:
+        return mb.contact_upper
+    if theta > 0.0 or planar:
+        name, got = ("rotation", f"{theta:g}") if theta > 0.0 else ("planar", "True")
+        raise GraspError(
+            name,
+            "a spatial translation step (rotation 0, planar False) with upper_bound='pinned'",
+            got,
+        )
+    out: FloatArray = pinned_step_limits(mb.model, d)
+    return out
 
 
 def _message(

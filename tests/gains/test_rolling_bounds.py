@@ -219,3 +219,48 @@ def test_soft_contacts_hold_a_pinch_about_its_axis():
     assert tight.upper < loose.upper
     with pytest.raises(hc.GraspError, match="torsional_friction"):
         hc.gain_bounds(g, F, weights=W, contact_model="soft", pads=Pads(0.0))
+
+
+@pytest.mark.parametrize("control", ["centre", "contact"])
+def test_pinned_bound_is_the_cone_limit_of_the_settled_step(control):
+    """upper_bound="pinned": each contact's limit is where its settled force plus the target
+    step's rates (the worst of many sampled step directions) reaches the cone, checked by an
+    independent sampling of directions with the cone distance; the point model's pinned bound is
+    its static one; a rotation is refused."""
+    from handctrl.theory.friction import cone_distance, normal_parts
+
+    g, F = ball_grasp(mass=0.2)
+    pads = Sphere(0.04).pads(g.points, PAD, control=control)
+    d = 1e-3
+    gb = hc.gain_bounds(
+        g, F, disturbance=d, weights=lever(0.02), contact_model="rolling", pads=pads,
+        upper_bound="pinned",
+    )  # fmt: skip
+    assert gb.upper_bound == "pinned"
+    assert np.isfinite(gb.upper) and gb.upper > 0
+    model = gb.model
+    rng = np.random.default_rng(3)
+    dirs = rng.normal(size=(400, 3))
+    dirs /= np.linalg.norm(dirs, axis=1, keepdims=True)
+
+    def worst(k):  # the least cone distance over the sampled steps, per contact
+        f = model.settled_forces(k)
+        out = np.full(4, np.inf)
+        for u in dirs:
+            w = np.zeros((4, 6))
+            w[:, :3] = k * d * u
+            dist = cone_distance(*normal_parts(f + model.wrench_rates(k, w), g.normals), g.mu)
+            out = np.minimum(out, dist)
+        return out
+
+    lim = gb.upper_per_contact
+    i = int(np.argmin(lim))
+    assert np.all(worst(0.99 * lim[i])[i] >= 0.0)
+    assert worst(1.05 * lim[i])[i] < 0.0  # the sampled worst step leaves the cone just above
+    point = hc.gain_bounds(g, F, disturbance=d, upper_bound="pinned")
+    assert point.upper == hc.gain_bounds(g, F, disturbance=d).upper
+    with pytest.raises(hc.GraspError, match="rotation"):
+        hc.gain_bounds(
+            g, F, disturbance=d, rotation=0.01, weights=lever(0.02), contact_model="rolling",
+            pads=pads, upper_bound="pinned",
+        )  # fmt: skip
