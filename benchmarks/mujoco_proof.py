@@ -455,18 +455,22 @@ def rolling_translation_onset(
 def rolling_pinned_onset(
     hand: Hand, name: str, point: str, placement: Any, plan: Any
 ) -> dict[str, float]:
-    """The rolling model's (spin free) pinned slip onset [N/m] for the experiment: the object held,
-    every target stepped by −d u (d = D_STEP, u the point model's worst direction) under the
-    Cartesian law k_p I at the control point, from the forces that law settles to
-    (:func:`handctrl.gains.rolling_bounds.pinned_step_limits`, along −u); also the bound over
-    every step direction |δ| <= d (``gain_bounds(..., upper_bound="pinned")``), and the
-    object-translation reading of before."""
+    """The rolling model's (spin free) pinned slip onset [N/m] for the experiment: the object
+    held, every target stepped by −d u (d = D_STEP, u the point model's worst direction) under
+    the Cartesian law k_p I at the control point, from the forces the law settles to
+    (:func:`handctrl.gains.rolling_bounds.pinned_step_limits`, along −u): ``along`` for the
+    controller of run_mujoco (its arms' moments: the planned forces), ``force_only`` for a law
+    without them (the controller before ImpedancePlan.arms); ``worst`` the bound over every step
+    direction |δ| <= d (``gain_bounds(..., upper_bound="pinned")``), ``translation`` the
+    object-translation reading of session 17."""
     from handctrl.gains.rolling_bounds import pinned_step_limits
 
     u, _ = step_direction(plan)
     model = _rolling_model(hand, name, point, placement, plan)
+    zero = np.zeros((plan.grasp.n, 3))
     return {
         "along": float(pinned_step_limits(model, D_STEP, -u).min()),
+        "force_only": float(pinned_step_limits(model, D_STEP, -u, law_moments=zero).min()),
         "worst": float(
             _rolling_model(
                 hand, name, point, placement, plan, disturbance=D_STEP, upper_bound="pinned"
@@ -484,6 +488,7 @@ def update_slip_predictions(hand: Hand, path: Path) -> None:
         placement, plan = grasp(hand, name, palm)
         ro = rolling_pinned_onset(hand, name, point, placement, plan)
         s["rolling_pinned_onset"] = ro["along"]
+        s["rolling_pinned_force_only"] = ro["force_only"]
         s["rolling_pinned_worst"] = ro["worst"]
         s["rolling_translation_onset"] = ro["translation"]
         print(
@@ -550,6 +555,13 @@ def main(argv: list[str] | None = None) -> int:
         return 0
     parts = set(args.only.split(","))
     if args.redo:
+        if "slip" in parts and "slip" in data and "slip_force_only_law" not in data:
+            # the pinned onsets measured with the controller before ImpedancePlan.arms (a
+            # force-only law at the pad centres), kept for the report's before → after table
+            data["slip_force_only_law"] = {
+                k: {f: v[f] for f in ("pinned_onset", "static_upper", "pinned_runs")}
+                for k, v in data["slip"].items()
+            }
         for part in parts:
             data.pop(part, None)
     if "transition" in parts:
@@ -778,6 +790,7 @@ def run_slip(hand: Hand, data: dict[str, Any], path: Path, quick: bool) -> None:
             out["free_runs"] = free
             ro = rolling_pinned_onset(hand, name, point, placement, plan)
             out["rolling_pinned_onset"] = ro["along"]
+            out["rolling_pinned_force_only"] = ro["force_only"]
             out["rolling_pinned_worst"] = ro["worst"]
             out["rolling_translation_onset"] = ro["translation"]
             out["free_crossing"] = crossing(

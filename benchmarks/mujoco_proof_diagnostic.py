@@ -3,10 +3,12 @@ carry, read from all four constraint rows of each pad contact (normal, two tange
 torsion of condim 4, which :class:`handctrl.sim.mujoco.ContactMonitor` does not record).
 
 1. **Pinned, settled forces** (pad-centre control): the contact forces of the pinned grasp before
-   any step, in MuJoCo's contact frame, beside the planned forces and the rolling model's
-   settled forces (:meth:`handctrl.gains.rolling_bounds.RollingGrasp.settled_forces`: the moment
-   a × f that the pad-centre law does not apply), for the scene's torsional friction
-   (γ = 5 mm) and for γ = 0 (free spin: the rolling model's assumption).
+   any step, in MuJoCo's contact frame, beside the planned forces: with the controller's law
+   (its arms' moments: the planned forces at the contact points) and with the force-only law it
+   had before ImpedancePlan.arms, against the rolling model's settled forces of that law
+   (:meth:`handctrl.gains.rolling_bounds.RollingGrasp.settled_forces` with zero moments: the
+   moment a × f the law does not apply), for the scene's torsional friction (γ = 5 mm) and for
+   γ = 0 (free spin: the rolling model's assumption).
 2. **Free object, a 1 mm target step**: per contact the pad's spin slide on the object and the
    translational slide over the 0.5 s after the step (each less the run without the step),
    beside the **kinematic spin** of the pad, :math:`n_i^T J_{\omega,i}J_{c,i}^+\delta`: the
@@ -53,11 +55,13 @@ def run(
     *,
     pinned: bool,
     gamma: float | None = None,
+    force_only: bool = False,
     duration: float = 1.0,
     t_step: float = 0.5,
 ) -> tuple[np.ndarray, np.ndarray]:
     """One run (palm up, the run_mujoco controller and scene; ``gamma`` overrides the pads'
-    torsional friction): the four constraint rows' forces and velocities per tick and pad,
+    torsional friction; ``force_only``: the law without its arms' moments, as it was before
+    ImpedancePlan.arms): the four constraint rows' forces and velocities per tick and pad,
     (T, n, 4) each ([N, N, N, N·m], [m/s, m/s, m/s, rad/s]; MuJoCo's contact frame)."""
     import mujoco
 
@@ -76,6 +80,7 @@ def run(
         ctrl = HandController.from_plan(
             hand, plan, placement, control_point=point, kp=kp,
             kv=critical_damping(plan.grasp, plan.forces, kp), null_kp=0.5, null_kv=0.01,
+            **({"arms": np.zeros((hand.n, 3))} if force_only else {}),
         )  # fmt: skip
         data = scene.make_data()
         qi, vi, ai = scene.qpos_index, scene.qvel_index, scene.actuator_index
@@ -134,20 +139,25 @@ def _parts(f: np.ndarray) -> tuple[list[float], list[float], list[float]]:
 
 
 def settled(hand: Hand) -> dict[str, Any]:
-    """Section 1 of the module doc, at k_p = the static upper bound, pad-centre control."""
+    """Section 1 of the module doc, at k_p = the static upper bound, pad-centre control: the law
+    with its arms' moments (run_mujoco's) and the force-only law of before."""
     out: dict[str, Any] = {}
+    zero = np.zeros((hand.n, 3))
     for name in GRASPS:
         placement, plan = grasp(hand, name, "up")
         g, f = plan.grasp, plan.forces
         kp = float(gain_bounds(g, f, disturbance=D_STEP).upper)
         model = _rolling_model(hand, name, "pad", placement, plan)
-        fs = model.settled_forces(kp)
         entry: dict[str, Any] = {"kp": kp}
-        for label, forces in (("planned", f), ("model", fs)):
+        for label, forces in (("planned", f), ("model_force_only", model.settled_forces(kp, zero))):
             fn, ft = normal_parts(forces, g.normals)
             entry[label] = {"fn": fn.tolist(), "ft": ft.tolist()}
-        for label, gamma in (("mujoco", None), ("mujoco_free_spin", 0.0)):
-            rows, _ = run(hand, name, "pad", kp, 0.0, pinned=True, gamma=gamma)
+        for label, gamma, only in (
+            ("mujoco", None, False),
+            ("mujoco_force_only", None, True),
+            ("mujoco_force_only_free_spin", 0.0, True),
+        ):
+            rows, _ = run(hand, name, "pad", kp, 0.0, pinned=True, gamma=gamma, force_only=only)
             fn, ft, tau = _parts(rows[400:500].mean(axis=0))
             entry[label] = {"fn": fn, "ft": ft, "tau": tau}
         out[name] = entry

@@ -225,14 +225,17 @@ def spin_table(data: dict[str, Any]) -> list[str]:
 
 
 def slip_table(data: dict[str, Any]) -> list[str]:
+    old = data.get("slip_force_only_law", {})
     lines = [
         "| grasp | control point | static upper (point model) [N/m] | measured onset, pinned "
         "[N/m] (/ static) | rolling model before: object translation, planned forces [N/m] "
         "(measured / model) | rolling model now: target step, settled forces [N/m] (measured / "
         "model) | now, any step direction: gain_bounds(upper_bound='pinned') [N/m] | "
+        "force-only law (before ImpedancePlan.arms): measured onset [N/m] / model with "
+        "law_moments = 0 [N/m] (ratio) | "
         "dynamic upper [N/m] | measured crossing, free [N/m] (ratio to dynamic) | free slide "
         "over 0.5 s [mm] at k_p/static = 0.5, 1, 1.5, 2, 3, 4, 6 | predicted cone use |",
-        "|---|---|---|---|---|---|---|---|---|---|---|",
+        "|---|---|---|---|---|---|---|---|---|---|---|---|",
     ]
     for key, s in data.get("slip", {}).items():
         g, _, point = key.split("|")
@@ -252,57 +255,84 @@ def slip_table(data: dict[str, Any]) -> list[str]:
         ro = s.get("rolling_pinned_onset", float("nan"))
         rt = s.get("rolling_translation_onset", float("nan"))
         rw = s.get("rolling_pinned_worst", float("nan"))
+        rf = s.get("rolling_pinned_force_only", float("nan"))
+        of = old.get(key, {}).get("pinned_onset", float("nan"))
         lines.append(
             f"| {g} | {point} | {_f(st)} | {_f(on)} ({_f(on / st, 3)}) | {_f(rt)} "
-            f"({_f(on / rt, 3)}) | {_f(ro)} ({_f(on / ro, 3)}) | {_f(rw)} | {_f(dy)} | {cross} "
-            f"| {slides} | {cones} |"
+            f"({_f(on / rt, 3)}) | {_f(ro)} ({_f(on / ro, 3)}) | {_f(rw)} | {_f(of)} / {_f(rf)} "
+            f"({_f(of / rf, 3)}) | {_f(dy)} | {cross} | {slides} | {cones} |"
         )
     return lines
+
+
+def _ratios(slip: dict[str, Any]) -> str:
+    """The span of the measured free crossings over the dynamic bound, where there is one."""
+    r = [
+        s["free_crossing"] / s["dynamic_upper"]
+        for s in slip.values()
+        if np.isfinite(s["free_crossing"]) and s["free_crossing"] > 0
+    ]
+    return f"{min(r):.2g}–{max(r):.2g}" if r else "–"
 
 
 def slip_note(data: dict[str, Any]) -> list[str]:
     """The pinned onset's before → after summary and what the free-object column still lacks."""
     slip = data.get("slip", {})
+    old = data.get("slip_force_only_law", {})
     if not slip:
         return []
 
-    def span(key: str, point: str) -> str:
-        r = [s["pinned_onset"] / s[key] for k, s in slip.items() if k.endswith(point) and key in s]
+    def span(key: str, point: str, src: dict[str, Any] | None = None) -> str:
+        r = [
+            (src[k]["pinned_onset"] if src else s["pinned_onset"]) / s[key]
+            for k, s in slip.items()
+            if k.endswith(point) and key in s and (src is None or k in src)
+        ]
         return f"{min(r):.3g}–{max(r):.3g}" if r else "–"
 
     return [
         "",
-        "Measured / model, pinned onset: pad-centre control "
-        f"{span('static_upper', 'pad')} × the point bound, {span('rolling_translation_onset', 'pad')}"
-        " × the rolling model before → "
-        f"**{span('rolling_pinned_onset', 'pad')}** now; contact-point control "
+        "Measured / model, pinned onset. The measurements of session 17 were taken with the "
+        "pad-centre law as it was then, a force alone at the pad centre: "
+        f"{span('static_upper', 'pad', old)} × the point bound and "
+        f"{span('rolling_translation_onset', 'pad', old)} × the rolling model of then; the "
+        "rolling model now (the target step from the forces that law settles to, "
+        "`law_moments = 0`) gives "
+        f"**{span('rolling_pinned_force_only', 'pad', old)}**. Since ImpedancePlan.arms (main, "
+        "session 18) the law applies the planned forces at the contact points; re-measured "
+        f"with it the pad-centre onset is {span('static_upper', 'pad')} × the point bound, "
+        f"{span('rolling_translation_onset', 'pad')} × the object-translation reading and "
+        f"**{span('rolling_pinned_onset', 'pad')}** × the rolling model now (settled forces = "
+        "the planned ones). Contact-point control: "
         f"{span('static_upper', 'contact')} × the point bound, "
-        f"{span('rolling_translation_onset', 'contact')} before → "
-        f"**{span('rolling_pinned_onset', 'contact')}** now. The bound compared is "
-        "`handctrl.gains.rolling_bounds.pinned_step_limits(model, d, −u)` on the rolling model of "
-        "`gain_bounds(contact_model='rolling')` (spin free, the controller's fingertip stiffness): "
-        "the object held, every target stepped by −d u (d = 1 mm, u the point model's worst "
-        "direction, as in the experiment), from the forces the controller's law settles to; over "
-        "every step direction |δ| <= d it is what `gain_bounds(..., contact_model='rolling', "
-        "upper_bound='pinned')` reports as `upper` (the column before last). What "
-        "the earlier model missed (found by a MuJoCo diagnostic: the contact forces of the pinned "
-        "grasp before any step differ from the planned ones with pad-centre control — ball, "
-        "limiting contact: f_n 1.41 N, |f_t| 0.77 N instead of the planned 1.31 N, 0.85 N): the "
-        "pad-centre law commands a force alone, so the moment a_i × f_i = −r n_i × f_i of a "
-        "tangential force about the pad centre, which the rolling model's nominal state takes as "
-        "applied by the finger, is not; a four-joint finger carries it in its two rigid "
-        "directions, whose reactions change the contact force, and its one free pad rotation "
-        "rolls to balance the rest (handctrl.gains.rolling, step 10; "
-        "`RollingGrasp.settled_forces`). And a target step is not the object moving the other "
-        "way: it loads the finger by the wrench (k_p δ, 0) at the control point without dragging "
-        "its joints through the posture and rigid-direction terms. Parameters: the hand's pad "
-        "radius, joint gains and kinematics, the object's curvature; nothing fitted to the onset.",
+        f"{span('rolling_translation_onset', 'contact')} × the reading of then → "
+        f"**{span('rolling_pinned_onset', 'contact')}** now (the step's rates there are the "
+        "point model's; the 1.5–2.3 % left is the engine's: its cone use at the onset reads "
+        "0.998–0.9999, the slide threshold 0.05 mm in 0.5 s, the contact's softness). The bound "
+        "compared is `handctrl.gains.rolling_bounds.pinned_step_limits(model, d, −u)` on the "
+        "rolling model of `gain_bounds(contact_model='rolling')` (spin free, the controller's "
+        "fingertip stiffness): the object held, every target stepped by −d u (d = 1 mm, u the "
+        "point model's worst direction, as in the experiment); over every step direction "
+        "|δ| <= d it is what `gain_bounds(..., contact_model='rolling', upper_bound='pinned')` "
+        "reports as `upper`. What the earlier model missed, from first principles (and found by "
+        "diagnostic 1 below): (i) a target step is not the object moving the other way — it "
+        "loads each finger by the wrench (k_p δ, 0) at its control point, with the object "
+        "held, without dragging the finger's joints through its posture term and rigid "
+        "directions; the four-joint finger carries the wrench's moment about the contact in its "
+        "two rigid directions, whose reactions change the contact force, and its one free pad "
+        "rotation rolls to balance the rest (handctrl.gains.rolling, step 10, "
+        "`wrench_response`); (ii) with a force-only law the moment a_i × f_i = −r n_i × f_i of "
+        "the planned tangential force about the pad centre, which the model's nominal state "
+        "takes as applied, is not: the same response shifts the forces before any step "
+        "(`RollingGrasp.settled_forces`). Parameters: the hand's pad radius, kinematics and "
+        "joint gains, the object's curvature; nothing fitted to the onset.",
         "",
         "Free object: the dynamic bound is still the first-order cone use of "
         "`dynamic_cone_use` (apparent inertia Λ_i, critical damping), not a predicted slide; the "
         "measured slides stay below 0.05 mm up to 6× static for box and cylinder while the model's "
-        "cone use passes 1 at 3–4×, and the ball's crossing is 1.7–2.4× the dynamic bound: the "
-        "±25 % acceptance of the free-object slide is not met (diagnostic 2 below shows why).",
+        f"cone use passes 1 at 3–4×, and the balls' crossings are {_ratios(slip)} × the dynamic "
+        "bound: the ±25 % acceptance of the free-object slide is not met (diagnostic 2 below "
+        "shows why).",
     ]
 
 
@@ -315,20 +345,28 @@ def diagnostic_tables(diag: dict[str, Any]) -> list[str]:
         "### Diagnostic 1: the pinned grasp's settled forces, pad-centre control",
         "",
         "Before any step, k_p = the static bound; per contact f_n / |f_t| [N] (MuJoCo: its "
-        "contact frame, all four constraint rows; `python -m benchmarks.mujoco_proof_diagnostic`).",
+        "contact frame, all four constraint rows; `python -m benchmarks.mujoco_proof_diagnostic`). "
+        "The controller's law (its arms' moments) settles to the planned forces; the force-only "
+        "law it had before ImpedancePlan.arms settles where the rolling model's `settled_forces` "
+        "(zero moments) says, to within the scene's torsional friction.",
         "",
-        "| grasp | contact | planned | rolling model, settled (`settled_forces`) | MuJoCo, free "
-        "spin (γ = 0) | MuJoCo, the scene (γ = 5 mm) | the scene's torsion / (γ f_n) |",
-        "|---|---|---|---|---|---|---|",
+        "| grasp | contact | planned | MuJoCo, the law with its moments | force-only law: "
+        "rolling model (`settled_forces`, zero moments) | force-only law: MuJoCo, free spin "
+        "(γ = 0) | force-only law: MuJoCo, the scene (γ = 5 mm) | its torsion / (γ f_n) |",
+        "|---|---|---|---|---|---|---|---|",
     ]
     gamma = float(diag.get("gamma", 0.005))
     for name, e in diag.get("settled", {}).items():
         for i in range(len(e["planned"]["fn"])):
             cells = [
                 f"{_f(e[k]['fn'][i], 3)} / {_f(e[k]['ft'][i], 3)}"
-                for k in ("planned", "model", "mujoco_free_spin", "mujoco")
-            ]
-            use = abs(e["mujoco"]["tau"][i]) / (gamma * e["mujoco"]["fn"][i])
+                for k in (
+                    "planned", "mujoco", "model_force_only", "mujoco_force_only_free_spin",
+                    "mujoco_force_only",
+                )
+            ]  # fmt: skip
+            r = e["mujoco_force_only"]
+            use = abs(r["tau"][i]) / (gamma * r["fn"][i])
             lines.append(f"| {name} | {i} | " + " | ".join(cells) + f" | {_f(use, 2)} |")
     lines += [
         "",
@@ -360,9 +398,10 @@ def diagnostic_tables(diag: dict[str, Any]) -> list[str]:
         "",
         "What the free slide is: already at 0.5× the static bound the combined cone of the "
         "index and ring contacts (0, 2) is saturated at the first tick after the step, their "
-        "pads slide in **spin** on the object by up to the kinematic spin (ball: 8.3–8.9 mrad at "
-        "6×, kinematics 8.7 and 9.8 mrad; box and cylinder 2.5–6 mrad against 2.4–5.5 mrad, not "
-        "contact by contact: the object turns too), and the translational slide rides on it (on the elliptic "
+        "pads slide in **spin** on the object by about the kinematic spin (at 6×, contacts 0 "
+        "and 2: the balls 5.5–12.8 mrad against the kinematic 6.9–11.9 mrad; box and cylinder "
+        "1.3–8.9 mrad against 2.4–5.5 mrad, not contact by contact: the object turns too), and "
+        "the translational slide rides on it (on the elliptic "
         "cone the slip is along the cone's normal, v_t/ω_n = γ²|f_t|/(μ²|τ|), which grows as "
         "the tangential force takes more of the cone: the slide grows with k_p). The thumb "
         "(contact 3, the largest normal force) does not slide. So the measured free slide is a "

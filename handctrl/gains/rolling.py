@@ -88,10 +88,12 @@ stability"). In the paper's letters:
    translational stiffness k_p I is :math:`w_i = (k_p\delta_i, 0)` — not the object moving by
    −δ_i, which would drag the finger's joints through its posture and rigid directions — and the
    **settled state of a force-only law**: steps 2–3 take the nominal pad in equilibrium, i.e. a
-   finger moment :math:`m_i = -a_i\times f_i` at the control point; a law that commands a force
-   alone there (handctrl's Cartesian law at the pad centre) leaves :math:`w_i = (0, a_i\times
-   f_i)` unapplied, so before any disturbance the reactions and the pad's roll shift the contact
-   force by the response to that wrench (zero at the contact point, a_i = 0).
+   finger moment :math:`m_i = -a_i\times f_i` at the control point (handctrl's Cartesian law
+   applies it: ``ImpedancePlan.arms``); a law that commands a force alone there leaves
+   :math:`w_i = (0, a_i\times f_i)` unapplied, so before any disturbance the reactions and the
+   pad's roll shift the contact force by the response to that wrench (zero at the contact point,
+   a_i = 0). In MuJoCo the force-only pad-centre law (the controller before the arms) set the
+   pinned slip onset at 1.6–2.5× the point bound; this response predicts it within 1 %.
 
 Checks of the result: glued pads (φ_i = θ) give the paper's K_o at any control point; control at
 the pad's material contact point with a pad free to rotate gives :math:`K_{roll} = K_o` exactly;

@@ -229,17 +229,26 @@ class RollingGrasp:
         out: FloatArray = wrench_response(self.geometry, self.blocks(k), D0 + k * D1, wrench)[1]
         return out[:, 10:13]
 
-    def settled_forces(self, k: float) -> FloatArray:
-        r"""The contact forces (n, 3) [N] of a law that commands a force alone at each control
-        point (no moment: handctrl's Cartesian law), with the object held, at gain k: the planned
-        forces plus the response to the moment :math:`a_i\times f_i` the nominal state assumes
-        and such a law does not apply (module doc of the rolling model, step 10); the planned
-        forces where the control point is the contact (a_i = 0).
+    def settled_forces(self, k: float, law_moments: FloatArray | None = None) -> FloatArray:
+        r"""The contact forces (n, 3) [N] of the object held by a law that applies the planned
+        forces with the moments ``law_moments`` (n, 3) [N·m] about the control points, at gain k.
+
+        The model's nominal state has each pad in equilibrium, i.e. the moment
+        :math:`-a_i\times f_i` at the control point (the force acting at the contact): None (the
+        default) is that law — handctrl's Cartesian law with its arms
+        (:class:`~handctrl.control.ImpedancePlan`) — and returns the planned forces. Another law
+        leaves the wrench :math:`(0, m_i + a_i\times f_i)` unbalanced, and the reactions and the
+        pads' roll shift the forces by its response (module doc of the rolling model, step 10):
+        zeros for a law that commands a force alone at the pad centre. The planned forces where
+        the control point is the contact (a_i = 0) and the law applies no moment.
         """
         arm = np.asarray(self.kin.arm)
-        if not np.any(arm):
+        if law_moments is None:
             return np.array(self.forces)
-        w = np.concatenate([np.zeros_like(arm), np.cross(arm, self.forces)], axis=1)
+        extra = np.asarray(law_moments, dtype=np.float64) + np.cross(arm, self.forces)
+        if not np.any(extra):
+            return np.array(self.forces)
+        w = np.concatenate([np.zeros_like(arm), extra], axis=1)
         out: FloatArray = self.forces + self.wrench_rates(k, w)
         return out
 
@@ -705,13 +714,17 @@ def rolling_max_disturbance(
 
 
 def pinned_step_limits(
-    grasp: RollingGrasp, d: float, direction: FloatArray | None = None
+    grasp: RollingGrasp,
+    d: float,
+    direction: FloatArray | None = None,
+    law_moments: FloatArray | None = None,
 ) -> FloatArray:
     r"""Per-contact upper limits (n,) [N/m] of the gain for the **pinned** experiment: the
     object held fixed, every finger's target stepped by δ (|δ| <= d, or δ = d·``direction`` (3,)
     for one direction) under a Cartesian law with translational stiffness k I at the control
-    point (the extra wrench :math:`(k\delta, 0)`), from the settled forces of that force-only law
-    (:meth:`RollingGrasp.settled_forces`). Contact i holds at gain k iff its settled force plus
+    point (the extra wrench :math:`(k\delta, 0)`), from the forces the law settles to with its
+    moments ``law_moments`` (:meth:`RollingGrasp.settled_forces`; None: the planned forces, the
+    law of handctrl's controller; zeros: a force-only law). Contact i holds at gain k iff its settled force plus
     the step's rates stays in its cone: :math:`\min_c c\cdot f_i'(k) - k d|E_i(k)^Tc| \ge 0`
     with :math:`E_i(k)` the rates per unit wrench force (the exact ratio of
     :func:`~handctrl.gains.contact.cone_support_ratio`; along one direction the cone distance).
@@ -728,7 +741,7 @@ def pinned_step_limits(
         unit[a, :, a] = 1.0
 
     def held(k: float) -> FloatArray:
-        f = grasp.settled_forces(k)
+        f = grasp.settled_forces(k, law_moments)
         if direction is not None:
             w = np.zeros((n, 6))
             w[:, :3] = k * d * np.asarray(direction, dtype=np.float64)

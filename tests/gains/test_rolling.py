@@ -371,7 +371,7 @@ def test_wrench_response_matches_the_nonlinear_model(shape, control, rigid):
 def test_settled_forces_are_the_planned_ones_at_the_contact_point():
     """A force-only law at the material contact point leaves no moment unapplied (a_i = 0): the
     settled forces are the planned ones; at the pad centre they are not (a tangential force's
-    lever r n × f)."""
+    lever r n × f); a law with the nominal moments (the default) settles to the planned ones."""
     from handctrl.gains.rolling_bounds import RollingGrasp, pinned_step_limits
 
     sh, _, P, N, F, K, _ = rc.grasp("ball", 3, seed=21)
@@ -380,8 +380,9 @@ def test_settled_forces_are_the_planned_ones_at_the_contact_point():
     for control in ("contact", "centre"):
         kin = contact_kinematics(sh.pads(P, rc.PAD, control=control), N, 3)
         g = RollingGrasp.create(P, N, F, mu, kin, K / 300.0, None, False)
-        out[control] = g.settled_forces(300.0)
-        lim = pinned_step_limits(g, 1e-3)
+        out[control] = g.settled_forces(300.0, np.zeros((3, 3)))  # a force-only law
+        assert np.array_equal(g.settled_forces(300.0), F)  # the law with the nominal moments
+        lim = pinned_step_limits(g, 1e-3, law_moments=np.zeros((3, 3)))
         assert lim.shape == (3,) and np.all(lim > 0)
     assert np.allclose(out["contact"], F, rtol=0, atol=1e-12)
     assert np.abs(out["centre"] - F).max() > 1e-4 * np.abs(F).max()
