@@ -220,18 +220,24 @@ class RollingGrasp:
         """
         return self.evaluate(k)[0]
 
-    def wrench_rates(self, k: float, wrench: FloatArray) -> FloatArray:
-        r"""The contact forces' change (n, 3) [N] in the frame turning with the normal when each
-        finger applies the extra wrench ``wrench`` (n, 6) at its control point with the object
-        held fixed, at the common gain k (:func:`~handctrl.gains.rolling.wrench_response`).
+    def wrench_rates(self, k: FloatArray | float, wrench: FloatArray) -> FloatArray:
+        r"""The contact forces' change (..., n, 3) [N] in the frame turning with the normal when
+        each finger applies the extra wrench ``wrench`` (..., n, 6) at its control point with
+        the object held fixed, at the gain k (a scalar, or (n,) one gain per contact)
+        (:func:`~handctrl.gains.rolling.wrench_response`).
         """
         _, _, D0, D1 = self.maps
-        out: FloatArray = wrench_response(self.geometry, self.blocks(k), D0 + k * D1, wrench)[1]
-        return out[:, 10:13]
+        kk = np.asarray(k, dtype=np.float64)[..., None, None]
+        rows = wrench_response(self.geometry, self.blocks(k), D0 + kk * D1, wrench)[1]
+        out: FloatArray = rows[..., 10:13]
+        return out
 
-    def settled_forces(self, k: float, law_moments: FloatArray | None = None) -> FloatArray:
+    def settled_forces(
+        self, k: FloatArray | float, law_moments: FloatArray | None = None
+    ) -> FloatArray:
         r"""The contact forces (n, 3) [N] of the object held by a law that applies the planned
-        forces with the moments ``law_moments`` (n, 3) [N·m] about the control points, at gain k.
+        forces with the moments ``law_moments`` (n, 3) [N·m] about the control points, at gain k (a
+        scalar, or (n,) one gain per contact).
 
         The model's nominal state has each pad in equilibrium, i.e. the moment
         :math:`-a_i\times f_i` at the control point (the force acting at the contact): None (the
@@ -724,37 +730,48 @@ def pinned_step_limits(
     for one direction) under a Cartesian law with translational stiffness k I at the control
     point (the extra wrench :math:`(k\delta, 0)`), from the forces the law settles to with its
     moments ``law_moments`` (:meth:`RollingGrasp.settled_forces`; None: the planned forces, the
-    law of handctrl's controller; zeros: a force-only law). Contact i holds at gain k iff its settled force plus
-    the step's rates stays in its cone: :math:`\min_c c\cdot f_i'(k) - k d|E_i(k)^Tc| \ge 0`
+    law of handctrl's controller; zeros: a force-only law). Contact i holds at gain k iff its
+    settled force plus the step's rates stays in its cone: :math:`\min_c c\cdot f_i'(k) - k d|E_i(k)^Tc| \ge 0`
     with :math:`E_i(k)` the rates per unit wrench force (the exact ratio of
     :func:`~handctrl.gains.contact.cone_support_ratio`; along one direction the cone distance).
     The pads are independent with the object held, so each contact's limit is its own: the
-    greatest k of the held interval that starts at 0, by bisection in log k (60 steps, from
-    1e-6 to 1e9 N/m); inf where no gain there leaves the cone. Hard contacts.
+    greatest k of the held interval that starts at 0, by bisection in log k (45 steps, from
+    1e-6 to 1e9 N/m, every contact at its own gain in one evaluation); inf where no gain there
+    leaves the cone. Hard contacts.
     """
     n = grasp.forces.shape[0]
     nrm, mu = grasp.normals, grasp.mu
     if d <= 0.0:
         return np.full(n, np.inf)
-    unit = np.zeros((3, n, 6))
+    arm = np.asarray(grasp.kin.arm)
+    extra = (
+        np.zeros((n, 3))
+        if law_moments is None
+        else np.asarray(law_moments, dtype=np.float64) + np.cross(arm, grasp.forces)
+    )
+    # one call per gain vector: the law's unbalanced moment and the three unit forces (or the
+    # step), stacked on a leading axis, each contact at its own gain
+    stack = np.zeros((4, n, 6))
+    stack[0, :, 3:] = extra
     for a in range(3):
-        unit[a, :, a] = 1.0
+        stack[1 + a, :, a] = 1.0
+    if direction is not None:
+        stack[1, :, :3] = d * np.asarray(direction, dtype=np.float64)
 
-    def held(k: float) -> FloatArray:
-        f = grasp.settled_forces(k, law_moments)
+    def held(k: FloatArray) -> FloatArray:
+        rates = grasp.wrench_rates(k, stack[:2] if direction is not None else stack)
+        f = grasp.forces + rates[0]
         if direction is not None:
-            w = np.zeros((n, 6))
-            w[:, :3] = k * d * np.asarray(direction, dtype=np.float64)
-            out: FloatArray = cone_distance(*normal_parts(f + grasp.wrench_rates(k, w), nrm), mu)
+            out: FloatArray = cone_distance(*normal_parts(f + k[:, None] * rates[1], nrm), mu)
             return out
-        E = np.stack([grasp.wrench_rates(k, unit[a]) for a in range(3)], axis=2)  # (n, 3, 3)
+        E = np.moveaxis(rates[1:], 0, 2)  # (n, 3, 3): the rates per unit step force
         ratio, _ = cone_support_ratio(f, nrm, mu, E)
         return ratio - k * d
 
     lo, hi = np.full(n, 1e-6), np.full(n, 1e9)
-    top = held(1e9) >= 0.0
-    for _ in range(60):
+    top = held(hi) >= 0.0
+    for _ in range(45):  # (1e15)^(2^-45) - 1 < 1e-12: the bracket's relative width
         mid = np.sqrt(lo * hi)
-        ok = np.array([held(float(m))[i] >= 0.0 for i, m in enumerate(mid)])
+        ok = held(mid) >= 0.0
         lo, hi = np.where(ok, mid, lo), np.where(ok, hi, mid)
     return np.where(top, np.inf, lo)
