@@ -5,7 +5,7 @@ static and dynamic upper bounds, and the robustness of the holds.
 
 Run (CPU-heavy: ~30-60 min on a loaded 2-core machine; parts with --only):
 
-    python -m benchmarks.mujoco_proof [--only transition,spin,slip,robust] [--quick]
+    python -m benchmarks.mujoco_proof [--only transition,spin,slip,slip_free_spin,robust] [--quick]
     python -m benchmarks.mujoco_proof --predictions-only   # the models' columns only, seconds
     python -m benchmarks.mujoco_proof --only slip --redo --out docs/results/mujoco_proof_slip.json
 
@@ -532,7 +532,7 @@ def main(argv: list[str] | None = None) -> int:
         action="store_true",
         help="recompute the models' predictions of the cases in the JSON, keep the measurements",
     )
-    ap.add_argument("--only", default="transition,spin,slip,robust")
+    ap.add_argument("--only", default="transition,spin,slip,slip_free_spin,robust")
     ap.add_argument("--quick", action="store_true")
     ap.add_argument(
         "--redo",
@@ -571,6 +571,8 @@ def main(argv: list[str] | None = None) -> int:
         run_spin(hand, data, path, iters=4 if args.quick else 6)
     if "slip" in parts:
         run_slip(hand, data, path, args.quick)
+    if "slip_free_spin" in parts:
+        run_slip_free_spin(hand, data, path, args.quick)
     if "robust" in parts:
         run_robust(hand, data, path, args.quick)
     save(path, data)
@@ -703,6 +705,7 @@ def step_run(
     kp: float,
     pinned: bool,
     step_obj: np.ndarray,
+    torsional_friction: float = 0.005,
 ) -> dict[str, Any]:
     """One target step and the same run without it: the slide of each pad over SLIDE_WINDOW after
     the step, less the slide of the run without the step (MuJoCo's soft friction lets a loaded pad
@@ -725,6 +728,7 @@ def step_run(
             target_step=step,
             step_time=T_STEP,
             settle_time=0.4,
+            torsional_friction=torsional_friction,
         )
         k0, k1 = round(T_STEP / 1e-3), round((T_STEP + SLIDE_WINDOW) / 1e-3)
         vec.append(r.slip_velocity[k0:k1].sum(axis=0) * 1e-3)  # (n, 3) [m], object frame
@@ -803,6 +807,64 @@ def run_slip(hand: Hand, data: dict[str, Any], path: Path, quick: bool) -> None:
                 flush=True,
             )
             data["slip"][key] = out
+            save(path, data)
+
+
+#: A contact has left its cone when MuJoCo's force sits on the cone's surface (|f_t| ≥ 0.999 μ f_n).
+CONE_EXIT = 0.999
+
+
+def run_slip_free_spin(hand: Hand, data: dict[str, Any], path: Path, quick: bool) -> None:
+    """The free object with the pads' spin free (γ = 0: no torsional friction, so MuJoCo's cone is
+    the translational one the dynamic bound models): the gain at which the target step first
+    drives a contact onto its cone's surface (:data:`CONE_EXIT`), by bisection, against the
+    dynamic upper bound; and the cone use at the grid of the free runs beside its prediction."""
+    from handctrl.gains import gain_bounds
+
+    data.setdefault("slip_free_spin", {})
+    names = ("ball",) if quick else ("ball", "box", "cylinder", "small ball")
+    for name in names:
+        for point in POINTS:
+            key = f"{name}|up|{point}"
+            if key in data["slip_free_spin"]:
+                continue
+            placement, plan = grasp(hand, name, "up")
+            u, contact = step_direction(plan)
+            step = -D_STEP * u
+            upper = float(gain_bounds(plan.grasp, plan.forces, disturbance=D_STEP).upper)
+            Lam = apparent_inertia(hand, placement, point)
+            dyn = dynamic_bound(plan, GRASPS[name], Lam, step, 20.0 * upper)
+            lo, hi, runs = 0.5 * upper, 8.0 * upper, []
+            for _ in range(5 if quick else 8):
+                mid = float(np.sqrt(lo * hi))
+                res = step_run(hand, name, "up", point, placement, plan, mid, False, step, 0.0)
+                runs.append(res)
+                lo, hi = (lo, mid) if res["max_cone"] >= CONE_EXIT else (mid, hi)
+            grid = []
+            for m in (0.5, 1.0, 2.0, 3.0, 4.0, 6.0) if not quick else (1.0, 3.0):
+                kp = m * upper
+                res = step_run(hand, name, "up", point, placement, plan, kp, False, step, 0.0)
+                kv = critical_damping(plan.grasp, plan.forces, kp)
+                res["multiplier"] = m
+                res["predicted_max_cone"] = float(
+                    dynamic_cone_use(plan, GRASPS[name], Lam, kp, kv, step).max()
+                )
+                grid.append(res)
+            onset = float(np.sqrt(lo * hi)) if hi < 8.0 * upper else float("inf")
+            data["slip_free_spin"][key] = {
+                "limiting_contact": contact,
+                "static_upper": upper,
+                "dynamic_upper": dyn,
+                "cone_exit_onset": onset,
+                "bracket": (lo, hi),
+                "runs": runs,
+                "grid": grid,
+            }
+            print(
+                f"  free spin {key}: cone exit at {onset:.4g} N/m, dynamic bound {dyn:.4g} "
+                f"({onset / dyn:.3f}x)",
+                flush=True,
+            )
             save(path, data)
 
 

@@ -416,6 +416,47 @@ def diagnostic_tables(diag: dict[str, Any]) -> list[str]:
     return lines
 
 
+def free_spin_slip_table(data: dict[str, Any]) -> list[str]:
+    """The free object with the pads' spin free: the cone-exit onset against the dynamic bound."""
+    rows = data.get("slip_free_spin", {})
+    if not rows:
+        return []
+    lines = [
+        "| grasp | control point | static upper [N/m] | dynamic upper [N/m] | measured cone exit, "
+        "free [N/m] (bracket) | measured / dynamic | within ±25 % | cone use at k_p/static = "
+        "0.5, 1, 2, 3, 4, 6: measured (predicted) |",
+        "|---|---|---|---|---|---|---|---|",
+    ]
+    ok = total = 0
+    for key, c in rows.items():
+        g, _, point = key.split("|")
+        onset, dyn = c["cone_exit_onset"], c["dynamic_upper"]
+        lo, hi = c["bracket"]
+        if np.isfinite(onset):
+            r = onset / dyn
+            hit = abs(r - 1) <= 0.25
+            ok, total = ok + hit, total + 1
+            meas, ratio, mark = f"{_f(onset)} ({_f(lo)}–{_f(hi)})", _f(r, 3), "yes" if hit else "no"
+        else:
+            meas, ratio, mark = f"none up to {_f(hi)}", "–", "–"
+        cones = ", ".join(
+            f"{_f(x['max_cone'], 3)} ({_f(x['predicted_max_cone'], 2)})" for x in c["grid"]
+        )
+        lines.append(
+            f"| {g} | {point} | {_f(c['static_upper'])} | {_f(dyn)} | {meas} | {ratio} | {mark} "
+            f"| {cones} |"
+        )
+    lines += [
+        "",
+        f"With the pads' spin free (γ = 0) MuJoCo's cone is the translational one the dynamic bound "
+        f"models, and the gain at which the 1 mm step first drives a contact onto its cone "
+        f"(|f_t| ≥ {0.999:g} μ f_n) is within ±25 % of the dynamic upper bound in {ok} of {total}; "
+        "below the exit the measured cone use follows the prediction. With the scene's default "
+        "γ = 5 mm the spin shares the cone and slides first (the table above).",
+    ]
+    return lines
+
+
 def robust_table(data: dict[str, Any]) -> list[str]:
     rob = data.get("robust", {})
     cols = sorted({"|".join(k.split("|")[:3]) for k in rob})
@@ -525,6 +566,10 @@ def main() -> int:
         "## Upper bound: slip onset after a 1 mm target step along the worst direction",
         "",
         *slip_table(data),
+        "",
+        "### The free object with the pads' spin free (γ = 0): the cone exit",
+        "",
+        *free_spin_slip_table(data),
         *slip_note(data),
         *diagnostic_tables(_load("mujoco_proof_diagnostic.json")),
         "",
