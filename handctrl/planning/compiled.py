@@ -50,10 +50,19 @@ from handctrl.planning.compiled_rows import (
     GEO_WRENCH_SCALE,
     INT_CUTS,
     INT_RANK,
+    INT_WARM,
     Rows,
 )
 from handctrl.planning.cones import ConeRows, regular_angles
-from handctrl.planning.dual_qp import INFEASIBLE, OPTIMAL, QPWork, solve_qp
+from handctrl.planning.dual_qp import (
+    FAILED,
+    INFEASIBLE,
+    OPTIMAL,
+    QPWork,
+    rebase,
+    set_spans,
+    solve_qp,
+)
 from handctrl.planning.grasp import Grasp
 from handctrl.planning.kernel import Outcome
 from handctrl.planning.options import PlanOptions
@@ -64,14 +73,18 @@ __all__ = [
     "FAILED_CODE",
     "FELL_BACK",
     "INFEASIBLE_CODE",
+    "KEEP_CUTS",
+    "LOAD",
     "NO_BALANCE",
     "PRIMAL_TOL",
     "REFINE_RELAXED",
     "UNDECIDED",
+    "WARM",
     "BatchOut",
     "KernelLayout",
     "Space",
     "Workspace",
+    "kept_cuts",
     "new_space",
     "plan_arrays",
     "plan_compiled",
@@ -79,6 +92,8 @@ __all__ = [
     "plan_one",
     "plan_rows_kernel",
     "preload",
+    "replan_one",
+    "restore_cuts",
     "run_one",
     "space",
     "views",
@@ -167,6 +182,7 @@ def new_space(n: int, facets: int, capacity: int) -> Space:
     ws.rows.lo[:] = -cr.INF
     ws.rows.up[:] = cr.INF
     ws.rows.cut_norm[:] = 1.0
+    ws.work.c1[:] = 3 * n  # every row dense until the rows are loaded (set_spans)
     return Space(ws, floats, ints, n, facets, capacity)
 
 
@@ -178,7 +194,7 @@ def _sizes(n: int, facets: int, capacity: int) -> tuple:
     rows = m * nx + 2 * m + nx + 2 * n * facets * 3 + 2 * capacity + 9 + 9 + 3 + 2 * n + 8
     work = nx + 2 * nx * nx + (nx + 1) + 3 * nx + m
     rest = 12 + 9 + 9 + 3 + 2 * 3 * n + 1
-    return rows + work + rest, 8 + nx + m + 3 + 3
+    return rows + work + rest, 8 + nx + m + 3 + 2 * m + 3
 
 
 @njit(cache=True)
@@ -238,8 +254,10 @@ def views(floats: FloatArray, ints: np.ndarray, n: int, facets: int, capacity: i
     r, at = _take(floats, at, nx)
     Az, at = _take(floats, at, m)
     counts, it = _take(ints, it, 3)
+    c0, it = _take(ints, it, m)
+    c1, it = _take(ints, it, m)
     work = QPWork(
-        z, J.reshape((nx, nx)), R.reshape((nx, nx)), u, active, side, d, dz, r, Az, counts
+        z, J.reshape((nx, nx)), R.reshape((nx, nx)), u, active, side, d, dz, r, Az, counts, c0, c1
     )
     fans, at = _take(floats, at, 12)
     M, at = _take(floats, at, 9)
@@ -299,8 +317,11 @@ def _cut_loop(
     max_cuts: int,
     cut_aim: float,
     tol: float,
+    warm: bool,
 ) -> tuple:
-    """:func:`~handctrl.planning.kernel.cut_loop` on the rows as they are: a cold solve, then
+    """:func:`~handctrl.planning.kernel.cut_loop` on the rows as they are: a solve — cold, or
+    with ``warm`` from the solver's state of the last solve on these rows when it is theirs
+    (``INT_WARM``; :func:`~handctrl.planning.dual_qp.rebase`: new bounds, the same rows) — then
     cut rounds (fans of four on a QP without cuts, else single cuts) while
     λ_min < ε − tol·σ; (status, QP solves, cut rounds, converged). A void cut (a rotation about
     the contacts' common line, where vᵀKv = 0 for every f) ends it ``INFEASIBLE``, as there.
@@ -310,7 +331,15 @@ def _cut_loop(
     r = rows.ints[INT_RANK]
     row0 = r + rows.inner.shape[0] + n + 1
     m = row0 + rows.ints[INT_CUTS]
-    status = solve_qp(rows.A, rows.lo, rows.up, m, r, rows.q, 1.0, work, True, PRIMAL_TOL, MAX_ITER)
+    status = FAILED
+    if warm and rows.ints[INT_WARM] != 0 and rebase(rows.lo, rows.up, r, rows.q, 1.0, work):
+        status = solve_qp(
+            rows.A, rows.lo, rows.up, m, r, rows.q, 1.0, work, False, PRIMAL_TOL, MAX_ITER
+        )
+    if status == FAILED:  # a cold start (or a warm one that went wrong: once more from cold)
+        status = solve_qp(
+            rows.A, rows.lo, rows.up, m, r, rows.q, 1.0, work, True, PRIMAL_TOL, MAX_ITER
+        )
     solves, cuts = 1, 0
     if not on or status != OPTIMAL:
         if status == OPTIMAL:
@@ -367,20 +396,67 @@ def plan_kernel(
     :data:`FELL_BACK`: no stable forces in the outer pyramids, ``ws.forces`` the least-norm
     admissible ones; :data:`INFEASIBLE`: no admissible forces in the outer pyramids.
     """
-    rows, info = ws.rows, ws.info
+    rows = ws.rows
     n = p.shape[0]
     capacity = rows.cut_norm.shape[0]
-    info[0], info[1], info[2] = 0, 0, 1
     for i in range(n):
         rows.cm[i] = cone_margin[i]
     cr.load_rows(rows, p, normals, mu, wrench, facets, capacity)
+    set_spans(rows.A, rows.A.shape[0], ws.work)
+    return _decide(
+        ws,
+        p,
+        normals,
+        mu,
+        wrench,
+        f_min,
+        f_max,
+        f_ref,
+        has_ref,
+        target,
+        on,
+        facets,
+        max_cuts,
+        cut_aim,
+        tol,
+        False,
+    )
+
+
+@njit(cache=True)
+def _decide(
+    ws: Workspace,
+    p: FloatArray,
+    normals: FloatArray,
+    mu: FloatArray,
+    wrench: FloatArray,
+    f_min: FloatArray,
+    f_max: FloatArray,
+    f_ref: FloatArray,
+    has_ref: bool,
+    target: float,
+    on: bool,
+    facets: int,
+    max_cuts: int,
+    cut_aim: float,
+    tol: float,
+    warm: bool,
+) -> int:
+    """:func:`plan_kernel` on the loaded rows (their wrench and cone margins set): the
+    right-hand sides, the cut loop (``warm``: from the solver's last state on these rows, when
+    it is theirs) and the confirmation in the outer pyramids; the exit code.
+    """
+    rows, info = ws.rows, ws.info
+    n = p.shape[0]
+    info[0], info[1], info[2] = 0, 0, 1
     cr.refresh(rows, wrench, f_min, f_max, f_ref, has_ref, target, on, facets)
     if rows.geo[GEO_EMPTY] != 0.0:
         return EMPTY
     if rows.geo[GEO_WRENCH_OK] == 0.0:
         return NO_BALANCE
-    status, solves, cuts, converged = _cut_loop(ws, p, target, on, max_cuts, cut_aim, tol)
+    status, solves, cuts, converged = _cut_loop(ws, p, target, on, max_cuts, cut_aim, tol, warm)
     info[0], info[1], info[2] = solves, cuts, 1 if converged else 0
+    rows.ints[INT_WARM] = 1 if status == OPTIMAL else 0  # else the state is left elsewhere
     if status == OPTIMAL:
         return DECIDED
     if status != INFEASIBLE:
@@ -388,7 +464,7 @@ def plan_kernel(
     code = INFEASIBLE_CODE
     if on:  # are the stability rows to blame? solve without them
         cr.refresh(rows, wrench, f_min, f_max, f_ref, has_ref, target, False, facets)
-        status, extra, _, _ = _cut_loop(ws, p, target, False, max_cuts, cut_aim, tol)
+        status, extra, _, _ = _cut_loop(ws, p, target, False, max_cuts, cut_aim, tol, False)
         info[0] += extra
         if status != OPTIMAL:
             if status != INFEASIBLE:
@@ -400,10 +476,12 @@ def plan_kernel(
                     ws.relaxed[i, c] = ws.forces[i, c]
     # confirm in the outer pyramids (the cuts kept: they hold for every force)
     cr.set_cones(rows, True, facets)
+    set_spans(rows.A, rows.A.shape[0], ws.work)
     stable = code == FELL_BACK
     cr.refresh(rows, wrench, f_min, f_max, f_ref, has_ref, target, stable, facets)
-    status, extra, _, _ = _cut_loop(ws, p, target, stable, max_cuts, cut_aim, tol)
+    status, extra, _, _ = _cut_loop(ws, p, target, stable, max_cuts, cut_aim, tol, False)
     cr.set_cones(rows, False, facets)
+    set_spans(rows.A, rows.A.shape[0], ws.work)
     info[0] += extra
     if status != INFEASIBLE:  # the outer problem is feasible: refining the pyramids decides
         return REFINE_RELAXED if stable else UNDECIDED
@@ -505,6 +583,80 @@ def plan_one(
         max_cuts,
         cut_aim,
         tol,
+    )
+    if _with_forces(code):
+        _certify_row(ws, code, p, normals, mu, wrench, target, tol, out)
+    return code
+
+
+#: Modes of :func:`replan_one`: load a new grasp (no cut kept, a cold solve, as
+#: :func:`plan_one`); load one with the same points keeping the cuts (a cold solve); the same
+#: rows with new bounds (the wrench, f_min, f_max, cone margins, reference, target: warm).
+LOAD, KEEP_CUTS, WARM = 0, 1, 2
+
+
+@njit(cache=True)
+def replan_one(
+    floats: FloatArray,
+    ints: np.ndarray,
+    n: int,
+    facets: int,
+    capacity: int,
+    inp: FloatArray,
+    has_ref: bool,
+    target: float,
+    on: bool,
+    max_cuts: int,
+    cut_aim: float,
+    tol: float,
+    out: FloatArray,
+    mode: int,
+) -> int:
+    """:func:`plan_one` for a :class:`~handctrl.ForcePlanner`'s re-plan, on rows it keeps: the
+    grasp loaded per ``mode`` (:data:`LOAD`, :data:`KEEP_CUTS` or :data:`WARM`: only the bounds
+    are new, and the QP starts from the solver's last state on these rows,
+    :func:`~handctrl.planning.dual_qp.rebase`), the cut loop with the kept cuts (single cuts
+    while some are kept, as :func:`~handctrl.planning.kernel.cut_loop`), the confirmation in
+    the outer pyramids and the certificate, in one call. The same arguments as
+    :func:`plan_one`; the exit code.
+    """
+    ws = views(floats, ints, n, facets, capacity)
+    p = inp[0 : 3 * n].reshape((n, 3))
+    normals = inp[3 * n : 6 * n].reshape((n, 3))
+    mu = inp[6 * n : 7 * n]
+    wrench = inp[7 * n : 7 * n + 6]
+    f_min = inp[7 * n + 6 : 8 * n + 6]
+    f_max = inp[8 * n + 6 : 9 * n + 6]
+    cone_margin = inp[9 * n + 6 : 10 * n + 6]
+    f_ref = inp[10 * n + 6 : 13 * n + 6].reshape((n, 3)) if has_ref else p
+    rows = ws.rows
+    for i in range(n):
+        rows.cm[i] = cone_margin[i]
+    if mode == WARM:
+        cr.set_wrench(rows, p, wrench)
+    else:
+        if mode == KEEP_CUTS:
+            cr.reload_rows(rows, p, normals, mu, wrench, facets, capacity)
+        else:
+            cr.load_rows(rows, p, normals, mu, wrench, facets, capacity)
+        set_spans(rows.A, rows.A.shape[0], ws.work)
+    code = _decide(
+        ws,
+        p,
+        normals,
+        mu,
+        wrench,
+        f_min,
+        f_max,
+        f_ref,
+        has_ref,
+        target,
+        on,
+        facets,
+        max_cuts,
+        cut_aim,
+        tol,
+        mode == WARM,
     )
     if _with_forces(code):
         _certify_row(ws, code, p, normals, mu, wrench, target, tol, out)
@@ -702,6 +854,40 @@ def run_one(g: Grasp, opts: PlanOptions, cone_margin: FloatArray) -> tuple[int, 
         out,
     )
     return code, sp, out
+
+
+def kept_cuts(ws: Workspace) -> tuple[FloatArray, FloatArray, FloatArray, int, int]:
+    """The cut ring of the rows of ``ws`` (:meth:`~handctrl.planning.qp.Layout.kept_cuts`:
+    its rows of A, their norms and aims, how many are in use, the next slot; views).
+    """
+    rows = ws.rows
+    n, capacity = rows.pnorm.shape[0], rows.cut_norm.shape[0]
+    row0 = int(rows.ints[INT_RANK]) + rows.inner.shape[0] + n + 1
+    count, next_slot = (int(x) for x in rows.ints[INT_CUTS : cr.INT_NEXT + 1])
+    return rows.A[row0 : row0 + capacity], rows.cut_norm, rows.cut_aim, count, next_slot
+
+
+def restore_cuts(
+    ws: Workspace,
+    rank: int,
+    cut_rows: FloatArray,
+    norms: FloatArray,
+    aims: FloatArray,
+    count: int,
+    next_slot: int,
+) -> None:
+    """Put a cut ring (:meth:`~handctrl.planning.qp.Layout.kept_cuts` of a layout of equilibrium
+    rank ``rank``) into the rows of ``ws``, for :data:`KEEP_CUTS` to load the same points with
+    them; the solver's state is no longer theirs.
+    """
+    rows = ws.rows
+    n, capacity = rows.pnorm.shape[0], rows.cut_norm.shape[0]
+    rows.ints[INT_RANK] = rank
+    row0 = rank + rows.inner.shape[0] + n + 1
+    rows.A[row0 : row0 + capacity] = cut_rows
+    rows.cut_norm[:] = norms
+    rows.cut_aim[:] = aims
+    rows.ints[INT_CUTS], rows.ints[cr.INT_NEXT], rows.ints[INT_WARM] = count, next_slot, 0
 
 
 class KernelLayout:

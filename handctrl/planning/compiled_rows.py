@@ -36,6 +36,7 @@ __all__ = [
     "INT_KEPT",
     "INT_NEXT",
     "INT_RANK",
+    "INT_WARM",
     "Rows",
     "add_cuts",
     "bounds_and_refresh",
@@ -43,7 +44,9 @@ __all__ = [
     "load_rows",
     "new_rows",
     "refresh",
+    "reload_rows",
     "set_cones",
+    "set_wrench",
 ]
 
 #: "No bound" (:data:`handctrl.planning.qp.INF`).
@@ -60,8 +63,9 @@ _TWO_PI_3 = 2.0 * math.pi / 3.0
 #: the contacts cannot balance, 1.0 when the problem has no load at all (F = 0).
 GEO_REACH, GEO_F, GEO_L_NORM, GEO_WRENCH_SCALE, GEO_WRENCH_OK, GEO_EMPTY = range(6)
 #: Indices of the integer scalars of :class:`Rows` (``Rows.ints``): the equilibrium rank r, the
-#: cut rows in use, the ring's next slot, the moment rows (r − 3).
-INT_RANK, INT_CUTS, INT_NEXT, INT_KEPT = range(4)
+#: cut rows in use, the ring's next slot, the moment rows (r − 3), and 1 when the solver's state
+#: beside the rows is that of their last solve on the inner pyramids (the kernel's warm start).
+INT_RANK, INT_CUTS, INT_NEXT, INT_KEPT, INT_WARM = range(5)
 
 
 class Rows(NamedTuple):
@@ -346,8 +350,48 @@ def load_rows(
             for c in range(3):
                 A[off_nrm + n, 3 * i + c] = p[i, c] / L_norm
     geo[GEO_REACH], geo[GEO_L_NORM] = reach, L_norm
-    ints[INT_CUTS] = ints[INT_NEXT] = 0
+    ints[INT_CUTS] = ints[INT_NEXT] = ints[INT_WARM] = 0
     _wrench(rows, wrench, center, reach)
+
+
+@njit(cache=True)
+def reload_rows(
+    rows: Rows,
+    p: FloatArray,
+    normals: FloatArray,
+    mu: FloatArray,
+    wrench: FloatArray,
+    facets: int,
+    capacity: int,
+) -> None:
+    """:func:`load_rows` keeping the cuts (``Layout.load(keep_cuts=True)``: valid for the same
+    points, a cut depends on them alone).
+    """
+    n = p.shape[0]
+    row0 = rows.ints[INT_RANK] + rows.inner.shape[0] + n + 1
+    cuts, nxt = rows.ints[INT_CUTS], rows.ints[INT_NEXT]
+    kept = rows.A[row0 : row0 + capacity].copy()
+    norms, aims = rows.cut_norm.copy(), rows.cut_aim.copy()
+    load_rows(rows, p, normals, mu, wrench, facets, capacity)
+    row0 = rows.ints[INT_RANK] + rows.inner.shape[0] + n + 1
+    rows.A[row0 : row0 + capacity] = kept
+    rows.cut_norm[:] = norms
+    rows.cut_aim[:] = aims
+    rows.ints[INT_CUTS], rows.ints[INT_NEXT] = cuts, nxt
+
+
+@njit(cache=True)
+def set_wrench(rows: Rows, p: FloatArray, wrench: FloatArray) -> None:
+    """``Layout.set_bounds`` of a new wrench on the loaded points p (n, 3) (the moment about
+    their geometric centre, the wrench scale, whether the contacts can balance it).
+    """
+    n = p.shape[0]
+    cx, cy, cz = 0.0, 0.0, 0.0
+    for i in range(n):
+        cx += p[i, 0]
+        cy += p[i, 1]
+        cz += p[i, 2]
+    _wrench(rows, wrench, (cx / n, cy / n, cz / n), rows.geo[GEO_REACH])
 
 
 @njit(cache=True)

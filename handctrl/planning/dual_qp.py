@@ -13,17 +13,23 @@ Each side of a two-sided row is one constraint :math:`n\cdot z \ge b` (n = ±a_i
 The method keeps a dual-feasible pair — z, the minimiser of the objective on the active set, and
 its multipliers u >= 0 — and adds the most violated constraint p (violation above the primal
 tolerance, as daqp's ``primal_tol``) with a step along the primal direction
-:math:`d_z = J_2 J_2^T n_p` and the dual one :math:`r = R^{-1} J_1^T n_p`, dropping the active
-constraint whose multiplier reaches zero first (a partial step). :math:`J = L^{-T} Q` and R come
-from the QR factorisation of :math:`L^{-1} N` (N the active normals, H = L Lᵀ), updated by Givens
-rotations: O(nx²) per change. A constraint with :math:`d_z = 0` and no multiplier to trade
-(r <= 0) proves the problem infeasible — an exact verdict, like daqp's.
+:math:`d_z = (I - Q_1 Q_1^T) n_p / h` and the dual one :math:`r = R^{-1} Q_1^T n_p`, dropping
+the active constraint whose multiplier reaches zero first (a partial step). :math:`N = Q_1 R` is
+the QR factorisation of the active normals, kept as the rows of Q_1 (the part of Goldfarb and
+Idnani's :math:`J = L^{-T} Q` that spans them, H = L Lᵀ = h I): a constraint joins by one
+Gram–Schmidt step (repeated when it cancels most of the row), O(nx·nact), and leaves by Givens
+rotations of R and of Q_1's rows, all on contiguous rows. A constraint with :math:`d_z = 0` and
+no multiplier to trade (r <= 0) proves the problem infeasible — an exact verdict, like daqp's.
 
 The state lives in a :class:`QPWork` of preallocated arrays, so one solve allocates nothing.
 Adding rows (the planner's stability cuts) keeps the state dual-feasible: the next solve with
-``cold=False`` continues from the previous active set and solution. Any other change (bounds of
-active rows, the friction rows) needs ``cold=True``. The minimiser is unique (H positive
-definite), so the answer does not depend on the path: it is daqp's, within the tolerance.
+``cold=False`` continues from the previous active set and solution. New bounds and a new q on
+the same rows (a re-plan for another wrench) keep the active set's factorisation valid:
+:func:`rebase` recomputes z and u on it, drops the constraints whose multiplier turned negative
+(or whose bound is gone) until the pair is dual-feasible again, and the solve continues from
+there (daqp's warm start). Any other change (the friction rows) needs ``cold=True``. The
+minimiser is unique (H positive definite), so the answer does not depend on the path: it is
+daqp's, within the tolerance.
 """
 
 from __future__ import annotations
@@ -36,7 +42,17 @@ from numba import njit
 
 from handctrl._validation import FloatArray
 
-__all__ = ["FAILED", "INFEASIBLE", "NO_BOUND", "OPTIMAL", "QPWork", "qp_work", "solve_qp"]
+__all__ = [
+    "FAILED",
+    "INFEASIBLE",
+    "NO_BOUND",
+    "OPTIMAL",
+    "QPWork",
+    "qp_work",
+    "rebase",
+    "set_spans",
+    "solve_qp",
+]
 
 #: Exit codes of :func:`solve_qp`.
 OPTIMAL, INFEASIBLE, FAILED = 0, 1, 2
@@ -50,16 +66,18 @@ class QPWork(NamedTuple):
     """The preallocated state of :func:`solve_qp` for nx variables and up to m rows."""
 
     z: FloatArray  #: (nx,) the solution (the current iterate)
-    J: FloatArray  #: (nx, nx) L^{-T} Q
+    Q: FloatArray  #: (nx, nx) rows 0 .. nact − 1: the orthonormal basis Q_1 of the active normals
     R: FloatArray  #: (nx, nx) upper triangular R of the active normals (top-left nact × nact)
     u: FloatArray  #: (nx + 1,) multipliers of the active constraints
     active: np.ndarray  #: (nx,) int64 active constraints, 2·row + side (0: lower, 1: upper)
     side: np.ndarray  #: (m,) int64 per row: 0 inactive, 1 lower active, 2 upper, 3 equality
-    d: FloatArray  #: (nx,) Jᵀ n_p
+    d: FloatArray  #: (nx,) Q_1ᵀ n_p (first nact entries)
     dz: FloatArray  #: (nx,) the primal step direction
     r: FloatArray  #: (nx,) the dual step direction
     Az: FloatArray  #: (m,) the row values A z
     counts: np.ndarray  #: (3,) int64: active constraints, active equalities, iterations
+    c0: np.ndarray  #: (m,) int64 per row: its first column that may be nonzero (:func:`set_spans`)
+    c1: np.ndarray  #: (m,) int64 per row: one past its last (nx: dense)
 
 
 @njit(cache=True)
@@ -77,67 +95,121 @@ def qp_work(nx: int, m: int) -> QPWork:
         np.zeros(nx),
         np.zeros(m),
         np.zeros(3, dtype=np.int64),
+        np.zeros(m, dtype=np.int64),
+        np.full(m, nx, dtype=np.int64),
     )
 
 
 @njit(cache=True)
-def _directions(w: QPWork, A: FloatArray, row: int, sign: float, nact: int) -> float:
-    """The vector d = Jᵀ n, the primal direction J_2 d_2 and the dual one R⁻¹ d_1 of n = sign·A[row];
-    returns |d_2|² (= n·dz).
+def set_spans(A: FloatArray, m: int, w: QPWork) -> None:
+    """Record the columns of the nonzeros of the first m rows of A (each row's first and one
+    past its last), so that the solver skips the zeros of sparse rows (the friction and normal
+    rows touch one contact's three columns); a zero row is taken as dense (a row filled later,
+    e.g. a cut). Call again when rows change other than by filling zero rows.
     """
-    J, d, dz, r, R = w.J, w.d, w.dz, w.r, w.R
-    nx = J.shape[0]
-    for j in range(nx):
+    nx = A.shape[1]
+    for i in range(m):
+        first, last = nx, 0
+        for j in range(nx):
+            if A[i, j] != 0.0:
+                if j < first:
+                    first = j
+                last = j + 1
+        if last == 0:
+            first, last = 0, nx
+        w.c0[i], w.c1[i] = first, last
+
+
+@njit(cache=True, inline="always")
+def _project(w: QPWork, nact: int) -> float:
+    """Take the component of w.dz along the active normals out of it (Gram–Schmidt against the
+    rows of Q_1, its coefficients added to w.d); |w.dz|² after.
+    """
+    Q, d, v = w.Q, w.d, w.dz
+    nx = v.shape[0]
+    for j in range(nact):
         s = 0.0
         for i in range(nx):
-            s += J[i, j] * A[row, i]
-        d[j] = sign * s
-    zn = 0.0
-    for j in range(nact, nx):
-        zn += d[j] * d[j]
+            s += Q[j, i] * v[i]
+        d[j] += s
+        for i in range(nx):
+            v[i] -= s * Q[j, i]
+    size = 0.0
     for i in range(nx):
+        size += v[i] * v[i]
+    return size
+
+
+@njit(cache=True, inline="always")
+def _directions(w: QPWork, A: FloatArray, row: int, sign: float, nact: int, h: float) -> float:
+    r"""For n = sign·A[row]: d = Q_1ᵀ n, the primal direction :math:`d_z = (I - Q_1 Q_1^T) n / h`
+    (the null-space part, in ``w.dz``) and the dual one :math:`r = R^{-1} d`; returns
+    :math:`n \cdot d_z` = |(I − Q_1Q_1ᵀ) n|² / h. The projection (over the row's nonzeros) is
+    repeated once when it cancels most of n (Gram–Schmidt twice is enough).
+    """
+    Q, d, dz, r, R = w.Q, w.d, w.dz, w.r, w.R
+    nx = dz.shape[0]
+    c0, c1 = w.c0[row], w.c1[row]
+    total = 0.0
+    for i in range(c0, c1):
+        total += A[row, i] * A[row, i]
+    for j in range(nact):
         s = 0.0
-        for j in range(nact, nx):
-            s += J[i, j] * d[j]
-        dz[i] = s
+        for i in range(c0, c1):
+            s += Q[j, i] * A[row, i]
+        d[j] = sign * s
+    for i in range(nx):
+        dz[i] = 0.0
+    for i in range(c0, c1):
+        dz[i] = sign * A[row, i]
+    for j in range(nact):
+        s = d[j]
+        for i in range(nx):
+            dz[i] -= s * Q[j, i]
+    size = 0.0
+    for i in range(nx):
+        size += dz[i] * dz[i]
+    if size < 0.25 * total:
+        size = _project(w, nact)
+    if nact >= nx:  # no null space left: what the projection leaves is rounding
+        size = 0.0
+    inv = 1.0 / h
+    for i in range(nx):
+        dz[i] *= inv
     for i in range(nact - 1, -1, -1):
         s = d[i]
         for j in range(i + 1, nact):
             s -= R[i, j] * r[j]
         r[i] = s / R[i, i]
-    return zn
+    return size * inv
 
 
-@njit(cache=True)
-def _add(w: QPWork, nact: int) -> None:
-    """Make d (= Jᵀ n_p) zero below position nact by Givens rotations of J's columns, and put
-    it as column nact of R.
+@njit(cache=True, inline="always")
+def _add(w: QPWork, nact: int, h: float) -> None:
+    """Make the last constraint whose directions were computed active: its null-space part
+    h·d_z, normalised, becomes row nact of Q_1, and (d, |h·d_z|) column nact of R.
     """
-    J, d, R = w.J, w.d, w.R
-    nx = J.shape[0]
-    for j in range(nx - 1, nact, -1):
-        b = d[j]
-        if b == 0.0:
-            continue
-        a = d[j - 1]
-        h = math.hypot(a, b)
-        c, s = a / h, b / h
-        d[j - 1], d[j] = h, 0.0
-        for i in range(nx):
-            x0, x1 = J[i, j - 1], J[i, j]
-            J[i, j - 1] = c * x0 + s * x1
-            J[i, j] = c * x1 - s * x0
-    for i in range(nact + 1):
+    Q, d, dz, R = w.Q, w.d, w.dz, w.R
+    nx = dz.shape[0]
+    size = 0.0
+    for i in range(nx):
+        size += dz[i] * dz[i]
+    size = math.sqrt(size)
+    inv = 1.0 / size
+    for i in range(nx):
+        Q[nact, i] = dz[i] * inv
+    for i in range(nact):
         R[i, nact] = d[i]
+    R[nact, nact] = size * h
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _drop(w: QPWork, k: int, nact: int) -> None:
     """Remove active constraint k (of nact): shift R's columns and restore its triangular form
-    by Givens rotations (applied to J's columns too).
+    by Givens rotations (applied to the rows of Q_1 too).
     """
-    J, R, u, active = w.J, w.R, w.u, w.active
-    nx = J.shape[0]
+    Q, R, u, active = w.Q, w.R, w.u, w.active
+    nx = Q.shape[1]
     for j in range(k, nact - 1):
         for i in range(nact):
             R[i, j] = R[i, j + 1]
@@ -156,20 +228,22 @@ def _drop(w: QPWork, k: int, nact: int) -> None:
             R[j, col] = c * x0 + s * x1
             R[j + 1, col] = c * x1 - s * x0
         for i in range(nx):
-            x0, x1 = J[i, j], J[i, j + 1]
-            J[i, j] = c * x0 + s * x1
-            J[i, j + 1] = c * x1 - s * x0
+            x0, x1 = Q[j, i], Q[j + 1, i]
+            Q[j, i] = c * x0 + s * x1
+            Q[j + 1, i] = c * x1 - s * x0
 
 
-@njit(cache=True)
-def _row_value(A: FloatArray, row: int, z: FloatArray) -> float:
+@njit(cache=True, inline="always")
+def _row_value(w: QPWork, A: FloatArray, row: int) -> float:
+    """A[row] · z (over the row's nonzeros)."""
+    z = w.z
     s = 0.0
-    for i in range(z.shape[0]):
+    for i in range(w.c0[row], w.c1[row]):
         s += A[row, i] * z[i]
     return s
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _step(w: QPWork, t: float, nact: int) -> None:
     """The step z += t dz, u -= t r (the active multipliers)."""
     z, dz, u, r = w.z, w.dz, w.u, w.r
@@ -184,19 +258,15 @@ def _cold(w: QPWork, A: FloatArray, lo: FloatArray, neq: int, q: FloatArray, h: 
     """Start from the unconstrained minimiser −q/h and add the equality rows; INFEASIBLE if they
     are inconsistent, else OPTIMAL.
     """
-    J, z, side, counts = w.J, w.z, w.side, w.counts
+    z, side, counts = w.z, w.side, w.counts
     nx = z.shape[0]
-    scale = 1.0 / math.sqrt(h)
     for i in range(nx):
         z[i] = -q[i] / h
-        for j in range(nx):
-            J[i, j] = 0.0
-        J[i, i] = scale
     side[:] = 0
     nact = 0
     for i in range(neq):
-        zn = _directions(w, A, i, 1.0, nact)
-        s = _row_value(A, i, z) - lo[i]
+        zn = _directions(w, A, i, 1.0, nact, h)
+        s = _row_value(w, A, i) - lo[i]
         if zn <= DEPENDENT:  # implied by the rows before it: consistent, or infeasible
             if abs(s) > 1e-9 * (1.0 + abs(lo[i])):
                 counts[0] = counts[1] = nact
@@ -205,7 +275,7 @@ def _cold(w: QPWork, A: FloatArray, lo: FloatArray, neq: int, q: FloatArray, h: 
         t = -s / zn
         _step(w, t, nact)
         w.u[nact] = t
-        _add(w, nact)
+        _add(w, nact, h)
         w.active[nact] = 2 * i
         side[i] = 3
         nact += 1
@@ -214,16 +284,88 @@ def _cold(w: QPWork, A: FloatArray, lo: FloatArray, neq: int, q: FloatArray, h: 
 
 
 @njit(cache=True)
+def _on_active_set(
+    w: QPWork, lo: FloatArray, up: FloatArray, q: FloatArray, h: float, nact: int
+) -> None:
+    r"""z, the minimiser of ½ h|z|² + qᵀz with the nact active constraints n_j·z = b_j as
+    equalities, and their multipliers u: with N = Q_1 R (the active normals),
+    :math:`y = R^{-T} b`, :math:`z = Q_1 y - (I - Q_1 Q_1^T) q / h` and
+    :math:`R u = h y + Q_1^T q` (stationarity h z + q = N u).
+    """
+    Q, R, z, u, active = w.Q, w.R, w.z, w.u, w.active
+    Qq, y = w.d, w.r
+    nx = z.shape[0]
+    for j in range(nact):
+        s = 0.0
+        for i in range(nx):
+            s += Q[j, i] * q[i]
+        Qq[j] = s
+    for i in range(nact):
+        c = active[i]
+        row = c // 2
+        s = -up[row] if c % 2 else lo[row]
+        for k in range(i):
+            s -= R[k, i] * y[k]
+        y[i] = s / R[i, i]
+    inv = 1.0 / h
+    for i in range(nx):
+        z[i] = -q[i] * inv
+    for j in range(nact):
+        c = y[j] + Qq[j] * inv
+        for i in range(nx):
+            z[i] += c * Q[j, i]
+    for i in range(nact - 1, -1, -1):
+        s = h * y[i] + Qq[i]
+        for k in range(i + 1, nact):
+            s -= R[i, k] * u[k]
+        u[i] = s / R[i, i]
+
+
+@njit(cache=True)
+def rebase(lo: FloatArray, up: FloatArray, neq: int, q: FloatArray, h: float, w: QPWork) -> bool:
+    """Make the state of the last solve on these rows a dual-feasible start for their new bounds
+    (lo, up) and linear term q (module docstring): the next :func:`solve_qp` with ``cold=False``
+    continues from it. False when the state holds fewer than the ``neq`` equalities (solve cold).
+    """
+    counts, side, active, u = w.counts, w.side, w.active, w.u
+    nact, n_eq = counts[0], counts[1]
+    if n_eq != neq:
+        return False
+    j = n_eq
+    while j < nact:  # the sides whose bound is gone leave
+        c = active[j]
+        row = c // 2
+        if (up[row] >= NO_BOUND) if c % 2 else (lo[row] <= -NO_BOUND):
+            side[row] = 0
+            _drop(w, j, nact)
+            nact -= 1
+        else:
+            j += 1
+    while True:
+        _on_active_set(w, lo, up, q, h, nact)
+        worst, k = 0.0, -1
+        for j in range(n_eq, nact):
+            if u[j] < worst:
+                worst, k = u[j], j
+        if k < 0:
+            break
+        side[active[k] // 2] = 0
+        _drop(w, k, nact)
+        nact -= 1
+    counts[0] = nact
+    return True
+
+
+@njit(cache=True, inline="always")
 def _most_violated(
     w: QPWork, A: FloatArray, lo: FloatArray, up: FloatArray, neq: int, m: int, tol: float
 ) -> int:
     """2·row + side of the most violated inequality side (violation > tol), or −1."""
-    z, Az, side = w.z, w.Az, w.side
-    nx = z.shape[0]
+    z, Az, side, c0, c1 = w.z, w.Az, w.side, w.c0, w.c1
     best, found = tol, -1
     for i in range(neq, m):
         v = 0.0
-        for j in range(nx):
+        for j in range(c0[i], c1[i]):
             v += A[i, j] * z[j]
         Az[i] = v
         state = side[i]
@@ -294,7 +436,7 @@ def solve_qp(
             if iterations > max_iter:
                 counts[0], counts[2] = nact, iterations
                 return FAILED
-            zn = _directions(w, A, row, sign, nact)
+            zn = _directions(w, A, row, sign, nact, h)
             t1, k = np.inf, -1
             for j in range(n_eq, nact):
                 if w.r[j] > 0.0:
@@ -318,7 +460,7 @@ def solve_qp(
             u_p += t
             if t2 <= t1:  # full step: p joins the active set
                 w.u[nact] = u_p
-                _add(w, nact)
+                _add(w, nact, h)
                 w.active[nact] = p
                 side[row] = 2 if upper else 1
                 nact += 1
@@ -326,4 +468,4 @@ def solve_qp(
             side[w.active[k] // 2] = 0  # partial step: constraint k leaves
             _drop(w, k, nact)
             nact -= 1
-            s = sign * _row_value(A, row, w.z) - bound
+            s = sign * _row_value(w, A, row) - bound

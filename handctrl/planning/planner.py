@@ -143,6 +143,10 @@ class ForcePlanner:
         #: The QP backend's name.
         self.solver = self.options.solver
         self._qps: dict[Objective, WarmQP] = {}
+        #: The compiled kernel's rows of the re-plans (made on the first that takes it).
+        self._kernel: _KernelRows | None = None
+        #: Whether the kernel's rows hold the newest cuts of ``"norm"`` (else its layout does).
+        self._kernel_ahead = False
         self._grasp = self._checked(grasp)
         self._current = self._load(None, None, self.options, cold=False)
 
@@ -155,10 +159,13 @@ class ForcePlanner:
     @property
     def cuts(self) -> int:
         """Number of stability cut rows the QP of the last call keeps."""
+        if self._kernel_ahead and self._kernel is not None:
+            return self._kernel.cut_count()
         return self._current.layout.n_cuts
 
     def reset_cuts(self) -> None:
         """Forget the stability cuts (they are rebuilt on the next call)."""
+        self._kernel_ahead = False  # the kernel's rows take the layout's cuts: none
         for qp in self._qps.values():
             qp.layout.clear_cuts()
             if qp.pending is not None:
@@ -246,6 +253,10 @@ class ForcePlanner:
         reloaded in place for a grasp of the same shape (keeping the cuts while the points stay),
         else rebuilt. ``cold``: no cut kept, the solver started as if new.
         """
+        if self._kernel_ahead and objective == "norm":
+            self._kernel_ahead = False
+            if not cold:  # the kernel's rows hold the newest cuts: the layout takes them
+                self._take_kernel_cuts()
         qp = self._qps.get(objective)
         opts = self.options
         if qp is not None and not cold and _same_geometry(qp.grasp, g):
@@ -271,6 +282,29 @@ class ForcePlanner:
         qp = self._qps[objective] = WarmQP(layout, make_backend(opts.solver), g)
         return qp
 
+    def _take_kernel_cuts(self) -> None:
+        """Make the ``"norm"`` QP hold the grasp of the kernel's rows with their cuts (the
+        numpy path continues from where the compiled re-plans left).
+        """
+        twin = self._kernel
+        assert twin is not None and twin.grasp is not None
+        held, opts = twin.grasp, self.options
+        qp = self._qps.get("norm")
+        layout = qp.layout if qp is not None and qp.layout.fits(held) else None
+        if qp is not None and layout is not None and not _same_geometry(qp.grasp, held):
+            if not layout.load(held):
+                layout = None
+        if qp is None or layout is None:
+            layout = Layout(held, opts.facets, False, opts.cut_capacity, "norm")
+            qp = self._qps["norm"] = WarmQP(layout, make_backend(opts.solver), held)
+        else:
+            layout.set_bounds(held)
+            qp.grasp = held
+            if qp.pending is not None:
+                qp.pending = ("A",)
+                qp.backend.cold()
+        layout.restore_cuts(*twin.module.kept_cuts(twin.space.ws))
+
     # -- solving --------------------------------------------------------------------------
     def solve(
         self,
@@ -289,7 +323,79 @@ class ForcePlanner:
         """
         t0 = time.perf_counter()
         opts = self._call_options(options, overrides)
+        if opts.kernel:
+            plan = self._solve_kernel(grasp, wrench, opts, t0)
+            if plan is not None:
+                return plan
         return self._solve(grasp, wrench, opts, t0, cold=False)
+
+    def _solve_kernel(
+        self, grasp: Grasp | None, wrench: Any, opts: PlanOptions, t0: float
+    ) -> ForcePlan | None:
+        """The re-plan by the compiled kernel on the planner's own rows
+        (:func:`~handctrl.planning.compiled.replan_one`: only the bounds new, the solve warm;
+        another grasp loaded keeping the cuts while the points stay), or None where the kernel
+        gives no verdict or is not importable (the numpy path continues from its rows).
+        """
+        modules = _compiled_module(opts)
+        if modules is None:
+            return None
+        compiled = modules[0]
+        g = _call_grasp(self._grasp if grasp is None else self._checked(grasp), wrench, opts)
+        n = g.n
+        delta = _cone_margins(opts, n)
+        f_ref = opts.reference_forces(g.normals) if opts.reference is not None else None
+        twin = self._kernel
+        if twin is None or twin.n != n:
+            twin = self._kernel = _KernelRows(compiled, n, opts)
+        mode = self._kernel_mode(twin, g)
+        twin.write(g, delta, f_ref)
+        sp = twin.space
+        out = np.empty(twin.size)
+        code = compiled.replan_one(
+            sp.floats,
+            sp.ints,
+            n,
+            opts.facets,
+            opts.cut_capacity,
+            twin.inp,
+            f_ref is not None,
+            opts.margin,
+            opts.stability,
+            opts.max_cuts,
+            opts.cut_aim,
+            opts.tol,
+            out,
+            mode,
+        )
+        twin.grasp, self._grasp, self._kernel_ahead = g, g, True
+        return _kernel_plan(g, opts, modules, code, sp.ws, out, delta, t0)
+
+    def _kernel_mode(self, twin: _KernelRows, g: Grasp) -> int:
+        """How the kernel's rows take ``g``: :data:`~handctrl.planning.compiled.WARM` (the same
+        rows: only the bounds are new), ``KEEP_CUTS`` (the same points) or ``LOAD``; the cuts
+        of the layout first, when it holds the newest (the numpy path ran last).
+        """
+        compiled = twin.module
+        if not self._kernel_ahead:
+            qp = self._qps.get("norm")
+            if qp is None or not qp.layout.n_cuts or not qp.layout.fits(g):
+                return compiled.LOAD
+            layout = qp.layout
+            if not np.array_equal(layout.points, g.points):
+                return compiled.LOAD
+            compiled.restore_cuts(twin.space.ws, layout.r, *layout.kept_cuts())
+            return compiled.KEEP_CUTS
+        held = twin.grasp
+        if held is None:
+            return compiled.LOAD
+        if held.points is g.points and held.normals is g.normals and held.mu is g.mu:
+            return compiled.WARM
+        if _same_geometry(held, g):
+            return compiled.WARM
+        if np.array_equal(held.points, g.points):
+            return compiled.KEEP_CUTS
+        return compiled.LOAD
 
     def _solve(
         self, grasp: Grasp | None, wrench: Any, opts: PlanOptions, t0: float, cold: bool
@@ -738,6 +844,59 @@ def _compiled_module(opts: PlanOptions) -> Any:
     return _KERNEL[0]
 
 
+class _KernelRows:
+    """A :class:`ForcePlanner`'s rows in the compiled kernel: its own
+    :class:`~handctrl.planning.compiled.Space` (the QP with the kept cuts and the solver's
+    state), the grasp they hold and the input array of :func:`~handctrl.planning.compiled.replan_one`.
+    """
+
+    __slots__ = ("grasp", "inp", "module", "n", "size", "space", "written")
+
+    def __init__(self, compiled: Any, n: int, opts: PlanOptions) -> None:
+        self.module = compiled
+        self.n = n
+        self.space = compiled.new_space(n, opts.facets, opts.cut_capacity)
+        self.size = _KERNEL[0][1].certificate_size(n)
+        #: The grasp the rows hold (None: none yet).
+        self.grasp: Grasp | None = None
+        #: points, normals (3n each), μ (n), wrench (6), f_min, f_max, cone margins (n each),
+        #: reference forces (3n): the input of replan_one.
+        self.inp = np.zeros(13 * n + 6)
+        self.written: tuple[Any, ...] = ()  # the arrays inp holds, but the wrench
+
+    def write(self, g: Grasp, delta: FloatArray, f_ref: FloatArray | None) -> None:
+        """Put the call's grasp, cone margins δ (n,) and reference forces (3n,) into the input
+        (only the wrench when the other arrays are those it holds).
+        """
+        n, inp = self.n, self.inp
+        w = self.written
+        if not (
+            w
+            and w[0] is g.points
+            and w[1] is g.normals
+            and w[2] is g.mu
+            and w[3] is g.f_min
+            and w[4] is g.f_max
+            and w[5] is delta
+            and f_ref is None
+            and w[6] is None
+        ):
+            inp[: 3 * n] = g.points.reshape(-1)
+            inp[3 * n : 6 * n] = g.normals.reshape(-1)
+            inp[6 * n : 7 * n] = g.mu
+            inp[7 * n + 6 : 8 * n + 6] = g.f_min
+            inp[8 * n + 6 : 9 * n + 6] = g.f_max
+            inp[9 * n + 6 : 10 * n + 6] = delta
+            if f_ref is not None:
+                inp[10 * n + 6 :] = f_ref
+            self.written = (g.points, g.normals, g.mu, g.f_min, g.f_max, delta, f_ref)
+        inp[7 * n : 7 * n + 6] = g.wrench
+
+    def cut_count(self) -> int:
+        """How many cut rows the rows keep."""
+        return self.module.kept_cuts(self.space.ws)[3]
+
+
 def _plan_compiled(grasp: Grasp, opts: PlanOptions, t0: float) -> ForcePlan | None:
     """The plan of the compiled kernel (:mod:`~handctrl.planning.compiled`), or None where it
     gives no verdict (the numpy path decides). The certificate comes from the same compiled call
@@ -746,32 +905,48 @@ def _plan_compiled(grasp: Grasp, opts: PlanOptions, t0: float) -> ForcePlan | No
     modules = _compiled_module(opts)
     if modules is None:
         return None
-    compiled, certificate = modules
+    compiled = modules[0]
     g = _call_grasp(grasp, None, opts)
     n = g.n
     cm = opts.cone_margin
-    if isinstance(cm, float):
-        delta = np.full(n, cm)
-        cone_target = None if cm <= 0.0 else np.full(n, cm)
-    else:
-        delta = opts.per_contact("cone_margin", n)
-        cone_target = delta.copy() if np.any(delta > 0) else None
+    delta = np.full(n, cm) if isinstance(cm, float) else opts.per_contact("cone_margin", n)
     code, sp, cert = compiled.run_one(g, opts, delta)
+    return _kernel_plan(g, opts, modules, code, sp.ws, cert, delta, t0)
+
+
+def _kernel_plan(
+    g: Grasp,
+    opts: PlanOptions,
+    modules: tuple[Any, Any],
+    code: int,
+    ws: Any,
+    cert: FloatArray,
+    delta: FloatArray,
+    t0: float,
+) -> ForcePlan | None:
+    """The plan of the kernel's exit ``code`` for grasp ``g`` with the cone margins δ (n,): its
+    workspace ``ws`` (QP solves, cut rounds, converged; the relaxed forces) and the certificate
+    ``cert`` (:mod:`~handctrl.planning.compiled_report`: the fields :func:`conclude` would
+    compute); the refined pyramids' plan where the kernel leaves the verdict open; None where it
+    gives no verdict (the numpy path decides).
+    """
+    compiled, certificate = modules
+    n = g.n
     if code == compiled.FAILED_CODE:
         return None
     if code == compiled.UNDECIDED or code == compiled.REFINE_RELAXED:  # refine the pyramids
-        iterations, cuts, _ = sp.ws.info.tolist()
-        relaxed = np.array(sp.ws.relaxed) if code == compiled.REFINE_RELAXED else None
+        iterations, cuts, _ = ws.info.tolist()
+        relaxed = np.array(ws.relaxed) if code == compiled.REFINE_RELAXED else None
         outcome = refined_outcome(g, opts, iterations, cuts, relaxed)
-        layout = compiled.KernelLayout(g, sp.ws, delta, opts.facets)
+        layout = compiled.KernelLayout(g, ws, delta, opts.facets)
         plan = conclude(g, layout, outcome, opts, "daqp", t0, True)
         if opts.strict and plan.status == "infeasible":
             raise InfeasibleGraspError(plan.message, problem=g, plan=plan, binding=plan.binding)
         return plan
     if code == compiled.NO_BALANCE or code == compiled.INFEASIBLE_CODE:
-        iterations, cuts, _ = sp.ws.info.tolist() if code != compiled.NO_BALANCE else (0, 0, 1)
+        iterations, cuts, _ = ws.info.tolist() if code != compiled.NO_BALANCE else (0, 0, 1)
         outcome = Outcome(None, None, iterations, cuts, True, False, True)
-        layout = compiled.KernelLayout(g, sp.ws, delta, opts.facets)
+        layout = compiled.KernelLayout(g, ws, delta, opts.facets)
         plan = conclude(g, layout, outcome, opts, "numba", t0)
         if opts.strict:
             raise InfeasibleGraspError(plan.message, problem=g, plan=plan, binding=plan.binding)
@@ -780,7 +955,7 @@ def _plan_compiled(grasp: Grasp, opts: PlanOptions, t0: float) -> ForcePlan | No
     if empty:
         iterations, cuts, converged = 0, 0, True
     else:
-        iterations, cuts, done = sp.ws.info.tolist()
+        iterations, cuts, done = ws.info.tolist()
         converged = done != 0
     fell_back = code == compiled.FELL_BACK
     fields, measured = certificate.fields(cert, n, opts.tol)
@@ -798,7 +973,7 @@ def _plan_compiled(grasp: Grasp, opts: PlanOptions, t0: float) -> ForcePlan | No
         margin_target=opts.margin,
         converged=converged,
         grasp=g,
-        cone_margin_target=cone_target,
+        cone_margin_target=_cone_target(delta),
         facets=opts.facets,
         pyramid_facets=(opts.facets,) * n,
         solve_time=time.perf_counter() - t0,

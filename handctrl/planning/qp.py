@@ -669,6 +669,24 @@ class Layout:
         self.cut_aim[:k] = old.cut_aim[:k]
         self.n_cuts, self._next = k, old._next % max(self.capacity, 1)
 
+    def kept_cuts(self) -> tuple[FloatArray, FloatArray, FloatArray, int, int]:
+        """The cut ring as it is: its rows of A (capacity, nx), their norms and aims, how many
+        are in use and the next slot (views; :meth:`restore_cuts` puts such a state back).
+        """
+        rows = self.A[self.off_cut : self.off_cut + self.capacity]
+        return rows, self.cut_norm, self.cut_aim, self.n_cuts, self._next
+
+    def restore_cuts(
+        self, rows: FloatArray, norms: FloatArray, aims: FloatArray, count: int, next_slot: int
+    ) -> None:
+        """Put back a cut ring of :meth:`kept_cuts` (of a QP of the same points and row
+        layout, e.g. the compiled kernel's twin of this one); the bounds follow at :meth:`refresh`.
+        """
+        self.A[self.off_cut : self.off_cut + self.capacity] = rows
+        self.cut_norm[:] = norms
+        self.cut_aim[:] = aims
+        self.n_cuts, self._next = int(count), int(next_slot)
+
     def clear_cuts(self) -> None:
         """Drop every cut (rows zeroed and switched off)."""
         if self.n_cuts:

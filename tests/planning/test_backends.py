@@ -60,8 +60,8 @@ def test_every_solve_is_bounded():
     for name in ("daqp", "proxqp"):
         backend = make_backend(name)
         assert backend.iter_limit > 0 and 0 < backend.time_limit <= 10.0
-    planner = ForcePlanner(plate_pinch())
-    planner.solve()
+    planner = ForcePlanner(plate_pinch(), backend="numpy")  # the daqp model (the kernel's
+    planner.solve()  # re-plans are bounded by compiled.MAX_ITER, daqp's iteration limit)
     backend = planner._current.backend
     assert isinstance(backend, DaqpBackend)
     settings = backend._model.settings
