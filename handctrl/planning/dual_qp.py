@@ -120,7 +120,7 @@ def set_spans(A: FloatArray, m: int, w: QPWork) -> None:
         w.c0[i], w.c1[i] = first, last
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True)
 def _project(w: QPWork, nact: int) -> float:
     """Take the component of w.dz along the active normals out of it (Gram–Schmidt against the
     rows of Q_1, its coefficients added to w.d); |w.dz|² after.
@@ -140,7 +140,7 @@ def _project(w: QPWork, nact: int) -> float:
     return size
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True)
 def _directions(w: QPWork, A: FloatArray, row: int, sign: float, nact: int, h: float) -> float:
     r"""For n = sign·A[row]: d = Q_1ᵀ n, the primal direction :math:`d_z = (I - Q_1 Q_1^T) n / h`
     (the null-space part, in ``w.dz``) and the dual one :math:`r = R^{-1} d`; returns
@@ -184,7 +184,7 @@ def _directions(w: QPWork, A: FloatArray, row: int, sign: float, nact: int, h: f
     return size * inv
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True)
 def _add(w: QPWork, nact: int, h: float) -> None:
     """Make the last constraint whose directions were computed active: its null-space part
     h·d_z, normalised, becomes row nact of Q_1, and (d, |h·d_z|) column nact of R.
@@ -203,7 +203,7 @@ def _add(w: QPWork, nact: int, h: float) -> None:
     R[nact, nact] = size * h
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True)
 def _drop(w: QPWork, k: int, nact: int) -> None:
     """Remove active constraint k (of nact): shift R's columns and restore its triangular form
     by Givens rotations (applied to the rows of Q_1 too).
@@ -233,7 +233,7 @@ def _drop(w: QPWork, k: int, nact: int) -> None:
             Q[j + 1, i] = c * x1 - s * x0
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True)
 def _row_value(w: QPWork, A: FloatArray, row: int) -> float:
     """A[row] · z (over the row's nonzeros)."""
     z = w.z
@@ -243,7 +243,7 @@ def _row_value(w: QPWork, A: FloatArray, row: int) -> float:
     return s
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True)
 def _step(w: QPWork, t: float, nact: int) -> None:
     """The step z += t dz, u -= t r (the active multipliers)."""
     z, dz, u, r = w.z, w.dz, w.u, w.r
@@ -356,7 +356,7 @@ def rebase(lo: FloatArray, up: FloatArray, neq: int, q: FloatArray, h: float, w:
     return True
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True)
 def _most_violated(
     w: QPWork, A: FloatArray, lo: FloatArray, up: FloatArray, neq: int, m: int, tol: float
 ) -> int:
