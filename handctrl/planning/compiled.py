@@ -23,6 +23,12 @@ pyramids must be refined (:func:`~handctrl.planning.cones.refine`): the kernel a
 unique (H = I), so the forces are those of the daqp path up to rounding and the solver's
 tolerance, and the statuses are its (``tests/planning/test_compiled.py``).
 
+:func:`replan_one` is the re-plan of a :class:`~handctrl.ForcePlanner` on rows it keeps: the
+same decision after loading only the new bounds (or a grasp of the same points, keeping the
+cuts), the QP warm-started from the solver's last active set
+(:func:`~handctrl.planning.dual_qp.rebase`) and single cuts while some are kept, as
+:func:`~handctrl.planning.kernel.cut_loop` does on the planner's warm QP.
+
 Importing this module imports Numba (``import handctrl`` never does): the planner imports it
 on the first plan with :attr:`~handctrl.PlanOptions.kernel` true (``backend="numba"``, or
 ``"auto"`` with Numba installed). The functions are compiled once per machine (``cache=True``)

@@ -138,9 +138,11 @@ class PlanOptions:
         controller's backend). Both give the same status and forces within the solver's
         tolerance (about 1e-12 relative). The kernel is loaded on the first plan (Numba's import
         and the compiled cache, about half a second; ``import handctrl`` never imports Numba). A
-        :class:`~handctrl.ForcePlanner`'s warm re-plans always solve with the ``solver``'s
-        model (warm-started); with ``"numba"`` the stiffness data of their iterates and their
-        certificate are computed by compiled code (:mod:`~handctrl.planning.compiled_report`).
+        :class:`~handctrl.ForcePlanner`'s warm re-plans go the same way: with ``"numba"`` each
+        is one compiled call on the planner's own rows (the kept cuts, the QP warm-started from
+        its last active set: :func:`~handctrl.planning.compiled.replan_one`), with ``"numpy"``
+        the ``solver``'s model is warm-started; a planner may switch from call to call, the
+        kept cuts follow.
     """
 
     stability: bool = True

@@ -70,6 +70,14 @@ grasp with torsional friction goes to the numpy path on either ``backend`` (its 
 and problem size and loads each new grasp into it in place
 (:meth:`~handctrl.planning.qp.Layout.load`). Either way the grasp is solved from a cold start,
 so that its answer does not depend on what was planned before.
+
+A :class:`ForcePlanner` whose call takes the kernel re-plans in one compiled call on rows of its
+own (:func:`~handctrl.planning.compiled.replan_one`: the kept cuts, the QP warm-started from its
+last active set when only bounds changed) and builds the plan from the compiled certificate, as
+:func:`plan_forces` does; the numpy path keeps its :class:`~handctrl.planning.qp.Layout`. The
+cuts are handed over when a planner switches between them (per-call options, a verdict the
+kernel leaves to the numpy path, :meth:`ForcePlanner.problem`), so both give the same answers
+(``tests/planning/test_compiled.py``).
 """
 
 from __future__ import annotations
@@ -291,9 +299,13 @@ class ForcePlanner:
         held, opts = twin.grasp, self.options
         qp = self._qps.get("norm")
         layout = qp.layout if qp is not None and qp.layout.fits(held) else None
-        if qp is not None and layout is not None and not _same_geometry(qp.grasp, held):
-            if not layout.load(held):
-                layout = None
+        if (
+            qp is not None
+            and layout is not None
+            and not _same_geometry(qp.grasp, held)
+            and not layout.load(held)
+        ):
+            layout = None
         if qp is None or layout is None:
             layout = Layout(held, opts.facets, False, opts.cut_capacity, "norm")
             qp = self._qps["norm"] = WarmQP(layout, make_backend(opts.solver), held)

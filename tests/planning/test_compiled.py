@@ -22,7 +22,7 @@ from handctrl.cases import ball_grasp, box_grasp, plate_pinch, random_grasps
 from handctrl.planning import compiled_rows as cr
 from handctrl.planning.compiled import DECIDED, UNDECIDED, plan_compiled
 from handctrl.planning.cones import cone_rows
-from handctrl.planning.dual_qp import FAILED, INFEASIBLE, OPTIMAL, qp_work, solve_qp
+from handctrl.planning.dual_qp import FAILED, INFEASIBLE, OPTIMAL, qp_work, rebase, solve_qp
 from handctrl.planning.options import BACKEND_ENV
 from handctrl.planning.qp import Layout
 from handctrl.theory.eigen import eigh3
@@ -97,6 +97,36 @@ def test_dual_qp_warm_start_after_adding_rows_equals_a_cold_solve():
         cold = qp_work(A.shape[1], m)
         assert warm == solve_qp(A, lo, up, m, neq, q, 1.0, cold, True, 1e-10, 2000) == OPTIMAL
         np.testing.assert_allclose(work.z, cold.z, atol=1e-10 * max(1.0, np.abs(cold.z).max()))
+
+
+@pytest.mark.parametrize("h", [1.0, 2.5])
+def test_dual_qp_rebase_after_new_bounds_equals_a_cold_solve(h):
+    # a re-plan: the same rows, new bounds (some gone) and q; warm from the last active set
+    rng = np.random.default_rng(11)
+    kept = 0
+    for _ in range(300):
+        A, lo, up, neq, q = _random_qp(rng, False)
+        m, nx = A.shape
+        work = qp_work(nx, m)
+        assert solve_qp(A, lo, up, m, neq, q, h, work, True, 1e-10, 2000) == OPTIMAL
+        lo2, up2 = lo.copy(), up.copy()
+        shift = rng.normal(size=m) * 0.3
+        lo2[lo2 > -1e29] += shift[lo2 > -1e29]
+        up2[up2 < 1e29] += shift[up2 < 1e29] + rng.uniform(0.0, 0.1, m)[up2 < 1e29]
+        up2[:neq] = lo2[:neq]
+        gone = rng.random(m) < 0.1
+        gone[:neq] = False
+        lo2[gone] = -1e30
+        q2 = q + rng.normal(size=nx)
+        before = int(work.counts[0])
+        assert rebase(lo2, up2, neq, q2, h, work)
+        kept += int(work.counts[0]) == before
+        warm = solve_qp(A, lo2, up2, m, neq, q2, h, work, False, 1e-10, 2000)
+        cold = qp_work(nx, m)
+        assert warm == solve_qp(A, lo2, up2, m, neq, q2, h, cold, True, 1e-10, 2000)
+        if warm == OPTIMAL:
+            np.testing.assert_allclose(work.z, cold.z, atol=1e-9 * max(1.0, np.abs(cold.z).max()))
+    assert 0 < kept < 300  # both: active sets kept whole, and constraints dropped
 
 
 def test_dual_qp_inconsistent_equalities_and_iteration_limit():
@@ -355,6 +385,162 @@ def test_kernel_plans_in_threads_equal_sequential_plans():
     for a, b in zip(alone, together, strict=True):
         assert a.status == b.status
         np.testing.assert_array_equal(a.forces, b.forces)
+
+
+# -- warm re-plans: ForcePlanner on the kernel's own rows (compiled.replan_one) ----------------
+def _same_replan(pa: hc.ForcePlanner, pb: hc.ForcePlanner, a: hc.ForcePlan, b: hc.ForcePlan):
+    """A kernel re-plan (a, planner pa) and the numpy path's (b, pb) agree: status, forces,
+    certificate, the same cut sequence and the same cuts kept."""
+    _same_plan(a, b)
+    assert (a.iterations, a.cuts) == (b.iterations, b.cuts)
+    assert pa.cuts == pb.cuts
+    assert a.grasp is pa.grasp and (a.status == "infeasible" or a.check().ok)
+
+
+def _planners(g, **opts):
+    return hc.ForcePlanner(g, backend="numba", **opts), hc.ForcePlanner(g, backend="numpy", **opts)
+
+
+@pytest.mark.parametrize(
+    "grasp",
+    [
+        plate_pinch(),
+        plate_pinch(8),
+        box_grasp(),
+        ball_grasp(),
+        *random_grasps(4, 3, 4, kind="tripod"),
+    ],
+)
+def test_warm_replans_equal_the_numpy_planner(grasp):
+    pa, pb = _planners(grasp)
+    w0 = grasp.wrench
+    for k in range(40):
+        w = w0 * (1.0 + 0.15 * np.sin(0.7 * k)) + 0.02 * np.abs(w0).max() * np.cos(k + np.arange(6))
+        a, b = pa.solve(wrench=w), pb.solve(wrench=w)
+        _same_replan(pa, pb, a, b)
+        verify(a, a.grasp)  # checked from scratch (sym K: the wrench has a moment)
+        assert (a.solver, b.solver) == ("numba", "daqp")
+    # per-call options: the bounds and targets of the same rows change (warm)
+    for opts in OPTIONS[:6]:
+        _same_replan(pa, pb, pa.solve(**opts), pb.solve(**opts))
+    # another grasp: the same points (the cuts kept), then other points (dropped)
+    same_points = grasp.replace(mu=grasp.mu * 0.9)
+    _same_replan(pa, pb, pa.solve(same_points), pb.solve(same_points))
+    moved = grasp.replace(points=grasp.points * 1.02)
+    _same_replan(pa, pb, pa.solve(moved), pb.solve(moved))
+    _same_replan(pa, pb, pa.solve(wrench=w0), pb.solve(wrench=w0))
+
+
+def test_warm_replans_confirm_unstable_and_infeasible_verdicts():
+    g = plate_pinch()
+    pa, pb = _planners(g)
+    for w in (g.wrench, g.wrench * 400.0, g.wrench, g.wrench * 1.1):  # infeasible, then back
+        _same_replan(pa, pb, pa.solve(wrench=w), pb.solve(wrench=w))
+    for mu in (0.05, 0.8):  # no stable forces (μ small), then stable again
+        h = g.replace(mu=mu)
+        _same_replan(pa, pb, pa.solve(h), pb.solve(h))
+    with pytest.raises(hc.InfeasibleGraspError):
+        pa.solve(wrench=g.wrench * 400.0, strict=True)
+
+
+def test_the_cuts_follow_the_path_that_planned_last():
+    g = plate_pinch()
+    pa, pb = _planners(g)
+    ws = [g.wrench * (1.0 + 0.1 * k) for k in range(6)]
+    for w in ws[:3]:
+        _same_replan(pa, pb, pa.solve(wrench=w), pb.solve(wrench=w))
+    # the QP of problem() holds the kernel's cuts, as the numpy planner's holds its own
+    qa, qb = pa.problem(), pb.problem()
+    np.testing.assert_allclose(qa.G, qb.G, atol=1e-12)
+    np.testing.assert_allclose(qa.h, qb.h, atol=1e-12)
+    # a call on the numpy path takes the kernel's cuts; the kernel then takes the layout's
+    _same_replan(pa, pb, pa.solve(wrench=ws[3], backend="numpy"), pb.solve(wrench=ws[3]))
+    _same_replan(pa, pb, pa.solve(wrench=ws[4]), pb.solve(wrench=ws[4]))
+    pa.reset_cuts()
+    pb.reset_cuts()
+    assert pa.cuts == pb.cuts == 0
+    _same_replan(pa, pb, pa.solve(wrench=ws[5]), pb.solve(wrench=ws[5]))
+    # a grasp of another size, then back
+    for h in (plate_pinch(5), g):
+        _same_replan(pa, pb, pa.solve(h), pb.solve(h))
+
+
+def test_a_replan_the_kernel_cannot_decide_goes_to_the_numpy_path(monkeypatch):
+    from handctrl.planning import compiled
+
+    g = plate_pinch()
+    pa, pb = _planners(g)
+    for k in range(3):
+        w = g.wrench * (1.0 + 0.1 * k)
+        _same_replan(pa, pb, pa.solve(wrench=w), pb.solve(wrench=w))
+    real = compiled.replan_one
+
+    def failing(*args):
+        real(*args)
+        return compiled.FAILED_CODE
+
+    monkeypatch.setattr(compiled, "replan_one", failing)
+    a = pa.solve(wrench=g.wrench * 1.3)
+    b = pb.solve(wrench=g.wrench * 1.3)
+    assert a.solver == "daqp"
+    _same_plan(a, b)
+    monkeypatch.undo()
+    _same_replan(pa, pb, pa.solve(wrench=g.wrench), pb.solve(wrench=g.wrench))
+
+
+def test_a_bad_replan_argument_changes_nothing():
+    g = plate_pinch()
+    pa, pb = _planners(g)
+    _same_replan(pa, pb, pa.solve(), pb.solve())
+    for kwargs in ({"wrench": [np.nan] * 6}, {"cone_margin": [0.1] * 3}, {"reference": [1.0] * 5}):
+        with pytest.raises(hc.GraspError):
+            pa.solve(**kwargs)
+    assert pa.grasp is not None and np.array_equal(pa.grasp.wrench, g.wrench)
+    _same_replan(pa, pb, pa.solve(wrench=g.wrench * 1.1), pb.solve(wrench=g.wrench * 1.1))
+
+
+@st.composite
+def _replans(draw):
+    """A grasp of the contract's problems ("norm") and a sequence of random wrenches: random
+    forces of up to twice the grasp's force scale added to its wrench (its moment kept: a
+    random moment on the contract's near-degenerate geometries asks for forces far beyond any
+    the solvers resolve to 1e-9)."""
+    g, opts = draw(problems())
+    opts = {k: v for k, v in opts.items() if k != "objective"}
+    force = max(np.abs(g.wrench[:3]).max(), 1e-3)
+    factors = draw(st.lists(st.floats(-2.0, 2.0), min_size=3 * 3, max_size=3 * 6))
+    ws = [
+        g.wrench + np.r_[force * np.array(factors[i : i + 3]), np.zeros(3)]
+        for i in range(0, len(factors) - 2, 3)
+    ]
+    return g, opts, ws
+
+
+@CI
+@given(_replans())
+def test_warm_replans_equal_the_numpy_planner_on_random_wrenches(case):
+    g, opts, ws = case
+    try:
+        pb = hc.ForcePlanner(g, backend="numpy", **opts)
+        b0 = pb.solve()
+    except hc.GraspError:
+        with pytest.raises(hc.GraspError):
+            hc.ForcePlanner(g, backend="numba", **opts).solve()
+        return
+    if hc.plan_forces(g, backend="numba", **opts).status != b0.status:
+        # the cold kernel's own verdict differs (found on main too: tolerance-level cases, e.g.
+        # a cone margin of 1e-14 N at a load of 1e-12 N): the re-plans start from it
+        return
+    pa = hc.ForcePlanner(g, backend="numba", **opts)
+    _same_replan(pa, pb, pa.solve(), b0)
+    for w in ws:
+        a = pa.solve(wrench=w)
+        try:
+            b = pb.solve(wrench=w)
+        except hc.SolverError:  # daqp gave no verdict (the kernel did): nothing to compare
+            return
+        _same_replan(pa, pb, a, b)
+        verify(a, a.grasp)
 
 
 # -- the backend option ----------------------------------------------------------------------
