@@ -188,7 +188,7 @@ def new_space(n: int, facets: int, capacity: int) -> Space:
     ws.rows.lo[:] = -cr.INF
     ws.rows.up[:] = cr.INF
     ws.rows.cut_norm[:] = 1.0
-    ws.work.c1[:] = 3 * n  # every row dense until the rows are loaded (set_spans)
+    ws.work.c1[:] = 3 * n  # every row dense until the rows are loaded (_spans)
     return Space(ws, floats, ints, n, facets, capacity)
 
 
@@ -285,6 +285,24 @@ def views(floats: FloatArray, ints: np.ndarray, n: int, facets: int, capacity: i
         info,
         sigma,
     )
+
+
+@njit(cache=True)
+def _spans(ws: Workspace, n: int, facets: int) -> None:
+    """The solver's column spans of the loaded rows (``QPWork.c0``, ``c1``): each friction and
+    normal row touches the three columns of its contact (inner or outer pyramid alike), every
+    other row is dense.
+    """
+    c0, c1 = ws.work.c0, ws.work.c1
+    r = ws.rows.ints[INT_RANK]
+    nN = n * facets
+    for i in range(c0.shape[0]):
+        c0[i], c1[i] = 0, 3 * n
+    for j in range(nN):
+        c = 3 * (j // facets)
+        c0[r + j], c1[r + j] = c, c + 3
+    for i in range(n):
+        c0[r + nN + i], c1[r + nN + i] = 3 * i, 3 * i + 3
 
 
 @njit(cache=True)
@@ -408,7 +426,7 @@ def plan_kernel(
     for i in range(n):
         rows.cm[i] = cone_margin[i]
     cr.load_rows(rows, p, normals, mu, wrench, facets, capacity)
-    set_spans(rows.A, rows.A.shape[0], ws.work)
+    _spans(ws, n, facets)
     return _decide(
         ws,
         p,
@@ -482,12 +500,11 @@ def _decide(
                     ws.relaxed[i, c] = ws.forces[i, c]
     # confirm in the outer pyramids (the cuts kept: they hold for every force)
     cr.set_cones(rows, True, facets)
-    set_spans(rows.A, rows.A.shape[0], ws.work)
+    _spans(ws, n, facets)  # the outer rows may have nonzeros where the inner ones had none
     stable = code == FELL_BACK
     cr.refresh(rows, wrench, f_min, f_max, f_ref, has_ref, target, stable, facets)
     status, extra, _, _ = _cut_loop(ws, p, target, stable, max_cuts, cut_aim, tol, False)
     cr.set_cones(rows, False, facets)
-    set_spans(rows.A, rows.A.shape[0], ws.work)
     info[0] += extra
     if status != INFEASIBLE:  # the outer problem is feasible: refining the pyramids decides
         return REFINE_RELAXED if stable else UNDECIDED
@@ -645,7 +662,7 @@ def replan_one(
             cr.reload_rows(rows, p, normals, mu, wrench, facets, capacity)
         else:
             cr.load_rows(rows, p, normals, mu, wrench, facets, capacity)
-        set_spans(rows.A, rows.A.shape[0], ws.work)
+        set_spans(rows.A, rows.A.shape[0], ws.work)  # measured: the exact spans pay here
     code = _decide(
         ws,
         p,

@@ -13,13 +13,14 @@ Each side of a two-sided row is one constraint :math:`n\cdot z \ge b` (n = ±a_i
 The method keeps a dual-feasible pair — z, the minimiser of the objective on the active set, and
 its multipliers u >= 0 — and adds the most violated constraint p (violation above the primal
 tolerance, as daqp's ``primal_tol``) with a step along the primal direction
-:math:`d_z = (I - Q_1 Q_1^T) n_p / h` and the dual one :math:`r = R^{-1} Q_1^T n_p`, dropping
-the active constraint whose multiplier reaches zero first (a partial step). :math:`N = Q_1 R` is
-the QR factorisation of the active normals, kept as the rows of Q_1 (the part of Goldfarb and
-Idnani's :math:`J = L^{-T} Q` that spans them, H = L Lᵀ = h I): a constraint joins by one
-Gram–Schmidt step (repeated when it cancels most of the row), O(nx·nact), and leaves by Givens
-rotations of R and of Q_1's rows, all on contiguous rows. A constraint with :math:`d_z = 0` and
-no multiplier to trade (r <= 0) proves the problem infeasible — an exact verdict, like daqp's.
+:math:`d_z = J_2 J_2^T n_p` and the dual one :math:`r = R^{-1} J_1^T n_p`, dropping the active
+constraint whose multiplier reaches zero first (a partial step). :math:`J = L^{-T} Q` and R come
+from the QR factorisation of :math:`L^{-1} N` (N the active normals, H = L Lᵀ), updated by Givens
+rotations: O(nx²) per change. J is stored transposed (its columns as rows), so that every
+rotation and product runs along contiguous memory, and each row's products skip the columns
+outside its span (``QPWork.c0``, ``c1``: the friction and normal rows touch one contact's three
+columns). A constraint with :math:`d_z = 0` and no multiplier to trade (r <= 0) proves the
+problem infeasible — an exact verdict, like daqp's.
 
 The state lives in a :class:`QPWork` of preallocated arrays, so one solve allocates nothing.
 Adding rows (the planner's stability cuts) keeps the state dual-feasible: the next solve with
@@ -66,12 +67,12 @@ class QPWork(NamedTuple):
     """The preallocated state of :func:`solve_qp` for nx variables and up to m rows."""
 
     z: FloatArray  #: (nx,) the solution (the current iterate)
-    Q: FloatArray  #: (nx, nx) rows 0 .. nact − 1: the orthonormal basis Q_1 of the active normals
+    J: FloatArray  #: (nx, nx) (L^{-T} Q)ᵀ: its rows are the columns of J (contiguous updates)
     R: FloatArray  #: (nx, nx) upper triangular R of the active normals (top-left nact × nact)
     u: FloatArray  #: (nx + 1,) multipliers of the active constraints
     active: np.ndarray  #: (nx,) int64 active constraints, 2·row + side (0: lower, 1: upper)
     side: np.ndarray  #: (m,) int64 per row: 0 inactive, 1 lower active, 2 upper, 3 equality
-    d: FloatArray  #: (nx,) Q_1ᵀ n_p (first nact entries)
+    d: FloatArray  #: (nx,) Jᵀ n_p
     dz: FloatArray  #: (nx,) the primal step direction
     r: FloatArray  #: (nx,) the dual step direction
     Az: FloatArray  #: (m,) the row values A z
@@ -121,95 +122,67 @@ def set_spans(A: FloatArray, m: int, w: QPWork) -> None:
 
 
 @njit(cache=True)
-def _project(w: QPWork, nact: int) -> float:
-    """Take the component of w.dz along the active normals out of it (Gram–Schmidt against the
-    rows of Q_1, its coefficients added to w.d); |w.dz|² after.
+def _directions(w: QPWork, A: FloatArray, row: int, sign: float, nact: int) -> float:
+    """The vector d = Jᵀ n, the primal direction J_2 d_2 and the dual one R⁻¹ d_1 of n = sign·A[row];
+    returns |d_2|² (= n·dz).
     """
-    Q, d, v = w.Q, w.d, w.dz
-    nx = v.shape[0]
-    for j in range(nact):
-        s = 0.0
-        for i in range(nx):
-            s += Q[j, i] * v[i]
-        d[j] += s
-        for i in range(nx):
-            v[i] -= s * Q[j, i]
-    size = 0.0
-    for i in range(nx):
-        size += v[i] * v[i]
-    return size
-
-
-@njit(cache=True)
-def _directions(w: QPWork, A: FloatArray, row: int, sign: float, nact: int, h: float) -> float:
-    r"""For n = sign·A[row]: d = Q_1ᵀ n, the primal direction :math:`d_z = (I - Q_1 Q_1^T) n / h`
-    (the null-space part, in ``w.dz``) and the dual one :math:`r = R^{-1} d`; returns
-    :math:`n \cdot d_z` = |(I − Q_1Q_1ᵀ) n|² / h. The projection (over the row's nonzeros) is
-    repeated once when it cancels most of n (Gram–Schmidt twice is enough).
-    """
-    Q, d, dz, r, R = w.Q, w.d, w.dz, w.r, w.R
-    nx = dz.shape[0]
+    J, d, dz, r, R = w.J, w.d, w.dz, w.r, w.R
+    nx = J.shape[0]
+    for j in range(nx):
+        d[j] = 0.0
     c0, c1 = w.c0[row], w.c1[row]
-    total = 0.0
-    for i in range(c0, c1):
-        total += A[row, i] * A[row, i]
-    for j in range(nact):
+    for j in range(nx):  # d = Jᵀ n over the row's nonzeros
         s = 0.0
         for i in range(c0, c1):
-            s += Q[j, i] * A[row, i]
+            s += J[j, i] * A[row, i]
         d[j] = sign * s
+    zn = 0.0
+    for j in range(nact, nx):
+        zn += d[j] * d[j]
     for i in range(nx):
         dz[i] = 0.0
-    for i in range(c0, c1):
-        dz[i] = sign * A[row, i]
-    for j in range(nact):
-        s = d[j]
+    for j in range(nact, nx):
+        x = d[j]
         for i in range(nx):
-            dz[i] -= s * Q[j, i]
-    size = 0.0
-    for i in range(nx):
-        size += dz[i] * dz[i]
-    if size < 0.25 * total:
-        size = _project(w, nact)
-    if nact >= nx:  # no null space left: what the projection leaves is rounding
-        size = 0.0
-    inv = 1.0 / h
-    for i in range(nx):
-        dz[i] *= inv
+            dz[i] += J[j, i] * x
     for i in range(nact - 1, -1, -1):
         s = d[i]
         for j in range(i + 1, nact):
             s -= R[i, j] * r[j]
         r[i] = s / R[i, i]
-    return size * inv
+    return zn
 
 
 @njit(cache=True)
-def _add(w: QPWork, nact: int, h: float) -> None:
-    """Make the last constraint whose directions were computed active: its null-space part
-    h·d_z, normalised, becomes row nact of Q_1, and (d, |h·d_z|) column nact of R.
+def _add(w: QPWork, nact: int) -> None:
+    """Make d (= Jᵀ n_p) zero below position nact by Givens rotations of J's columns, and put
+    it as column nact of R.
     """
-    Q, d, dz, R = w.Q, w.d, w.dz, w.R
-    nx = dz.shape[0]
-    size = 0.0
-    for i in range(nx):
-        size += dz[i] * dz[i]
-    size = math.sqrt(size)
-    inv = 1.0 / size
-    for i in range(nx):
-        Q[nact, i] = dz[i] * inv
-    for i in range(nact):
+    J, d, R = w.J, w.d, w.R
+    nx = J.shape[0]
+    for j in range(nx - 1, nact, -1):
+        b = d[j]
+        if b == 0.0:
+            continue
+        a = d[j - 1]
+        h = math.hypot(a, b)
+        c, s = a / h, b / h
+        d[j - 1], d[j] = h, 0.0
+        for i in range(nx):
+            x0, x1 = J[j - 1, i], J[j, i]
+            J[j - 1, i] = c * x0 + s * x1
+            J[j, i] = c * x1 - s * x0
+    for i in range(nact + 1):
         R[i, nact] = d[i]
-    R[nact, nact] = size * h
 
 
 @njit(cache=True)
 def _drop(w: QPWork, k: int, nact: int) -> None:
     """Remove active constraint k (of nact): shift R's columns and restore its triangular form
-    by Givens rotations (applied to the rows of Q_1 too).
+    by Givens rotations (applied to J's columns too).
     """
-    Q, R, u, active = w.Q, w.R, w.u, w.active
-    nx = Q.shape[1]
+    J, R, u, active = w.J, w.R, w.u, w.active
+    nx = J.shape[0]
     for j in range(k, nact - 1):
         for i in range(nact):
             R[i, j] = R[i, j + 1]
@@ -228,9 +201,9 @@ def _drop(w: QPWork, k: int, nact: int) -> None:
             R[j, col] = c * x0 + s * x1
             R[j + 1, col] = c * x1 - s * x0
         for i in range(nx):
-            x0, x1 = Q[j, i], Q[j + 1, i]
-            Q[j, i] = c * x0 + s * x1
-            Q[j + 1, i] = c * x1 - s * x0
+            x0, x1 = J[j, i], J[j + 1, i]
+            J[j, i] = c * x0 + s * x1
+            J[j + 1, i] = c * x1 - s * x0
 
 
 @njit(cache=True)
@@ -258,14 +231,18 @@ def _cold(w: QPWork, A: FloatArray, lo: FloatArray, neq: int, q: FloatArray, h: 
     """Start from the unconstrained minimiser −q/h and add the equality rows; INFEASIBLE if they
     are inconsistent, else OPTIMAL.
     """
-    z, side, counts = w.z, w.side, w.counts
+    J, z, side, counts = w.J, w.z, w.side, w.counts
     nx = z.shape[0]
+    scale = 1.0 / math.sqrt(h)
     for i in range(nx):
         z[i] = -q[i] / h
+        for j in range(nx):
+            J[i, j] = 0.0
+        J[i, i] = scale
     side[:] = 0
     nact = 0
     for i in range(neq):
-        zn = _directions(w, A, i, 1.0, nact, h)
+        zn = _directions(w, A, i, 1.0, nact)
         s = _row_value(w, A, i) - lo[i]
         if zn <= DEPENDENT:  # implied by the rows before it: consistent, or infeasible
             if abs(s) > 1e-9 * (1.0 + abs(lo[i])):
@@ -275,7 +252,7 @@ def _cold(w: QPWork, A: FloatArray, lo: FloatArray, neq: int, q: FloatArray, h: 
         t = -s / zn
         _step(w, t, nact)
         w.u[nact] = t
-        _add(w, nact, h)
+        _add(w, nact)
         w.active[nact] = 2 * i
         side[i] = 3
         nact += 1
@@ -284,22 +261,20 @@ def _cold(w: QPWork, A: FloatArray, lo: FloatArray, neq: int, q: FloatArray, h: 
 
 
 @njit(cache=True)
-def _on_active_set(
-    w: QPWork, lo: FloatArray, up: FloatArray, q: FloatArray, h: float, nact: int
-) -> None:
+def _on_active_set(w: QPWork, lo: FloatArray, up: FloatArray, q: FloatArray, nact: int) -> None:
     r"""z, the minimiser of ½ h|z|² + qᵀz with the nact active constraints n_j·z = b_j as
-    equalities, and their multipliers u: with N = Q_1 R (the active normals),
-    :math:`y = R^{-T} b`, :math:`z = Q_1 y - (I - Q_1 Q_1^T) q / h` and
-    :math:`R u = h y + Q_1^T q` (stationarity h z + q = N u).
+    equalities, and their multipliers u: with J = [J_1 J_2] (J_1 the first nact columns) and
+    :math:`N = L Q_1 R` (H = L Lᵀ), :math:`y = R^{-T} b`, :math:`z = J_1 y - J_2 J_2^T q` and
+    :math:`R u = y + J_1^T q` (stationarity H z + q = N u).
     """
-    Q, R, z, u, active = w.Q, w.R, w.z, w.u, w.active
-    Qq, y = w.d, w.r
+    J, R, z, u, active = w.J, w.R, w.z, w.u, w.active
+    Jq, y = w.d, w.r
     nx = z.shape[0]
-    for j in range(nact):
+    for j in range(nx):
         s = 0.0
         for i in range(nx):
-            s += Q[j, i] * q[i]
-        Qq[j] = s
+            s += J[j, i] * q[i]
+        Jq[j] = s
     for i in range(nact):
         c = active[i]
         row = c // 2
@@ -307,15 +282,18 @@ def _on_active_set(
         for k in range(i):
             s -= R[k, i] * y[k]
         y[i] = s / R[i, i]
-    inv = 1.0 / h
     for i in range(nx):
-        z[i] = -q[i] * inv
+        z[i] = 0.0
     for j in range(nact):
-        c = y[j] + Qq[j] * inv
+        x = y[j]
         for i in range(nx):
-            z[i] += c * Q[j, i]
+            z[i] += J[j, i] * x
+    for j in range(nact, nx):
+        x = Jq[j]
+        for i in range(nx):
+            z[i] -= J[j, i] * x
     for i in range(nact - 1, -1, -1):
-        s = h * y[i] + Qq[i]
+        s = y[i] + Jq[i]
         for k in range(i + 1, nact):
             s -= R[i, k] * u[k]
         u[i] = s / R[i, i]
@@ -324,8 +302,9 @@ def _on_active_set(
 @njit(cache=True)
 def rebase(lo: FloatArray, up: FloatArray, neq: int, q: FloatArray, h: float, w: QPWork) -> bool:
     """Make the state of the last solve on these rows a dual-feasible start for their new bounds
-    (lo, up) and linear term q (module docstring): the next :func:`solve_qp` with ``cold=False``
-    continues from it. False when the state holds fewer than the ``neq`` equalities (solve cold).
+    (lo, up) and linear term q (module docstring; the objective's weight h is the last solve's,
+    held in J): the next :func:`solve_qp` with ``cold=False`` continues from it. False when the
+    state holds fewer than the ``neq`` equalities (solve cold).
     """
     counts, side, active, u = w.counts, w.side, w.active, w.u
     nact, n_eq = counts[0], counts[1]
@@ -342,7 +321,7 @@ def rebase(lo: FloatArray, up: FloatArray, neq: int, q: FloatArray, h: float, w:
         else:
             j += 1
     while True:
-        _on_active_set(w, lo, up, q, h, nact)
+        _on_active_set(w, lo, up, q, nact)
         worst, k = 0.0, -1
         for j in range(n_eq, nact):
             if u[j] < worst:
@@ -436,7 +415,7 @@ def solve_qp(
             if iterations > max_iter:
                 counts[0], counts[2] = nact, iterations
                 return FAILED
-            zn = _directions(w, A, row, sign, nact, h)
+            zn = _directions(w, A, row, sign, nact)
             t1, k = np.inf, -1
             for j in range(n_eq, nact):
                 if w.r[j] > 0.0:
@@ -460,7 +439,7 @@ def solve_qp(
             u_p += t
             if t2 <= t1:  # full step: p joins the active set
                 w.u[nact] = u_p
-                _add(w, nact, h)
+                _add(w, nact)
                 w.active[nact] = p
                 side[row] = 2 if upper else 1
                 nact += 1

@@ -381,7 +381,7 @@ class ForcePlanner:
             mode,
         )
         twin.grasp, self._grasp, self._kernel_ahead = g, g, True
-        return _kernel_plan(g, opts, modules, code, sp.ws, out, delta, t0)
+        return _kernel_plan(g, opts, modules, code, sp.ws, out, delta, _cone_target(delta), t0)
 
     def _kernel_mode(self, twin: _KernelRows, g: Grasp) -> int:
         """How the kernel's rows take ``g``: :data:`~handctrl.planning.compiled.WARM` (the same
@@ -921,9 +921,14 @@ def _plan_compiled(grasp: Grasp, opts: PlanOptions, t0: float) -> ForcePlan | No
     g = _call_grasp(grasp, None, opts)
     n = g.n
     cm = opts.cone_margin
-    delta = np.full(n, cm) if isinstance(cm, float) else opts.per_contact("cone_margin", n)
+    if isinstance(cm, float):
+        delta = np.full(n, cm)
+        cone_target = None if cm <= 0.0 else np.full(n, cm)
+    else:
+        delta = opts.per_contact("cone_margin", n)
+        cone_target = delta.copy() if np.any(delta > 0) else None
     code, sp, cert = compiled.run_one(g, opts, delta)
-    return _kernel_plan(g, opts, modules, code, sp.ws, cert, delta, t0)
+    return _kernel_plan(g, opts, modules, code, sp.ws, cert, delta, cone_target, t0)
 
 
 def _kernel_plan(
@@ -934,9 +939,11 @@ def _kernel_plan(
     ws: Any,
     cert: FloatArray,
     delta: FloatArray,
+    cone_target: FloatArray | None,
     t0: float,
 ) -> ForcePlan | None:
-    """The plan of the kernel's exit ``code`` for grasp ``g`` with the cone margins δ (n,): its
+    """The plan of the kernel's exit ``code`` for grasp ``g`` with the cone margins δ (n,) (the
+    plan's ``cone_margin_target``: ``cone_target``): its
     workspace ``ws`` (QP solves, cut rounds, converged; the relaxed forces) and the certificate
     ``cert`` (:mod:`~handctrl.planning.compiled_report`: the fields :func:`conclude` would
     compute); the refined pyramids' plan where the kernel leaves the verdict open; None where it
@@ -985,7 +992,7 @@ def _kernel_plan(
         margin_target=opts.margin,
         converged=converged,
         grasp=g,
-        cone_margin_target=_cone_target(delta),
+        cone_margin_target=cone_target,
         facets=opts.facets,
         pyramid_facets=(opts.facets,) * n,
         solve_time=time.perf_counter() - t0,
