@@ -71,13 +71,13 @@ and problem size and loads each new grasp into it in place
 (:meth:`~handctrl.planning.qp.Layout.load`). Either way the grasp is solved from a cold start,
 so that its answer does not depend on what was planned before.
 
-A :class:`ForcePlanner` whose call takes the kernel re-plans in one compiled call on rows of its
-own (:func:`~handctrl.planning.compiled.replan_one`: the kept cuts, the QP warm-started from its
-last active set when only bounds changed) and builds the plan from the compiled certificate, as
-:func:`plan_forces` does; the numpy path keeps its :class:`~handctrl.planning.qp.Layout`. The
-cuts are handed over when a planner switches between them (per-call options, a verdict the
-kernel leaves to the numpy path, :meth:`ForcePlanner.problem`), so both give the same answers
-(``tests/planning/test_compiled.py``).
+A :class:`ForcePlanner` whose call takes the kernel (hard contacts) re-plans in one compiled
+call on rows of its own (:func:`~handctrl.planning.compiled.replan_one`: the kept cuts, the QP
+warm-started from its last active set when only bounds changed) and builds the plan from the
+compiled certificate, as :func:`plan_forces` does; the numpy path keeps its
+:class:`~handctrl.planning.qp.Layout`. The cuts are handed over when a planner switches between
+them (per-call options, soft contacts, a verdict the kernel leaves to the numpy path,
+:meth:`ForcePlanner.problem`), so both give the same answers (``tests/planning/test_compiled.py``).
 """
 
 from __future__ import annotations
@@ -347,13 +347,16 @@ class ForcePlanner:
         """The re-plan by the compiled kernel on the planner's own rows
         (:func:`~handctrl.planning.compiled.replan_one`: only the bounds new, the solve warm;
         another grasp loaded keeping the cuts while the points stay), or None where the kernel
-        gives no verdict or is not importable (the numpy path continues from its rows).
+        gives no verdict, is not importable or the contacts are soft (the numpy path continues
+        from its rows).
         """
         modules = _compiled_module(opts)
         if modules is None:
             return None
         compiled = modules[0]
         g = _call_grasp(self._grasp if grasp is None else self._checked(grasp), wrench, opts)
+        if g.torsional_friction is not None:  # soft contacts: the numpy path (module docstring)
+            return None
         n = g.n
         delta = _cone_margins(opts, n)
         f_ref = opts.reference_forces(g.normals) if opts.reference is not None else None

@@ -488,6 +488,16 @@ def test_a_replan_the_kernel_cannot_decide_goes_to_the_numpy_path(monkeypatch):
     _same_replan(pa, pb, pa.solve(wrench=g.wrench), pb.solve(wrench=g.wrench))
 
 
+def test_soft_contacts_replan_on_the_numpy_path_and_the_cuts_follow():
+    g = plate_pinch()
+    soft = g.replace(torsional_friction=0.002)
+    pa, pb = _planners(g)
+    for h in (g, g.replace(wrench=g.wrench * 1.1), soft, g, g.replace(wrench=g.wrench * 0.9)):
+        a, b = pa.solve(h), pb.solve(h)
+        _same_replan(pa, pb, a, b)
+        assert a.solver == ("daqp" if h.torsional_friction is not None else "numba")
+
+
 def test_a_bad_replan_argument_changes_nothing():
     g = plate_pinch()
     pa, pb = _planners(g)
