@@ -143,6 +143,7 @@ class Outcome(NamedTuple):
     failed: bool = False  #: the solver gave no verdict
     degraded: bool = False  #: "margin" gave no verdict: least-norm admissible forces instead
     torsions: FloatArray | None = None  #: the torsions (n,) [N·m] of soft contacts with forces
+    decided_by: str | None = None  #: the solver that decided when the requested one gave none
 
 
 def _infeasible(iterations: int, cuts: int, certified: bool = True) -> Outcome:
@@ -395,7 +396,9 @@ def refined_outcome(
 def _failed(qp: WarmQP, opts: PlanOptions, iterations: int, cuts: int) -> Outcome:
     """The solver gave no verdict: decide feasibility on the well-conditioned ``"norm"`` QP
     without stability rows, with daqp (a new model; its infeasibility verdicts are exact on
-    this problem class); an infeasible grasp is then answered, a feasible one is ``failed``.
+    this problem class); an infeasible grasp is then answered, a feasible one is planned as
+    asked by daqp (``decided_by``; the plan's note names it), and ``failed`` only when daqp
+    gives no verdict either (or was the solver asked).
     """
     g = qp.grasp
     plain = opts.replace(objective="norm", stability=False, solver="daqp")
@@ -416,6 +419,17 @@ def _failed(qp: WarmQP, opts: PlanOptions, iterations: int, cuts: int) -> Outcom
         return Outcome(
             forces, None, iterations + 1, cuts, False, False, True, degraded=True, torsions=tau
         )
+    if status == "optimal" and opts.solver != "daqp" and not qp.layout.margin_variable:
+        # admissible without the stability rows: the problem as asked, decided by daqp (exact
+        # verdicts on this class; the plan's note says which solver decided)
+        asked = opts.replace(solver="daqp")
+        decided = plan_qp(_fresh(g, asked, qp.layout.cones), asked)
+        if not decided.failed:
+            return decided._replace(
+                iterations=iterations + 1 + decided.iterations,
+                cuts=cuts + decided.cuts,
+                decided_by="daqp",
+            )
     return Outcome(None, None, iterations + 1, cuts, False, False, False, failed=True)
 
 

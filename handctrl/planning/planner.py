@@ -526,7 +526,11 @@ def conclude(
         )
         verdict: tuple[PlanStatus, str] = (
             "infeasible",
-            "infeasible: no equilibrium inside the friction cones and force bounds",
+            _decided_note(
+                "infeasible: no equilibrium inside the friction cones and force bounds",
+                opts,
+                outcome,
+            ),
         )
     elif (opts.kernel if kernel is None else kernel) and _compiled_module(opts) is not None:
         report, measured = certified(g, outcome, opts, layout.reach, layout.wrench_scale)
@@ -694,6 +698,22 @@ class _Verdicted(Protocol):
 
 
 def _verdict(
+    layout: _Verdicted, opts: PlanOptions, report: StabilityReport, outcome: Outcome
+) -> tuple[PlanStatus, str]:
+    """The status and the note of a plan with forces (:func:`_plain_verdict`), with the solver
+    that decided when the one asked gave no verdict.
+    """
+    status, note = _plain_verdict(layout, opts, report, outcome)
+    return status, _decided_note(note, opts, outcome)
+
+
+def _decided_note(note: str, opts: PlanOptions, outcome: Outcome) -> str:
+    if outcome.decided_by is None:
+        return note
+    return f"{note} ({opts.solver} gave no verdict on this QP; {outcome.decided_by} decided)"
+
+
+def _plain_verdict(
     layout: _Verdicted, opts: PlanOptions, report: StabilityReport, outcome: Outcome
 ) -> tuple[PlanStatus, str]:
     """The status and sentence of admissible forces, from their certificate."""

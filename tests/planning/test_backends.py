@@ -103,3 +103,20 @@ def test_the_two_proxqp_hangs_end_with_an_answer():
     statuses = out.stdout.split()
     assert statuses[:3] == ["infeasible"] * 3, out.stdout + out.stderr
     assert float(statuses[3]) < 30.0
+
+
+def test_a_solver_without_a_verdict_is_answered_by_daqp_and_says_so():
+    """The paper's sphere with stability rows: no stable distribution exists, and ProxQP, with
+    the tight infeasibility tolerance that avoids false verdicts, stalls on the first QP. The
+    planner decides the problem as asked with daqp (exact verdicts on this class) and the plan's
+    note names both; before, this raised SolverError (the CLI's exit 3)."""
+    from handctrl.shapes import SuperEllipse
+
+    c = SuperEllipse(0.1, 0.1, 2.0).contacts(np.pi / 4, fn=1.0, ft=0.0)
+    g = hc.Grasp(c.points, c.normals, mu=0.2, f_min=1.0)
+    prox, daqp = plan_forces(g, solver="proxqp"), plan_forces(g, solver="daqp")
+    assert prox.status == daqp.status == "unstable"
+    assert "proxqp gave no verdict on this QP; daqp decided" in prox.message
+    assert "decided" not in daqp.message
+    np.testing.assert_allclose(prox.forces, daqp.forces, atol=1e-9)
+    assert prox.check()
