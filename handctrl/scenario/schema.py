@@ -484,10 +484,11 @@ class ScenarioConfig(_Model):
         "point contacts, eqs. 61–80; the default) or 'rolling' (the hand's fingertip pads "
         "rolling on the curved surface, driven by the controller's 6×6 fingertip stiffness; "
         "needs a hand). Point stays the default: in the MuJoCo proof (docs/results/"
-        "mujoco_proof.md, Allegro, 18 grasps) the measured transition k* lay below the point "
-        "bound in every case (k* <= 0.73× of it) and below the rolling bound too (<= 0.99×), "
-        "the rolling bound within ±15 % of k* in 3 of 18 (with the pads' spin locked the "
-        "rolling bound lies below k* in 15 of 18: the two bracket k*)",
+        "mujoco_proof.md, Allegro, 24 grasps) the measured transition k* lay below the point "
+        "bound in every case (k* <= 0.83× of it); with the pads spinning freely on the object "
+        "the rolling bound is within ±15 % of k* in 22 of 24, and with MuJoCo's default "
+        "torsional friction, which holds the spin in part, k* lies between the rolling bounds "
+        "of a free and a held spin",
     )
     forces: ForcesConfig = Field(
         default_factory=ForcesConfig,  # type: ignore[arg-type]
