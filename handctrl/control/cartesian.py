@@ -227,6 +227,7 @@ class CartesianLaw:
         "_q",
         "_r",
         "_sample",
+        "_tau_m",
         "_w",
         "_xdot",
         "_y",
@@ -272,6 +273,7 @@ class CartesianLaw:
         self._KD = np.zeros((m3, 6 * n + 1))
         self._Y = np.zeros((nv, 2 * nv + 1))
         self._Mw = np.zeros((3, nv))  # column k: the moment of the finger joint k moves
+        self._tau_m = np.zeros(nv)  # Σ_i J_ω,iᵀ m_i
         self._moments = False
         self._plan = plan
         self.set_plan(plan, rebuild=True)
@@ -349,8 +351,9 @@ class CartesianLaw:
         np.dot(self._GT, self._Fy, out=tau)  # Jᵀ F + y (y = 0 without a posture term)
         tau += g
         if self._moments:  # Σ_i J_ω,iᵀ m_i: the forces act at the contact points
-            Jw = (self.tips.J_world if self.tips.views_are_live else self._data.J)[3:]
-            tau += np.einsum("ak,ak->k", self._Mw, Jw)
+            Jw = self.tips.J_world if self.tips.views_are_live else self._data.J
+            np.einsum("ak,ak->k", self._Mw, Jw[3:], out=self._tau_m)
+            tau += self._tau_m
         return tau
 
 

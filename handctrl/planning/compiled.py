@@ -90,6 +90,7 @@ __all__ = [
     "KernelLayout",
     "Space",
     "Workspace",
+    "grasp_input",
     "kept_cuts",
     "new_space",
     "plan_arrays",
@@ -559,6 +560,23 @@ def _certify_row(
 
 
 @njit(cache=True)
+def grasp_input(inp: FloatArray, n: int, has_ref: bool) -> tuple[FloatArray, ...]:
+    """The views of one grasp's input array ``inp`` (:func:`plan_one`'s layout): points,
+    normals (n, 3), μ (n,), the wrench (6,), f_min, f_max, the cone margins (n,) and the
+    reference forces (n, 3) (the points when not ``has_ref``: unused then).
+    """
+    p = inp[0 : 3 * n].reshape((n, 3))
+    normals = inp[3 * n : 6 * n].reshape((n, 3))
+    mu = inp[6 * n : 7 * n]
+    wrench = inp[7 * n : 7 * n + 6]
+    f_min = inp[7 * n + 6 : 8 * n + 6]
+    f_max = inp[8 * n + 6 : 9 * n + 6]
+    cone_margin = inp[9 * n + 6 : 10 * n + 6]
+    f_ref = inp[10 * n + 6 : 13 * n + 6].reshape((n, 3)) if has_ref else p
+    return p, normals, mu, wrench, f_min, f_max, cone_margin, f_ref
+
+
+@njit(cache=True)
 def plan_one(
     floats: FloatArray,
     ints: np.ndarray,
@@ -581,14 +599,7 @@ def plan_one(
     codes :data:`DECIDED`, :data:`FELL_BACK` and :data:`EMPTY`. The exit code.
     """
     ws = views(floats, ints, n, facets, capacity)
-    p = inp[0 : 3 * n].reshape((n, 3))
-    normals = inp[3 * n : 6 * n].reshape((n, 3))
-    mu = inp[6 * n : 7 * n]
-    wrench = inp[7 * n : 7 * n + 6]
-    f_min = inp[7 * n + 6 : 8 * n + 6]
-    f_max = inp[8 * n + 6 : 9 * n + 6]
-    cone_margin = inp[9 * n + 6 : 10 * n + 6]
-    f_ref = inp[10 * n + 6 : 13 * n + 6].reshape((n, 3)) if has_ref else p
+    p, normals, mu, wrench, f_min, f_max, cone_margin, f_ref = grasp_input(inp, n, has_ref)
     code = plan_kernel(
         ws,
         p,
@@ -644,14 +655,7 @@ def replan_one(
     :func:`plan_one`; the exit code.
     """
     ws = views(floats, ints, n, facets, capacity)
-    p = inp[0 : 3 * n].reshape((n, 3))
-    normals = inp[3 * n : 6 * n].reshape((n, 3))
-    mu = inp[6 * n : 7 * n]
-    wrench = inp[7 * n : 7 * n + 6]
-    f_min = inp[7 * n + 6 : 8 * n + 6]
-    f_max = inp[8 * n + 6 : 9 * n + 6]
-    cone_margin = inp[9 * n + 6 : 10 * n + 6]
-    f_ref = inp[10 * n + 6 : 13 * n + 6].reshape((n, 3)) if has_ref else p
+    p, normals, mu, wrench, f_min, f_max, cone_margin, f_ref = grasp_input(inp, n, has_ref)
     rows = ws.rows
     for i in range(n):
         rows.cm[i] = cone_margin[i]
