@@ -745,11 +745,25 @@ def step_run(
     }
 
 
+def slip_case(hand: Hand, name: str, point: str) -> tuple[Any, ...]:
+    """The palm-up grasp of a slip experiment: placement, plan, the 1 mm step along the worst
+    direction (object frame), its limiting contact, the static upper bound, the fingertips'
+    apparent inertia at the control point and the dynamic upper bound."""
+    from handctrl.gains import gain_bounds
+
+    placement, plan = grasp(hand, name, "up")
+    u, contact = step_direction(plan)
+    step = -D_STEP * u
+    upper = float(gain_bounds(plan.grasp, plan.forces, disturbance=D_STEP).upper)
+    Lam = apparent_inertia(hand, placement, point)
+    dyn = dynamic_bound(plan, GRASPS[name], Lam, step, 20.0 * upper)
+    return placement, plan, step, contact, upper, Lam, dyn
+
+
 def run_slip(hand: Hand, data: dict[str, Any], path: Path, quick: bool) -> None:
     """Pinned: the measured slip onset (slide > SLIDE_THRESHOLD within 0.5 s of a 1 mm step along
     the worst direction), by bisection on k_p, against the static upper bound. Free: the slide
     against k_p, its threshold crossing against the dynamic bound."""
-    from handctrl.gains import gain_bounds
     from handctrl.sim.mujoco import SLIDE_THRESHOLD
 
     data.setdefault("slip", {})
@@ -759,12 +773,7 @@ def run_slip(hand: Hand, data: dict[str, Any], path: Path, quick: bool) -> None:
             key = f"{name}|up|{point}"
             if key in data["slip"]:
                 continue
-            placement, plan = grasp(hand, name, "up")
-            u, contact = step_direction(plan)
-            step = -D_STEP * u
-            upper = float(gain_bounds(plan.grasp, plan.forces, disturbance=D_STEP).upper)
-            Lam = apparent_inertia(hand, placement, point)
-            dyn = dynamic_bound(plan, GRASPS[name], Lam, step, 20.0 * upper)
+            placement, plan, step, contact, upper, Lam, dyn = slip_case(hand, name, point)
             out: dict[str, Any] = {
                 "static_upper": upper,
                 "dynamic_upper": dyn,
@@ -819,7 +828,6 @@ def run_slip_free_spin(hand: Hand, data: dict[str, Any], path: Path, quick: bool
     the translational one the dynamic bound models): the gain at which the target step first
     drives a contact onto its cone's surface (:data:`CONE_EXIT`), by bisection, against the
     dynamic upper bound; and the cone use at the grid of the free runs beside its prediction."""
-    from handctrl.gains import gain_bounds
 
     data.setdefault("slip_free_spin", {})
     names = ("ball",) if quick else ("ball", "box", "cylinder", "small ball")
@@ -828,12 +836,7 @@ def run_slip_free_spin(hand: Hand, data: dict[str, Any], path: Path, quick: bool
             key = f"{name}|up|{point}"
             if key in data["slip_free_spin"]:
                 continue
-            placement, plan = grasp(hand, name, "up")
-            u, contact = step_direction(plan)
-            step = -D_STEP * u
-            upper = float(gain_bounds(plan.grasp, plan.forces, disturbance=D_STEP).upper)
-            Lam = apparent_inertia(hand, placement, point)
-            dyn = dynamic_bound(plan, GRASPS[name], Lam, step, 20.0 * upper)
+            placement, plan, step, contact, upper, Lam, dyn = slip_case(hand, name, point)
             lo, hi, runs = 0.5 * upper, 8.0 * upper, []
             for _ in range(5 if quick else 8):
                 mid = float(np.sqrt(lo * hi))
