@@ -760,6 +760,35 @@ def slip_case(hand: Hand, name: str, point: str) -> tuple[Any, ...]:
     return placement, plan, step, contact, upper, Lam, dyn
 
 
+def free_runs(
+    hand: Hand,
+    name: str,
+    point: str,
+    placement: Any,
+    plan: Any,
+    upper: float,
+    Lam: np.ndarray,
+    step: np.ndarray,
+    multipliers: tuple[float, ...],
+    torsional_friction: float = 0.005,
+) -> list[dict[str, Any]]:
+    """The free object's step runs at ``multipliers`` of the static bound, each with the
+    dynamic model's predicted cone use beside the measured one."""
+    out = []
+    for m in multipliers:
+        kp = m * upper
+        res = step_run(
+            hand, name, "up", point, placement, plan, kp, False, step, torsional_friction
+        )
+        kv = critical_damping(plan.grasp, plan.forces, kp)
+        res["multiplier"] = m
+        res["predicted_max_cone"] = float(
+            dynamic_cone_use(plan, GRASPS[name], Lam, kp, kv, step).max()
+        )
+        out.append(res)
+    return out
+
+
 def run_slip(hand: Hand, data: dict[str, Any], path: Path, quick: bool) -> None:
     """Pinned: the measured slip onset (slide > SLIDE_THRESHOLD within 0.5 s of a 1 mm step along
     the worst direction), by bisection on k_p, against the static upper bound. Free: the slide
@@ -791,15 +820,8 @@ def run_slip(hand: Hand, data: dict[str, Any], path: Path, quick: bool) -> None:
                 lo, hi = (lo, mid) if slid else (mid, hi)
             out["pinned_runs"] = runs
             out["pinned_onset"] = float(np.sqrt(lo * hi))
-            free = []
-            for m in (0.5, 1.0, 1.5, 2.0, 3.0, 4.0, 6.0) if not quick else (1.0, 3.0):
-                res = step_run(hand, name, "up", point, placement, plan, m * upper, False, step)
-                kv = critical_damping(plan.grasp, plan.forces, m * upper)
-                res["predicted_max_cone"] = float(
-                    dynamic_cone_use(plan, GRASPS[name], Lam, m * upper, kv, step).max()
-                )
-                res["multiplier"] = m
-                free.append(res)
+            grid = (0.5, 1.0, 1.5, 2.0, 3.0, 4.0, 6.0) if not quick else (1.0, 3.0)
+            free = free_runs(hand, name, point, placement, plan, upper, Lam, step, grid)
             out["free_runs"] = free
             ro = rolling_pinned_onset(hand, name, point, placement, plan)
             out["rolling_pinned_onset"] = ro["along"]
@@ -843,16 +865,8 @@ def run_slip_free_spin(hand: Hand, data: dict[str, Any], path: Path, quick: bool
                 res = step_run(hand, name, "up", point, placement, plan, mid, False, step, 0.0)
                 runs.append(res)
                 lo, hi = (lo, mid) if res["max_cone"] >= CONE_EXIT else (mid, hi)
-            grid = []
-            for m in (0.5, 1.0, 2.0, 3.0, 4.0, 6.0) if not quick else (1.0, 3.0):
-                kp = m * upper
-                res = step_run(hand, name, "up", point, placement, plan, kp, False, step, 0.0)
-                kv = critical_damping(plan.grasp, plan.forces, kp)
-                res["multiplier"] = m
-                res["predicted_max_cone"] = float(
-                    dynamic_cone_use(plan, GRASPS[name], Lam, kp, kv, step).max()
-                )
-                grid.append(res)
+            multipliers = (0.5, 1.0, 2.0, 3.0, 4.0, 6.0) if not quick else (1.0, 3.0)
+            grid = free_runs(hand, name, point, placement, plan, upper, Lam, step, multipliers, 0.0)
             onset = float(np.sqrt(lo * hi)) if hi < 8.0 * upper else float("inf")
             data["slip_free_spin"][key] = {
                 "limiting_contact": contact,
