@@ -129,8 +129,8 @@ def transition_summary(data: dict[str, Any]) -> list[str]:
         history = (
             " Before the pad-centre law applied the planned forces at the contact points "
             "(HandController's arms: the moment a_i × f_i about the pad centre), the pad-centre "
-            "grasps settled away from the plan by an offset growing as 1/k_p (4 mm and 2.7° at "
-            "67 N/m on the ball, palm up; 0.03 mm with the moments) and k* measured the loss of "
+            "grasps settled away from the plan by an offset growing as 1/k_p (max drift "
+            f"{_force_only_drift(data)}) and k* measured the loss of "
             "that offset, not the stability of the plan: k* [N/m] then → now: "
             + "; ".join(pairs)
             + "."
@@ -480,7 +480,39 @@ def robust_table(data: dict[str, Any]) -> list[str]:
             else:
                 cells.append(f"**drops** at {_f(r['drop_time'], 2)} s")
         lines.append(f"| {v} | " + " | ".join(cells) + " |")
+    before = data.get("robust_force_only_law", {})
+    base = next(iter(variants), None)
+    if before and base is not None:
+        cells = []
+        for c in cols:
+            r = before.get(f"{c}|{base}")
+            if r is None:
+                cells.append("")
+            elif r["held"]:
+                cells.append(f"held {_f(r['max_drift_mm'], 2)} / {_f(r['max_slide_mm'], 2)}")
+            else:
+                cells.append(f"**drops** at {_f(r['drop_time'], 2)} s")
+        lines.append(
+            "| baseline with the force-only pad-centre law (before ImpedancePlan.arms) | "
+            + " | ".join(cells)
+            + " |"
+        )
     return lines
+
+
+def _force_only_drift(data: dict[str, Any]) -> str:
+    """The pad-centre baseline drift [mm] with the force-only law and with the moments."""
+    before = data.get("robust_force_only_law", {})
+    now = data.get("robust", {})
+    keys = [k for k in before if k.endswith("|baseline (noslip 20, impratio 10, solref 0.005)")]
+    if not keys or not all(k in now for k in keys):
+        return ""
+    old = [before[k]["max_drift_mm"] for k in keys]
+    new = [now[k]["max_drift_mm"] for k in keys]
+    return (
+        f"{_f(min(old), 2)}–{_f(max(old), 2)} mm at the plans' selected gains, "
+        f"{_f(min(new), 2)}–{_f(max(new), 2)} mm with the moments (the robustness table)"
+    )
 
 
 def figure(data: dict[str, Any], path: Path) -> None:

@@ -40,7 +40,7 @@ def test_the_grasp_rests_at_its_plan_whatever_the_control_point(
     """At a low gain (67 N/m, 1.34× the point model's bound) the ball stays where it was
     planned: the fingers apply the planned forces at the planned contact points (for the pad
     centre through the moments a_i × f_i of HandController's arms; without them the ball
-    settled 4 mm and 2.7° away, an offset growing as 1/k_p), and MuJoCo's contact forces are
+    settles away from the plan by an offset growing as 1/k_p), and MuJoCo's contact forces are
     the planned ones."""
     placement, plan = grasps["up"]
     r = run_mujoco(
