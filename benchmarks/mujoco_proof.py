@@ -19,17 +19,18 @@ L the object's size). Over the window [t_k + 0.5 s, T] (T = 10 s) two models are
 e = e_0 exp(σ t) (least squares on log e) and e = a + c t. A run
 
 - "drops" when the object leaves the hand (drift > 2 cm);
-- "departs" when it stays in the hand but turns more than 10° (or moves more than 5 mm) away from
-  its planned pose at any time, before the kick included: the planned equilibrium was lost
-  (a grasp below k* may roll away before the kick and then rest far from the plan);
 - "diverges" when σ > 0, e grew by more than a factor e over the window and the exponential model
   fits at least as well as the linear one (R²);
+- "departs" when, not diverging, it stays in the hand but turns more than 10° (or moves more
+  than 5 mm) away from its planned pose at any time, before the kick included: the planned
+  equilibrium was lost (a grasp below k* may roll away before the kick and rest far from the
+  plan);
 - "creeps" when it is not diverging but grows (c > 0 and e(T) > 1.1 e(t_k + 0.5 s)): creep rate c;
 - "settles" otherwise.
 
 A gain is **unstable** when any of the six kicks (rotations about and pushes along the object's
-three principal axes) drops, departs or diverges: the criterion is a union over the axes, so it does not
-depend on the kick axis. k* is bisected (geometrically) between an unstable and a stable gain.
+three principal axes) drops, diverges or departs: the criterion is a union over the axes, so it
+does not depend on the kick axis. k* is bisected (geometrically) between an unstable and a stable gain.
 """
 
 from __future__ import annotations
@@ -56,7 +57,7 @@ from benchmarks.contact_models import (
 from benchmarks.mujoco_experiments import critical_damping
 from handctrl.hand import Hand
 from handctrl.shapes import Box, Cylinder, Shape, Sphere
-from handctrl.sim.mujoco import Push, prepare_grasp, run_mujoco
+from handctrl.sim.mujoco import UNSTABLE_VERDICTS, Push, prepare_grasp, run_mujoco
 from handctrl.theory import rotation_matrix
 
 OUT = Path(__file__).resolve().parents[1] / "docs" / "results"
@@ -66,8 +67,6 @@ WINDOW = 0.5  # [s] after the kick before the fit starts
 OMEGA_KICK = 2.0  # [rad/s] angular velocity a rotational kick gives the free object
 V_KICK = 0.05  # [m/s] velocity a push gives the free object
 KICK_TIME = 0.005  # [s]
-DEPART_ROTATION = 10.0  # [°] from the planned pose: the planned equilibrium is lost
-DEPART_DRIFT = 5e-3  # [m]
 
 GRASPS: dict[str, Shape] = {
     "ball": Sphere.with_mass(0.04, 0.2),
@@ -133,7 +132,7 @@ def kicks(shape: Shape, placement: Any) -> list[tuple[str, Push]]:
 @dataclass
 class Response:
     kick: str
-    verdict: str  # drops / departs / diverges / creeps / settles
+    verdict: str  # drops / diverges / departs / creeps / settles
     sigma: float  # [1/s] fitted exponential rate over the window
     creep_rate: float  # [rad/s] fitted linear rate of e
     r2_exp: float
@@ -150,12 +149,9 @@ class Response:
 def response(r: Any, kick: str, L: float) -> Response:
     """Classify one run (:func:`handctrl.sim.mujoco.classify_response`, module doc)."""
     c = r.response(T_KICK, L)
-    departs = c.verdict != "drops" and (
-        r.max_rotation > np.radians(DEPART_ROTATION) or r.max_drift > DEPART_DRIFT
-    )
     return Response(
         kick,
-        "departs" if departs else c.verdict,
+        c.verdict,
         c.growth_rate,
         c.creep_rate,
         c.r2_exponential,
@@ -219,13 +215,13 @@ def probe(
             torsional_friction=torsional_friction,
         )
         out.append(response(r, label, L))
-        if early_exit and out[-1].verdict in ("drops", "departs", "diverges"):
+        if early_exit and out[-1].verdict in UNSTABLE_VERDICTS:
             break
     return out
 
 
 def unstable(rs: list[Response]) -> bool:
-    return any(x.verdict in ("drops", "departs", "diverges") for x in rs)
+    return any(x.verdict in UNSTABLE_VERDICTS for x in rs)
 
 
 def transition(

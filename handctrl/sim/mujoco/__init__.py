@@ -8,7 +8,7 @@ May import: everything ``handctrl.sim`` may; MuJoCo itself is imported lazily. N
 
 from handctrl.sim.mujoco.loop import ContactMonitor, ContactRecord, control_loop
 from handctrl.sim.mujoco.options import CONTROL_POINTS, MODES, MujocoOptions
-from handctrl.sim.mujoco.response import VERDICTS, Response, classify_response
+from handctrl.sim.mujoco.response import UNSTABLE_VERDICTS, VERDICTS, Response, classify_response
 from handctrl.sim.mujoco.result import (
     SLIDE_THRESHOLD,
     SLIP_RATIO,
@@ -39,6 +39,7 @@ __all__ = [
     "SLIDE_THRESHOLD",
     "SLIP_RATIO",
     "STARTUP",
+    "UNSTABLE_VERDICTS",
     "VERDICTS",
     "ContactMonitor",
     "ContactRecord",

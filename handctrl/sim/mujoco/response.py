@@ -15,6 +15,10 @@ squares: :math:`\log e = \log e_0 + \sigma t` (exponential, rate σ [1/s]) and
 - ``"drops"``: the object left the hand;
 - ``"diverges"``: σ > 0, e grew by more than a factor e over the window and the exponential
   model fits at least as well (R²) as the linear one;
+- ``"departs"``: not diverging, it stayed in the hand but turned more than 10° (or moved more
+  than 5 mm) away from its planned pose at some time of the run, before ``t_0`` included: the
+  planned equilibrium was lost (below its stabilising gain a grasp may roll away while it
+  settles and rest far from the plan, which the fit after ``t_0`` does not see);
 - ``"creeps"``: not diverging, but growing: c > 0 and e at the end > 1.1 × e at the start of
   the window;
 - ``"settles"``: otherwise.
@@ -31,10 +35,23 @@ from handctrl._validation import FloatArray, as_scalar
 from handctrl.errors import GraspError
 from handctrl.theory.spatial import quaternion_to_matrix
 
-__all__ = ["VERDICTS", "Response", "classify_response"]
+__all__ = [
+    "DEPART_DRIFT",
+    "DEPART_ROTATION",
+    "UNSTABLE_VERDICTS",
+    "VERDICTS",
+    "Response",
+    "classify_response",
+]
 
 #: The verdicts of :func:`classify_response`, worst first.
-VERDICTS = ("drops", "diverges", "creeps", "settles")
+VERDICTS = ("drops", "diverges", "departs", "creeps", "settles")
+#: The verdicts of an unstable response (:attr:`Response.unstable`).
+UNSTABLE_VERDICTS = ("drops", "diverges", "departs")
+#: "departs": the largest rotation [rad] and displacement [m] from the planned pose a held
+#: object may reach (module doc).
+DEPART_ROTATION = float(np.radians(10.0))
+DEPART_DRIFT = 5e-3
 
 
 @dataclass(frozen=True)
@@ -54,8 +71,8 @@ class Response:
 
     @property
     def unstable(self) -> bool:
-        """Dropped or diverging (creep and settling are not)."""
-        return self.verdict in ("drops", "diverges")
+        """Dropped, departed from the plan or diverging (creep and settling are not)."""
+        return self.verdict in UNSTABLE_VERDICTS
 
 
 def _fit(t: FloatArray, y: FloatArray) -> tuple[float, float]:
@@ -89,7 +106,8 @@ def classify_response(
     Parameters
     ----------
     result
-        A :class:`~handctrl.sim.mujoco.MujocoResult` (its time, position, quaternion, dropped).
+        A :class:`~handctrl.sim.mujoco.MujocoResult` (its time, position, quaternion, dropped,
+        max_rotation and max_drift from the planned pose).
     start
         The reference time t_0 [s] (a kick, a push, the settle time).
     length
@@ -123,6 +141,8 @@ def classify_response(
         verdict = "drops"
     elif sigma > 0 and growth > np.e and r2e >= r2l:
         verdict = "diverges"
+    elif result.max_rotation > DEPART_ROTATION or result.max_drift > DEPART_DRIFT:
+        verdict = "departs"
     elif rate > 0 and growth > 1.1:
         verdict = "creeps"
     else:

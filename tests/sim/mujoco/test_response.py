@@ -18,7 +18,14 @@ def _run(angle: np.ndarray, axis: np.ndarray, shift: np.ndarray | None = None, d
     u = axis / np.linalg.norm(axis)
     q = np.concatenate([np.sin(0.5 * angle)[:, None] * u, np.cos(0.5 * angle)[:, None]], axis=1)
     pos = np.zeros((len(T), 3)) if shift is None else shift
-    return SimpleNamespace(time=T, position=pos, quaternion=q, dropped=dropped)
+    return SimpleNamespace(
+        time=T,
+        position=pos,
+        quaternion=q,
+        dropped=dropped,
+        max_rotation=float(np.abs(angle).max()),  # from the planned pose (the start)
+        max_drift=float(np.linalg.norm(pos, axis=1).max()),
+    )
 
 
 @pytest.mark.parametrize("axis", [(1.0, 0, 0), (0, 1.0, 0), (0, 0.6, 0.8)])
@@ -54,3 +61,17 @@ def test_a_drop_is_a_drop_and_bad_times_are_named() -> None:
     with pytest.raises(GraspError) as err:
         classify_response(_run(np.zeros(len(T)), np.array([1.0, 0, 0])), 1.0, 0.0)
     assert err.value.argument == "length"
+
+
+@pytest.mark.parametrize(("degrees", "verdict"), [(60.0, "departs"), (9.0, "settles")])
+def test_a_grasp_that_rolled_away_before_the_kick_departs(degrees: float, verdict: str) -> None:
+    """Rolled away while settling (before the kick at 1 s), then at rest far from the plan: the
+    fit after the kick sees nothing, the departure from the planned pose is the verdict (more
+    than 10°); a smaller offset settles."""
+    angle = np.radians(degrees) * np.minimum(T / 0.5, 1.0)
+    r = classify_response(_run(angle, np.array([0, 0, 1.0])), 1.0, 0.03)
+    assert r.verdict == verdict and r.unstable == (verdict == "departs")
+    shift = np.zeros((len(T), 3))
+    shift[:, 0] = 6e-3 * np.minimum(T / 0.5, 1.0)  # 6 mm away: departs too
+    moved = classify_response(_run(np.zeros(len(T)), np.array([1.0, 0, 0]), shift), 1.0, 0.03)
+    assert moved.verdict == "departs"
