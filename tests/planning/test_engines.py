@@ -79,7 +79,9 @@ def test_process_workers_are_kept_between_calls_and_see_the_callers_environment(
     first = set(run_chunks(os.getpid, calls, sizes, workers=2))
     second = set(run_chunks(os.getpid, calls, sizes, workers=2))
     assert os.getpid() not in first
-    assert second <= first  # the same processes
+    # the same processes: a pool of two that restarted would show more than two (which of the two
+    # runs the instant tasks of one call is the scheduler's choice)
+    assert len(first | second) <= 2
     name = "HANDCTRL_TEST_ENGINE_VARIABLE"
     monkeypatch.setenv(name, "one")
     assert run_chunks(os.getenv, [(name,)] * 4, [1] * 4, workers=2) == ["one"] * 4
@@ -87,7 +89,7 @@ def test_process_workers_are_kept_between_calls_and_see_the_callers_environment(
     assert run_chunks(os.getenv, [(name,)] * 4, [1] * 4, workers=2) == [None] * 4
     shutdown_workers()
     third = set(run_chunks(os.getpid, calls, sizes, workers=2))
-    assert not third & first  # new processes
+    assert not third & (first | second)  # new processes
     shutdown_workers()
 
 
