@@ -42,6 +42,7 @@ from handctrl.planning.kernel import (
     Outcome,
     certified_stable,
     onto_cones,
+    onto_normal_bounds,
     plan_qp,
     refined_outcome,
     stiffness_data,
@@ -183,6 +184,8 @@ def plan_rows(inputs: BatchInputs, opts: PlanOptions) -> dict[str, np.ndarray]:
             return
         assert layout is not None
         planned, moved = onto_cones(g, out.forces)
+        planned, clipped = onto_normal_bounds(g, planned)
+        moved = moved or clipped
         known = stiffness_data(layout, planned, None if moved else out.known)
         forces[b] = planned
         margin[b], status[b] = _row_verdict(known, out.fell_back, target, opts)

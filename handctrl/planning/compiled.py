@@ -530,6 +530,8 @@ def _certify_row(
     normals: FloatArray,
     mu: FloatArray,
     wrench: FloatArray,
+    f_min: FloatArray,
+    f_max: FloatArray,
     target: float,
     tol: float,
     out: FloatArray,
@@ -545,6 +547,8 @@ def _certify_row(
         normals,
         mu,
         wrench,
+        f_min,
+        f_max,
         ws.forces,
         ws.M,
         ws.lam,
@@ -619,7 +623,7 @@ def plan_one(
         tol,
     )
     if _with_forces(code):
-        _certify_row(ws, code, p, normals, mu, wrench, target, tol, out)
+        _certify_row(ws, code, p, normals, mu, wrench, f_min, f_max, target, tol, out)
     return code
 
 
@@ -686,7 +690,7 @@ def replan_one(
         mode == WARM,
     )
     if _with_forces(code):
-        _certify_row(ws, code, p, normals, mu, wrench, target, tol, out)
+        _certify_row(ws, code, p, normals, mu, wrench, f_min, f_max, target, tol, out)
     return code
 
 
@@ -741,7 +745,17 @@ def plan_rows_kernel(
         out.info[b, :] = ws.info
         if _with_forces(code):
             _certify_row(
-                ws, code, points[b], normals[b], mu[b], wrench[b], target, tol, out.cert[b]
+                ws,
+                code,
+                points[b],
+                normals[b],
+                mu[b],
+                wrench[b],
+                f_min[b],
+                f_max[b],
+                target,
+                tol,
+                out.cert[b],
             )
         elif code == REFINE_RELAXED:  # the relaxed forces, for refined_outcome
             out.cert[b, : 3 * n] = ws.relaxed.reshape(-1)

@@ -154,6 +154,8 @@ def certify(
     normals: FloatArray,
     mu: FloatArray,
     wrench: FloatArray,
+    f_min: FloatArray,
+    f_max: FloatArray,
     forces: FloatArray,
     M: FloatArray,
     lam: FloatArray,
@@ -170,12 +172,14 @@ def certify(
 
     ``known``: M, the eigenpairs (λ ascending (3,), unit vectors as the rows of V) and σ are
     those of ``forces`` (the kernel's last iterate); they are recomputed otherwise, and when the
-    forces move onto their cones. ``target`` is the margin of the batch verdict; ``reach`` R and
-    ``w_scale`` |w_f| + |w_m|/R those of the grasp. Not planar.
+    forces move onto their cones or normal-force bounds (f_min, f_max (n,) [N]). ``target`` is
+    the margin of the batch verdict; ``reach`` R and ``w_scale`` |w_f| + |w_m|/R those of the
+    grasp. Not planar.
     """
     n = p.shape[0]
     o_f, o_e, o_u, o_nf, o_nm, o_res, o_fn, o_ft, o_cm, o_mm, o_sc = offsets(n)
-    # onto_cones: normal_parts, then the forces outside their true cones moved onto them
+    # onto_cones: normal_parts, then the forces outside their true cones moved onto them;
+    # onto_normal_bounds: then those outside f_min <= f·n <= f_max moved onto the bound
     moved = False
     for i in range(n):
         f0, f1, f2 = forces[i, 0], forces[i, 1], forces[i, 2]
@@ -190,6 +194,15 @@ def certify(
             else:
                 k = mu[i] * fn / ft
                 f0, f1, f2 = fn * n0 + t0 * k, fn * n1 + t1 * k, fn * n2 + t2 * k
+        fn = f0 * n0 + f1 * n1 + f2 * n2
+        if fn > f_max[i]:
+            moved = True
+            k = f_max[i] / fn
+            f0, f1, f2 = f0 * k, f1 * k, f2 * k
+        elif fn < f_min[i]:
+            moved = True
+            k = f_min[i] - fn
+            f0, f1, f2 = f0 + k * n0, f1 + k * n1, f2 + k * n2
         out[o_f + 3 * i] = f0
         out[o_f + 3 * i + 1] = f1
         out[o_f + 3 * i + 2] = f2

@@ -59,6 +59,7 @@ __all__ = [
     "cut_loop",
     "fresh_qp",
     "onto_cones",
+    "onto_normal_bounds",
     "plan_qp",
     "refined_outcome",
     "stiffness_data",
@@ -712,4 +713,23 @@ def onto_cones(g: Grasp, forces: FloatArray) -> tuple[FloatArray, bool]:
         else:
             tangential = forces[i] - fn[i] * g.normals[i]
             out[i] = fn[i] * g.normals[i] + tangential * (g.mu[i] * fn[i] / ft[i])
+    return out, True
+
+
+def onto_normal_bounds(g: Grasp, forces: FloatArray) -> tuple[FloatArray, bool]:
+    r"""Forces (n, 3) inside their cones that the solver left outside
+    :math:`f_{min,i} \le f_i\cdot n_i \le f_{max,i}` by its tolerance, moved onto the bound, and
+    whether any moved: a force over f_max is scaled by :math:`f_{max,i}/f_{n,i}` (the cone is a
+    cone: it stays inside, its tangential part shrinks), one under f_min gains
+    :math:`(f_{min,i} - f_{n,i})\,n_i` (more normal force: it stays inside). Call it after
+    :func:`onto_cones`. The solver's tolerance is relative to its force unit (the reference grip
+    where one is given), which can exceed the forces' own scale by orders of magnitude.
+    """
+    fn = np.einsum("ij,ij->i", forces, g.normals)  # (n,) [N]
+    high, low = fn > g.f_max, fn < g.f_min
+    if not (high.any() or low.any()):
+        return forces, False
+    out = np.array(forces)
+    out[high] *= (g.f_max[high] / fn[high])[:, None]
+    out[low] += (g.f_min[low] - fn[low])[:, None] * g.normals[low]
     return out, True

@@ -101,6 +101,7 @@ from handctrl.planning.kernel import (
     compiled_stiffness,
     compiled_twin,
     onto_cones,
+    onto_normal_bounds,
     plan_qp,
     refined_outcome,
     stiffness_data,
@@ -546,6 +547,8 @@ def conclude(
         )
     else:
         forces, moved = onto_cones(g, outcome.forces)
+        forces, clipped = onto_normal_bounds(g, forces)
+        moved = moved or clipped
         torsions = onto_torsion_limits(g, forces, outcome.torsions)
         known = stiffness_data(layout, forces, None if moved else outcome.known)
         report = _report(g, forces, opts, known, _loads(g, torsions))
@@ -596,6 +599,8 @@ def certified(
         g.normals,
         g.mu,
         g.wrench,
+        g.f_min,
+        g.f_max,
         forces,
         _c_array(M),
         lam,

@@ -1,5 +1,5 @@
 """The compiled certificate (handctrl.planning.compiled_report) against the numpy functions it
-transliterates, array by array: onto_cones and stiffness_data (kernel), stability_report
+transliterates, array by array: onto_cones, onto_normal_bounds and stiffness_data (kernel), stability_report
 (theory), make_plan's measured fields (result) and certified_stable (the batch verdict); and the
 ForcePlan built from it against the one make_plan builds.
 """
@@ -15,7 +15,12 @@ import handctrl as hc
 from handctrl.cases import random_grasps
 from handctrl.planning import compiled_report as crep
 from handctrl.planning.grasp import grasp_reach, wrench_scale
-from handctrl.planning.kernel import certified_stable, onto_cones, stiffness_data
+from handctrl.planning.kernel import (
+    certified_stable,
+    onto_cones,
+    onto_normal_bounds,
+    stiffness_data,
+)
 from handctrl.planning.result import assemble_plan, make_plan, new_report
 from handctrl.theory.eigen import eigh3
 from handctrl.theory.stability import stability_report
@@ -40,6 +45,8 @@ def _certify(g: hc.Grasp, forces: np.ndarray, target: float, tol: float, known: 
         np.array(g.normals),
         np.array(g.mu),
         np.array(g.wrench),
+        np.array(g.f_min),
+        np.array(g.f_max),
         np.ascontiguousarray(forces),
         M,
         np.array(w),
@@ -56,7 +63,8 @@ def _certify(g: hc.Grasp, forces: np.ndarray, target: float, tol: float, known: 
 
 
 def _samples():
-    """Grasps with forces inside, on and outside their cones (some with f_n <= 0), tiny ones."""
+    """Grasps with forces inside, on and outside their cones (some with f_n <= 0), tiny ones,
+    and forces over f_max."""
     rng = np.random.default_rng(17)
     for k, g in enumerate(random_grasps(6, 60, 4, kind="tripod", mu=0.8, mass=0.2)):
         plan = hc.plan_forces(g, backend="numpy")
@@ -67,12 +75,15 @@ def _samples():
             f[0] = -g.normals[0]  # pulling: f_n < 0
         if k % 7 == 3:
             f = f * 1e-95  # σ below TINY_SCALE: the verdict on the rescaled matrix
+        if k % 4 == 0:  # some normal forces over f_max
+            fn = np.einsum("ij,ij->i", f, g.normals)
+            g = g.replace(f_max=np.maximum(0.8 * fn.max(), g.f_min))
         yield g, f
 
 
 @pytest.mark.parametrize("known", [True, False])
 def test_certificate_is_the_numpy_certificate(known):
-    moved_any = 0
+    moved_any = clipped_any = 0
     for g, f in _samples():
         target, tol = 0.001, 1e-9
         out = _certify(g, f, target, tol, known)
@@ -80,7 +91,10 @@ def test_certificate_is_the_numpy_certificate(known):
         report_fields, measured = crep.fields(out, g.n, tol)
         # the numpy path of conclude: onto_cones, stiffness_data, stability_report, make_plan
         planned, moved = onto_cones(g, f)
+        planned, clipped = onto_normal_bounds(g, planned)
+        moved = moved or clipped
         moved_any += moved
+        clipped_any += clipped
         lay = _Geometry(g.points)
         known_data = stiffness_data(lay, planned, None)
         ref = stability_report(
@@ -117,6 +131,7 @@ def test_certificate_is_the_numpy_certificate(known):
         verdict = certified_stable(known_data.M.tolist(), lam, known_data.sigma, target, tol, False)
         assert bool(out[crep.offsets(g.n)[-1] + crep.S_CERT]) == verdict
     assert moved_any > 5
+    assert clipped_any > 5
 
 
 class _Geometry:

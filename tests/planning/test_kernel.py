@@ -187,3 +187,45 @@ def test_a_failed_margin_qp_falls_back_through_the_refined_cones(check_plan):
     )
     assert plan.forces is not None and "least-norm admissible forces instead" in plan.message
     check_plan(plan, grasp)
+
+
+def test_forces_over_their_normal_bound_move_onto_it_and_stay_in_their_cones():
+    """onto_normal_bounds: a force over f_max is scaled onto it, one under f_min gains normal
+    force; both stay in their true cones; forces inside their bounds are not touched."""
+    from handctrl.planning.kernel import onto_normal_bounds
+
+    g = Grasp(
+        [[0.02, 0, 0], [-0.02, 0, 0], [0, 0.02, 0]],
+        [[-1.0, 0, 0], [1.0, 0, 0], [0, -1.0, 0]],
+        mu=0.5,
+        f_min=[0.1, 0.5, 0.1],
+        f_max=[2.0, 3.0, 4.0],
+    )
+    f = np.array([[-2.5, 1.0, 0.0], [0.2, 0.05, 0.05], [0.0, -1.0, 0.3]])  # in their cones
+    out, moved = onto_normal_bounds(g, f)
+    assert moved
+    fn = np.einsum("ij,ij->i", out, g.normals)
+    np.testing.assert_allclose(fn, [2.0, 0.5, 1.0], rtol=1e-15)
+    np.testing.assert_allclose(out[0], f[0] * 2.0 / 2.5, rtol=1e-15)  # scaled
+    np.testing.assert_allclose(out[1, 1:], f[1, 1:], rtol=0)  # tangential part kept
+    np.testing.assert_array_equal(out[2], f[2])  # inside: untouched
+    before, after = hc.cone_margin(f, g.normals, g.mu), hc.cone_margin(out, g.normals, g.mu)
+    assert np.all(before > 0) and np.all(after > 0)
+    assert after[0] == pytest.approx(before[0] * 2.0 / 2.5) and after[1] > before[1]
+    same, moved = onto_normal_bounds(g, out)
+    assert not moved and same is out
+
+
+@pytest.mark.parametrize("backend", ["numba", "numpy"])
+def test_a_reference_far_above_the_forces_leaves_no_round_off_over_f_max(backend, check_plan):
+    """A reference grip of 3.5e8 N with f_max = 5 N (found by the scenario fuzz): the solver's
+    tolerance is relative to the reference, so it left f_n = 5 + 3.6e-8 N, which check() flagged;
+    the plan now moves such forces onto their bound, cold and warm."""
+    p = np.array([[0.05, 0, 0], [-0.05, 0, 0], [0, 0.05, 0], [0, -0.05, 0.0]])
+    g = Grasp(p, -p / 0.05, mu=0.5, f_max=5.0, wrench=[0, 0, -2.0, 0, 0, 0])
+    opts = hc.PlanOptions(reference=3.5e8, backend=backend)
+    plan = plan_forces(g, opts)
+    check_plan(plan, g)
+    assert plan.normal_forces.max() == pytest.approx(5.0, rel=1e-12)
+    warm = hc.ForcePlanner(g, opts).solve(wrench=[0, 0, -2.5, 0, 0, 0])
+    check_plan(warm, g.replace(wrench=[0, 0, -2.5, 0, 0, 0]))
