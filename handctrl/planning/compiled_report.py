@@ -4,8 +4,9 @@ r"""The certificate of planned forces, computed by compiled code (Numba, extra `
 :func:`certify` takes the forces the kernel (:mod:`~handctrl.planning.compiled`) found and writes
 into one flat array (the offsets ``C_*`` below, for n contacts):
 
-- the forces moved onto their true cones where the solver's tolerance left them outside
-  (:func:`~handctrl.planning.kernel.onto_cones`), and their stiffness data — M, the eigenpairs of
+- the forces moved onto their true cones and normal-force bounds where the solver's tolerance left
+  them outside (:func:`~handctrl.planning.kernel.onto_cones`,
+  :func:`~handctrl.planning.kernel.onto_normal_bounds`), and their stiffness data — M, the eigenpairs of
   sym K by the closed-form 3 × 3 solution, σ (:func:`~handctrl.planning.kernel.stiffness_data`:
   the kernel's own when the forces did not move);
 - the L-S-V report (:func:`~handctrl.theory.stability.stability_report`: L, S, V of eqs. 10–12,
