@@ -71,7 +71,7 @@ from handctrl.planning.dual_qp import (
 )
 from handctrl.planning.grasp import Grasp
 from handctrl.planning.kernel import Outcome
-from handctrl.planning.options import PlanOptions
+from handctrl.planning.options import PlanOptions, check_reference_span
 
 __all__ = [
     "DECIDED",
@@ -798,6 +798,8 @@ def plan_arrays(
         if B:
             opts.reference_forces(normals[0])  # (n, 3), else a GraspError naming it
         f_ref, has_ref = _canonical(np.broadcast_to(ref, (B, n, 3))), True
+    if has_ref:
+        check_reference_span(f_ref, f_max)
     out = BatchOut(
         np.full(B, UNDECIDED, dtype=np.int64),
         np.zeros((B, 3), dtype=np.int64),
@@ -874,7 +876,7 @@ def run_one(g: Grasp, opts: PlanOptions, cone_margin: FloatArray) -> tuple[int, 
         g.f_max,
         cone_margin,
     ]
-    f_ref = opts.reference_forces(g.normals) if opts.reference is not None else None
+    f_ref = opts.reference_forces(g.normals, g.f_max) if opts.reference is not None else None
     if f_ref is not None:
         parts.append(f_ref)
     inp = np.concatenate(parts)

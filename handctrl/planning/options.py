@@ -37,8 +37,10 @@ __all__ = [
     "BACKENDS",
     "BACKEND_ENV",
     "OBJECTIVES",
+    "REFERENCE_SPAN",
     "Objective",
     "PlanOptions",
+    "check_reference_span",
     "numba_available",
     "use_compiled",
 ]
@@ -50,6 +52,10 @@ OBJECTIVES: tuple[Objective, ...] = ("norm", "margin")
 #: ``fast``), the numpy path (:mod:`~handctrl.planning.kernel` on the ``solver``'s model), or
 #: ``"auto"``: $HANDCTRL_PLAN_BACKEND if set, else the kernel when Numba is installed.
 BACKENDS = ("auto", "numba", "numpy")
+#: The largest reference force per unit of its contact's f_max: the QP's answer is exact to
+#: about eps·|f_ref| (its linear term), which beyond 10⁴ f_max exceeds the 1e-9 relative
+#: tolerance of the plan's own check (:meth:`ForcePlan.check`). Most likely a unit slip.
+REFERENCE_SPAN = 1e4
 #: The environment variable read by ``backend="auto"`` (``"auto"``, ``"numba"`` or ``"numpy"``).
 BACKEND_ENV = "HANDCTRL_PLAN_BACKEND"
 _NUMBA: list[bool] = []
@@ -107,7 +113,8 @@ class PlanOptions:
         keeps the grasp's.
     reference
         ``None``: minimum-norm forces; a number or (n,): a desired grip, f_ref,i = g_i n_i [N];
-        an (n, 3) array: forces to stay close to (e.g. the previous tick's plan).
+        an (n, 3) array: forces to stay close to (e.g. the previous tick's plan). At most
+        :data:`REFERENCE_SPAN` (10⁴) × each contact's f_max (:func:`check_reference_span`).
     objective
         ``"norm"`` (½|f − f_ref|²) or ``"margin"`` (maximise λ_min(sym K) within the bounds;
         needs a finite f_max).
@@ -250,10 +257,13 @@ class PlanOptions:
             raise GraspError(name, f"a scalar or shape ({n},)", f"shape {value.shape}")
         return np.array(value)
 
-    def reference_forces(self, normals: FloatArray) -> FloatArray | None:
+    def reference_forces(
+        self, normals: FloatArray, f_max: FloatArray | None = None
+    ) -> FloatArray | None:
         r"""The objective's f_ref (3n,) for contacts with inward ``normals`` (n, 3): ``None`` (no
         reference), the grips g_i along the normals, :math:`f_{ref,i} = g_i n_i` [N], or the
-        (n, 3) reference forces themselves.
+        (n, 3) reference forces themselves; checked against the contacts' ``f_max`` (n,) [N]
+        when given (:func:`check_reference_span`).
         """
         ref = self.reference
         if ref is None:
@@ -261,12 +271,42 @@ class PlanOptions:
         n = normals.shape[0]
         if isinstance(ref, float) or ref.ndim == 1:
             grip = self.per_contact("reference", n)
-            return (grip[:, None] * normals).ravel()
-        if ref.shape != (n, 3):
+            f_ref = grip[:, None] * normals
+        elif ref.shape != (n, 3):
             raise GraspError(
                 "reference", f"a grip (scalar or ({n},)) or forces ({n}, 3)", f"shape {ref.shape}"
             )
-        return ref.ravel()
+        else:
+            f_ref = ref
+        if f_max is not None:
+            check_reference_span(f_ref, f_max)
+        return f_ref.ravel()
+
+
+def check_reference_span(f_ref: FloatArray, f_max: FloatArray) -> None:
+    r"""Refuse reference forces f_ref (..., n, 3) [N] larger than :data:`REFERENCE_SPAN` times
+    their contacts' f_max (..., n) [N] (finite bounds only).
+
+    Raises
+    ------
+    GraspError
+        Naming ``reference``: a force :math:`|f_{ref,i}| > 10^4 f_{max,i}`.
+    """
+    size = np.sqrt(np.einsum("...j,...j->...", f_ref, f_ref))
+    bad = size > REFERENCE_SPAN * f_max
+    if bad.any():
+        at = np.unravel_index(int(np.flatnonzero(bad.ravel())[0]), bad.shape)
+        i = int(at[-1])
+        top = float(np.broadcast_to(f_max, bad.shape)[at])
+        raise GraspError(
+            "reference",
+            f"reference forces <= {REFERENCE_SPAN:g} × f_max",
+            f"{float(size[at]):g} N",
+            detail=f"expected reference forces of at most {REFERENCE_SPAN:g} × f_max (the "
+            f"planner's answer is exact to about 2e-16 × |f_ref|, beyond that more than its own "
+            f"check accepts: a unit slip?), got {float(size[at]):g} N at contact {i} with "
+            f"f_max = {top:g} N",
+        )
 
 
 FIELDS = tuple(f.name for f in dataclasses.fields(PlanOptions))

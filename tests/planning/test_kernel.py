@@ -217,15 +217,25 @@ def test_forces_over_their_normal_bound_move_onto_it_and_stay_in_their_cones():
 
 
 @pytest.mark.parametrize("backend", ["numba", "numpy"])
-def test_a_reference_far_above_the_forces_leaves_no_round_off_over_f_max(backend, check_plan):
-    """A reference grip of 3.5e8 N with f_max = 5 N (found by the scenario fuzz): the solver's
-    tolerance is relative to the reference, so it left f_n = 5 + 3.6e-8 N, which check() flagged;
-    the plan now moves such forces onto their bound, cold and warm."""
+def test_a_reference_far_above_f_max_plans_inside_the_bounds_or_is_refused(backend, check_plan):
+    """A reference grip far above f_max = 5 N (the scenario fuzz found 3.5e8 N): the QP's
+    answer is exact to about eps·|f_ref|, so at 3.5e8 N it left f_n = 5 + 3.6e-8 N, more than
+    check() accepts. Up to REFERENCE_SPAN × f_max the plan is inside its bounds (round-off moved
+    onto them, cold and warm); beyond, a GraspError names the reference."""
+    from handctrl.planning.options import REFERENCE_SPAN
+
     p = np.array([[0.05, 0, 0], [-0.05, 0, 0], [0, 0.05, 0], [0, -0.05, 0.0]])
     g = Grasp(p, -p / 0.05, mu=0.5, f_max=5.0, wrench=[0, 0, -2.0, 0, 0, 0])
-    opts = hc.PlanOptions(reference=3.5e8, backend=backend)
+    opts = hc.PlanOptions(reference=0.8 * REFERENCE_SPAN * 5.0, backend=backend)
     plan = plan_forces(g, opts)
     check_plan(plan, g)
     assert plan.normal_forces.max() == pytest.approx(5.0, rel=1e-12)
     warm = hc.ForcePlanner(g, opts).solve(wrench=[0, 0, -2.5, 0, 0, 0])
     check_plan(warm, g.replace(wrench=[0, 0, -2.5, 0, 0, 0]))
+    far = hc.PlanOptions(reference=3.5e8, backend=backend)
+    with pytest.raises(hc.GraspError, match=r"reference: .* 3\.5e\+08 N at contact 0"):
+        plan_forces(g, far)
+    with pytest.raises(hc.GraspError, match="reference"):
+        hc.ForcePlanner(g, hc.PlanOptions(backend=backend)).solve(reference=3.5e8)
+    with pytest.raises(hc.GraspError, match="reference"):
+        hc.plan_batch(np.array([p, p]), np.array([-p / 0.05] * 2), mu=0.5, f_max=5.0, options=far)

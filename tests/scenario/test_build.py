@@ -316,6 +316,29 @@ def test_planned_superellipse_forces_on_a_cylinder() -> None:
     assert s.status == "stabilized"
 
 
+def test_a_grip_beyond_the_planners_precision_names_forces_grip() -> None:
+    """A grip 7e7 × f_max (the scenario fuzz's): refused with the key, not planned to a plan
+    that fails its own check."""
+    data = _config(
+        "paper_superellipse_planar",
+        planar=False,
+        contacts__forces="planned",
+        contacts__fn=...,
+        contacts__ft=...,
+        object={
+            "shape": "cylinder",
+            "a": 0.05,
+            "m": 0.6666666666666666,
+            "height": 0.05,
+            "mass": 0.05,
+        },
+        forces={"grip": 3.5e8, "f_max": 5.0},
+        disturbance={},
+    )
+    with pytest.raises(ConfigError, match=r"forces\.grip: .*10000 × f_max"):
+        build_scenario(data)
+
+
 # -- explicit contacts -----------------------------------------------------------------------
 def _explicit(points: Any, normals: Any, **extra: Any) -> dict[str, Any]:
     return _config("paper_sphere_spatial", contacts={"points": points, "normals": normals, **extra})
