@@ -293,6 +293,15 @@ def cmd_simulate(args: argparse.Namespace) -> int:
         f"{scenario.name}: {scenario.label}; k_p = {fmt(kp)} N/m ({why}), k_v = {fmt(kv)} N·s/m",
         *report.lines(),
     ]
+    model = "point" if plan.gains is None else plan.gains.contact_model
+    if model != "point":  # the gains' model is not the simulated one: say so
+        lines.insert(
+            1,
+            f"note: k_p is sized by the {model} contact model; the object simulation (and its "
+            "linear model, eq. 62) is the paper's point model — translational finger springs "
+            "at the contact points"
+            + (", without the soft contacts' rotational stiffness" if model == "soft" else ""),
+        )
     if html is not None:
         viewer = scenario.show()
         animate_response(viewer, scenario, report.trajectory)
@@ -326,6 +335,8 @@ def cmd_simulate(args: argparse.Namespace) -> int:
         "kp": kp,
         "kv": kv,
         "gains_from": why,
+        "contact_model": model,
+        "simulated_contact_model": "point",
         "realtime_factor": report.realtime_factor,
         "orthonormality_error": report.orthonormality_error,
         "html": None if html is None else str(html.resolve()),

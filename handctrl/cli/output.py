@@ -237,5 +237,6 @@ def gain_lines(name: str, gb: GainBounds) -> list[str]:
 _MODEL_NAMES = {
     "point": "point (the paper's: springs at the contact points, forces fixed in space)",
     "rolling": "rolling (the hand's pads rolling on the surface, the controller's 6×6 stiffness)",
-    "soft": "soft (point contacts with torsional friction)",
+    "soft": "soft (point contacts with torsional friction: the fingers' rotational stiffness "
+    "holds each contact's spin)",
 }

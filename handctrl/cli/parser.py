@@ -157,7 +157,7 @@ def _analysis_commands(add: Callable[[str, str, Command], argparse.ArgumentParse
 
 #: The values of ``--contact-model`` (scenario.schema.CONTACT_MODELS; not imported: pydantic
 #: would slow every command's start-up).
-CONTACT_MODELS = ("point", "rolling")
+CONTACT_MODELS = ("point", "rolling", "soft")
 
 
 def _contact_model_option(p: argparse.ArgumentParser) -> None:
@@ -165,8 +165,10 @@ def _contact_model_option(p: argparse.ArgumentParser) -> None:
     p.add_argument(
         "--contact-model",
         choices=CONTACT_MODELS,
-        help="contact model of the gain window: point (the paper's) or rolling (the hand's "
-        "pads; needs a hand) (default: the file's contact_model, else point)",
+        help="contact model of the gain window: point (the paper's), rolling (the hand's "
+        "pads; needs a hand) or soft (point contacts with torsional friction; needs "
+        "torsional_friction, and rotational_stiffness on a bare grasp) (default: the file's "
+        "contact_model, else point)",
     )
 
 

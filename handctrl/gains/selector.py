@@ -340,6 +340,13 @@ class GainBounds:
         M, C6, _ = object_matrices(
             g, g.points, np.zeros((3, 3)), self._translational_weights(), 0.0
         )
+        if self.model is not None and self.model.kin.soft:
+            # a locked spin: the finger's rotational damping k_v n_iᵀW_rr,i n_i about the normal
+            # turns the object as its rotational stiffness does (point contacts, r = 0)
+            nrm = g.normals
+            spin = np.einsum("ia,iab,ib->i", nrm, self.weights[:, 3:, 3:], nrm)
+            C6 = C6.copy()
+            C6[3:, 3:] += np.einsum("i,ia,ib->ab", spin, nrm, nrm)
         K = self.object_stiffness(self.kp)
         return modal_damping(M, C6, 0.5 * (K + K.T))
 
@@ -369,6 +376,13 @@ class GainBounds:
         M, C6, _ = object_matrices(
             g, g.points, np.zeros((3, 3)), self._translational_weights(), 0.0
         )
+        if self.model is not None and self.model.kin.soft:
+            # a locked spin: the finger's rotational damping k_v n_iᵀW_rr,i n_i about the normal
+            # turns the object as its rotational stiffness does (point contacts, r = 0)
+            nrm = g.normals
+            spin = np.einsum("ia,iab,ib->i", nrm, self.weights[:, 3:, 3:], nrm)
+            C6 = C6.copy()
+            C6[3:, 3:] += np.einsum("i,ia,ib->ab", spin, nrm, nrm)
         K = self.object_stiffness(self.kp)
         n = 6
         Minv = np.linalg.inv(M)

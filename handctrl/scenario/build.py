@@ -44,7 +44,7 @@ import numpy as np
 
 from handctrl._validation import FloatArray
 from handctrl.errors import ConfigError, GraspError
-from handctrl.gains import GraspPlan, GraspStatus, gain_bounds, plan_grasp
+from handctrl.gains import GraspPlan, GraspStatus, Pads, gain_bounds, plan_grasp
 from handctrl.planning import ForcePlan, Grasp, PlanOptions, evaluate_forces
 from handctrl.scenario.data import ScenarioData
 from handctrl.scenario.loader import check_per_contact, load_config, parse_config
@@ -74,6 +74,7 @@ __all__ = [
     "gain_options",
     "plan_options",
     "rolling_options",
+    "soft_options",
 ]
 
 #: Largest distance [m] of an explicit contact point from the object's surface.
@@ -184,13 +185,14 @@ def build_scenario(
     t_place = time.perf_counter() - t0
     t0 = time.perf_counter()
     options = plan_options(cfg)
-    gains = gain_options(cfg, hand)
+    gains = gain_options(cfg, hand, grasp)
     plan = _plan(cfg, grasp, spec, options, gains)
     given = isinstance(spec, ContactPoints) and spec.forces is not None
-    if cfg.contact_model == "rolling" and plan.gains is not None:
+    pads = {"rolling": rolling_options, "soft": soft_options}.get(cfg.contact_model or "point")
+    if pads is not None and hand is not None and plan.gains is not None:
         # the point plan's forces first, then the controller's fingertip stiffness at them
         first = Scenario(cfg, shape, hand, placement, grasp, T, plan, given, {}, options, gains)
-        gains = rolling_options(first)
+        gains = pads(first)
         plan = _plan(cfg, grasp, spec, options, gains)
     t_plan = time.perf_counter() - t0
     timings = {
@@ -310,24 +312,69 @@ def _contact_hand(cfg: ScenarioConfig, hand: Hand | None) -> Hand | None:
     return hand.subset(cfg.fingers)
 
 
-def gain_options(cfg: ScenarioConfig, hand: Hand | None) -> dict[str, Any]:
-    """The keywords of :func:`~handctrl.gain_bounds` (and :func:`~handctrl.plan_grasp`) for the
+def gain_options(
+    cfg: ScenarioConfig, hand: Hand | None, grasp: Grasp | None = None
+) -> dict[str, Any]:
+    r"""The keywords of :func:`~handctrl.gain_bounds` (and :func:`~handctrl.plan_grasp`) for the
     scenario's ``contact_model`` (default ``"point"``, the paper's) before the forces are known.
 
     ``"rolling"`` needs a hand (its pads, and the controller's fingertip stiffness at them): a
     bare grasp refuses it with the reason. With a hand the forces are planned with the point
     keywords returned here, then :func:`rolling_options` gives the rolling model's (which depend
-    on those forces through the loaded fingers' stiffness).
+    on those forces through the loaded fingers' stiffness); likewise :func:`soft_options`.
+
+    ``"soft"`` (point contacts with torsional friction) needs ``torsional_friction``. On a bare
+    grasp (``grasp``: its :class:`~handctrl.Grasp`, for the contact count) the fingers are the
+    paper's springs at the contact points with the rotational stiffness
+    ``rotational_stiffness`` :math:`w_{r,i}` besides, per unit k_p,
+    :math:`W_i = \operatorname{diag}(I_3, w_{r,i}I_3)`, on point pads with the config's γ
+    (:class:`~handctrl.gains.Pads` of radius 0): these keywords are final.
+
+    Raises
+    ------
+    ConfigError
+        ``contact_model`` (rolling on a bare grasp), ``torsional_friction`` (soft without it),
+        ``rotational_stiffness`` (soft on a bare grasp without it).
     """
     model = cfg.contact_model or "point"
-    if model != "point" and hand is None:
+    if model == "soft" and cfg.torsional_friction is None:
+        raise cfg.error(
+            "torsional_friction",
+            "required by contact_model: soft, whose contacts hold their spin up to the "
+            "torsional friction (|τ_i| <= γ_i f_n,i): give torsional_friction γ [m] (e.g. "
+            "0.005), or use contact_model: point",
+        )
+    if model == "rolling" and hand is None:
         raise cfg.error(
             "contact_model",
             f"{model!r} models the hand's fingertip pads rolling on the object, driven by the "
             "controller's 6×6 fingertip stiffness: it needs a hand (this is a bare grasp, "
             "hand: null); use contact_model: point (the paper's), or set hand",
         )
+    if model == "soft" and hand is None:
+        return _bare_soft(cfg, grasp)
     return {"contact_model": "point"}
+
+
+def _bare_soft(cfg: ScenarioConfig, grasp: Grasp | None) -> dict[str, Any]:
+    """The soft model's keywords of a bare grasp (:func:`gain_options`)."""
+    if cfg.rotational_stiffness is None:
+        raise cfg.error(
+            "rotational_stiffness",
+            "contact_model: soft on a bare grasp needs the fingers' rotational stiffness at "
+            "the contacts per unit k_p [m²] (the paper's finger is a translational spring: "
+            "without a rotational one the locked spin adds no stiffness and a pinch still "
+            "spins about its axis), e.g. rotational_stiffness: 1.44e-4 ((12 mm)²)",
+        )
+    if grasp is None:
+        raise GraspError("grasp", "the scenario's Grasp (contact_model: soft, hand: null)", "None")
+    n = grasp.n
+    w_r = np.broadcast_to(np.asarray(cfg.rotational_stiffness, dtype=np.float64), (n,))
+    W = np.zeros((n, 6, 6))
+    W[:, :3, :3] = np.eye(3)
+    W[:, 3:, 3:] = w_r[:, None, None] * np.eye(3)
+    pads = Pads(radius=0.0, torsional_friction=_per_contact(cfg.torsional_friction))
+    return {"contact_model": "soft", "weights": W, "pads": pads}
 
 
 def rolling_options(scenario: ScenarioData) -> dict[str, Any]:
@@ -344,32 +391,94 @@ def rolling_options(scenario: ScenarioData) -> dict[str, Any]:
         A joint-mode controller (``controller.mode``: the split of the fingertip stiffness needs
         the Cartesian law), or a hand stiffness the rolling model cannot take.
     """
+    cfg = scenario.config
+    point = "pad" if cfg.controller is None else cfg.controller.control_point
+    fp = _controller_pads(scenario, "rolling", point)
+    return {"contact_model": "rolling", "weights": fp.weights, "pads": fp.pads}
+
+
+def soft_options(scenario: ScenarioData) -> dict[str, Any]:
+    r"""The keywords of :func:`~handctrl.gain_bounds` for ``contact_model: soft`` of a hand
+    scenario planned with the point model: as :func:`rolling_options`, with the controller
+    driving the **contact points** (the soft model's point contacts), the pads' spin locked up
+    to the config's ``torsional_friction`` (:func:`~handctrl.control.fingertip_pads`).
+
+    Raises
+    ------
+    ConfigError
+        ``contact_model`` where the locked spins and the fingers' rigid directions (fingers with
+        fewer than six joints) together would hold the object rigidly, which the soft model does
+        not take (every shipped hand: the Allegro's four-joint and the TriFinger's three-joint
+        fingers); ``controller.control_point`` unless ``contact``; ``controller.mode`` unless
+        ``cartesian``.
+    """
+    from handctrl.gains import gain_bounds
+
+    cfg, hand = scenario.config, scenario.hand
+    fp = _controller_pads(scenario, "soft", "contact")
+    keywords = {"contact_model": "soft", "weights": fp.weights, "pads": fp.pads}
+    plan = scenario.grasp_plan
+    try:
+        gain_bounds(scenario.grasp, plan.forces, torsions=plan.force_plan.torsions, **keywords)
+    except GraspError as exc:
+        if exc.argument != "pads.constraints":
+            raise
+        assert hand is not None  # _controller_pads checked it
+        rigid = sorted({int(N.shape[1]) for N in fp.pads.constraints or ()})
+        raise cfg.error(
+            "contact_model",
+            f"soft contacts lock each contact's spin, and the fingers of {hand.name} "
+            f"are rigid along {'/'.join(map(str, rigid))} wrenches each (fewer than six joints): "
+            "with the spins locked they would hold the object's motion rigidly, which the soft "
+            "model does not take; use contact_model: rolling (the pads' spin free) or point "
+            f"({_detail(exc)})",
+        ) from exc
+    point = "pad" if cfg.controller is None else cfg.controller.control_point
+    if point != "contact":
+        raise cfg.error(
+            "controller.control_point" if cfg.controller is not None else "controller",
+            "contact_model: soft models point contacts driven at the contact points: set "
+            f"controller.control_point: contact (got {point!r})",
+        )
+    return keywords
+
+
+def _detail(exc: GraspError) -> str:
+    """A GraspError's text without its leading ``"<argument>: "``."""
+    text = str(exc)
+    return text[len(exc.argument) + 2 :] if text.startswith(f"{exc.argument}: ") else text
+
+
+def _controller_pads(scenario: ScenarioData, model: str, point: str) -> Any:
+    """The :func:`~handctrl.control.fingertip_pads` of a hand scenario's controller at
+    ``point`` for ``model`` (``"rolling"`` or ``"soft"``).
+    """
     from handctrl.control import fingertip_pads
     from handctrl.scenario.control import hand_controller
 
     cfg, hand, placement = scenario.config, scenario.hand, scenario.placement
     if hand is None or placement is None:
-        raise cfg.error("contact_model", "'rolling' needs a hand (this is a bare grasp)")
-    point = "pad" if cfg.controller is None else cfg.controller.control_point
+        raise cfg.error("contact_model", f"{model!r} needs a hand (this is a bare grasp)")
     if cfg.controller is not None and cfg.controller.mode != "cartesian":
         raise cfg.error(
             "controller.mode",
-            f"contact_model: rolling sizes the gains of the Cartesian law's fingertip springs, "
+            f"contact_model: {model} sizes the gains of the Cartesian law's fingertip springs, "
             f"got mode {cfg.controller.mode!r}; use mode: cartesian or contact_model: point",
         )
     sub = _contact_hand(cfg, hand)
     assert sub is not None  # a hand scenario
+    soft = model == "soft"
     with _named(cfg, "contact_model"):
         ctrl = hand_controller(scenario, control_point=point, kp=1.0)  # W, K_0: any k_p
-        fp = fingertip_pads(
+        return fingertip_pads(
             ctrl,
             scenario.shape,
             scenario.grasp.points,
             scenario.transform_object_to_palm,
-            radius=sub.pad_radius,
+            radius=0.0 if soft else sub.pad_radius,
             control_point=point,
+            torsional_friction=_per_contact(cfg.torsional_friction) if soft else None,
         )
-    return {"contact_model": "rolling", "weights": fp.weights, "pads": fp.pads}
 
 
 def _pose(cfg: ScenarioConfig, hand: Hand | None) -> FloatArray:

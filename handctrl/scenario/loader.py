@@ -484,8 +484,9 @@ def _check_superellipse(cfg: ScenarioConfig, c: SuperellipseContacts) -> None:
 def check_per_contact(cfg: ScenarioConfig, n: int | None) -> None:
     """The per-contact fields of ``cfg`` for ``n`` contacts (None: not known yet, the hand's
     default contacts): one number or exactly ``n`` for ``friction``, ``forces.f_min``,
-    ``forces.f_max``, ``forces.grip`` and ``forces.cone_margin``, and f_max >= f_min at every
-    contact. A problem is one ConfigError naming the field (and its line).
+    ``forces.f_max``, ``forces.grip``, ``forces.cone_margin``, ``torsional_friction`` and
+    ``rotational_stiffness``, and f_max >= f_min at every contact. A problem is one
+    ConfigError naming the field (and its line).
     """
     f = cfg.forces
     if n is not None:
@@ -495,6 +496,8 @@ def check_per_contact(cfg: ScenarioConfig, n: int | None) -> None:
             ("forces.f_max", f.f_max),
             ("forces.grip", f.grip),
             ("forces.cone_margin", f.cone_margin),
+            ("torsional_friction", cfg.torsional_friction),
+            ("rotational_stiffness", cfg.rotational_stiffness),
         ):
             if isinstance(value, list) and len(value) != n:
                 raise cfg.error(
@@ -523,6 +526,12 @@ def _check(cfg: ScenarioConfig) -> None:
     check_per_contact(cfg, _contact_count(cfg))
     if cfg.fingers is not None and cfg.hand is None:
         raise cfg.error("fingers", "fingers are a hand's: set hand, or remove fingers")
+    if cfg.rotational_stiffness is not None and cfg.hand is not None:
+        raise cfg.error(
+            "rotational_stiffness",
+            "the fingers' rotational stiffness of a bare grasp's soft contacts: a hand's comes "
+            "from its controller; remove rotational_stiffness (or set hand: null)",
+        )
     if cfg.controller is not None and cfg.hand is None:
         raise cfg.error(
             "controller", "the controller drives a hand: set hand, or remove controller"

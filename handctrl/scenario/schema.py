@@ -92,7 +92,7 @@ Vec4 = Annotated[list[Number], Field(min_length=4, max_length=4)]
 Rows = Annotated[list[Vec3], Field(min_length=1)]
 
 #: A value of ``contact_model``: how a finger touches the object in the gain bounds.
-ContactModel = Literal["point", "rolling"]
+ContactModel = Literal["point", "rolling", "soft"]
 #: The values of ``contact_model``.
 CONTACT_MODELS: tuple[str, ...] = typing.get_args(ContactModel)
 
@@ -481,14 +481,27 @@ class ScenarioConfig(_Model):
     contact_model: ContactModel | None = Field(
         None,
         description="how a finger touches the object in the gain window: 'point' (the paper's "
-        "point contacts, eqs. 61–80; the default) or 'rolling' (the hand's fingertip pads "
+        "point contacts, eqs. 61–80; the default), 'rolling' (the hand's fingertip pads "
         "rolling on the curved surface, driven by the controller's 6×6 fingertip stiffness; "
-        "needs a hand). Point stays the default: in the MuJoCo proof (docs/results/"
-        "mujoco_proof.md, Allegro, 24 grasps) the measured transition k* lay below the point "
-        "bound in every case (k* <= 0.83× of it); with the pads spinning freely on the object "
+        "needs a hand) or 'soft' (below). Point stays the default: in the MuJoCo proof "
+        "(docs/results/mujoco_proof.md, Allegro, 24 grasps) the measured transition k* lay "
+        "below the point bound in every case (k* <= 0.83× of it); with the pads spinning freely on the object "
         "the rolling bound is within ±15 % of k* in 22 of 24, and with MuJoCo's default "
         "torsional friction, which holds the spin in part, k* lies between the rolling bounds "
-        "of a free and a held spin",
+        "of a free and a held spin. 'soft': point contacts with torsional friction (needs "
+        "torsional_friction): each contact's spin is locked, so the fingers' rotational "
+        "stiffness about the normals holds the object (a two-finger pinch no longer spins "
+        "freely about its axis); a bare grasp needs rotational_stiffness, a hand's comes from "
+        "its controller at the contact points (controller.control_point: contact)",
+    )
+    rotational_stiffness: PerContactNonNegative | None = Field(
+        None,
+        description="contact_model: soft on a bare grasp (hand: null): each finger's "
+        "rotational stiffness at its contact per unit k_p [m²], one number or one per contact; "
+        "the finger then resists a rotation with k_p × this [N·m/rad] about every axis (the "
+        "part about the normal is what a soft contact transmits), e.g. 1.44e-4 = (12 mm)²: as "
+        "stiff as the translation at a 12 mm arm. Required there; refused with a hand (its "
+        "controller gives it); used by the soft model only",
     )
     forces: ForcesConfig = Field(
         default_factory=ForcesConfig,  # type: ignore[arg-type]

@@ -154,8 +154,16 @@ def _plan_planar(plan: Any, gains: Any) -> bool:
 
 
 def _plan_gains(gains: Any, kp: Any, kv: Any) -> tuple[Any, Any]:
-    r"""The plan's gains :math:`k_{pi} = k_p w_i`, :math:`k_{vi} = k_v w_i` where not given."""
+    r"""The plan's gains :math:`k_{pi} = k_p w_i`, :math:`k_{vi} = k_v w_i` where not given;
+    6×6 fingertip weights (the rolling and soft models') as the translational springs the
+    simulation has, with the finger's rotation relaxed (as the point model takes them,
+    :func:`~handctrl.gains.models.relaxed_translation`).
+    """
     w = np.asarray(gains.weights, dtype=np.float64)
+    if w.ndim == 3 and w.shape[-2:] == (6, 6):
+        from handctrl.gains.models import relaxed_translation
+
+        w = relaxed_translation(w)
     if kp is None:
         if not np.isfinite(gains.kp):
             raise GraspError(

@@ -172,6 +172,19 @@ def _default_disturbance(plan: Any, inp: SimInputs, lin: LinearModel) -> Disturb
     return Disturbance(translation=d * wt.direction, rotation=theta * axis)
 
 
+def _planned_loads(plan: Any, inp: SimInputs) -> Any:
+    r"""The wrench besides the finger forces of a plan: the grasp's, plus the constant couples
+    :math:`T\tau` of the torsions a soft plan carries (:attr:`~handctrl.ForcePlan.torsions`;
+    fixed in space as the forces are); ``True`` (the grasp's) for a plan without torsions.
+    """
+    fp = getattr(plan, "force_plan", plan)
+    tau = getattr(fp, "torsions", None)
+    if tau is None or not np.any(tau):
+        return True
+    g = inp.grasp
+    return np.asarray(g.wrench + g.torsion_matrix @ tau, dtype=np.float64)
+
+
 def _outcome(traj: Trajectory, reach: float) -> tuple[str, float, str]:
     """(outcome, growth, lost) of a run (:class:`SimulationReport`)."""
     dev = traj.deviation
@@ -200,6 +213,11 @@ def run_simulation_report(
 ) -> SimulationReport:
     r"""Simulate a plan and compare with its linear model (for ``handctrl simulate CONFIG``).
 
+    The external wrench (``gravity=True``) is the grasp's, plus the couples of the torsions a
+    soft plan carries (constant in the world, as the finger set-points are). The finger springs
+    are the paper's translational springs at the contact points (a soft contact's rotational
+    stiffness is not simulated).
+
     Defaults: the disturbance is the plan's design disturbance (``gains.disturbance`` along the
     worst translation direction and ``gains.rotation`` about the weakest stiffness axis; 1 % of
     the grasp's reach and 0.01 rad when the plan has none); the duration is eight time
@@ -207,6 +225,8 @@ def run_simulation_report(
     the plan's) are simulated and linearised in their plane.
     """
     inp = resolve_inputs(plan_or_grasp, forces=forces, kp=kp, kv=kv, planar=planar)
+    if gravity is True and forces is None:
+        gravity = _planned_loads(plan_or_grasp, inp)
     lin = linear_model(inp)
     if disturbance is None:
         disturbance = _default_disturbance(plan_or_grasp, inp, lin)

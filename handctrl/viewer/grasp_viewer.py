@@ -410,9 +410,9 @@ class GraspViewer(MeshcatScene):
             else:
                 status, status_kind = "unstable", "unstable"
         what = "in-plane stiffness L =" if planar else "least stiffness"
-        detail = f"{what} {_num(drawn.margin)} N·m/rad"
+        detail = f"{what} {_num(_stated(drawn))} N·m/rad"
         if kp is not None:
-            detail += f" with the finger springs (the planned forces alone: {_num(plain.margin)})"
+            detail += f" with the finger springs (the planned forces alone: {_num(_stated(plain))})"
         outside = [i for i, c in enumerate(shown.colors) if c == RED]
         if outside:
             detail += f"; contacts {outside} outside their friction cones"
@@ -447,3 +447,11 @@ class GraspViewer(MeshcatScene):
         self._legend["animation"] = f"animation: {t[-1] - t[0]:.3g} s in {t.shape[0]} poses" + (
             f" at {speed:g}× speed" if speed != 1.0 else ""
         )
+
+
+def _stated(report: StabilityReport) -> float:
+    """The least stiffness a legend states: the report's margin, 0 within the certificate's
+    tolerance (a neutral direction, e.g. a pinch's spin about its axis, is not negative).
+    """
+    margin = float(report.margin)
+    return 0.0 if abs(margin) <= report.tol * report.scale else margin

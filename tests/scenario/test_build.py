@@ -38,6 +38,7 @@ EXPECTED_STATUS = {
     "allegro_sphere_three": "stabilized",
     "paper_sphere_spatial": "stabilized",
     "paper_superellipse_planar": "stable",
+    "pinch_box_soft": "stabilized",
     "trifinger_cube": "stabilized",
 }
 

@@ -288,3 +288,24 @@ def test_an_overflowing_run_is_reported_diverged() -> None:
     assert rep.outcome == "diverged"
     assert rep.verdict == "marginal"  # undamped: the linear model knows nothing of dt
     assert not rep.agrees
+
+
+def test_a_soft_plans_torsions_are_part_of_the_simulated_loads():
+    """A soft pinch holding a moment about its axis by the torsions alone: the simulation
+    applies their couples with the weight (the object stays at rest); the grasp's wrench alone
+    would spin it about that axis, which the point springs leave free."""
+    p = np.array([[0.04, 0.0, 0.0], [-0.04, 0.0, 0.0]])
+    g = hc.Grasp(
+        p, -p / 0.04, 0.5, wrench=[0, 0, 0, 0.005, 0, 0], f_min=1.0, torsional_friction=0.01,
+        mass=0.1, inertia=1e-4 * np.eye(3),
+    )  # fmt: skip
+    W = np.zeros((2, 6, 6))
+    W[:, :3, :3] = np.eye(3)
+    W[:, 3:, 3:] = 0.012**2 * np.eye(3)
+    plan = plan_grasp(g, contact_model="soft", weights=W, disturbance=1e-3)
+    assert plan.ok and np.abs(plan.force_plan.torsions).sum() == pytest.approx(0.005, rel=1e-9)
+    still = Disturbance(translation=np.zeros(3), rotation=np.zeros(3))
+    held = run_simulation_report(plan, still, duration=0.5)
+    assert held.max_rotation < 1e-9 and held.max_deviation < 1e-12
+    alone = run_simulation_report(plan, still, duration=0.5, gravity=g.wrench)
+    assert alone.max_rotation > 0.1  # 0.005 N·m on 1e-4 kg·m² turns it by radians in 0.5 s
