@@ -67,7 +67,9 @@ def add_plan_batch(
         cmd_plan_batch,
     )
     p.add_argument(
-        "input", help="an .npz of points, normals, mu (wrench, f_min, f_max) or a folder"
+        "input",
+        help="an .npz of points, normals, mu (wrench, f_min, f_max, torsional_friction: soft "
+        "contacts) or a folder",
     )
     p.add_argument("output", help="the folder for part-*.npz and summary.json")
     p.add_argument("--workers", type=int, help="workers (default: every core)")

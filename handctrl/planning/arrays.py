@@ -13,6 +13,14 @@ object per row. Rows are split into chunks for the workers
 (:mod:`~handctrl.planning.engines`: processes, Dask or Ray), large enough that sending the arrays
 costs little beside planning them.
 
+**Soft contacts** (a ``torsional_friction`` γ (B, n) given: |τ_i| <= γ_i f_n,i, the soft-finger
+model of :class:`~handctrl.Grasp`): the rows with some γ_i > 0 are planned one by one by
+:func:`~handctrl.plan_forces` itself, on its numpy path (the compiled kernel has no torsion
+variables; ~0.6–0.7 ms a row), so they are that plan exactly; the other rows of the batch are
+hard grasps and take the path above. The plan then carries the torsions (B, n) [N·m] (0 at the
+rows without γ, NaN without forces) and their margins γ f_n − |τ|, and every residual includes
+their couples :math:`\sum_i \tau_i n_i`.
+
 Status codes (:data:`~handctrl.planning.kernel.STATUS_CODES`): 0 ``"stable"``, 1 ``"unstable"``,
 2 ``"infeasible"`` (forces NaN), 3 ``"failed"`` (the solver gave no verdict: where
 :func:`~handctrl.plan_forces` raises :class:`~handctrl.SolverError`; forces NaN).
@@ -75,6 +83,8 @@ class BatchInputs(NamedTuple):
     wrench: FloatArray  #: (B, 6) [N, N·m]
     f_min: FloatArray  #: (B, n) [N]
     f_max: FloatArray  #: (B, n) [N] (inf: no bound)
+    #: (B, n) [m] γ of soft contacts (module doc), or None: hard point contacts
+    torsional_friction: FloatArray | None = None
 
     def size(self) -> int:
         """The number of rows B."""
@@ -82,7 +92,29 @@ class BatchInputs(NamedTuple):
 
     def rows(self, lo: int, hi: int) -> BatchInputs:
         """Rows [lo, hi) (views)."""
-        return BatchInputs(*(a[lo:hi] for a in self))
+        return self._pick(slice(lo, hi))
+
+    def take(self, index: np.ndarray) -> BatchInputs:
+        """The rows ``index`` (copies, C-contiguous)."""
+        return self._pick(index)
+
+    def _pick(self, rows: Any) -> BatchInputs:
+        gamma = self.torsional_friction
+        p, nrm, mu, w, lo, hi = (a[rows] for a in self[:6])
+        return BatchInputs(p, nrm, mu, w, lo, hi, None if gamma is None else gamma[rows])
+
+    def grasp(self, b: int) -> Grasp:
+        """Row b as a :class:`~handctrl.Grasp` (already validated: no checks, no copies)."""
+        gamma = None if self.torsional_friction is None else self.torsional_friction[b]
+        p, nrm, mu, w, lo, hi = (a[b] for a in self[:6])
+        return Grasp._from_checked(p, nrm, mu, w, lo, hi, torsional_friction=gamma)
+
+    @property
+    def soft(self) -> np.ndarray:
+        """(B,) whether each row has soft contacts (some γ_i > 0)."""
+        if self.torsional_friction is None:
+            return np.zeros(self.size(), dtype=bool)
+        return np.asarray(self.torsional_friction.max(axis=1, initial=0.0) > 0.0)
 
 
 def _per_contact(name: str, value: Any, B: int, n: int, *, inf: bool = False) -> FloatArray:
@@ -103,10 +135,17 @@ def _per_contact(name: str, value: Any, B: int, n: int, *, inf: bool = False) ->
 
 
 def batch_inputs(
-    points: Any, normals: Any, mu: Any, wrench: Any = None, f_min: Any = None, f_max: Any = None
+    points: Any,
+    normals: Any,
+    mu: Any,
+    wrench: Any = None,
+    f_min: Any = None,
+    f_max: Any = None,
+    torsional_friction: Any = None,
 ) -> BatchInputs:
-    """Validate a batch: points and inward unit normals (B, n, 3); μ, f_min, f_max scalars,
-    (B,) or (B, n); the wrench (6,) or (B, 6) (default zero). A :class:`~handctrl.GraspError`
+    """Validate a batch: points and inward unit normals (B, n, 3); μ, f_min, f_max and the
+    torsional friction γ >= 0 [m] of soft contacts (default None: hard contacts) scalars, (B,)
+    or (B, n); the wrench (6,) or (B, 6) (default zero). A :class:`~handctrl.GraspError`
     names the argument (and the row) that is wrong.
     """
     p = np.ascontiguousarray(as_vectors("points", points, batch=True))
@@ -136,7 +175,12 @@ def batch_inputs(
         w = np.broadcast_to(w, (B, 6))
     if w.shape != (B, 6):
         raise GraspError("wrench", f"shape (6,) or ({B}, 6)", f"shape {w.shape}")
-    return BatchInputs(p, nrm, m, np.ascontiguousarray(w, dtype=np.float64), lo, hi)
+    gamma = (
+        None
+        if torsional_friction is None
+        else _per_contact("torsional_friction", torsional_friction, B, n)
+    )
+    return BatchInputs(p, nrm, m, np.ascontiguousarray(w, dtype=np.float64), lo, hi, gamma)
 
 
 def status_names(codes: np.ndarray) -> np.ndarray:
@@ -156,6 +200,8 @@ def plan_rows(inputs: BatchInputs, opts: PlanOptions) -> dict[str, np.ndarray]:
         _keep_planner,
     )
 
+    if inputs.torsional_friction is not None:
+        return _soft_rows(inputs, opts)
     B, n = inputs.points.shape[0], inputs.points.shape[1]
     forces = np.full((B, n, 3), np.nan)
     status = np.full(B, FAILED, dtype=np.int8)
@@ -191,10 +237,10 @@ def plan_rows(inputs: BatchInputs, opts: PlanOptions) -> dict[str, np.ndarray]:
         margin[b], status[b] = _row_verdict(known, out.fell_back, target, opts)
 
     for b, relaxed in resume:  # the rows the kernel leaves to refined pyramids
-        g = Grasp._from_checked(*(a[b] for a in inputs))
+        g = inputs.grasp(b)
         conclude(b, g, refined_outcome(g, opts, int(iterations[b]), int(cuts[b]), relaxed), None)
     for b in todo:
-        g = Grasp._from_checked(*(a[b] for a in inputs))
+        g = inputs.grasp(b)
         if planner is None:
             planner = _cached_planner(g, opts)
             if planner is None:
@@ -210,6 +256,45 @@ def plan_rows(inputs: BatchInputs, opts: PlanOptions) -> dict[str, np.ndarray]:
         "cuts": cuts,
         "certified": certified,
     }
+
+
+def _soft_rows(inputs: BatchInputs, opts: PlanOptions) -> dict[str, np.ndarray]:
+    """:func:`plan_rows` of a batch with torsional friction (module doc): the hard rows on the
+    batch path, each soft row by :func:`~handctrl.plan_forces` (numpy), and the torsions.
+    """
+    from handctrl.errors import SolverError
+    from handctrl.planning.planner import plan_forces
+
+    B, n = inputs.points.shape[0], inputs.points.shape[1]
+    soft = inputs.soft
+    hard = np.flatnonzero(~soft)
+    part = plan_rows(inputs.take(hard)._replace(torsional_friction=None), opts)
+    out = {
+        "forces": np.full((B, n, 3), np.nan),
+        "status": np.full(B, FAILED, dtype=np.int8),
+        "margin": np.full(B, np.nan),
+        "iterations": np.zeros(B, dtype=np.int32),
+        "cuts": np.zeros(B, dtype=np.int32),
+        "certified": np.ones(B, dtype=bool),
+    }
+    for key, value in part.items():
+        out[key][hard] = value
+    torsions = np.full((B, n), np.nan)
+    torsions[hard[part["status"] <= 1]] = 0.0  # hard contacts transmit none
+    codes = {name: code for code, name in enumerate(STATUS_CODES)}
+    for b in np.flatnonzero(soft).tolist():
+        try:
+            fp = plan_forces(inputs.grasp(b), opts)
+        except SolverError:
+            continue  # "failed": no verdict (forces NaN)
+        out["iterations"][b], out["cuts"][b] = fp.iterations, fp.cuts
+        out["certified"][b], out["status"][b] = fp.certified, codes[fp.status]
+        if fp.status != "infeasible":
+            out["forces"][b], out["margin"][b] = fp.forces, fp.report.margin
+            assert fp.torsions is not None  # a soft grasp's plan
+            torsions[b] = fp.torsions
+    out["torsions"] = torsions
+    return out
 
 
 def _certified_row(
@@ -301,11 +386,15 @@ def _kernel_rows(
     return np.flatnonzero(code == FAILED_CODE), resume
 
 
-def _measures(inputs: BatchInputs, forces: FloatArray) -> tuple[FloatArray, FloatArray]:
+def _measures(
+    inputs: BatchInputs, forces: FloatArray, torsions: FloatArray | None = None
+) -> tuple[FloatArray, FloatArray]:
     r"""The relative equilibrium residual (B,) and the true-cone margins (B, n) [N] of
-    ``forces`` (B, n, 3), written out in numpy (independent of the planner's code): residual
-    :math:`\|[r_f, r_m/R]\| / (\sum|f_i| + |w_f| + |w_m|/R)`, margin
-    :math:`(\mu f_n - |f_t|)/\sqrt{1+\mu^2}` inside and beside the cone, −|f| in its polar.
+    ``forces`` (B, n, 3) (and the torsions (B, n) [N·m] of soft contacts), written out in numpy
+    (independent of the planner's code): residual :math:`\|[r_f, r_m/R]\| / (\sum|f_i| +
+    \sum|\tau_i|/R + |w_f| + |w_m|/R)` with :math:`r_m = \sum\rho_i\times f_i + \sum\tau_i n_i
+    + w_m`, margin :math:`(\mu f_n - |f_t|)/\sqrt{1+\mu^2}` inside and beside the cone, −|f|
+    in its polar.
     """
     p, nrm, mu, w = inputs.points, inputs.normals, inputs.mu, inputs.wrench
     rf = forces.sum(axis=1) + w[:, :3]
@@ -313,6 +402,9 @@ def _measures(inputs: BatchInputs, forces: FloatArray) -> tuple[FloatArray, Floa
     R = np.maximum(np.sqrt(np.einsum("bij,bij->bi", p, p)).max(axis=1, initial=0.0), 1e-12)
     load = np.sqrt(np.einsum("bij,bij->bi", forces, forces)).sum(axis=1)
     load += np.linalg.norm(w[:, :3], axis=1) + np.linalg.norm(w[:, 3:], axis=1) / R
+    if torsions is not None:
+        rm = rm + np.einsum("bi,bia->ba", torsions, nrm)
+        load = load + np.abs(torsions).sum(axis=1) / R
     resid = np.sqrt((rf * rf).sum(1) + (rm * rm).sum(1) / (R * R)) / np.maximum(load, 1e-12)
     fn = np.einsum("bij,bij->bi", forces, nrm)
     ft = np.sqrt(np.maximum(np.einsum("bij,bij->bi", forces, forces) - fn * fn, 0.0))
@@ -361,6 +453,10 @@ class BatchPlan:
     certified
         (B,) whether a negative verdict holds in the true cones (see
         :attr:`~handctrl.ForcePlan.certified`).
+    torsions, torsion_margins
+        Soft contacts (inputs with ``torsional_friction``; module doc): the torsions (B, n)
+        [N·m] about the normals (0 at rows without γ) and their margins γ_i f_n,i − |τ_i| [N·m];
+        NaN without forces. None for hard batches.
     """
 
     inputs: BatchInputs
@@ -373,6 +469,8 @@ class BatchPlan:
     iterations: np.ndarray
     cuts: np.ndarray
     certified: np.ndarray
+    torsions: FloatArray | None = None
+    torsion_margins: FloatArray | None = None
 
     def __len__(self) -> int:
         return int(self.status.shape[0])
@@ -382,13 +480,30 @@ class BatchPlan:
         cls, inputs: BatchInputs, options: PlanOptions, out: dict[str, np.ndarray]
     ) -> BatchPlan:
         """Assemble a plan from :func:`plan_rows` arrays (the measured fields computed here)."""
-        resid, cone = _measures(inputs, np.nan_to_num(out["forces"]))
+        out = dict(out)
+        tau = out.pop("torsions", None)
+        if inputs.torsional_friction is not None and tau is None:
+            raise GraspError("torsions", "the torsions of a batch with torsional friction", "None")
+        resid, cone = _measures(
+            inputs, np.nan_to_num(out["forces"]), None if tau is None else np.nan_to_num(tau)
+        )
         empty = out["status"] >= 2
         resid[empty] = np.nan
         cone[empty] = np.nan
+        soft: dict[str, FloatArray] = {}
+        if tau is not None and inputs.torsional_friction is not None:
+            fn = np.einsum("bij,bij->bi", out["forces"], inputs.normals)
+            room = inputs.torsional_friction * fn - np.abs(tau)
+            room[empty] = np.nan
+            soft = {"torsions": read_only(np.array(tau)), "torsion_margins": read_only(room)}
         fields = {k: read_only(v) if v.dtype == np.float64 else _frozen(v) for k, v in out.items()}
         return cls(
-            inputs, options, cone_margins=read_only(cone), residual=read_only(resid), **fields
+            inputs,
+            options,
+            cone_margins=read_only(cone),
+            residual=read_only(resid),
+            **fields,
+            **soft,
         )
 
     @property
@@ -404,7 +519,16 @@ class BatchPlan:
     def grasp(self, i: int) -> Grasp:
         """Row i as a validated :class:`~handctrl.Grasp`."""
         x = self.inputs
-        return Grasp(x.points[i], x.normals[i], x.mu[i], x.wrench[i], x.f_min[i], x.f_max[i])
+        gamma = None if x.torsional_friction is None else x.torsional_friction[i]
+        return Grasp(
+            x.points[i],
+            x.normals[i],
+            x.mu[i],
+            x.wrench[i],
+            x.f_min[i],
+            x.f_max[i],
+            torsional_friction=gamma,
+        )
 
     def plan(self, i: int) -> ForcePlan:
         """Row i planned by :func:`~handctrl.plan_forces` (the same answer, with its report and,
@@ -415,14 +539,20 @@ class BatchPlan:
         return plan_forces(self.grasp(i), self.options)
 
     def check(self, *, residual_tol: float = 1e-8, cone_tol: float = 1e-9) -> BatchCheck:
-        """Re-verify every row from scratch with independent numpy code: equilibrium, true-cone
-        margins and bounds of admissible rows, λ_min(sym K) by LAPACK against the stored
-        margin and, for ``"stable"`` rows, against the target (the certificate's tolerance).
+        """Re-verify every row from scratch with independent numpy code: equilibrium (with the
+        torsions' couples of soft contacts), true-cone margins, bounds and torsion limits
+        |τ_i| <= γ_i f_n,i of admissible rows, λ_min(sym K) by LAPACK against the stored margin
+        and, for ``"stable"`` rows, against the target (the certificate's tolerance; constant
+        couples add nothing to K).
         """
         x, opts = self.inputs, self.options
         admissible = self.status <= 1
         f = np.where(admissible[:, None, None], self.forces, 0.0)
-        resid, cone = _measures(x, f)
+        tau = None
+        if x.torsional_friction is not None:
+            stored = np.zeros(f.shape[:2]) if self.torsions is None else self.torsions
+            tau = np.where(admissible[:, None], stored, 0.0)
+        resid, cone = _measures(x, f, tau)
         K, sigma = _sym_stiffness(x.points, f)
         lam = np.asarray(np.linalg.eigvalsh(K)[:, 0], dtype=np.float64)
         if opts.planar:
@@ -443,6 +573,12 @@ class BatchPlan:
             "forces given for a row without admissible forces": ~admissible
             & ~np.all(np.isnan(self.forces), axis=(1, 2)),
         }
+        if tau is not None and x.torsional_friction is not None:
+            room = x.torsional_friction * fn - np.abs(tau)
+            reach = np.sqrt(np.einsum("bij,bij->bi", x.points, x.points)).max(axis=1, initial=0.0)
+            beyond = np.any(room < -slack * reach[:, None], axis=1)  # [N·m]: the forces' × R
+            tests["a torsion beyond its limit"] = admissible & beyond
+            tests["torsions missing"] = admissible & (self.torsions is None)
         bad = np.zeros(len(self), dtype=bool)
         problems: list[str] = []
         for what, rows in tests.items():

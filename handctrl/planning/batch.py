@@ -2,7 +2,7 @@
 :class:`~handctrl.ForcePlan`), :func:`plan_batch` for arrays (a
 :class:`~handctrl.planning.arrays.BatchPlan` of arrays), in order, on every core or on a cluster
 (:mod:`~handctrl.planning.engines`), with a progress bar on long runs. Both give, row by row, the
-plan :func:`~handctrl.plan_forces` gives.
+plan :func:`~handctrl.plan_forces` gives; soft contacts (torsional friction) too.
 """
 
 from __future__ import annotations
@@ -128,6 +128,7 @@ def plan_batch(
     engine: str = "process",
     chunk: int | None = None,
     progress: bool | None = None,
+    torsional_friction: Any = None,
     **overrides: Any,
 ) -> BatchPlan:
     r"""Plan B grasps of n contacts given as arrays; the results as arrays.
@@ -153,6 +154,10 @@ def plan_batch(
         Rows per task (default :func:`~handctrl.planning.engines.chunk_rows`).
     progress
         A tqdm progress bar on stderr (default: for long batches, on a terminal).
+    torsional_friction
+        Soft contacts: γ >= 0 [m], a scalar, (B,) or (B, n), with |τ_i| <= γ_i f_n,i for the
+        torsion τ_i about each normal (:class:`~handctrl.Grasp`); default None: hard point
+        contacts.
 
     Returns
     -------
@@ -163,19 +168,14 @@ def plan_batch(
 
     Notes
     -----
-    Hard point contacts only: the arrays carry no torsional friction (a ``torsional_friction``
-    keyword is refused with a :class:`~handctrl.GraspError`); :func:`plan_many` takes soft
-    :class:`~handctrl.Grasp` objects.
+    Soft rows (some γ_i > 0) have no compiled path: the batch plans each of them with
+    :func:`plan_forces` on its numpy path (~0.6–0.7 ms a row, the same plan exactly; the
+    hard rows of the same batch keep the compiled path), and the plan carries their torsions
+    (:attr:`BatchPlan.torsions <handctrl.planning.arrays.BatchPlan.torsions>`,
+    :mod:`~handctrl.planning.arrays`).
     """
-    if "torsional_friction" in overrides:
-        raise GraspError(
-            "torsional_friction",
-            "hard point contacts: plan_batch's arrays carry no torsional friction (plan soft "
-            "grasps with plan_many or plan_forces)",
-            "torsional_friction",
-        )
     opts = PlanOptions.resolve(options, overrides)
-    inputs = batch_inputs(points, normals, mu, wrench, f_min, f_max)
+    inputs = batch_inputs(points, normals, mu, wrench, f_min, f_max, torsional_friction)
     workers = _workers(workers)
     size = None if chunk is None else as_int("chunk", chunk, minimum=1)
     ranges = chunk_rows(inputs.size(), workers, size)

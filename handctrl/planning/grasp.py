@@ -199,10 +199,15 @@ class Grasp:
         wrench: FloatArray,
         f_min: FloatArray,
         f_max: FloatArray,
+        torsional_friction: FloatArray | None = None,
     ) -> Grasp:
         """A grasp of arrays already validated (a row of a checked batch): no checks, no copies
-        beyond the read-only views the batch hands out.
+        beyond the read-only views the batch hands out; ``torsional_friction`` (n,) >= 0 or
+        None (all zeros: hard contacts, stored as None, as the constructor does).
         """
+        gamma = None
+        if torsional_friction is not None and np.any(torsional_friction > 0.0):
+            gamma = _frozen(np.array(torsional_friction, dtype=np.float64))
         new = object.__new__(cls)
         new.__dict__.update(
             points=points,
@@ -214,7 +219,7 @@ class Grasp:
             mass=None,
             inertia=None,
             labels=None,
-            torsional_friction=None,
+            torsional_friction=gamma,
         )
         return new
 

@@ -2,11 +2,12 @@ r"""Plan grasp datasets from files to files with bounded memory: :func:`plan_fil
 
 The format: **npz shards**. A dataset is one ``.npz`` file or a directory of them (shards), each
 holding arrays of B_k rows — ``points`` and ``normals`` (B_k, n, 3), ``mu`` (scalar, (B_k,) or
-(B_k, n)), optional ``wrench`` ((6,) or (B_k, 6)), ``f_min``, ``f_max`` — as
-:func:`numpy.savez` writes them. The results go to a directory: one ``part-KKKKK.npz`` per
-chunk (``forces`` (B, n, 3), ``status``, ``margin``, ``cone_margins`` (B, n), ``residual``,
-``iterations``, ``cuts``, ``certified``, and ``rows``: where the chunk starts in the input) and
-a ``summary.json``; :func:`load_results` joins them again.
+(B_k, n)), optional ``wrench`` ((6,) or (B_k, 6)), ``f_min``, ``f_max`` and
+``torsional_friction`` (γ [m] of soft contacts, like μ) — as :func:`numpy.savez` writes them.
+The results go to a directory: one ``part-KKKKK.npz`` per chunk (``forces`` (B, n, 3),
+``status``, ``margin``, ``cone_margins`` (B, n), ``residual``, ``iterations``, ``cuts``,
+``certified``, with torsional friction ``torsions`` (B, n), and ``rows``: where the chunk
+starts in the input) and a ``summary.json``; :func:`load_results` joins them again.
 
 Why npz shards (and not HDF5 or Parquet) for 10⁸ rows: they need nothing beyond numpy; every
 worker reads its own rows and writes its own part file, so nothing but a few counters passes
@@ -39,7 +40,7 @@ from handctrl.planning.options import PlanOptions
 __all__ = ["FIELDS", "Shard", "load_results", "open_dataset", "peak_rss", "plan_file"]
 
 #: The input arrays of a shard (the first two required).
-FIELDS = ("points", "normals", "mu", "wrench", "f_min", "f_max")
+FIELDS = ("points", "normals", "mu", "wrench", "f_min", "f_max", "torsional_friction")
 
 
 @dataclass(frozen=True)
@@ -160,7 +161,10 @@ def _file_task(
     t0 = time.perf_counter()
     inputs = shard.read(lo, hi)
     out = plan_rows(inputs, options)
-    resid, cone = _measures(inputs, np.nan_to_num(out["forces"]))
+    tau = out.get("torsions")
+    resid, cone = _measures(
+        inputs, np.nan_to_num(out["forces"]), None if tau is None else np.nan_to_num(tau)
+    )
     empty = out["status"] >= 2
     resid[empty], cone[empty] = np.nan, np.nan
     tmp = part + ".tmp.npz"
@@ -283,16 +287,33 @@ def load_results(src: str | os.PathLike[str], dst: str | os.PathLike[str]) -> Ba
     """
     shards = open_dataset(src)
     inputs = [s.read(0, s.rows) for s in shards]
-    joined = BatchInputs(
-        *(np.concatenate([getattr(x, f) for x in inputs]) for f in BatchInputs._fields)
+    soft = any(x.torsional_friction is not None for x in inputs)
+    if soft:  # a shard without γ: hard contacts, γ = 0
+        inputs = [
+            x
+            if x.torsional_friction is not None
+            else x._replace(torsional_friction=np.zeros(x.mu.shape))
+            for x in inputs
+        ]
+    pts, nrm, mu, w, lo, hi = (
+        np.concatenate([getattr(x, f) for x in inputs]) for f in BatchInputs._fields[:6]
     )
+    gamma = np.concatenate([x.torsional_friction for x in inputs]) if soft else None
+    joined = BatchInputs(pts, nrm, mu, w, lo, hi, gamma)
     parts = sorted(Path(dst).glob("part-*.npz"))
     keys = ("forces", "status", "margin", "iterations", "cuts", "certified")
-    arrays: dict[str, list[np.ndarray]] = {k: [] for k in keys}
+    arrays: dict[str, list[np.ndarray]] = {k: [] for k in (*keys, "torsions")}
     for p in parts:
         with np.load(p) as z:
             for k in keys:
                 arrays[k].append(z[k])
+            if soft:  # the parts of hard shards have none: 0 where there are forces
+                hard = np.where((z["status"] <= 1)[:, None], 0.0, np.nan)
+                arrays["torsions"].append(
+                    z["torsions"] if "torsions" in z else hard * np.ones(z["forces"].shape[:2])
+                )
+    if not soft:
+        del arrays["torsions"]
     summary = json.loads((Path(dst) / "summary.json").read_text(encoding="utf-8"))
     options = PlanOptions(**summary["options"])
     return BatchPlan.from_arrays(joined, options, {k: np.concatenate(v) for k, v in arrays.items()})

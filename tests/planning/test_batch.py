@@ -65,7 +65,7 @@ def test_bad_batch_arguments(kwargs, argument):
 
 def test_plan_many_accepts_soft_grasps():
     """plan_many takes grasps with torsional friction (each is plan_forces's plan, on the numpy
-    path); plan_batch's arrays have no γ: hard contacts only."""
+    path); so does plan_batch, as arrays (tests/planning/test_arrays.py)."""
     rng = np.random.default_rng(8)
     grasps = []
     for _ in range(4):
@@ -86,6 +86,6 @@ def test_plan_many_accepts_soft_grasps():
             np.stack([g.points for g in grasps[:1]]),
             np.stack([g.normals for g in grasps[:1]]),
             0.8,
-            torsional_friction=0.01,
+            torsional_friction=-0.01,
         )
     assert info.value.argument == "torsional_friction"

@@ -104,3 +104,35 @@ def test_bad_values_in_a_shard_name_the_file(tmp_path):
     assert "row 3" in str(info.value)
     with pytest.raises(hc.GraspError, match="input"):
         plan_file(tmp_path / "missing.npz", tmp_path / "out2", workers=1)
+
+
+def test_a_soft_dataset_is_planned_with_its_torsions(tmp_path):
+    """A shard with torsional_friction: the parts carry the torsions, load_results returns them
+    and the batch plan's; a hard shard beside it reads γ = 0 and torsions 0."""
+    shards = tmp_path / "shards"
+    shards.mkdir()
+    gs = random_grasps(7, 18, 4, kind="tripod", mu=0.8, mass=0.2)
+    moment = np.array([0.0, 0.0, 0.0, 0.01, 0.0, 0.0])
+    arrays = {
+        "points": np.stack([g.points for g in gs]),
+        "normals": np.stack([g.normals for g in gs]),
+        "mu": 0.8,
+        "wrench": np.stack([g.wrench + moment for g in gs]),
+        "f_max": 20.0,
+        "torsional_friction": np.where(np.arange(18) % 3 == 0, 0.0, 0.005)[:, None] * np.ones(4),
+    }
+    np.savez(shards / "a.npz", **arrays)
+    hard = _write(shards / "b.npz", 6, seed=4)
+    summary = plan_file(shards, tmp_path / "out", workers=1, chunk=7)
+    assert summary["planned"] == 24
+    got = load_results(shards, tmp_path / "out")
+    ref = plan_batch(**arrays)
+    assert got.check().ok and ref.torsions is not None
+    np.testing.assert_array_equal(got.status[:18], ref.status)
+    np.testing.assert_array_equal(np.nan_to_num(got.forces[:18]), np.nan_to_num(ref.forces))
+    np.testing.assert_array_equal(np.nan_to_num(got.torsions[:18]), np.nan_to_num(ref.torsions))
+    assert np.any(np.nan_to_num(np.abs(got.torsions[:18])) > 1e-6)
+    np.testing.assert_array_equal(got.status[18:], plan_batch(**hard).status)
+    np.testing.assert_array_equal(got.torsions[18:][got.status[18:] <= 1], 0.0)
+    with np.load(tmp_path / "out" / "part-00000.npz") as z:
+        assert "torsions" in z
