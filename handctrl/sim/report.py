@@ -193,9 +193,22 @@ def _outcome(traj: Trajectory, reach: float) -> tuple[str, float, str]:
     lost = "turned" if turned > FLIP_ANGLE else "moved" if float(dev.max()) > reach else ""
     if not traj.finite or growth > 2.0 or lost:
         return "diverged", growth, lost
-    if float(dev.max()) == 0.0:
+    if float(dev.max()) == 0.0 and turned == 0.0:
         return "at rest", growth, lost
-    return ("converged" if growth < 0.5 else "bounded"), growth, lost
+    # converged: the contacts and the object's turn both come back (a rotation about an axis
+    # through every contact, e.g. a pinch's spin, moves no contact: it stays "bounded")
+    back = growth < 0.5 and _turn_growth(traj) < 0.5
+    return ("converged" if back else "bounded"), growth, lost
+
+
+def _turn_growth(traj: Trajectory, fraction: float = 0.1) -> float:
+    """The largest turn from the nominal pose over the last ``fraction`` of the run / over the
+    first (0 for a run that does not turn), as :meth:`Trajectory.growth` of the contacts.
+    """
+    a = traj.rotation_angles
+    k = max(1, int(np.ceil(fraction * len(a))))
+    first = float(a[:k].max())
+    return 0.0 if first <= 1e-12 else float(a[-k:].max()) / first
 
 
 def run_simulation_report(

@@ -123,8 +123,9 @@ def test_the_cli_plans_gains_and_simulates_a_soft_scenario(capsys):
     assert point["contact_model"] == "point" and len(point["neutral"]) == 1
     assert main(["gains", PINCH]) == 0
     assert "contact model: soft" in capsys.readouterr().out
-    main(["simulate", PINCH, "--json", "--duration", "0.5"])
+    assert main(["simulate", PINCH, "--json", "--duration", "2"]) == 0  # agrees
     sim = json.loads(capsys.readouterr().out)
+    assert sim["outcome"] == "bounded" and sim["verdict"] == "marginal"  # the point model's
     assert sim["contact_model"] == "soft" and sim["simulated_contact_model"] == "point"
     assert np.isfinite(sim["kv"])
     main(["simulate", PINCH, "--duration", "0.5"])

@@ -309,3 +309,18 @@ def test_a_soft_plans_torsions_are_part_of_the_simulated_loads():
     assert held.max_rotation < 1e-9 and held.max_deviation < 1e-12
     alone = run_simulation_report(plan, still, duration=0.5, gravity=g.wrench)
     assert alone.max_rotation > 0.1  # 0.005 N·m on 1e-4 kg·m² turns it by radians in 0.5 s
+
+
+def test_a_pinch_spinning_about_its_axis_is_bounded_not_converged():
+    """A rotation about the axis through both contacts of a pinch moves no contact: the point
+    springs leave it neutral (marginal) and the run keeps it (bounded), though the contacts come
+    back; a translation alone converges."""
+    p = np.array([[0.04, 0.0, 0.0], [-0.04, 0.0, 0.0]])
+    g = hc.Grasp(p, -p / 0.04, 0.5, f_min=1.0, mass=0.1, inertia=1e-4 * np.eye(3))
+    plan = plan_grasp(g, disturbance=1e-3)
+    spin = Disturbance(translation=np.array([0.0, 1e-3, 0.0]), rotation=np.array([0.01, 0, 0]))
+    rep = run_simulation_report(plan, spin, duration=1.0)
+    assert rep.verdict == "marginal" and rep.outcome == "bounded" and rep.agrees
+    assert rep.final_deviation < 1e-2 * rep.initial_deviation  # the contacts came back
+    shift = Disturbance(translation=np.array([0.0, 1e-3, 0.0]), rotation=np.zeros(3))
+    assert run_simulation_report(plan, shift, duration=1.0).outcome == "converged"
