@@ -5,7 +5,8 @@ static and dynamic upper bounds, and the robustness of the holds.
 
 Run (CPU-heavy: ~30-60 min on a loaded 2-core machine; parts with --only):
 
-    python -m benchmarks.mujoco_proof [--only transition,spin,slip,slip_free_spin,robust] [--quick]
+    python -m benchmarks.mujoco_proof [--only transition,spin,slip,slip_free_spin,...] [--quick]
+    (parts: transition, spin, slip, slip_free_spin, slip_free_slide, robust)
     python -m benchmarks.mujoco_proof --predictions-only   # the models' columns only, seconds
     python -m benchmarks.mujoco_proof --only slip --redo --out docs/results/mujoco_proof_slip.json
 
@@ -528,7 +529,7 @@ def main(argv: list[str] | None = None) -> int:
         action="store_true",
         help="recompute the models' predictions of the cases in the JSON, keep the measurements",
     )
-    ap.add_argument("--only", default="transition,spin,slip,slip_free_spin,robust")
+    ap.add_argument("--only", default="transition,spin,slip,slip_free_spin,slip_free_slide,robust")
     ap.add_argument("--quick", action="store_true")
     ap.add_argument(
         "--redo",
@@ -569,6 +570,8 @@ def main(argv: list[str] | None = None) -> int:
         run_slip(hand, data, path, args.quick)
     if "slip_free_spin" in parts:
         run_slip_free_spin(hand, data, path, args.quick)
+    if "slip_free_slide" in parts:
+        run_slip_free_slide(hand, data, path, args.quick)
     if "robust" in parts:
         run_robust(hand, data, path, args.quick)
     save(path, data)
@@ -878,6 +881,145 @@ def run_slip_free_spin(hand: Hand, data: dict[str, Any], path: Path, quick: bool
                 f"({onset / dyn:.3f}x)",
                 flush=True,
             )
+            save(path, data)
+
+
+#: The slide thresholds [m] of the free-object slide bound: the library's slip threshold
+#: (handctrl.sim.mujoco.SLIDE_THRESHOLD, 0.05 mm in 0.5 s; the pinned onset's) and a tenth of a
+#: 0.1 mm placement tolerance, 10 µm (10× the engine's creep without a step, <= 1.6 µm).
+SLIDE_THRESHOLDS = (5e-5, 1e-5)
+FREE_SLIDE_GRID = (0.5, 1.0, 2.0, 3.0, 4.0, 6.0, 8.0, 12.0)
+FREE_SLIDE_TOP = 16.0  # × static: the largest gain of the crossings' search
+
+
+def predicted_slide(plan: Any, shape: Shape, Lam: np.ndarray, kp: float, step: np.ndarray) -> Any:
+    """handctrl.sim.free_slide on the experiment's grasp (the selector's damping: the same k_v as
+    critical_damping, the controller's)."""
+    from handctrl.sim import free_slide
+
+    return free_slide(
+        plan.grasp, plan.forces, Lam, kp, step, mass=shape.mass, inertia=shape.inertia
+    )
+
+
+def measured_crossing(
+    hand: Hand,
+    name: str,
+    point: str,
+    placement: Any,
+    plan: Any,
+    step: np.ndarray,
+    grid: list[dict[str, Any]],
+    threshold: float,
+    top: float,
+    iters: int,
+) -> tuple[float, tuple[float, float], list[dict[str, Any]]]:
+    """The least k_p at which the measured slide (γ = 0, free object) exceeds ``threshold`` [m]:
+    bracketed by the grid (the last gain below, the first above; up to ``top`` N/m), then
+    bisected geometrically. (inf, (last below, top)) when none exceeds it."""
+    thr = threshold * 1e3
+    above = [r["kp"] for r in grid if r["max_slide_mm"] > thr]
+    lo = max(
+        [r["kp"] for r in grid if r["max_slide_mm"] <= thr and (not above or r["kp"] < above[0])]
+        or [0.0]
+    )
+    runs: list[dict[str, Any]] = []
+    if above:
+        hi = above[0]
+    else:
+        res = step_run(hand, name, "up", point, placement, plan, top, False, step, 0.0)
+        runs.append(res)
+        if res["max_slide_mm"] <= thr:
+            return float("inf"), (lo, top), runs
+        lo, hi = max(lo, grid[-1]["kp"]), top
+    if lo <= 0.0:
+        return float(hi), (0.0, hi), runs
+    for _ in range(iters):
+        mid = float(np.sqrt(lo * hi))
+        res = step_run(hand, name, "up", point, placement, plan, mid, False, step, 0.0)
+        runs.append(res)
+        lo, hi = (lo, mid) if res["max_slide_mm"] > thr else (mid, hi)
+    return float(np.sqrt(lo * hi)), (lo, hi), runs
+
+
+def run_slip_free_slide(hand: Hand, data: dict[str, Any], path: Path, quick: bool) -> None:
+    """The free object with the pads' spin free (γ = 0, the scene the model addresses: MuJoCo's
+    cone is then the translational one of handctrl.sim.free_slide): the measured slide over
+    SLIDE_WINDOW after the 1 mm step on a k_p grid beside the slide handctrl.sim.free_slide
+    predicts, and per threshold of SLIDE_THRESHOLDS the measured crossing (bisection) against
+    the threshold-defined dynamic bound handctrl.sim.slide_bound."""
+    from handctrl.sim import slide_bound
+
+    data.setdefault("slip_free_slide", {})
+    names = ("ball",) if quick else ("ball", "box", "cylinder", "small ball")
+    for name in names:
+        for point in POINTS:
+            key = f"{name}|up|{point}"
+            if key in data["slip_free_slide"]:
+                continue
+            t0 = time.time()
+            placement, plan, step, contact, upper, Lam, dyn = slip_case(hand, name, point)
+            shape = GRASPS[name]
+            grid = []
+            for m in (2.0, 4.0, 8.0) if quick else FREE_SLIDE_GRID:
+                kp = m * upper
+                res = step_run(hand, name, "up", point, placement, plan, kp, False, step, 0.0)
+                p = predicted_slide(plan, shape, Lam, kp, step)
+                res.update(
+                    multiplier=m,
+                    predicted_slide_mm=(p.length * 1e3).tolist(),
+                    predicted_max_slide_mm=p.max_slide * 1e3,
+                    predicted_max_cone_use=p.max_cone_use.tolist(),
+                    predicted_separated=p.separated.tolist(),
+                    kv=p.kv,
+                )
+                grid.append(res)
+            out: dict[str, Any] = {
+                "limiting_contact": contact,
+                "static_upper": upper,
+                "dynamic_upper": dyn,
+                "torsional_friction": 0.0,
+                "grid": grid,
+                "thresholds": {},
+            }
+            for thr in SLIDE_THRESHOLDS:
+                pred = slide_bound(
+                    plan.grasp,
+                    plan.forces,
+                    Lam,
+                    step,
+                    thr,
+                    k_start=0.5 * upper,
+                    k_max=FREE_SLIDE_TOP * upper,
+                    mass=shape.mass,
+                    inertia=shape.inertia,
+                )
+                meas, bracket, runs = measured_crossing(
+                    hand,
+                    name,
+                    point,
+                    placement,
+                    plan,
+                    step,
+                    grid,
+                    thr,
+                    FREE_SLIDE_TOP * upper,
+                    4 if quick else 7,
+                )
+                out["thresholds"][f"{thr:g}"] = {
+                    "threshold_mm": thr * 1e3,
+                    "predicted_bound": pred,
+                    "measured_crossing": meas,
+                    "bracket": bracket,
+                    "runs": runs,
+                }
+                print(
+                    f"  free slide {key} {thr * 1e3:g} mm: measured {meas:.4g}, predicted "
+                    f"{pred:.4g} N/m ({meas / pred:.3f}x; first-order dynamic {dyn:.4g})",
+                    flush=True,
+                )
+            out["seconds"] = time.time() - t0
+            data["slip_free_slide"][key] = out
             save(path, data)
 
 

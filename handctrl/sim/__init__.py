@@ -3,7 +3,8 @@ as a rigid body under the finger springs, and the hand holding it in MuJoCo (:mo
 
 Modules: ``inputs`` (grasp, forces, gains) → ``linear`` (eq. 62); ``forces`` (Newton–Euler) →
 ``integrator`` (RKMK4; ``compiled``: the same scheme in a Numba kernel, optional) →
-``rigid_body`` (``simulate``, in and out: ``trajectory``) → ``report``.
+``rigid_body`` (``simulate``, in and out: ``trajectory``) → ``report``; ``slide`` (the free
+object's stick–slip after a target step: the predicted slide and the slide-threshold bound).
 
 May import: everything left of it (``theory`` … ``control``); never ``viewer``, ``scenario``, ``cli``,
 and nothing of ``handctrl.sim`` may import its optional ``handctrl.sim.mujoco``.
@@ -19,11 +20,13 @@ from handctrl.sim.report import (
     worst_translation,
 )
 from handctrl.sim.rigid_body import ObjectModel, contact_forces, simulate
+from handctrl.sim.slide import FreeSlide, free_slide, slide_bound
 from handctrl.sim.trajectory import Disturbance, SlipEvent, Trajectory
 
 __all__ = [
     "STATE_SIZE",
     "Disturbance",
+    "FreeSlide",
     "LinearModel",
     "LinearVerdict",
     "ObjectModel",
@@ -33,10 +36,12 @@ __all__ = [
     "Trajectory",
     "WorstTranslation",
     "contact_forces",
+    "free_slide",
     "integrate",
     "linear_model",
     "resolve_inputs",
     "run_simulation_report",
     "simulate",
+    "slide_bound",
     "worst_translation",
 ]

@@ -52,8 +52,11 @@ linear rows — stick :math:`v_i^+ = (-r_i\cdot n_i/h)\,n_i`; slide its normal r
 :math:`p_t - \mu_i\hat v_i\,p_n = h(\mu_if_{0,n}\hat v_i - f_{0,t})`; separated :math:`p_i = -hf_{0,i}`
 — and the modes are switched (stick → slide when :math:`|f_t| > \mu f_n`, along :math:`f_t`;
 slide → stick when :math:`v_t^+\cdot\hat v < 0`; either → separated when :math:`f_n < 0`;
-separated → stick when the gap would close) and the rows solved again until they agree (at most
-20 rounds per step). Then :math:`\dot z^+ = \dot z^* + M_o^{-1}G^Tp`,
+separated → stick when the gap would close), one contact per round (the largest violation, in
+that order: switching all at once can cycle), and the rows solved again until they agree (at
+most 24 rounds; a step where they still do not is counted, :attr:`FreeSlide.unresolved`). A
+sliding contact keeps the direction :math:`\hat v` of its slide velocity at the end of the
+previous step (the direction is explicit: an O(h) lag). Then :math:`\dot z^+ = \dot z^* + M_o^{-1}G^Tp`,
 :math:`\dot x^+ = \dot x^* - \Lambda^{-1}p`, :math:`z \mathrel{+}= h\dot z^+`,
 :math:`x \mathrel{+}= h\dot x^+`.
 
@@ -91,7 +94,7 @@ from handctrl.theory.stability import stiffness_tensor
 
 __all__ = ["FreeSlide", "free_slide", "slide_bound"]
 
-_MAX_ROUNDS = 20  # mode switches per step
+_MAX_ROUNDS = 24  # mode switches per step
 
 
 @dataclass(frozen=True)
@@ -116,6 +119,10 @@ class FreeSlide:
         (n,) bool: the contact lost its normal force at some time.
     initial_force_step
         (n, 3) [N]: the force perturbation :math:`\Delta f_i` of the first step (t = 0⁺).
+    unresolved
+        The number of steps whose modes did not agree with their forces and velocities after
+        the last round (0 in a trustworthy run; it happens where contacts separate and close
+        again, whose rigid impacts the scheme resolves poorly).
     duration, dt
         The window and the step [s].
     """
@@ -128,6 +135,7 @@ class FreeSlide:
     max_cone_use: FloatArray
     separated: np.ndarray
     initial_force_step: FloatArray
+    unresolved: int
     duration: float
     dt: float
 
@@ -248,13 +256,15 @@ def _contact_impulses(
     modes: np.ndarray,
     tdir: FloatArray,
     h: float,
-) -> FloatArray:
+) -> tuple[FloatArray, bool]:
     """The impulses p (n, 3), contact frames, for the velocities v (n, 3) (contact frames) and the
-    given modes (updated in place with the slide directions ``tdir`` (n, 2)) (module doc)."""
+    given modes (updated in place with the slide directions ``tdir`` (n, 2)) (module doc).
+    """
     n = v.shape[0]
     target = np.zeros((n, 3))
     target[:, 0] = -r_n / h
     f0h = s.f0_loc * h
+    mu, rn = s.mu.tolist(), r_n.tolist()
     for _ in range(_MAX_ROUNDS):
         if not modes.any():
             p = (s.W_loc_inv @ (v - target).ravel()).reshape(n, 3)
@@ -276,27 +286,37 @@ def _contact_impulses(
             p = np.linalg.solve(A, b).reshape(n, 3)
         total = f0h + p
         v_new = v - (s.W_loc @ p.ravel()).reshape(n, 3)
-        changed = False
+        # the violations, one switched per round (a pulling contact first, then a force off its
+        # cone, a slide turning back, a gap closing; the largest of its kind): switching all at
+        # once can cycle
+        worst = [0.0, 0.0, 0.0, 0.0]  # pull, off the cone, slide turning back, gap closing
+        which = [-1, -1, -1, -1]
+        tot, vn, ms = total.tolist(), v_new.tolist(), modes.tolist()
         for i in range(n):
-            m = modes[i]
+            m = ms[i]
             if m == FREE:
-                if r_n[i] + h * v_new[i, 0] > 0.0:  # the gap would close
-                    modes[i], changed = STICK, True
-                continue
-            if total[i, 0] < 0.0:
-                modes[i], changed = FREE, True
-                continue
-            ft = total[i, 1:]
-            if m == STICK:
-                a = math.hypot(ft[0], ft[1])
-                if a > s.mu[i] * total[i, 0] * (1.0 + 1e-12) + 1e-300:
-                    modes[i], changed = SLIDE, True
-                    tdir[i] = ft / a
-            elif v_new[i, 1:] @ tdir[i] < 0.0:
-                modes[i], changed = STICK, True
-        if not changed:
-            return p
-    return p
+                cand = ((3, rn[i] + h * vn[i][0]),)
+            elif m == STICK:
+                off = math.hypot(tot[i][1], tot[i][2]) - mu[i] * tot[i][0] * (1.0 + 1e-12)
+                cand = ((0, -tot[i][0]), (1, off))
+            else:
+                back = -(vn[i][1] * tdir[i, 0] + vn[i][2] * tdir[i, 1])
+                cand = ((0, -tot[i][0]), (2, back))
+            for kind, value in cand:
+                if value > worst[kind]:
+                    worst[kind], which[kind] = value, i
+        if which[0] >= 0:
+            modes[which[0]] = FREE
+        elif which[1] >= 0:
+            i = which[1]
+            modes[i], tdir[i] = SLIDE, total[i, 1:] / math.hypot(tot[i][1], tot[i][2])
+        elif which[2] >= 0:
+            modes[which[2]] = STICK
+        elif which[3] >= 0:
+            modes[which[3]] = STICK
+        else:
+            return p, True
+    return p, False
 
 
 def free_slide(
@@ -377,6 +397,7 @@ def free_slide(
     separated = np.zeros(n, dtype=bool)
     initial = np.zeros((n, 3))
     slide = np.zeros((n, 3))  # contact frames
+    unresolved = 0
     G, F = s.G, s.frames
     for step_k in range(nsteps):
         zs = zd - h * (s.Mo_inv @ (s.Kg @ z))
@@ -388,7 +409,8 @@ def free_slide(
             a = math.hypot(vt[0], vt[1])
             if a > 0.0:
                 tdir[i] = vt / a
-        p = _contact_impulses(s, v, r_n, modes, tdir, h)
+        p, resolved = _contact_impulses(s, v, r_n, modes, tdir, h)
+        unresolved += not resolved
         df = np.einsum("iba,ib->ia", F, p) / h  # object frame [N]
         if step_k == 0:
             initial = df
@@ -419,6 +441,7 @@ def free_slide(
         max_cone_use=read_only(use),
         separated=separated,
         initial_force_step=read_only(initial),
+        unresolved=unresolved,
         duration=T,
         dt=h,
     )

@@ -84,13 +84,14 @@ def test_zero_slide_while_every_contact_sticks_and_slide_above_the_exit():
     low = free_slide(g, f, lam, 10.0, d, duration=0.3, dt=2e-4)
     out, _ = _initial_exit(g, f, lam, d, 10.0)
     assert not out.any() and low.max_cone_use.max() < 1.0
-    assert low.max_slide == 0.0 and np.all(np.isnan(low.first_slide))
+    assert low.max_slide == 0.0 and np.all(np.isnan(low.first_slide)) and low.unresolved == 0
     high = free_slide(g, f, lam, 2000.0, d, duration=0.3, dt=2e-4)
     out, _ = _initial_exit(g, f, lam, d, 2000.0)
     assert out.any()
     # the contacts the step expels slide (or lose their normal force) from the first step on
     assert np.all((high.first_slide[out] == 0.0) | high.separated[out])
-    assert high.max_slide > 0.0
+    assert high.max_slide > 0.0 and high.unresolved == 0
+    assert np.all(high.max_cone_use[~high.separated] <= 1.0 + 1e-9)  # forces stay in the cones
     # the slide grows with the gain
     higher = free_slide(g, f, lam, 4000.0, d, duration=0.3, dt=2e-4)
     assert higher.max_slide > high.max_slide
@@ -129,17 +130,17 @@ def test_bad_input_names_the_argument():
     g, f, lam = _one_finger()
     d = [1e-3, 0.0, 0.0]
     cases = [
-        ("forces", dict(forces=np.zeros((2, 3)))),
-        ("forces", dict(forces=np.array([[1.0, 0.0, 1.0]]))),  # outside the cone μ = 0.5
-        ("tip_inertia", dict(tip_inertia=np.zeros((1, 3, 3)))),
-        ("tip_inertia", dict(tip_inertia=np.eye(3))),
-        ("step", dict(step=[1.0, 2.0])),
-        ("kp", dict(kp=-1.0)),
-        ("dt", dict(dt=0.0)),
-        ("grasp", dict(grasp="ball")),
+        ("forces", {"forces": np.zeros((2, 3))}),
+        ("forces", {"forces": np.array([[1.0, 0.0, 1.0]])}),  # outside the cone μ = 0.5
+        ("tip_inertia", {"tip_inertia": np.zeros((1, 3, 3))}),
+        ("tip_inertia", {"tip_inertia": np.eye(3)}),
+        ("step", {"step": [1.0, 2.0]}),
+        ("kp", {"kp": -1.0}),
+        ("dt", {"dt": 0.0}),
+        ("grasp", {"grasp": "ball"}),
     ]
     for name, change in cases:
-        args = dict(grasp=g, forces=f, tip_inertia=lam, kp=100.0, step=d) | change
+        args = {"grasp": g, "forces": f, "tip_inertia": lam, "kp": 100.0, "step": d} | change
         with pytest.raises(hc.GraspError, match=name):
             free_slide(**args)
     bare = hc.Grasp(np.zeros((1, 3)), [[0.0, 0.0, 1.0]], MU)
