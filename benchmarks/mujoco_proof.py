@@ -971,6 +971,8 @@ def run_slip_free_slide(hand: Hand, data: dict[str, Any], path: Path, quick: boo
                     predicted_max_slide_mm=p.max_slide * 1e3,
                     predicted_max_cone_use=p.max_cone_use.tolist(),
                     predicted_separated=p.separated.tolist(),
+                    predicted_unresolved=p.unresolved,
+                    predicted_first_slide=p.first_slide.tolist(),
                     kv=p.kv,
                 )
                 grid.append(res)

@@ -457,6 +457,91 @@ def free_spin_slip_table(data: dict[str, Any]) -> list[str]:
     return lines
 
 
+def free_slide_table(data: dict[str, Any]) -> list[str]:
+    """The free object at γ = 0: the measured slide against k_p beside handctrl.sim.free_slide's
+    prediction, and the measured threshold crossings against handctrl.sim.slide_bound."""
+    rows = data.get("slip_free_slide", {})
+    if not rows:
+        return []
+    first = next(iter(rows.values()))
+    grid = ", ".join(f"{r['multiplier']:g}" for r in first["grid"])
+    thresholds = list(first["thresholds"])
+    head = (
+        "| grasp | control point | static upper [N/m] | first-order dynamic upper (cone use "
+        "= 1) [N/m] | measured cone exit [N/m] | slide over 0.5 s [µm] at k_p/static = "
+        f"{grid}: measured / predicted |"
+    )
+    sep = "|---|---|---|---|---|---|"
+    for t in thresholds:
+        mm = first["thresholds"][t]["threshold_mm"]
+        head += (
+            f" {mm * 1e3:g} µm: measured crossing [N/m] (bracket) | predicted bound "
+            f"(slide_bound) [N/m] | measured / predicted |"
+        )
+        sep += "---|---|---|"
+    lines = [head, sep]
+    spin = data.get("slip_free_spin", {})
+    hits: dict[str, list[float]] = {t: [] for t in thresholds}
+    grid_ratio: list[float] = []
+    unresolved: list[str] = []
+    for key, c in rows.items():
+        g, _, point = key.split("|")
+        exit_ = spin.get(key, {}).get("cone_exit_onset", float("nan"))
+        cells = []
+        for r in c["grid"]:
+            meas, pred = r["max_slide_mm"] * 1e3, r["predicted_max_slide_mm"] * 1e3
+            mark = "†" if any(r.get("predicted_separated", [])) else ""
+            cells.append(f"{_f(meas, 2)} / {_f(pred, 2)}{mark}")
+            if meas >= 5.0 and pred > 0 and not mark:
+                grid_ratio.append(pred / meas)
+            if r.get("predicted_unresolved", 0):
+                unresolved.append(f"{g} {point} {r['multiplier']:g}×")
+        line = (
+            f"| {g} | {point} | {_f(c['static_upper'])} | {_f(c['dynamic_upper'])} | "
+            f"{_f(exit_)} | {'; '.join(cells)} |"
+        )
+        for t in thresholds:
+            x = c["thresholds"][t]
+            meas, pred = x["measured_crossing"], x["predicted_bound"]
+            lo, hi = x["bracket"]
+            if np.isfinite(meas):
+                r = meas / pred
+                hits[t].append(r)
+                line += f" {_f(meas)} ({_f(lo)}–{_f(hi)}) | {_f(pred)} | {_f(r, 3)} |"
+            else:
+                line += f" none up to {_f(hi)} | {_f(pred)} | – |"
+        lines.append(line)
+    n = len(rows)
+    notes = []
+    for t in thresholds:
+        r = hits[t]
+        ok = sum(abs(x - 1.0) <= 0.25 for x in r)
+        mm = first["thresholds"][t]["threshold_mm"]
+        span = f"{min(r):.3g}–{max(r):.3g}" if r else "–"
+        notes.append(f"{mm * 1e3:g} µm: within ±25 % in {ok} of {n} (measured / predicted {span})")
+    gr = f"{min(grid_ratio):.2g}–{max(grid_ratio):.2g}" if grid_ratio else "–"
+    lines += [
+        "",
+        "The scene the model addresses: the pads' spin free (γ = 0, no torsional friction), so "
+        "MuJoCo's cone is the translational cone of `handctrl.sim.free_slide` (the free object, "
+        "each fingertip its apparent inertia Λ_i on the controller's spring k_p and damping k_v "
+        "toward its stepped target, rigid stick–slip Coulomb contacts, Moreau time stepping at "
+        "0.1 ms; nothing fitted to the measured slides). Measured: the slide of each pad over "
+        "0.5 s after the 1 mm step, less the run without the step, the largest over the pads "
+        "(`step_run`); the crossing by geometric bisection between the grid's last gain below "
+        "and first above the threshold. The dynamic bound defined by a slide threshold, "
+        "`handctrl.sim.slide_bound`, the least k_p at which the predicted slide exceeds it, "
+        f"against the measured crossing: {'; '.join(notes)}. Predicted / measured slide where "
+        f"the measured one is ≥ 5 µm and no contact separates in the model: {gr}. "
+        "† a contact of the model loses its normal force in the window (rigid impacts at "
+        "re-contact; the prediction there is rough)"
+        + (f"; steps the model left unresolved: {', '.join(unresolved)}" if unresolved else "")
+        + ". The γ = 5 mm rows above (the scene's default contact) are unchanged: there the "
+        "spin shares the cone and slides first, which this model does not have.",
+    ]
+    return lines
+
+
 def robust_table(data: dict[str, Any]) -> list[str]:
     rob = data.get("robust", {})
     cols = sorted({"|".join(k.split("|")[:3]) for k in rob})
@@ -602,6 +687,10 @@ def main() -> int:
         "### The free object with the pads' spin free (γ = 0): the cone exit",
         "",
         *free_spin_slip_table(data),
+        "",
+        "### The free object with the pads' spin free (γ = 0): the slide against k_p",
+        "",
+        *free_slide_table(data),
         *slip_note(data),
         *diagnostic_tables(_load("mujoco_proof_diagnostic.json")),
         "",

@@ -218,11 +218,11 @@ def _setup(grasp: Grasp, f0: FloatArray, lam: FloatArray, steps: FloatArray) -> 
     Mo = np.zeros((6, 6))
     Mo[:3, :3] = grasp.mass * np.eye(3)
     Mo[3:, 3:] = grasp.inertia
-    Mo_inv = np.linalg.inv(Mo)
+    Mo_inv = np.asarray(np.linalg.inv(Mo), dtype=np.float64)
     K = stiffness_tensor(grasp.points, f0)
     Kg = np.zeros((6, 6))
     Kg[3:, 3:] = 0.5 * (K + K.T)
-    lam_inv = np.linalg.inv(lam)
+    lam_inv = np.asarray(np.linalg.inv(lam), dtype=np.float64)
     Gall = G.reshape(3 * n, 6)
     W = Gall @ Mo_inv @ Gall.T
     for i in range(n):
@@ -267,11 +267,12 @@ def _contact_impulses(
     mu, rn = s.mu.tolist(), r_n.tolist()
     for _ in range(_MAX_ROUNDS):
         if not modes.any():
-            p = (s.W_loc_inv @ (v - target).ravel()).reshape(n, 3)
+            p: FloatArray = (s.W_loc_inv @ (v - target).ravel()).reshape(n, 3)
         else:
             A = s.W_loc.copy()
             b = (v - target).ravel()
-            for i in np.flatnonzero(modes):
+            for j in np.flatnonzero(modes):
+                i = int(j)
                 rows = slice(3 * i, 3 * i + 3)
                 if modes[i] == FREE:
                     A[rows] = 0.0
@@ -283,7 +284,7 @@ def _contact_impulses(
                     A[3 * i + 1 : 3 * i + 3, 3 * i + 1 : 3 * i + 3] = np.eye(2)
                     A[3 * i + 1 : 3 * i + 3, 3 * i] = -s.mu[i] * t
                     b[3 * i + 1 : 3 * i + 3] = s.mu[i] * f0h[i, 0] * t - f0h[i, 1:]
-            p = np.linalg.solve(A, b).reshape(n, 3)
+            p = np.asarray(np.linalg.solve(A, b), dtype=np.float64).reshape(n, 3)
         total = f0h + p
         v_new = v - (s.W_loc @ p.ravel()).reshape(n, 3)
         # the violations, one switched per round (a pulling contact first, then a force off its
@@ -294,6 +295,7 @@ def _contact_impulses(
         tot, vn, ms = total.tolist(), v_new.tolist(), modes.tolist()
         for i in range(n):
             m = ms[i]
+            cand: tuple[tuple[int, float], ...]
             if m == FREE:
                 cand = ((3, rn[i] + h * vn[i][0]),)
             elif m == STICK:
