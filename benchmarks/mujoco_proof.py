@@ -8,6 +8,7 @@ Run (CPU-heavy: ~30-60 min on a loaded 2-core machine; parts with --only):
     python -m benchmarks.mujoco_proof [--only transition,spin,slip,slip_free_spin,...] [--quick]
     (parts: transition, spin, slip, slip_free_spin, slip_free_slide, robust)
     python -m benchmarks.mujoco_proof --predictions-only   # the models' columns only, seconds
+    python -m benchmarks.mujoco_proof --free-slide-predictions --out docs/results/mujoco_proof_slip.json
     python -m benchmarks.mujoco_proof --only slip --redo --out docs/results/mujoco_proof_slip.json
 
 Writes docs/results/mujoco_proof.json (every run's numbers), docs/results/mujoco_proof.md (the
@@ -532,6 +533,11 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--only", default="transition,spin,slip,slip_free_spin,slip_free_slide,robust")
     ap.add_argument("--quick", action="store_true")
     ap.add_argument(
+        "--free-slide-predictions",
+        action="store_true",
+        help="recompute the model's columns of slip_free_slide in --out, keep the measurements",
+    )
+    ap.add_argument(
         "--redo",
         action="store_true",
         help="measure the parts of --only again (drop their cases from the JSON first; the "
@@ -549,6 +555,10 @@ def main(argv: list[str] | None = None) -> int:
         slip = path.with_name(path.stem + "_slip.json")
         if slip.is_file():
             update_slip_predictions(hand, slip)
+            update_free_slide_predictions(hand, load(slip), slip)
+        return 0
+    if args.free_slide_predictions:
+        update_free_slide_predictions(hand, data, path)
         return 0
     parts = set(args.only.split(","))
     if args.redo:
@@ -612,6 +622,37 @@ def apparent_inertia(hand: Hand, placement: Any, point: str, armature: float = 1
     for f in h.tip_frame_ids:
         J = R.T @ pin.getFrameJacobian(model, data, f, pin.LOCAL_WORLD_ALIGNED)[:3]
         out.append(np.linalg.inv(J @ np.linalg.solve(M, J.T)))
+    return np.array(out)
+
+
+def finger_mobility(hand: Hand, placement: Any, armature: float = 1e-4) -> np.ndarray:
+    """Φ_i = J_i M(q)⁻¹ J_iᵀ (n, 6, 6) [1/kg], J_i = [J_pad centre; J_contact point] (object
+    axes; Pinocchio, M with the scene's joint armature): the pad-centre law's finger seen at
+    its control point and at its contact (handctrl.sim.free_slide's ``mobility``)."""
+    import pinocchio as pin
+
+    from handctrl.hand import contact_point_hand
+
+    R = placement.transform_object_to_palm[:3, :3]
+    q = np.array(placement.q)
+    Js = []
+    for h in (hand, contact_point_hand(hand, placement)):
+        model, data = h.model, h.model.createData()
+        pin.computeJointJacobians(model, data, q)
+        pin.updateFramePlacements(model, data)
+        Js.append(
+            [
+                R.T @ pin.getFrameJacobian(model, data, f, pin.LOCAL_WORLD_ALIGNED)[:3]
+                for f in h.tip_frame_ids
+            ]
+        )
+        if h is hand:
+            M = pin.crba(model, data, q)
+            M = 0.5 * (M + M.T) + armature * np.eye(model.nv)
+    out = []
+    for Jp, Jc in zip(*Js, strict=True):
+        J = np.vstack([Jp, Jc])
+        out.append(J @ np.linalg.solve(M, J.T))
     return np.array(out)
 
 
@@ -892,13 +933,23 @@ FREE_SLIDE_GRID = (0.5, 1.0, 2.0, 3.0, 4.0, 6.0, 8.0, 12.0)
 FREE_SLIDE_TOP = 16.0  # × static: the largest gain of the crossings' search
 
 
-def predicted_slide(plan: Any, shape: Shape, Lam: np.ndarray, kp: float, step: np.ndarray) -> Any:
+def predicted_slide(
+    plan: Any, shape: Shape, Lam: np.ndarray, kp: float, step: np.ndarray, phi: Any = None
+) -> Any:
     """handctrl.sim.free_slide on the experiment's grasp (the selector's damping: the same k_v as
-    critical_damping, the controller's)."""
+    critical_damping, the controller's): with the fingertips' apparent inertia Λ at the control
+    point, or with the finger's mobility Φ at (control point, contact point) when given."""
     from handctrl.sim import free_slide
 
     return free_slide(
-        plan.grasp, plan.forces, Lam, kp, step, mass=shape.mass, inertia=shape.inertia
+        plan.grasp,
+        plan.forces,
+        None if phi is not None else Lam,
+        kp,
+        step,
+        mobility=phi,
+        mass=shape.mass,
+        inertia=shape.inertia,
     )
 
 
@@ -942,14 +993,65 @@ def measured_crossing(
     return float(np.sqrt(lo * hi)), (lo, hi), runs
 
 
+def free_slide_predictions(
+    hand: Hand, name: str, point: str, out: dict[str, Any], case: tuple[Any, ...] | None = None
+) -> None:
+    """The model's columns of a slip_free_slide case, in place (the measurements kept): per grid
+    gain the slide handctrl.sim.free_slide predicts, per threshold the bound
+    handctrl.sim.slide_bound; with the fingertips' apparent inertia Λ at the control point (the
+    dynamic bound's model) and, for pad-centre control, also with the finger's mobility Φ at its
+    pad centre and contact point (finger_mobility: the pad free to roll under the spring)."""
+    from handctrl.sim import slide_bound
+
+    placement, plan, step, contact, upper, Lam, dyn = case or slip_case(hand, name, point)
+    shape = GRASPS[name]
+    models: dict[str, Any] = {"tip_inertia": None}
+    if point == "pad":
+        models["mobility"] = finger_mobility(hand, placement)
+    for label, phi in models.items():
+        suffix = "" if label == "tip_inertia" else "_mobility"
+        for r in out["grid"]:
+            p = predicted_slide(plan, shape, Lam, r["kp"], step, phi)
+            r.update(
+                {
+                    f"predicted_slide_mm{suffix}": (p.length * 1e3).tolist(),
+                    f"predicted_max_slide_mm{suffix}": p.max_slide * 1e3,
+                    f"predicted_max_cone_use{suffix}": p.max_cone_use.tolist(),
+                    f"predicted_separated{suffix}": p.separated.tolist(),
+                    f"predicted_unresolved{suffix}": p.unresolved,
+                    f"predicted_first_slide{suffix}": p.first_slide.tolist(),
+                    "kv": p.kv,
+                }
+            )
+        for x in out["thresholds"].values():
+            x[f"predicted_bound{suffix}"] = slide_bound(
+                plan.grasp,
+                plan.forces,
+                None if phi is not None else Lam,
+                step,
+                x["threshold_mm"] * 1e-3,
+                k_start=0.5 * upper,
+                k_max=FREE_SLIDE_TOP * upper,
+                mobility=phi,
+                mass=shape.mass,
+                inertia=shape.inertia,
+            )
+    out["static_upper"], out["dynamic_upper"], out["limiting_contact"] = upper, dyn, contact
+
+
+def update_free_slide_predictions(hand: Hand, data: dict[str, Any], path: Path) -> None:
+    """Recompute the model's columns of every slip_free_slide case (--predictions-only)."""
+    for key, out in data.get("slip_free_slide", {}).items():
+        name, _, point = key.split("|")
+        free_slide_predictions(hand, name, point, out)
+        save(path, data)
+
+
 def run_slip_free_slide(hand: Hand, data: dict[str, Any], path: Path, quick: bool) -> None:
     """The free object with the pads' spin free (γ = 0, the scene the model addresses: MuJoCo's
     cone is then the translational one of handctrl.sim.free_slide): the measured slide over
-    SLIDE_WINDOW after the 1 mm step on a k_p grid beside the slide handctrl.sim.free_slide
-    predicts, and per threshold of SLIDE_THRESHOLDS the measured crossing (bisection) against
-    the threshold-defined dynamic bound handctrl.sim.slide_bound."""
-    from handctrl.sim import slide_bound
-
+    SLIDE_WINDOW after the 1 mm step on a k_p grid, and per threshold of SLIDE_THRESHOLDS the
+    measured crossing (bisection); beside them the model's (free_slide_predictions)."""
     data.setdefault("slip_free_slide", {})
     names = ("ball",) if quick else ("ball", "box", "cylinder", "small ball")
     for name in names:
@@ -958,44 +1060,17 @@ def run_slip_free_slide(hand: Hand, data: dict[str, Any], path: Path, quick: boo
             if key in data["slip_free_slide"]:
                 continue
             t0 = time.time()
-            placement, plan, step, contact, upper, Lam, dyn = slip_case(hand, name, point)
-            shape = GRASPS[name]
+            case = slip_case(hand, name, point)
+            placement, plan, step, _, upper, _, dyn = case
             grid = []
             for m in (2.0, 4.0, 8.0) if quick else FREE_SLIDE_GRID:
-                kp = m * upper
-                res = step_run(hand, name, "up", point, placement, plan, kp, False, step, 0.0)
-                p = predicted_slide(plan, shape, Lam, kp, step)
-                res.update(
-                    multiplier=m,
-                    predicted_slide_mm=(p.length * 1e3).tolist(),
-                    predicted_max_slide_mm=p.max_slide * 1e3,
-                    predicted_max_cone_use=p.max_cone_use.tolist(),
-                    predicted_separated=p.separated.tolist(),
-                    predicted_unresolved=p.unresolved,
-                    predicted_first_slide=p.first_slide.tolist(),
-                    kv=p.kv,
+                res = step_run(
+                    hand, name, "up", point, placement, plan, m * upper, False, step, 0.0
                 )
+                res["multiplier"] = m
                 grid.append(res)
-            out: dict[str, Any] = {
-                "limiting_contact": contact,
-                "static_upper": upper,
-                "dynamic_upper": dyn,
-                "torsional_friction": 0.0,
-                "grid": grid,
-                "thresholds": {},
-            }
+            out: dict[str, Any] = {"torsional_friction": 0.0, "grid": grid, "thresholds": {}}
             for thr in SLIDE_THRESHOLDS:
-                pred = slide_bound(
-                    plan.grasp,
-                    plan.forces,
-                    Lam,
-                    step,
-                    thr,
-                    k_start=0.5 * upper,
-                    k_max=FREE_SLIDE_TOP * upper,
-                    mass=shape.mass,
-                    inertia=shape.inertia,
-                )
                 meas, bracket, runs = measured_crossing(
                     hand,
                     name,
@@ -1010,14 +1085,17 @@ def run_slip_free_slide(hand: Hand, data: dict[str, Any], path: Path, quick: boo
                 )
                 out["thresholds"][f"{thr:g}"] = {
                     "threshold_mm": thr * 1e3,
-                    "predicted_bound": pred,
                     "measured_crossing": meas,
                     "bracket": bracket,
                     "runs": runs,
                 }
+            free_slide_predictions(hand, name, point, out, case)
+            for t, x in out["thresholds"].items():
                 print(
-                    f"  free slide {key} {thr * 1e3:g} mm: measured {meas:.4g}, predicted "
-                    f"{pred:.4g} N/m ({meas / pred:.3f}x; first-order dynamic {dyn:.4g})",
+                    f"  free slide {key} {float(t) * 1e3:g} mm: measured "
+                    f"{x['measured_crossing']:.4g}, predicted {x['predicted_bound']:.4g} N/m "
+                    f"({x['measured_crossing'] / x['predicted_bound']:.3f}x; first-order "
+                    f"dynamic {dyn:.4g})",
                     flush=True,
                 )
             out["seconds"] = time.time() - t0

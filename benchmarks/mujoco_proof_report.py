@@ -327,12 +327,15 @@ def slip_note(data: dict[str, Any]) -> list[str]:
         "(`RollingGrasp.settled_forces`). Parameters: the hand's pad radius, kinematics and "
         "joint gains, the object's curvature; nothing fitted to the onset.",
         "",
-        "Free object: the dynamic bound is still the first-order cone use of "
-        "`dynamic_cone_use` (apparent inertia Λ_i, critical damping), not a predicted slide; the "
-        "measured slides stay below 0.05 mm up to 6× static for box and cylinder while the model's "
-        f"cone use passes 1 at 3–4×, and the balls' crossings are {_ratios(slip)} × the dynamic "
-        "bound: the ±25 % acceptance of the free-object slide is not met (diagnostic 2 below "
-        "shows why).",
+        "Free object with the scene's default γ = 5 mm (the table's last columns): the dynamic "
+        "bound there is the first-order cone use of `dynamic_cone_use` (apparent inertia Λ_i, "
+        "critical damping); the measured slides stay below 0.05 mm up to 6× static for box and "
+        "cylinder while the model's cone use passes 1 at 3–4×, and the balls' crossings are "
+        f"{_ratios(slip)} × the dynamic bound: with torsional friction the ±25 % acceptance of "
+        "the free-object slide is not met (diagnostic 2 below shows why: a spin-coupled slide "
+        "no handctrl model has). With the pads' spin free (γ = 0), the scene the slide model "
+        "addresses, the predicted slide and the threshold-defined bound `slide_bound` stand "
+        'beside the measured ones in the table "the slide against k_p" below.',
     ]
 
 
@@ -459,7 +462,9 @@ def free_spin_slip_table(data: dict[str, Any]) -> list[str]:
 
 def free_slide_table(data: dict[str, Any]) -> list[str]:
     """The free object at γ = 0: the measured slide against k_p beside handctrl.sim.free_slide's
-    prediction, and the measured threshold crossings against handctrl.sim.slide_bound."""
+    prediction, and the measured threshold crossings against handctrl.sim.slide_bound (the
+    fingertips' apparent inertia Λ at the control point; for pad-centre control also the
+    finger's mobility Φ at its pad centre and contact point)."""
     rows = data.get("slip_free_slide", {})
     if not rows:
         return []
@@ -469,75 +474,116 @@ def free_slide_table(data: dict[str, Any]) -> list[str]:
     head = (
         "| grasp | control point | static upper [N/m] | first-order dynamic upper (cone use "
         "= 1) [N/m] | measured cone exit [N/m] | slide over 0.5 s [µm] at k_p/static = "
-        f"{grid}: measured / predicted |"
+        f"{grid}: measured / predicted Λ (/ predicted Φ) |"
     )
     sep = "|---|---|---|---|---|---|"
     for t in thresholds:
         mm = first["thresholds"][t]["threshold_mm"]
         head += (
-            f" {mm * 1e3:g} µm: measured crossing [N/m] (bracket) | predicted bound "
-            f"(slide_bound) [N/m] | measured / predicted |"
+            f" {mm * 1e3:g} µm: measured crossing [N/m] (bracket) | slide_bound, Λ [N/m] "
+            f"(measured / bound) | slide_bound, Φ [N/m] (measured / bound) |"
         )
         sep += "---|---|---|"
     lines = [head, sep]
     spin = data.get("slip_free_spin", {})
-    hits: dict[str, list[float]] = {t: [] for t in thresholds}
-    grid_ratio: list[float] = []
+    hits: dict[tuple[str, str], list[float]] = {}
+    grid_ratio: dict[str, list[float]] = {"": [], "_mobility": []}
     unresolved: list[str] = []
     for key, c in rows.items():
         g, _, point = key.split("|")
         exit_ = spin.get(key, {}).get("cone_exit_onset", float("nan"))
         cells = []
         for r in c["grid"]:
-            meas, pred = r["max_slide_mm"] * 1e3, r["predicted_max_slide_mm"] * 1e3
-            mark = "†" if any(r.get("predicted_separated", [])) else ""
-            cells.append(f"{_f(meas, 2)} / {_f(pred, 2)}{mark}")
-            if meas >= 5.0 and pred > 0 and not mark:
-                grid_ratio.append(pred / meas)
-            if r.get("predicted_unresolved", 0):
-                unresolved.append(f"{g} {point} {r['multiplier']:g}×")
+            meas = r["max_slide_mm"] * 1e3
+            cell = _f(meas, 2)
+            for suffix in ("", "_mobility"):
+                if f"predicted_max_slide_mm{suffix}" not in r:
+                    continue
+                pred = r[f"predicted_max_slide_mm{suffix}"] * 1e3
+                mark = "†" if any(r[f"predicted_separated{suffix}"]) else ""
+                cell += f" / {_f(pred, 2)}{mark}"
+                if meas >= 5.0 and pred > 0 and not mark:
+                    grid_ratio[suffix].append(pred / meas)
+                if r[f"predicted_unresolved{suffix}"]:
+                    unresolved.append(
+                        f"{g} {point} {r['multiplier']:g}×{'' if not suffix else ' Φ'}"
+                    )
+            cells.append(cell)
         line = (
             f"| {g} | {point} | {_f(c['static_upper'])} | {_f(c['dynamic_upper'])} | "
             f"{_f(exit_)} | {'; '.join(cells)} |"
         )
         for t in thresholds:
             x = c["thresholds"][t]
-            meas, pred = x["measured_crossing"], x["predicted_bound"]
+            meas = x["measured_crossing"]
             lo, hi = x["bracket"]
-            if np.isfinite(meas):
-                r = meas / pred
-                hits[t].append(r)
-                line += f" {_f(meas)} ({_f(lo)}–{_f(hi)}) | {_f(pred)} | {_f(r, 3)} |"
-            else:
-                line += f" none up to {_f(hi)} | {_f(pred)} | – |"
+            line += (
+                f" {_f(meas)} ({_f(lo)}–{_f(hi)}) |"
+                if np.isfinite(meas)
+                else f" none up to {_f(hi)} |"
+            )
+            for suffix in ("", "_mobility"):
+                pred = x.get(f"predicted_bound{suffix}")
+                if pred is None:
+                    line += " – |"
+                    continue
+                r = meas / pred if np.isfinite(meas) and np.isfinite(pred) else float("nan")
+                hits.setdefault((t, suffix + point), []).append(r)
+                line += f" {_f(pred)} ({_f(r, 3)}) |"
         lines.append(line)
-    n = len(rows)
+
+    def count(t: str, keys: tuple[str, ...]) -> str:
+        r = [x for k in keys for x in hits.get((t, k), [])]
+        ok = sum(bool(np.isfinite(x) and abs(x - 1.0) <= 0.25) for x in r)
+        fin = [x for x in r if np.isfinite(x)]
+        span = f"{min(fin):.3g}–{max(fin):.3g}" if fin else "–"
+        return f"{ok} of {len(r)} ({span})"
+
     notes = []
     for t in thresholds:
-        r = hits[t]
-        ok = sum(abs(x - 1.0) <= 0.25 for x in r)
         mm = first["thresholds"][t]["threshold_mm"]
-        span = f"{min(r):.3g}–{max(r):.3g}" if r else "–"
-        notes.append(f"{mm * 1e3:g} µm: within ±25 % in {ok} of {n} (measured / predicted {span})")
-    gr = f"{min(grid_ratio):.2g}–{max(grid_ratio):.2g}" if grid_ratio else "–"
+        notes.append(
+            f"at {mm * 1e3:g} µm the bound with Λ is within ±25 % of the measured crossing in "
+            f"{count(t, ('contact', 'pad'))} — contact-point control {count(t, ('contact',))}, "
+            f"pad-centre control {count(t, ('pad',))}; the pad-centre bound with Φ in "
+            f"{count(t, ('_mobilitypad',))}"
+        )
+
+    def span(v: list[float]) -> str:
+        return f"{min(v):.2g}–{max(v):.2g}" if v else "–"
+
     lines += [
         "",
         "The scene the model addresses: the pads' spin free (γ = 0, no torsional friction), so "
-        "MuJoCo's cone is the translational cone of `handctrl.sim.free_slide` (the free object, "
-        "each fingertip its apparent inertia Λ_i on the controller's spring k_p and damping k_v "
-        "toward its stepped target, rigid stick–slip Coulomb contacts, Moreau time stepping at "
-        "0.1 ms; nothing fitted to the measured slides). Measured: the slide of each pad over "
-        "0.5 s after the 1 mm step, less the run without the step, the largest over the pads "
-        "(`step_run`); the crossing by geometric bisection between the grid's last gain below "
-        "and first above the threshold. The dynamic bound defined by a slide threshold, "
-        "`handctrl.sim.slide_bound`, the least k_p at which the predicted slide exceeds it, "
-        f"against the measured crossing: {'; '.join(notes)}. Predicted / measured slide where "
-        f"the measured one is ≥ 5 µm and no contact separates in the model: {gr}. "
-        "† a contact of the model loses its normal force in the window (rigid impacts at "
-        "re-contact; the prediction there is rough)"
-        + (f"; steps the model left unresolved: {', '.join(unresolved)}" if unresolved else "")
-        + ". The γ = 5 mm rows above (the scene's default contact) are unchanged: there the "
-        "spin shares the cone and slides first, which this model does not have.",
+        "MuJoCo's cone is the translational cone of `handctrl.sim.free_slide`: the free object; "
+        "each finger as its apparent inertia Λ_i = (J_i M⁻¹ J_iᵀ)⁻¹ at the control point (the "
+        "dynamic bound's model) on the controller's spring k_p and damping k_v (the selector's, "
+        "as in the runs) toward its stepped target; rigid stick–slip Coulomb contacts; Moreau "
+        "time stepping at 0.1 ms; nothing fitted to the measured slides. For pad-centre control "
+        "Φ: the finger's inverse inertia J M⁻¹ Jᵀ at its pad centre (where the spring acts) and "
+        "its contact point (where the contact acts), `free_slide(..., mobility=Φ)` — the pad "
+        "free to roll under the spring, the law's null-space posture term left out (Λ at the "
+        "pad centre takes the contact point as moving with the pad centre: the two bracket the "
+        "finger). Measured: the slide of each pad over 0.5 s after the 1 mm step, less the run "
+        "without the step, the largest over the pads (`step_run`); the crossing by geometric "
+        "bisection (7 steps) between the grid's last gain below and first above the threshold. "
+        "The dynamic bound defined by a slide threshold is `handctrl.sim.slide_bound`, the "
+        "least k_p at which the predicted slide exceeds it. Thresholds: 50 µm (the library's "
+        "slip threshold, `SLIDE_THRESHOLD`, the pinned onset's) and 10 µm (ten times the "
+        "engine's slide below the exit, ≤ 1.6 µm). Against the measured crossing: "
+        f"{'; '.join(notes)}. Predicted / measured slide on the grid where the measured one is "
+        f"≥ 5 µm and no contact of the model separates: Λ {span(grid_ratio[''])}, Φ (pad) "
+        f"{span(grid_ratio['_mobility'])}. † a contact of the model loses its normal force in "
+        "the window (rigid contacts: the scene's are soft, solref 5 ms, and keep their load; "
+        "the model's slide there falls behind the measured one and need not grow with k_p)"
+        + (
+            f"; steps whose modes the model left unresolved: {', '.join(unresolved)}"
+            if unresolved
+            else ""
+        )
+        + ". The γ = 5 mm rows of the slip table above (the scene's default contact) are "
+        "unchanged: there the spin shares the cone and slides first, which this model does "
+        "not have.",
     ]
     return lines
 
@@ -687,11 +733,11 @@ def main() -> int:
         "### The free object with the pads' spin free (γ = 0): the cone exit",
         "",
         *free_spin_slip_table(data),
+        *slip_note(data),
         "",
         "### The free object with the pads' spin free (γ = 0): the slide against k_p",
         "",
         *free_slide_table(data),
-        *slip_note(data),
         *diagnostic_tables(_load("mujoco_proof_diagnostic.json")),
         "",
         "## Robustness: the plan's selected gain, 10 s, a rotational kick at 1 s",

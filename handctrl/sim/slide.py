@@ -25,6 +25,15 @@ out of the motion and stay in the cones):
 
   .. math:: \Lambda_i\ddot x_i = k_p(d_i - x_i) - k_v\dot x_i - \Delta f_i;
 
+  when the law holds another point than the contact (the pad centre :math:`x_{p,i}`, the
+  contact point :math:`x_{c,i}`), the finger is its joint dynamics seen at the two points,
+  :math:`\ddot x_{\cdot,i} = \Phi_i\,(k_p(d_i - x_{p,i}) - k_v\dot x_{p,i};\,-\Delta f_i)`
+  with the inverse inertia :math:`\Phi_i = J_iM^{-1}J_i^T` (6×6) of
+  :math:`J_i = [J_{p,i}; J_{c,i}]` (velocity-product terms and the posture term of the law's
+  null space left out; the planned moments :math:`a_i\times f_{d,i}` are constant and balanced
+  at the plan); :math:`\Lambda_i` is the case :math:`J_p = J_c`, :math:`\Phi_i = [[\Lambda_i^{-1},
+  \Lambda_i^{-1}], [\Lambda_i^{-1}, \Lambda_i^{-1}]]`, and below :math:`x_i` is the contact
+  point;
 - contact i with the relative position :math:`r_i = x_i - G_iz` of the fingertip on the object
   (its tangential part is the slide, its normal part :math:`r_i\cdot n_i` stays 0 while in
   contact) and the total force :math:`f_i = f_{0,i} + \Delta f_i`,
@@ -152,7 +161,6 @@ class _Setup:
     G: FloatArray  # (n, 3, 6)
     Mo_inv: FloatArray  # (6, 6)
     Kg: FloatArray  # (6, 6)
-    lam_inv: FloatArray  # (n, 3, 3)
     frames: FloatArray  # (n, 3, 3): rows n, t1, t2
     W_loc: FloatArray  # (3n, 3n) in the contacts' frames
     W_loc_inv: FloatArray
@@ -176,23 +184,41 @@ def _inputs(
     grasp: Grasp,
     forces: object,
     tip_inertia: object,
+    mobility: object,
     step: object,
     mass: float | None,
     inertia: object,
 ) -> tuple[Grasp, FloatArray, FloatArray, FloatArray]:
-    """Validated (grasp with mass and inertia, forces (n, 3), Λ (n, 3, 3), steps (n, 3))."""
+    """Validated (grasp with mass and inertia, forces (n, 3), Φ (n, 6, 6), steps (n, 3))."""
     if not isinstance(grasp, Grasp):
         raise GraspError("grasp", "a Grasp", type(grasp).__name__)
     n = grasp.n
     f = as_float_array("forces", forces, ndim=2)
     if f.shape != (n, 3):
         raise GraspError("forces", f"shape ({n}, 3)", str(f.shape))
-    lam = as_float_array("tip_inertia", tip_inertia, ndim=3)
-    if lam.shape != (n, 3, 3):
-        raise GraspError("tip_inertia", f"shape ({n}, 3, 3)", str(lam.shape))
-    lam = 0.5 * (lam + np.swapaxes(lam, 1, 2))
-    if np.any(np.linalg.eigvalsh(lam)[:, 0] <= 0.0):
-        raise GraspError("tip_inertia", "positive definite 3×3 blocks [kg]", "a singular block")
+    if (tip_inertia is None) == (mobility is None):
+        raise GraspError("tip_inertia", "either tip_inertia or mobility", "both or neither")
+    if mobility is None:
+        lam = as_float_array("tip_inertia", tip_inertia, ndim=3)
+        if lam.shape != (n, 3, 3):
+            raise GraspError("tip_inertia", f"shape ({n}, 3, 3)", str(lam.shape))
+        lam = 0.5 * (lam + np.swapaxes(lam, 1, 2))
+        if np.any(np.linalg.eigvalsh(lam)[:, 0] <= 0.0):
+            raise GraspError("tip_inertia", "positive definite 3×3 blocks [kg]", "a singular block")
+        li = np.linalg.inv(lam)
+        phi = np.block([[li, li], [li, li]])  # the spring acts at the contact point
+    else:
+        phi = as_float_array("mobility", mobility, ndim=3)
+        if phi.shape != (n, 6, 6):
+            raise GraspError("mobility", f"shape ({n}, 6, 6)", str(phi.shape))
+        phi = 0.5 * (phi + np.swapaxes(phi, 1, 2))
+        scale = np.abs(phi).max(axis=(1, 2))[:, None]
+        if np.any(np.linalg.eigvalsh(phi)[:, 0] < -1e-9 * scale[:, 0]) or np.any(
+            np.linalg.eigvalsh(phi[:, 3:, 3:])[:, 0] <= 1e-12 * scale[:, 0]
+        ):
+            raise GraspError(
+                "mobility", "symmetric PSD blocks, positive definite at the contact", "not"
+            )
     d = as_float_array("step", step)
     if d.shape == (3,):
         d = np.broadcast_to(d, (n, 3))
@@ -207,10 +233,10 @@ def _inputs(
     g = grasp
     if grasp.mass is None or grasp.inertia is None or mass is not None or inertia is not None:
         g = dataclasses.replace(grasp, mass=float(m), inertia=np.array(J, dtype=float))
-    return g, np.array(f, dtype=float), lam, np.array(d, dtype=float)
+    return g, np.array(f, dtype=float), np.array(phi, dtype=float), np.array(d, dtype=float)
 
 
-def _setup(grasp: Grasp, f0: FloatArray, lam: FloatArray, steps: FloatArray) -> _Setup:
+def _setup(grasp: Grasp, f0: FloatArray, contact: FloatArray, steps: FloatArray) -> _Setup:
     """The constant matrices of the module doc."""
     assert grasp.mass is not None and grasp.inertia is not None
     n = grasp.n
@@ -222,11 +248,10 @@ def _setup(grasp: Grasp, f0: FloatArray, lam: FloatArray, steps: FloatArray) -> 
     K = stiffness_tensor(grasp.points, f0)
     Kg = np.zeros((6, 6))
     Kg[3:, 3:] = 0.5 * (K + K.T)
-    lam_inv = np.asarray(np.linalg.inv(lam), dtype=np.float64)
     Gall = G.reshape(3 * n, 6)
     W = Gall @ Mo_inv @ Gall.T
     for i in range(n):
-        W[3 * i : 3 * i + 3, 3 * i : 3 * i + 3] += lam_inv[i]
+        W[3 * i : 3 * i + 3, 3 * i : 3 * i + 3] += contact[i]
     frames = _frames(np.asarray(grasp.normals))
     R = np.zeros((3 * n, 3 * n))
     for i in range(n):
@@ -236,7 +261,6 @@ def _setup(grasp: Grasp, f0: FloatArray, lam: FloatArray, steps: FloatArray) -> 
         G=G,
         Mo_inv=Mo_inv,
         Kg=Kg,
-        lam_inv=lam_inv,
         frames=frames,
         W_loc=W_loc,
         W_loc_inv=np.linalg.inv(W_loc),
@@ -328,6 +352,7 @@ def free_slide(
     kp: float,
     step: object,
     *,
+    mobility: object = None,
     kv: float | None = None,
     mass: float | None = None,
     inertia: object = None,
@@ -345,11 +370,19 @@ def free_slide(
         The planned forces the fingers apply on the object (n, 3) [N], in equilibrium.
     tip_inertia
         The fingertips' apparent inertias :math:`\Lambda_i` (n, 3, 3) [kg], object frame
-        (e.g. :func:`~handctrl.hand.apparent_inertia` rotated into the object's axes).
+        (e.g. :func:`~handctrl.hand.apparent_inertia` rotated into the object's axes), when the
+        control point is the contact point; else None and ``mobility``.
     kp
         The fingertip gain [N/m] (stiffness :math:`k_pI` at every fingertip).
     step
         The step of the targets, (3,) common to all fingers or (n, 3) [m], object frame.
+    mobility
+        When the control point is not the contact point (a pad centre): each finger's inverse
+        inertia at the two points, :math:`\Phi_i = J_iM^{-1}J_i^T` (n, 6, 6) [1/kg],
+        :math:`J_i = [J_{p,i}; J_{c,i}]` the translational Jacobians of the control point
+        (where the spring and the damping act) and of the contact point (module doc), object
+        frame. ``tip_inertia`` :math:`\Lambda_i` is the case
+        :math:`\Phi_i = [[\Lambda_i^{-1}, \Lambda_i^{-1}], [\Lambda_i^{-1}, \Lambda_i^{-1}]]`.
     kv
         The fingertip damping [N·s/m]; default the gain selector's
         (:func:`~handctrl.gains.suggest_damping` with unit weights: the least-damped mode of
@@ -369,7 +402,7 @@ def free_slide(
     GraspError
         On bad input, naming the argument.
     """
-    g, f0, lam, steps = _inputs(grasp, forces, tip_inertia, step, mass, inertia)
+    g, f0, phi, steps = _inputs(grasp, forces, tip_inertia, mobility, step, mass, inertia)
     k = as_scalar("kp", kp, minimum=0.0)
     T = as_scalar("duration", duration, minimum=0.0, strict=True)
     h = as_scalar("dt", dt, minimum=0.0, strict=True)
@@ -386,12 +419,16 @@ def free_slide(
         c = float(c) if math.isfinite(c) else 0.0
     else:
         c = as_scalar("kv", kv, minimum=0.0)
-    lam_d = lam + h * c * np.eye(3)  # the damping implicit: Λ + h k_v I
-    s = _setup(g, f0, lam_d, steps)
-    hk = h * k
     n = g.n
+    # the damping implicit: u⁺ = B (u + h Φ_{·p} k_p(d − x_p) − Φ_{·c} p), B = (I + h k_v Φ S)⁻¹
+    B = np.linalg.inv(np.eye(6) + h * c * np.concatenate([phi[:, :, :3], np.zeros((n, 6, 3))], 2))
+    Bp = B @ phi[:, :, :3]  # (n, 6, 3): the response to the spring force at the control point
+    Bc = B @ phi[:, :, 3:]  # (n, 6, 3): to the contact force at the contact point
+    s = _setup(g, f0, Bc[:, 3:], steps)
+    hk = h * k
     z, zd = np.zeros(6), np.zeros(6)
-    x, xd = np.zeros((n, 3)), np.zeros((n, 3))
+    xp, xc = np.zeros((n, 3)), np.zeros((n, 3))  # control and contact points
+    u = np.zeros((n, 6))  # their velocities
     modes = np.zeros(n, dtype=np.int64)
     tdir = np.zeros((n, 2))
     first = np.full(n, np.nan)
@@ -403,35 +440,36 @@ def free_slide(
     G, F = s.G, s.frames
     for step_k in range(nsteps):
         zs = zd - h * (s.Mo_inv @ (s.Kg @ z))
-        xs = np.einsum("iab,ib->ia", s.lam_inv, np.einsum("iab,ib->ia", lam, xd) + hk * (steps - x))
-        v = np.einsum("iab,ib->ia", F, xs - G @ zs)
-        r_n = np.einsum("ia,ia->i", F[:, 0], x - G @ z)
+        us = np.einsum("iab,ib->ia", B, u) + np.einsum("iab,ib->ia", Bp, hk * (steps - xp))
+        v = np.einsum("iab,ib->ia", F, us[:, 3:] - G @ zs)
+        r_n = np.einsum("ia,ia->i", F[:, 0], xc - G @ z)
         for i in np.flatnonzero(modes == SLIDE):  # the slide's direction: its last velocity
-            vt = F[i, 1:] @ (xd[i] - G[i] @ zd)
+            vt = F[i, 1:] @ (u[i, 3:] - G[i] @ zd)
             a = math.hypot(vt[0], vt[1])
             if a > 0.0:
                 tdir[i] = vt / a
         p, resolved = _contact_impulses(s, v, r_n, modes, tdir, h)
         unresolved += not resolved
-        df = np.einsum("iba,ib->ia", F, p) / h  # object frame [N]
+        pw = np.einsum("iba,ib->ia", F, p)  # object frame [N·s]
         if step_k == 0:
-            initial = df
-        zd = zs + s.Mo_inv @ np.einsum("iaj,ia->j", G, df) * h
-        xd = xs - np.einsum("iab,ib->ia", s.lam_inv, df) * h
+            initial = pw / h
+        zd = zs + s.Mo_inv @ np.einsum("iaj,ia->j", G, pw)
+        u = us - np.einsum("iab,ib->ia", Bc, pw)
         z = z + h * zd
-        x = x + h * xd
+        xp = xp + h * u[:, :3]
+        xc = xc + h * u[:, 3:]
         t = step_k * h
         sliding = modes == SLIDE
         if sliding.any():  # the slide: h v_t⁺ of the sliding contacts (a stuck one has v⁺ = 0)
-            v_new = np.einsum("iab,ib->ia", F, xd - G @ zd)
+            v_new = np.einsum("iab,ib->ia", F, u[:, 3:] - G @ zd)
             slide[sliding] += h * (v_new[sliding] - v_new[sliding, :1] * np.array([1.0, 0, 0]))
         first = np.where(sliding & np.isnan(first), t, first)
         free = modes == FREE
         separated |= free
         tot = s.f0_loc + p / h
         with np.errstate(divide="ignore", invalid="ignore"):
-            u = np.hypot(tot[:, 1], tot[:, 2]) / (s.mu * tot[:, 0])
-        use = np.maximum(use, np.where(free | (tot[:, 0] <= 0.0), np.inf, u))
+            cu = np.hypot(tot[:, 1], tot[:, 2]) / (s.mu * tot[:, 0])
+        use = np.maximum(use, np.where(free | (tot[:, 0] <= 0.0), np.inf, cu))
     slide = np.einsum("iba,ib->ia", F, slide)  # object frame
     separated.setflags(write=False)
     return FreeSlide(
@@ -458,6 +496,7 @@ def slide_bound(
     *,
     k_start: float,
     k_max: float | None = None,
+    mobility: object = None,
     kv: Callable[[float], float] | None = None,
     mass: float | None = None,
     inertia: object = None,
@@ -469,14 +508,15 @@ def slide_bound(
     the predicted slide of :func:`free_slide` (the largest over the contacts, over ``duration``
     after the target ``step``) exceeds ``threshold`` [m].
 
-    The gain is scanned upward from ``k_start`` by factors of 1.25 until the slide exceeds the
+    The gain is scanned upward from ``k_start`` by factors of 1.1 until the slide exceeds the
     threshold, then bisected (in log k) to ``rtol`` between the last gain below and the first
-    above. inf when it stays below up to ``k_max`` (default 1000 × ``k_start``); ``k_start``
-    itself when the slide already exceeds the threshold there.
+    above (the slide need not grow monotonically with k_p where contacts separate: the scan
+    finds the first crossing on its grid). inf when it stays below up to ``k_max`` (default
+    1000 × ``k_start``); ``k_start`` itself when the slide already exceeds the threshold there.
 
     Parameters
     ----------
-    grasp, forces, tip_inertia, step, mass, inertia, duration, dt
+    grasp, forces, tip_inertia, step, mobility, mass, inertia, duration, dt
         As for :func:`free_slide`.
     threshold
         The slide [m] that counts as a slip (e.g. 5e-5, the MuJoCo experiments' 0.05 mm).
@@ -511,6 +551,7 @@ def slide_bound(
             tip_inertia,
             k,
             step,
+            mobility=mobility,
             kv=None if kv is None else kv(k),
             mass=mass,
             inertia=inertia,
@@ -523,7 +564,7 @@ def slide_bound(
         return k0
     lo, hi = k0, k0
     while True:
-        hi = min(1.25 * lo, kmax)
+        hi = min(1.1 * lo, kmax)
         if slid(hi):
             break
         if hi >= kmax:
