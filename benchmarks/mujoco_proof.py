@@ -625,37 +625,6 @@ def apparent_inertia(hand: Hand, placement: Any, point: str, armature: float = 1
     return np.array(out)
 
 
-def finger_mobility(hand: Hand, placement: Any, armature: float = 1e-4) -> np.ndarray:
-    """Φ_i = J_i M(q)⁻¹ J_iᵀ (n, 6, 6) [1/kg], J_i = [J_pad centre; J_contact point] (object
-    axes; Pinocchio, M with the scene's joint armature): the pad-centre law's finger seen at
-    its control point and at its contact (handctrl.sim.free_slide's ``mobility``)."""
-    import pinocchio as pin
-
-    from handctrl.hand import contact_point_hand
-
-    R = placement.transform_object_to_palm[:3, :3]
-    q = np.array(placement.q)
-    Js = []
-    for h in (hand, contact_point_hand(hand, placement)):
-        model, data = h.model, h.model.createData()
-        pin.computeJointJacobians(model, data, q)
-        pin.updateFramePlacements(model, data)
-        Js.append(
-            [
-                R.T @ pin.getFrameJacobian(model, data, f, pin.LOCAL_WORLD_ALIGNED)[:3]
-                for f in h.tip_frame_ids
-            ]
-        )
-        if h is hand:
-            M = pin.crba(model, data, q)
-            M = 0.5 * (M + M.T) + armature * np.eye(model.nv)
-    out = []
-    for Jp, Jc in zip(*Js, strict=True):
-        J = np.vstack([Jp, Jc])
-        out.append(J @ np.linalg.solve(M, J.T))
-    return np.array(out)
-
-
 def dynamic_cone_use(
     plan: Any,
     shape: Shape,
@@ -933,23 +902,14 @@ FREE_SLIDE_GRID = (0.5, 1.0, 2.0, 3.0, 4.0, 6.0, 8.0, 12.0)
 FREE_SLIDE_TOP = 16.0  # × static: the largest gain of the crossings' search
 
 
-def predicted_slide(
-    plan: Any, shape: Shape, Lam: np.ndarray, kp: float, step: np.ndarray, phi: Any = None
-) -> Any:
-    """handctrl.sim.free_slide on the experiment's grasp (the selector's damping: the same k_v as
-    critical_damping, the controller's): with the fingertips' apparent inertia Λ at the control
-    point, or with the finger's mobility Φ at (control point, contact point) when given."""
+def predicted_slide(plan: Any, shape: Shape, Lam: np.ndarray, kp: float, step: np.ndarray) -> Any:
+    """handctrl.sim.free_slide on the experiment's grasp, with the fingertips' apparent inertia Λ
+    at the control point (the dynamic bound's) and the selector's damping (the same k_v as
+    critical_damping, the controller's)."""
     from handctrl.sim import free_slide
 
     return free_slide(
-        plan.grasp,
-        plan.forces,
-        None if phi is not None else Lam,
-        kp,
-        step,
-        mobility=phi,
-        mass=shape.mass,
-        inertia=shape.inertia,
+        plan.grasp, plan.forces, Lam, kp, step, mass=shape.mass, inertia=shape.inertia
     )
 
 
@@ -998,44 +958,34 @@ def free_slide_predictions(
 ) -> None:
     """The model's columns of a slip_free_slide case, in place (the measurements kept): per grid
     gain the slide handctrl.sim.free_slide predicts, per threshold the bound
-    handctrl.sim.slide_bound; with the fingertips' apparent inertia Λ at the control point (the
-    dynamic bound's model) and, for pad-centre control, also with the finger's mobility Φ at its
-    pad centre and contact point (finger_mobility: the pad free to roll under the spring)."""
+    handctrl.sim.slide_bound (the fingertips' apparent inertia Λ at the control point)."""
     from handctrl.sim import slide_bound
 
-    placement, plan, step, contact, upper, Lam, dyn = case or slip_case(hand, name, point)
+    _, plan, step, contact, upper, Lam, dyn = case or slip_case(hand, name, point)
     shape = GRASPS[name]
-    models: dict[str, Any] = {"tip_inertia": None}
-    if point == "pad":
-        models["mobility"] = finger_mobility(hand, placement)
-    for label, phi in models.items():
-        suffix = "" if label == "tip_inertia" else "_mobility"
-        for r in out["grid"]:
-            p = predicted_slide(plan, shape, Lam, r["kp"], step, phi)
-            r.update(
-                {
-                    f"predicted_slide_mm{suffix}": (p.length * 1e3).tolist(),
-                    f"predicted_max_slide_mm{suffix}": p.max_slide * 1e3,
-                    f"predicted_max_cone_use{suffix}": p.max_cone_use.tolist(),
-                    f"predicted_separated{suffix}": p.separated.tolist(),
-                    f"predicted_unresolved{suffix}": p.unresolved,
-                    f"predicted_first_slide{suffix}": p.first_slide.tolist(),
-                    "kv": p.kv,
-                }
-            )
-        for x in out["thresholds"].values():
-            x[f"predicted_bound{suffix}"] = slide_bound(
-                plan.grasp,
-                plan.forces,
-                None if phi is not None else Lam,
-                step,
-                x["threshold_mm"] * 1e-3,
-                k_start=0.5 * upper,
-                k_max=FREE_SLIDE_TOP * upper,
-                mobility=phi,
-                mass=shape.mass,
-                inertia=shape.inertia,
-            )
+    for r in out["grid"]:
+        p = predicted_slide(plan, shape, Lam, r["kp"], step)
+        r.update(
+            predicted_slide_mm=(p.length * 1e3).tolist(),
+            predicted_max_slide_mm=p.max_slide * 1e3,
+            predicted_max_cone_use=p.max_cone_use.tolist(),
+            predicted_separated=p.separated.tolist(),
+            predicted_unresolved=p.unresolved,
+            predicted_first_slide=p.first_slide.tolist(),
+            kv=p.kv,
+        )
+    for x in out["thresholds"].values():
+        x["predicted_bound"] = slide_bound(
+            plan.grasp,
+            plan.forces,
+            Lam,
+            step,
+            x["threshold_mm"] * 1e-3,
+            k_start=0.5 * upper,
+            k_max=FREE_SLIDE_TOP * upper,
+            mass=shape.mass,
+            inertia=shape.inertia,
+        )
     out["static_upper"], out["dynamic_upper"], out["limiting_contact"] = upper, dyn, contact
 
 

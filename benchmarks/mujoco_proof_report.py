@@ -462,9 +462,7 @@ def free_spin_slip_table(data: dict[str, Any]) -> list[str]:
 
 def free_slide_table(data: dict[str, Any]) -> list[str]:
     """The free object at γ = 0: the measured slide against k_p beside handctrl.sim.free_slide's
-    prediction, and the measured threshold crossings against handctrl.sim.slide_bound (the
-    fingertips' apparent inertia Λ at the control point; for pad-centre control also the
-    finger's mobility Φ at its pad centre and contact point)."""
+    prediction, and the measured threshold crossings against handctrl.sim.slide_bound."""
     rows = data.get("slip_free_slide", {})
     if not rows:
         return []
@@ -474,107 +472,101 @@ def free_slide_table(data: dict[str, Any]) -> list[str]:
     head = (
         "| grasp | control point | static upper [N/m] | first-order dynamic upper (cone use "
         "= 1) [N/m] | measured cone exit [N/m] | slide over 0.5 s [µm] at k_p/static = "
-        f"{grid}: measured / predicted Λ (/ predicted Φ) |"
+        f"{grid}: measured / predicted |"
     )
     sep = "|---|---|---|---|---|---|"
     for t in thresholds:
         mm = first["thresholds"][t]["threshold_mm"]
         head += (
-            f" {mm * 1e3:g} µm: measured crossing [N/m] (bracket) | slide_bound, Λ [N/m] "
-            f"(measured / bound) | slide_bound, Φ [N/m] (measured / bound) |"
+            f" {mm * 1e3:g} µm: measured crossing [N/m] (bracket) | slide_bound [N/m] | "
+            "measured / bound | within ±25 % |"
         )
-        sep += "---|---|---|"
+        sep += "---|---|---|---|"
     lines = [head, sep]
     spin = data.get("slip_free_spin", {})
     hits: dict[tuple[str, str], list[float]] = {}
-    grid_ratio: dict[str, list[float]] = {"": [], "_mobility": []}
+    grid_ratio: dict[str, list[float]] = {}
+    stuck: list[float] = []  # the measured slide where the model sticks throughout [µm]
     unresolved: list[str] = []
     for key, c in rows.items():
         g, _, point = key.split("|")
         exit_ = spin.get(key, {}).get("cone_exit_onset", float("nan"))
         cells = []
         for r in c["grid"]:
-            meas = r["max_slide_mm"] * 1e3
-            cell = _f(meas, 2)
-            for suffix in ("", "_mobility"):
-                if f"predicted_max_slide_mm{suffix}" not in r:
-                    continue
-                pred = r[f"predicted_max_slide_mm{suffix}"] * 1e3
-                mark = "†" if any(r[f"predicted_separated{suffix}"]) else ""
-                cell += f" / {_f(pred, 2)}{mark}"
-                if meas >= 5.0 and pred > 0 and not mark:
-                    grid_ratio[suffix].append(pred / meas)
-                if r[f"predicted_unresolved{suffix}"]:
-                    unresolved.append(
-                        f"{g} {point} {r['multiplier']:g}×{'' if not suffix else ' Φ'}"
-                    )
-            cells.append(cell)
+            meas, pred = r["max_slide_mm"] * 1e3, r["predicted_max_slide_mm"] * 1e3
+            mark = "†" if any(r["predicted_separated"]) else ""
+            cells.append(f"{_f(meas, 2)} / {_f(pred, 2)}{mark}")
+            if meas >= 5.0 and not mark:
+                grid_ratio.setdefault(point, []).append(pred / meas)
+            if pred == 0.0:
+                stuck.append(meas)
+            if r["predicted_unresolved"]:
+                unresolved.append(f"{g} {point} {r['multiplier']:g}×")
         line = (
             f"| {g} | {point} | {_f(c['static_upper'])} | {_f(c['dynamic_upper'])} | "
             f"{_f(exit_)} | {'; '.join(cells)} |"
         )
         for t in thresholds:
             x = c["thresholds"][t]
-            meas = x["measured_crossing"]
+            meas, pred = x["measured_crossing"], x["predicted_bound"]
             lo, hi = x["bracket"]
+            ok = np.isfinite(meas) and np.isfinite(pred)
+            r = meas / pred if ok else float("nan")
+            hits.setdefault((t, point), []).append(r)
             line += (
                 f" {_f(meas)} ({_f(lo)}–{_f(hi)}) |"
                 if np.isfinite(meas)
                 else f" none up to {_f(hi)} |"
             )
-            for suffix in ("", "_mobility"):
-                pred = x.get(f"predicted_bound{suffix}")
-                if pred is None:
-                    line += " – |"
-                    continue
-                r = meas / pred if np.isfinite(meas) and np.isfinite(pred) else float("nan")
-                hits.setdefault((t, suffix + point), []).append(r)
-                line += f" {_f(pred)} ({_f(r, 3)}) |"
+            line += f" {_f(pred)} | {_f(r, 3)} | {('yes' if abs(r - 1) <= 0.25 else 'no') if ok else '–'} |"
         lines.append(line)
 
-    def count(t: str, keys: tuple[str, ...]) -> str:
-        r = [x for k in keys for x in hits.get((t, k), [])]
+    def count(t: str, points: tuple[str, ...]) -> str:
+        r = [x for p in points for x in hits.get((t, p), [])]
         ok = sum(bool(np.isfinite(x) and abs(x - 1.0) <= 0.25) for x in r)
         fin = [x for x in r if np.isfinite(x)]
         span = f"{min(fin):.3g}–{max(fin):.3g}" if fin else "–"
         return f"{ok} of {len(r)} ({span})"
 
-    notes = []
-    for t in thresholds:
-        mm = first["thresholds"][t]["threshold_mm"]
-        notes.append(
-            f"at {mm * 1e3:g} µm the bound with Λ is within ±25 % of the measured crossing in "
-            f"{count(t, ('contact', 'pad'))} — contact-point control {count(t, ('contact',))}, "
-            f"pad-centre control {count(t, ('pad',))}; the pad-centre bound with Φ in "
-            f"{count(t, ('_mobilitypad',))}"
-        )
+    notes = [
+        f"at {first['thresholds'][t]['threshold_mm'] * 1e3:g} µm in "
+        f"{count(t, ('contact', 'pad'))} — contact-point control {count(t, ('contact',))}, "
+        f"pad-centre control {count(t, ('pad',))}"
+        for t in thresholds
+    ]
 
-    def span(v: list[float]) -> str:
-        return f"{min(v):.2g}–{max(v):.2g}" if v else "–"
+    def span(v: list[float], digits: int = 2) -> str:
+        return f"{min(v):.{digits}g}–{max(v):.{digits}g}" if v else "–"
 
+    pad_bound = [1.0 / x for t in thresholds for x in hits.get((t, "pad"), []) if x > 0]
     lines += [
         "",
         "The scene the model addresses: the pads' spin free (γ = 0, no torsional friction), so "
         "MuJoCo's cone is the translational cone of `handctrl.sim.free_slide`: the free object; "
         "each finger as its apparent inertia Λ_i = (J_i M⁻¹ J_iᵀ)⁻¹ at the control point (the "
-        "dynamic bound's model) on the controller's spring k_p and damping k_v (the selector's, "
-        "as in the runs) toward its stepped target; rigid stick–slip Coulomb contacts; Moreau "
-        "time stepping at 0.1 ms; nothing fitted to the measured slides. For pad-centre control "
-        "Φ: the finger's inverse inertia J M⁻¹ Jᵀ at its pad centre (where the spring acts) and "
-        "its contact point (where the contact acts), `free_slide(..., mobility=Φ)` — the pad "
-        "free to roll under the spring, the law's null-space posture term left out (Λ at the "
-        "pad centre takes the contact point as moving with the pad centre: the two bracket the "
-        "finger). Measured: the slide of each pad over 0.5 s after the 1 mm step, less the run "
-        "without the step, the largest over the pads (`step_run`); the crossing by geometric "
-        "bisection (7 steps) between the grid's last gain below and first above the threshold. "
-        "The dynamic bound defined by a slide threshold is `handctrl.sim.slide_bound`, the "
-        "least k_p at which the predicted slide exceeds it. Thresholds: 50 µm (the library's "
-        "slip threshold, `SLIDE_THRESHOLD`, the pinned onset's) and 10 µm (ten times the "
-        "engine's slide below the exit, ≤ 1.6 µm). Against the measured crossing: "
-        f"{'; '.join(notes)}. Predicted / measured slide on the grid where the measured one is "
-        f"≥ 5 µm and no contact of the model separates: Λ {span(grid_ratio[''])}, Φ (pad) "
-        f"{span(grid_ratio['_mobility'])}. † a contact of the model loses its normal force in "
-        "the window (rigid contacts: the scene's are soft, solref 5 ms, and keep their load; "
+        "dynamic bound's, the same Λ) on the controller's spring k_p and damping k_v (the "
+        "selector's, as in the runs) toward its stepped target; rigid stick–slip Coulomb "
+        "contacts; Moreau time stepping at 0.1 ms; nothing fitted to the measured slides. "
+        "Measured: the slide of each pad over 0.5 s after the 1 mm step, less the run without "
+        "the step, the largest over the pads (`step_run`); the crossing by geometric bisection "
+        "(7 steps) between the grid's last gain below and first above the threshold. The "
+        "dynamic bound defined by a slide threshold is `handctrl.sim.slide_bound`, the least "
+        "k_p at which the predicted slide exceeds it. Thresholds: 50 µm (the library's slip "
+        "threshold `SLIDE_THRESHOLD`, the pinned onset's) and 10 µm (above the engine's "
+        f"slide where the model sticks, {span(stuck)} µm). The bound is within ±25 % of the "
+        f"measured crossing {'; '.join(notes)}. Predicted / measured slide on the grid where "
+        "the measured one is ≥ 5 µm and no contact of the model separates: contact-point "
+        f"control {span(grid_ratio.get('contact', []))}, pad-centre control "
+        f"{span(grid_ratio.get('pad', []))}. What the model misses: (i) where the rigid model "
+        f"sticks MuJoCo's soft friction still slides {span(stuck)} µm, so the slide's onset is "
+        "no threshold of a few µm; (ii) pad-centre control: the law leaves the pad free to "
+        "roll about the pad centre, which moves the contact point relative to the spring's "
+        "point; Λ at the pad centre takes them as one point, predicts less slide than "
+        f"measured and a bound {span(pad_bound, 3)} × the measured crossing; the finger seen "
+        "at both points (J M⁻¹ Jᵀ, J = [J_pad; J_contact]) needs the law's null-space posture "
+        "term as well, without which the contact slides along the unrestrained roll with no "
+        "restoring force (not offered); (iii) † a contact of the model loses its normal force "
+        "in the window (rigid contacts: the scene's are soft, solref 5 ms, and keep their load; "
         "the model's slide there falls behind the measured one and need not grow with k_p)"
         + (
             f"; steps whose modes the model left unresolved: {', '.join(unresolved)}"

@@ -25,15 +25,8 @@ out of the motion and stay in the cones):
 
   .. math:: \Lambda_i\ddot x_i = k_p(d_i - x_i) - k_v\dot x_i - \Delta f_i;
 
-  when the law holds another point than the contact (the pad centre :math:`x_{p,i}`, the
-  contact point :math:`x_{c,i}`), the finger is its joint dynamics seen at the two points,
-  :math:`\ddot x_{\cdot,i} = \Phi_i\,(k_p(d_i - x_{p,i}) - k_v\dot x_{p,i};\,-\Delta f_i)`
-  with the inverse inertia :math:`\Phi_i = J_iM^{-1}J_i^T` (6×6) of
-  :math:`J_i = [J_{p,i}; J_{c,i}]` (velocity-product terms and the posture term of the law's
-  null space left out; the planned moments :math:`a_i\times f_{d,i}` are constant and balanced
-  at the plan); :math:`\Lambda_i` is the case :math:`J_p = J_c`, :math:`\Phi_i = [[\Lambda_i^{-1},
-  \Lambda_i^{-1}], [\Lambda_i^{-1}, \Lambda_i^{-1}]]`, and below :math:`x_i` is the contact
-  point;
+  the fingertip is the law's control point, taken as the contact point (for a law holding
+  the pad centre, :math:`\Lambda_i` at the pad centre: the contact point moves with it);
 - contact i with the relative position :math:`r_i = x_i - G_iz` of the fingertip on the object
   (its tangential part is the slide, its normal part :math:`r_i\cdot n_i` stays 0 while in
   contact) and the total force :math:`f_i = f_{0,i} + \Delta f_i`,
@@ -79,10 +72,15 @@ the contact points), and the slide is zero. One finger on a pinned object (m →
 :math:`t = \pi\sqrt{\lambda/k_p}` and sticks for good (the tests check it).
 
 What it leaves out: the fingers' joint-space dynamics beyond :math:`\Lambda_i` (the posture
-term, the null-space motion of a redundant finger), the pads' rolling and spin (a point contact;
-with torsional friction the spin shares the cone, which this model does not have), the contact's
-compliance (rigid here), the change of the lever arms as the contact slides, and gravity's
-change with the object's rotation (second order).
+term, the null-space motion of a redundant finger: a law holding the pad centre leaves the pad
+free to roll, which moves the contact point relative to the spring's point — a model of the
+finger at both points, :math:`\ddot x = J_iM^{-1}J_i^T(\ldots)` with
+:math:`J_i = [J_{pad}; J_{contact}]`, needs the posture term too, else the contact can slide
+along the unrestrained roll without a restoring force), the pads' rolling and spin (a point
+contact; with torsional friction the spin shares the cone, which this model does not have), the
+contact's compliance (rigid here: where a contact's normal force would vanish it separates and
+closes again by rigid impacts, which the scheme resolves roughly), the change of the lever arms
+as the contact slides, and gravity's change with the object's rotation (second order).
 """
 
 from __future__ import annotations
@@ -184,41 +182,27 @@ def _inputs(
     grasp: Grasp,
     forces: object,
     tip_inertia: object,
-    mobility: object,
     step: object,
     mass: float | None,
     inertia: object,
 ) -> tuple[Grasp, FloatArray, FloatArray, FloatArray]:
-    """Validated (grasp with mass and inertia, forces (n, 3), Φ (n, 6, 6), steps (n, 3))."""
+    """Validated (grasp with mass and inertia, forces (n, 3), the finger's inverse inertia Φ at
+    (control point, contact point) (n, 6, 6), steps (n, 3)).
+    """
     if not isinstance(grasp, Grasp):
         raise GraspError("grasp", "a Grasp", type(grasp).__name__)
     n = grasp.n
     f = as_float_array("forces", forces, ndim=2)
     if f.shape != (n, 3):
         raise GraspError("forces", f"shape ({n}, 3)", str(f.shape))
-    if (tip_inertia is None) == (mobility is None):
-        raise GraspError("tip_inertia", "either tip_inertia or mobility", "both or neither")
-    if mobility is None:
-        lam = as_float_array("tip_inertia", tip_inertia, ndim=3)
-        if lam.shape != (n, 3, 3):
-            raise GraspError("tip_inertia", f"shape ({n}, 3, 3)", str(lam.shape))
-        lam = 0.5 * (lam + np.swapaxes(lam, 1, 2))
-        if np.any(np.linalg.eigvalsh(lam)[:, 0] <= 0.0):
-            raise GraspError("tip_inertia", "positive definite 3×3 blocks [kg]", "a singular block")
-        li = np.linalg.inv(lam)
-        phi = np.block([[li, li], [li, li]])  # the spring acts at the contact point
-    else:
-        phi = as_float_array("mobility", mobility, ndim=3)
-        if phi.shape != (n, 6, 6):
-            raise GraspError("mobility", f"shape ({n}, 6, 6)", str(phi.shape))
-        phi = 0.5 * (phi + np.swapaxes(phi, 1, 2))
-        scale = np.abs(phi).max(axis=(1, 2))[:, None]
-        if np.any(np.linalg.eigvalsh(phi)[:, 0] < -1e-9 * scale[:, 0]) or np.any(
-            np.linalg.eigvalsh(phi[:, 3:, 3:])[:, 0] <= 1e-12 * scale[:, 0]
-        ):
-            raise GraspError(
-                "mobility", "symmetric PSD blocks, positive definite at the contact", "not"
-            )
+    lam = as_float_array("tip_inertia", tip_inertia, ndim=3)
+    if lam.shape != (n, 3, 3):
+        raise GraspError("tip_inertia", f"shape ({n}, 3, 3)", str(lam.shape))
+    lam = 0.5 * (lam + np.swapaxes(lam, 1, 2))
+    if np.any(np.linalg.eigvalsh(lam)[:, 0] <= 0.0):
+        raise GraspError("tip_inertia", "positive definite 3×3 blocks [kg]", "a singular block")
+    li = np.linalg.inv(lam)
+    phi = np.block([[li, li], [li, li]])  # Φ at (control point, contact point): one point
     d = as_float_array("step", step)
     if d.shape == (3,):
         d = np.broadcast_to(d, (n, 3))
@@ -352,7 +336,6 @@ def free_slide(
     kp: float,
     step: object,
     *,
-    mobility: object = None,
     kv: float | None = None,
     mass: float | None = None,
     inertia: object = None,
@@ -370,19 +353,11 @@ def free_slide(
         The planned forces the fingers apply on the object (n, 3) [N], in equilibrium.
     tip_inertia
         The fingertips' apparent inertias :math:`\Lambda_i` (n, 3, 3) [kg], object frame
-        (e.g. :func:`~handctrl.hand.apparent_inertia` rotated into the object's axes), when the
-        control point is the contact point; else None and ``mobility``.
+        (e.g. :func:`~handctrl.hand.apparent_inertia` rotated into the object's axes).
     kp
         The fingertip gain [N/m] (stiffness :math:`k_pI` at every fingertip).
     step
         The step of the targets, (3,) common to all fingers or (n, 3) [m], object frame.
-    mobility
-        When the control point is not the contact point (a pad centre): each finger's inverse
-        inertia at the two points, :math:`\Phi_i = J_iM^{-1}J_i^T` (n, 6, 6) [1/kg],
-        :math:`J_i = [J_{p,i}; J_{c,i}]` the translational Jacobians of the control point
-        (where the spring and the damping act) and of the contact point (module doc), object
-        frame. ``tip_inertia`` :math:`\Lambda_i` is the case
-        :math:`\Phi_i = [[\Lambda_i^{-1}, \Lambda_i^{-1}], [\Lambda_i^{-1}, \Lambda_i^{-1}]]`.
     kv
         The fingertip damping [N·s/m]; default the gain selector's
         (:func:`~handctrl.gains.suggest_damping` with unit weights: the least-damped mode of
@@ -402,7 +377,7 @@ def free_slide(
     GraspError
         On bad input, naming the argument.
     """
-    g, f0, phi, steps = _inputs(grasp, forces, tip_inertia, mobility, step, mass, inertia)
+    g, f0, phi, steps = _inputs(grasp, forces, tip_inertia, step, mass, inertia)
     k = as_scalar("kp", kp, minimum=0.0)
     T = as_scalar("duration", duration, minimum=0.0, strict=True)
     h = as_scalar("dt", dt, minimum=0.0, strict=True)
@@ -420,6 +395,7 @@ def free_slide(
     else:
         c = as_scalar("kv", kv, minimum=0.0)
     n = g.n
+    # the finger at (control point, contact point), here one point: Φ = [[Λ⁻¹, Λ⁻¹], [Λ⁻¹, Λ⁻¹]];
     # the damping implicit: u⁺ = B (u + h Φ_{·p} k_p(d − x_p) − Φ_{·c} p), B = (I + h k_v Φ S)⁻¹
     B = np.linalg.inv(np.eye(6) + h * c * np.concatenate([phi[:, :, :3], np.zeros((n, 6, 3))], 2))
     Bp = B @ phi[:, :, :3]  # (n, 6, 3): the response to the spring force at the control point
@@ -496,7 +472,6 @@ def slide_bound(
     *,
     k_start: float,
     k_max: float | None = None,
-    mobility: object = None,
     kv: Callable[[float], float] | None = None,
     mass: float | None = None,
     inertia: object = None,
@@ -516,7 +491,7 @@ def slide_bound(
 
     Parameters
     ----------
-    grasp, forces, tip_inertia, step, mobility, mass, inertia, duration, dt
+    grasp, forces, tip_inertia, step, mass, inertia, duration, dt
         As for :func:`free_slide`.
     threshold
         The slide [m] that counts as a slip (e.g. 5e-5, the MuJoCo experiments' 0.05 mm).
@@ -551,7 +526,6 @@ def slide_bound(
             tip_inertia,
             k,
             step,
-            mobility=mobility,
             kv=None if kv is None else kv(k),
             mass=mass,
             inertia=inertia,

@@ -105,31 +105,6 @@ def test_the_time_step_converges():
     np.testing.assert_allclose(a, b, rtol=0.05, atol=0.02 * b.max())
 
 
-def test_the_mobility_of_a_tip_inertia_is_the_same_model():
-    """Φ = [[Λ⁻¹, Λ⁻¹], [Λ⁻¹, Λ⁻¹]] (control point = contact point) reproduces tip_inertia Λ."""
-    g, f, lam, d = _sphere()
-    li = np.linalg.inv(lam)
-    phi = np.block([[li, li], [li, li]])
-    a = free_slide(g, f, lam, 2000.0, d, duration=0.05, dt=2e-4)
-    b = free_slide(g, f, None, 2000.0, d, mobility=phi, duration=0.05, dt=2e-4)
-    assert a.max_slide > 0.0
-    np.testing.assert_allclose(b.slide, a.slide, rtol=1e-8, atol=1e-15)
-    np.testing.assert_allclose(b.initial_force_step, a.initial_force_step, rtol=1e-10)
-
-
-def test_a_contact_the_spring_does_not_move_feels_no_step():
-    """Φ = blockdiag(Λ⁻¹, Λ⁻¹): the control point's spring does not move the contact point, so
-    the step loads no contact and nothing slides; with the coupling it does."""
-    g, f, lam = _one_finger()
-    li = np.linalg.inv(lam[0])
-    apart = np.block([[li, np.zeros((3, 3))], [np.zeros((3, 3)), li]])[None]
-    r = free_slide(g, f, None, 400.0, [4e-3, 0, 0], mobility=apart, kv=0.0, duration=0.05)
-    assert r.max_slide == 0.0 and np.abs(r.initial_force_step).max() == 0.0
-    joined = np.block([[li, li], [li, li]])[None]
-    r = free_slide(g, f, None, 400.0, [4e-3, 0, 0], mobility=joined, kv=0.0, duration=0.05)
-    assert r.max_slide > 1e-3
-
-
 @pytest.mark.slow
 def test_slide_bound_of_one_finger():
     """2 (d − μ f_n/k) > s ⟺ k > μ f_n/(d − s/2): 285.7 N/m for d = 4 mm, s = 1 mm."""
@@ -172,14 +147,6 @@ def test_bad_input_names_the_argument():
         args = {"grasp": g, "forces": f, "tip_inertia": lam, "kp": 100.0, "step": d} | change
         with pytest.raises(hc.GraspError, match=name):
             free_slide(**args)
-    with pytest.raises(hc.GraspError, match="tip_inertia"):
-        free_slide(g, f, lam, 100.0, d, mobility=np.zeros((1, 6, 6)))  # both
-    with pytest.raises(hc.GraspError, match="tip_inertia"):
-        free_slide(g, f, None, 100.0, d)  # neither
-    with pytest.raises(hc.GraspError, match="mobility"):
-        free_slide(g, f, None, 100.0, d, mobility=np.eye(6))
-    with pytest.raises(hc.GraspError, match="mobility"):
-        free_slide(g, f, None, 100.0, d, mobility=np.zeros((1, 6, 6)))
     bare = hc.Grasp(np.zeros((1, 3)), [[0.0, 0.0, 1.0]], MU)
     with pytest.raises(hc.GraspError, match="mass"):
         free_slide(bare, f, lam, 100.0, d)
