@@ -514,7 +514,7 @@ def free_slide_table(data: dict[str, Any]) -> list[str]:
             r = meas / pred if ok else float("nan")
             hits.setdefault((t, point), []).append(r)
             line += (
-                f" {_f(meas)} ({_f(lo)}–{_f(hi)}) |"
+                f" {_f(meas, 4)} ({_f(lo, 4)}–{_f(hi, 4)}) |"
                 if np.isfinite(meas)
                 else f" none up to {_f(hi)} |"
             )
