@@ -43,11 +43,12 @@ out of the motion and stay in the cones):
 Scheme (Moreau's velocity-level time stepping; symplectic Euler for the smooth forces): with
 step h, the velocities without the contacts' force perturbations,
 :math:`\dot z^* = \dot z - hM_o^{-1}K_gz` and
-:math:`\dot x_i^* = \dot x_i + h\Lambda_i^{-1}(k_p(d_i - x_i) - k_v\dot x_i)`, give the relative
-velocities :math:`v^* = \dot x^* - G\dot z^*`; the contacts' impulses
-:math:`p_i = h\,\Delta f_i` change them to
+:math:`\dot x_i^* = \bar\Lambda_i^{-1}(\Lambda_i\dot x_i + hk_p(d_i - x_i))` with the damping
+implicit, :math:`\bar\Lambda_i = \Lambda_i + hk_vI`, give the relative velocities
+:math:`v^* = \dot x^* - G\dot z^*`; the contacts' impulses :math:`p_i = h\,\Delta f_i` change
+them to
 
-.. math:: v^+ = v^* - Wp,\qquad W = \operatorname{blockdiag}(\Lambda_i^{-1}) + GM_o^{-1}G^T
+.. math:: v^+ = v^* - Wp,\qquad W = \operatorname{blockdiag}(\bar\Lambda_i^{-1}) + GM_o^{-1}G^T
 
 (3n × 3n, constant: the model is linear between mode changes). Each contact's mode gives three
 linear rows — stick :math:`v_i^+ = (-r_i\cdot n_i/h)\,n_i`; slide its normal row and
@@ -59,12 +60,13 @@ that order: switching all at once can cycle), and the rows solved again until th
 most 24 rounds; a step where they still do not is counted, :attr:`FreeSlide.unresolved`). A
 sliding contact keeps the direction :math:`\hat v` of its slide velocity at the end of the
 previous step (the direction is explicit: an O(h) lag). Then :math:`\dot z^+ = \dot z^* + M_o^{-1}G^Tp`,
-:math:`\dot x^+ = \dot x^* - \Lambda^{-1}p`, :math:`z \mathrel{+}= h\dot z^+`,
+:math:`\dot x^+ = \dot x^* - \bar\Lambda^{-1}p`, :math:`z \mathrel{+}= h\dot z^+`,
 :math:`x \mathrel{+}= h\dot x^+`.
 
 At t = 0⁺ (the first step: nothing has moved, every contact sticks) this is the dynamic bound's
 problem times h, so the first step's force perturbation is exactly
-:math:`\Delta f_i(0^+) = E_id_i` of :func:`~handctrl.gains.dynamic.force_step_maps`; while every
+:math:`\Delta f_i(0^+) = E_id_i` of :func:`~handctrl.gains.dynamic.force_step_maps` without
+damping (with it, to :math:`O(hk_v/\Lambda)`); while every
 contact sticks the model is the glued transient of the dynamic bound (the fingertips move with
 the contact points), and the slide is zero. One finger on a pinned object (m → ∞,
 :math:`\Lambda = \lambda I`, no damping) stepped by d along the surface from rest slides
