@@ -15,9 +15,13 @@ its multipliers u >= 0 — and adds the most violated constraint p (violation ab
 tolerance, as daqp's ``primal_tol``) with a step along the primal direction
 :math:`d_z = J_2 J_2^T n_p` and the dual one :math:`r = R^{-1} J_1^T n_p`, dropping the active
 constraint whose multiplier reaches zero first (a partial step). :math:`J = L^{-T} Q` and R come
-from the QR factorisation of :math:`L^{-1} N` (N the active normals, H = L Lᵀ), updated by Givens
-rotations: O(nx²) per change. J is stored transposed (its columns as rows), so that every
-rotation and product runs along contiguous memory, and each row's products skip the columns
+from the QR factorisation of :math:`L^{-1} N` (N the active normals, H = L Lᵀ). Only J_1, the
+columns of the active set, is kept: :math:`J J^T = H^{-1}`, so :math:`d_z = n_p / h - J_1 J_1^T
+n_p` and :math:`|J_2^T n_p|^2 = h |d_z|^2`; an added constraint's column of J_1 is d_z
+normalised (orthogonalised once more against J_1 when the cancellation is large: Gram-Schmidt
+twice), a dropped one's is removed by Givens rotations — O(nx·n_act) per change, the size of
+J_1, instead of O(nx²) for the whole of J. J is stored transposed (its columns as rows), so that
+every rotation and product runs along contiguous memory, and each row's products skip the columns
 outside its span (``QPWork.c0``, ``c1``: the friction and normal rows touch one contact's three
 columns). A constraint with :math:`d_z = 0` and no multiplier to trade (r <= 0) proves the
 problem infeasible — an exact verdict, like daqp's.
@@ -67,7 +71,7 @@ class QPWork(NamedTuple):
     """The preallocated state of :func:`solve_qp` for nx variables and up to m rows."""
 
     z: FloatArray  #: (nx,) the solution (the current iterate)
-    J: FloatArray  #: (nx, nx) (L^{-T} Q)ᵀ: its rows are the columns of J (contiguous updates)
+    J: FloatArray  #: (nx, nx) (L^{-T} Q)ᵀ: its first n_act rows are J_1's columns (rest unused)
     R: FloatArray  #: (nx, nx) upper triangular R of the active normals (top-left nact × nact)
     u: FloatArray  #: (nx + 1,) multipliers of the active constraints
     active: np.ndarray  #: (nx,) int64 active constraints, 2·row + side (0: lower, 1: upper)
@@ -122,29 +126,31 @@ def set_spans(A: FloatArray, m: int, w: QPWork) -> None:
 
 
 @njit(cache=True)
-def _directions(w: QPWork, A: FloatArray, row: int, sign: float, nact: int) -> float:
-    """The vector d = Jᵀ n, the primal direction J_2 d_2 and the dual one R⁻¹ d_1 of n = sign·A[row];
-    returns |d_2|² (= n·dz).
+def _directions(w: QPWork, A: FloatArray, row: int, sign: float, nact: int, h: float) -> float:
+    """d_1 = J_1ᵀ n, the primal direction dz = J_2 J_2ᵀ n = n/h − J_1 d_1 and the dual one
+    r = R⁻¹ d_1 of n = sign·A[row]; returns |d_2|² = h |dz|².
     """
     J, d, dz, r, R = w.J, w.d, w.dz, w.r, w.R
     nx = J.shape[0]
-    for j in range(nx):
-        d[j] = 0.0
     c0, c1 = w.c0[row], w.c1[row]
-    for j in range(nx):  # d = Jᵀ n over the row's nonzeros
+    for j in range(nact):  # d_1 = J_1ᵀ n over the row's nonzeros
         s = 0.0
         for i in range(c0, c1):
             s += J[j, i] * A[row, i]
         d[j] = sign * s
-    zn = 0.0
-    for j in range(nact, nx):
-        zn += d[j] * d[j]
+    inv = sign / h
     for i in range(nx):
         dz[i] = 0.0
-    for j in range(nact, nx):
+    for i in range(c0, c1):
+        dz[i] = A[row, i] * inv
+    for j in range(nact):
         x = d[j]
         for i in range(nx):
-            dz[i] += J[j, i] * x
+            dz[i] -= J[j, i] * x
+    zn = 0.0
+    for i in range(nx):
+        zn += dz[i] * dz[i]
+    zn *= h
     for i in range(nact - 1, -1, -1):
         s = d[i]
         for j in range(i + 1, nact):
@@ -154,26 +160,31 @@ def _directions(w: QPWork, A: FloatArray, row: int, sign: float, nact: int) -> f
 
 
 @njit(cache=True)
-def _add(w: QPWork, nact: int) -> None:
-    """Make d (= Jᵀ n_p) zero below position nact by Givens rotations of J's columns, and put
-    it as column nact of R.
+def _add(w: QPWork, nact: int, zn: float, h: float) -> None:
+    """Append dz / |d_2| as row nact of J (the new column of J_1) and [d_1, |d_2|] as column
+    nact of R; dz is first made orthogonal to J_1 once more (Gram-Schmidt twice) when
+    |d_2|² = zn is below half of |Jᵀ n|² = 1/h (unit rows: most of n lies along J_1, so the
+    rounding of n/h − J_1 d_1 matters).
     """
-    J, d, R = w.J, w.d, w.R
+    J, d, dz, R = w.J, w.d, w.dz, w.R
     nx = J.shape[0]
-    for j in range(nx - 1, nact, -1):
-        b = d[j]
-        if b == 0.0:
-            continue
-        a = d[j - 1]
-        h = math.hypot(a, b)
-        c, s = a / h, b / h
-        d[j - 1], d[j] = h, 0.0
+    for j in range(nact if zn * h < 0.5 else 0):  # the part of dz the rounding left along J_1
+        s = 0.0
         for i in range(nx):
-            x0, x1 = J[j - 1, i], J[j, i]
-            J[j - 1, i] = c * x0 + s * x1
-            J[j, i] = c * x1 - s * x0
-    for i in range(nact + 1):
+            s += J[j, i] * dz[i]
+        s *= h
+        d[j] += s
+        for i in range(nx):
+            dz[i] -= J[j, i] * s
+    s = 0.0
+    for i in range(nx):
+        s += dz[i] * dz[i]
+    zeta = math.sqrt(s * h)
+    for i in range(nx):
+        J[nact, i] = dz[i] / zeta
+    for i in range(nact):
         R[i, nact] = d[i]
+    R[nact, nact] = zeta
 
 
 @njit(cache=True)
@@ -231,18 +242,14 @@ def _cold(w: QPWork, A: FloatArray, lo: FloatArray, neq: int, q: FloatArray, h: 
     """Start from the unconstrained minimiser −q/h and add the equality rows; INFEASIBLE if they
     are inconsistent, else OPTIMAL.
     """
-    J, z, side, counts = w.J, w.z, w.side, w.counts
+    z, side, counts = w.z, w.side, w.counts
     nx = z.shape[0]
-    scale = 1.0 / math.sqrt(h)
     for i in range(nx):
         z[i] = -q[i] / h
-        for j in range(nx):
-            J[i, j] = 0.0
-        J[i, i] = scale
     side[:] = 0
     nact = 0
     for i in range(neq):
-        zn = _directions(w, A, i, 1.0, nact)
+        zn = _directions(w, A, i, 1.0, nact, h)
         s = _row_value(w, A, i) - lo[i]
         if zn <= DEPENDENT:  # implied by the rows before it: consistent, or infeasible
             if abs(s) > 1e-9 * (1.0 + abs(lo[i])):
@@ -252,7 +259,7 @@ def _cold(w: QPWork, A: FloatArray, lo: FloatArray, neq: int, q: FloatArray, h: 
         t = -s / zn
         _step(w, t, nact)
         w.u[nact] = t
-        _add(w, nact)
+        _add(w, nact, zn, h)
         w.active[nact] = 2 * i
         side[i] = 3
         nact += 1
@@ -261,16 +268,19 @@ def _cold(w: QPWork, A: FloatArray, lo: FloatArray, neq: int, q: FloatArray, h: 
 
 
 @njit(cache=True)
-def _on_active_set(w: QPWork, lo: FloatArray, up: FloatArray, q: FloatArray, nact: int) -> None:
+def _on_active_set(
+    w: QPWork, lo: FloatArray, up: FloatArray, q: FloatArray, nact: int, h: float
+) -> None:
     r"""z, the minimiser of ½ h|z|² + qᵀz with the nact active constraints n_j·z = b_j as
-    equalities, and their multipliers u: with J = [J_1 J_2] (J_1 the first nact columns) and
-    :math:`N = L Q_1 R` (H = L Lᵀ), :math:`y = R^{-T} b`, :math:`z = J_1 y - J_2 J_2^T q` and
-    :math:`R u = y + J_1^T q` (stationarity H z + q = N u).
+    equalities, and their multipliers u: with J_1 the first nact rows of J and
+    :math:`N = L Q_1 R` (H = L Lᵀ), :math:`y = R^{-T} b`, :math:`z = J_1 (y + J_1^T q) - q/h`
+    (= J_1 y − J_2 J_2ᵀ q, as J Jᵀ = H⁻¹) and :math:`R u = y + J_1^T q` (stationarity
+    H z + q = N u).
     """
     J, R, z, u, active = w.J, w.R, w.z, w.u, w.active
     Jq, y = w.d, w.r
     nx = z.shape[0]
-    for j in range(nx):
+    for j in range(nact):
         s = 0.0
         for i in range(nx):
             s += J[j, i] * q[i]
@@ -282,16 +292,13 @@ def _on_active_set(w: QPWork, lo: FloatArray, up: FloatArray, q: FloatArray, nac
         for k in range(i):
             s -= R[k, i] * y[k]
         y[i] = s / R[i, i]
+    inv = 1.0 / h
     for i in range(nx):
-        z[i] = 0.0
+        z[i] = -q[i] * inv
     for j in range(nact):
-        x = y[j]
+        x = y[j] + Jq[j]
         for i in range(nx):
             z[i] += J[j, i] * x
-    for j in range(nact, nx):
-        x = Jq[j]
-        for i in range(nx):
-            z[i] -= J[j, i] * x
     for i in range(nact - 1, -1, -1):
         s = y[i] + Jq[i]
         for k in range(i + 1, nact):
@@ -321,7 +328,7 @@ def rebase(lo: FloatArray, up: FloatArray, neq: int, q: FloatArray, h: float, w:
         else:
             j += 1
     while True:
-        _on_active_set(w, lo, up, q, nact)
+        _on_active_set(w, lo, up, q, nact, h)
         worst, k = 0.0, -1
         for j in range(n_eq, nact):
             if u[j] < worst:
@@ -343,15 +350,19 @@ def _most_violated(
     z, Az, side, c0, c1 = w.z, w.Az, w.side, w.c0, w.c1
     best, found = tol, -1
     for i in range(neq, m):
-        v = 0.0
-        for j in range(c0[i], c1[i]):
-            v += A[i, j] * z[j]
+        a = c0[i]
+        if c1[i] - a == 3:  # a friction or normal row (the same sum, unrolled)
+            v = A[i, a] * z[a] + A[i, a + 1] * z[a + 1] + A[i, a + 2] * z[a + 2]
+        else:
+            v = 0.0
+            for j in range(a, c1[i]):
+                v += A[i, j] * z[j]
         Az[i] = v
-        state = side[i]
-        if state != 1 and lo[i] > -NO_BOUND and lo[i] - v > best:
-            best, found = lo[i] - v, 2 * i
-        if state != 2 and up[i] < NO_BOUND and v - up[i] > best:
-            best, found = v - up[i], 2 * i + 1
+        low, high = lo[i], up[i]
+        if low - v > best and side[i] != 1 and low > -NO_BOUND:
+            best, found = low - v, 2 * i
+        if v - high > best and side[i] != 2 and high < NO_BOUND:
+            best, found = v - high, 2 * i + 1
     return found
 
 
@@ -415,7 +426,7 @@ def solve_qp(
             if iterations > max_iter:
                 counts[0], counts[2] = nact, iterations
                 return FAILED
-            zn = _directions(w, A, row, sign, nact)
+            zn = _directions(w, A, row, sign, nact, h)
             t1, k = np.inf, -1
             for j in range(n_eq, nact):
                 if w.r[j] > 0.0:
@@ -439,7 +450,7 @@ def solve_qp(
             u_p += t
             if t2 <= t1:  # full step: p joins the active set
                 w.u[nact] = u_p
-                _add(w, nact)
+                _add(w, nact, zn, h)
                 w.active[nact] = p
                 side[row] = 2 if upper else 1
                 nact += 1
