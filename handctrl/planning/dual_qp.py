@@ -346,18 +346,29 @@ def rebase(lo: FloatArray, up: FloatArray, neq: int, q: FloatArray, h: float, w:
 def _most_violated(
     w: QPWork, A: FloatArray, lo: FloatArray, up: FloatArray, neq: int, m: int, tol: float
 ) -> int:
-    """2·row + side of the most violated inequality side (violation > tol), or −1."""
+    """2·row + side of the most violated inequality side (violation > tol), or −1: the row
+    values A z first (the three terms of a friction or normal row unrolled, a dense row's loop
+    of fixed length: the same sums as over the span), then the choice.
+    """
     z, Az, side, c0, c1 = w.z, w.Az, w.side, w.c0, w.c1
-    best, found = tol, -1
+    nx = z.shape[0]
     for i in range(neq, m):
-        a = c0[i]
-        if c1[i] - a == 3:  # a friction or normal row (the same sum, unrolled)
-            v = A[i, a] * z[a] + A[i, a + 1] * z[a + 1] + A[i, a + 2] * z[a + 2]
+        a, b = c0[i], c1[i]
+        if b - a == 3:
+            Az[i] = A[i, a] * z[a] + A[i, a + 1] * z[a + 1] + A[i, a + 2] * z[a + 2]
+        elif b - a == nx:
+            v = 0.0
+            for j in range(nx):
+                v += A[i, j] * z[j]
+            Az[i] = v
         else:
             v = 0.0
-            for j in range(a, c1[i]):
+            for j in range(a, b):
                 v += A[i, j] * z[j]
-        Az[i] = v
+            Az[i] = v
+    best, found = tol, -1
+    for i in range(neq, m):
+        v = Az[i]
         low, high = lo[i], up[i]
         if low - v > best and side[i] != 1 and low > -NO_BOUND:
             best, found = low - v, 2 * i

@@ -55,6 +55,9 @@ def wrench_scale(wrench: FloatArray, reach: float) -> float:
     return float(force + moment / reach)
 
 
+_F64 = np.dtype(np.float64)
+
+
 def _frozen(a: FloatArray) -> FloatArray:
     a = np.array(a, dtype=np.float64)  # own copy
     a.setflags(write=False)
@@ -229,10 +232,11 @@ class Grasp:
         is copied.
         """
         new = object.__new__(Grasp)
-        new.__dict__.update(self.__dict__)
+        d = new.__dict__
+        d.update(self.__dict__)
         for name, value in arrays.items():
-            own = value.dtype == np.float64 and not value.flags.writeable and value.base is None
-            new.__dict__[name] = value if own else _frozen(value)
+            own = value.dtype is _F64 and not value.flags.writeable and value.base is None
+            d[name] = value if own else _frozen(value)
         return new
 
     # -- derived quantities ---------------------------------------------------------------

@@ -85,6 +85,7 @@ from __future__ import annotations
 import threading
 import time
 from collections import OrderedDict
+from functools import cache
 from typing import TYPE_CHECKING, Any, Protocol
 
 import numpy as np
@@ -472,17 +473,23 @@ def _call_grasp(g: Grasp, wrench: Any, opts: PlanOptions) -> Grasp:
     return g._replace_checked_arrays(**changes) if changes else g
 
 
+_F64 = np.dtype(np.float64)
+
+
 def _checked_wrench(wrench: Any) -> FloatArray:
     """:func:`~handctrl._validation.as_wrench` of a call's wrench, as a new read-only array; a
     float64 (6,) array of finite values within ±MAGNITUDE is taken without numpy's checks (the
     hot path of a re-plan), anything else goes through ``as_wrench`` (and its errors).
     """
-    if type(wrench) is np.ndarray and wrench.dtype == np.float64 and wrench.shape == (6,):
-        values = wrench.tolist()
-        total = sum(values)  # NaN or ±inf if any value is (or if huge ones overflow)
-        if total - total == 0.0 and -MAGNITUDE <= min(values) and max(values) <= MAGNITUDE:
-            out = np.array(values)
-            out.setflags(write=False)
+    if type(wrench) is np.ndarray and wrench.dtype is _F64 and wrench.shape == (6,):
+        a, b, c, d, e, f = wrench.tolist()
+        total = a + b + c + d + e + f  # NaN or ±inf if any value is (or if huge ones overflow)
+        if (
+            total - total == 0.0
+            and max(abs(a), abs(b), abs(c), abs(d), abs(e), abs(f)) <= MAGNITUDE
+        ):
+            out = wrench.copy()
+            out.flags.writeable = False
             return out
     checked = as_wrench("wrench", wrench)
     return np.array(checked) if checked is wrench else checked
@@ -1007,21 +1014,31 @@ def _kernel_plan(
     fell_back = code == compiled.FELL_BACK
     fields, measured = certificate.fields(cert, n, opts.tol)
     report = new_report(fields)
-    outcome = Outcome(None, None, iterations, cuts, converged, fell_back, True)
-    status, note = _verdict(_GEOMETRY[empty], opts, report, outcome)
-    return assemble_plan(
-        report,
-        measured,
-        status=status,
-        note=note,
-        iterations=iterations,
-        cuts=cuts,
-        solver="numba",
-        margin_target=opts.margin,
-        converged=converged,
-        grasp=g,
-        cone_margin_target=cone_target,
-        facets=opts.facets,
-        pyramid_facets=(opts.facets,) * n,
-        solve_time=time.perf_counter() - t0,
+    status, note = _verdict(_GEOMETRY[empty], opts, report, _VERDICTS[converged, fell_back])
+    measured["status"], measured["note"] = status, note
+    measured["iterations"], measured["cuts"] = iterations, cuts
+    measured["margin_target"], measured["converged"], measured["grasp"] = (
+        opts.margin,
+        converged,
+        g,
     )
+    measured["cone_margin_target"] = cone_target
+    measured["solve_time"] = time.perf_counter() - t0
+    return assemble_plan(report, measured, _kernel_fields(n, opts.facets))
+
+
+#: What :func:`_verdict` reads of the outcome of a plan the kernel decided with forces (the
+#: verdict does not read the QP solves and cut rounds), by (converged, fell back).
+_VERDICTS = {
+    (converged, fell_back): Outcome(None, None, 0, 0, converged, fell_back, True)
+    for converged in (False, True)
+    for fell_back in (False, True)
+}
+
+
+@cache
+def _kernel_fields(n: int, facets: int) -> dict[str, Any]:
+    """The fields every kernel plan of n contacts and N = ``facets`` shares (besides the
+    defaults): the solver and the pyramids (shared, never modified).
+    """
+    return {"solver": "numba", "facets": facets, "pyramid_facets": (facets,) * n}

@@ -412,16 +412,23 @@ def new_report(fields: dict[str, Any]) -> StabilityReport:
     return report
 
 
-def assemble_plan(report: StabilityReport, measured: dict[str, Any], **outcome: Any) -> ForcePlan:
+def assemble_plan(
+    report: StabilityReport,
+    measured: dict[str, Any],
+    shared: Mapping[str, Any] | None = None,
+    **outcome: Any,
+) -> ForcePlan:
     """A ForcePlan of a ``report``, the ``measured`` fields (forces, residual, residual_norm,
-    cone_margins, normal_forces, tangential_forces) and the remaining fields in ``outcome``
-    (those not given take their defaults), built without ``__init__`` (the hot path of
-    :func:`make_plan`'s compiled twin; the same fields, computed by
-    :mod:`~handctrl.planning.compiled_report`).
+    cone_margins, normal_forces, tangential_forces) and the remaining fields in ``shared``
+    (fields many plans share, e.g. the solver's name) and ``outcome`` (those not given take
+    their defaults), built without ``__init__`` (the hot path of :func:`make_plan`'s compiled
+    twin; the same fields, computed by :mod:`~handctrl.planning.compiled_report`).
     """
     plan: ForcePlan = object.__new__(ForcePlan)
     d = plan.__dict__
     d.update(_PLAN_DEFAULTS)
+    if shared is not None:
+        d.update(shared)
     d.update(measured)
     d.update(outcome)
     d["report"] = report
