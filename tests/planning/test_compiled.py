@@ -129,6 +129,45 @@ def test_dual_qp_rebase_after_new_bounds_equals_a_cold_solve(h):
     assert 0 < kept < 300  # both: active sets kept whole, and constraints dropped
 
 
+def test_dual_qp_long_warm_sequence_with_near_duplicate_rows_equals_cold_solves():
+    # the solver keeps only the active set's columns J_1 of J, a new one orthogonalised by
+    # Gram-Schmidt: rows nearly parallel to active ones (the planner's kept cuts) and many
+    # re-plans on one state must still give the cold solve's and daqp's minimiser
+    rng = np.random.default_rng(21)
+    nx, neq = 36, 6
+    base = rng.normal(size=(40, nx))
+    twins = base[rng.integers(0, 40, 40)] + 1e-4 * rng.normal(size=(40, nx))
+    A = np.vstack([rng.normal(size=(neq, nx)), base, twins])
+    A /= np.linalg.norm(A, axis=1, keepdims=True)
+    m = A.shape[0]
+    x0 = rng.normal(size=nx)
+    v = A @ x0
+    work = qp_work(nx, m)
+    most = 0
+    for k in range(60):
+        lo = v - rng.uniform(0.0, 0.3, m)
+        up = v + rng.uniform(0.0, 0.3, m)
+        lo[:neq] = up[:neq] = v[:neq]
+        one_sided = rng.random(m) < 0.3
+        one_sided[:neq] = False
+        up[one_sided] = 1e30
+        q = 20.0 * rng.normal(size=nx)
+        if k == 0:
+            warm = solve_qp(A, lo, up, m, neq, q, 1.0, work, True, 1e-10, 2000)
+        else:
+            assert rebase(lo, up, neq, q, 1.0, work)
+            warm = solve_qp(A, lo, up, m, neq, q, 1.0, work, False, 1e-10, 2000)
+        cold = qp_work(nx, m)
+        assert warm == solve_qp(A, lo, up, m, neq, q, 1.0, cold, True, 1e-10, 2000) == OPTIMAL
+        flag, x = _daqp(A, lo, up, neq, q)
+        assert flag in (1, 2)
+        scale = max(1.0, np.abs(x).max())
+        np.testing.assert_allclose(work.z, cold.z, rtol=0, atol=1e-9 * scale)
+        np.testing.assert_allclose(work.z, x, rtol=0, atol=1e-9 * scale)
+        most = max(most, int(work.counts[0]))
+    assert most > nx // 2  # the active sets were large: J_1 held most of J
+
+
 def test_dual_qp_inconsistent_equalities_and_iteration_limit():
     A = np.array([[1.0, 0.0], [1.0, 0.0], [0.0, 1.0]])
     lo = np.array([1.0, 2.0, -1e30])
