@@ -32,7 +32,12 @@ cuts), the QP warm-started from the solver's last active set
 Importing this module imports Numba (``import handctrl`` never does): the planner imports it
 on the first plan with :attr:`~handctrl.PlanOptions.kernel` true (``backend="numba"``, or
 ``"auto"`` with Numba installed). The functions are compiled once per machine (``cache=True``)
-and loaded from that cache by later processes.
+and loaded from that cache by later processes. Numba keys that cache on each module's own
+source file, and these entry points carry the compiled code of the solver
+(:mod:`~handctrl.planning.dual_qp`) and of the rows (:mod:`~handctrl.planning.compiled_rows`)
+they call: a change of those files alone leaves stale machine code in ``__pycache__`` (a mix of
+old and new solver code gives wrong answers) until this file changes too — after such a
+checkout, delete ``handctrl/planning/__pycache__/*.nb[ic]``.
 """
 
 from __future__ import annotations
