@@ -142,17 +142,19 @@ def _isolated_vector(
 @njit(cache=True)
 def _sorted_diagonal(a00: float, a11: float, a22: float, V: FloatArray) -> tuple:
     """The diagonal case of eigh3: a stable sort of (a_kk, e_k), as Python's ``sorted``."""
-    vals = [a00, a11, a22]
-    order = [0, 1, 2]
-    for i in range(1, 3):
-        j = i
-        while j > 0 and vals[order[j]] < vals[order[j - 1]]:
-            order[j], order[j - 1] = order[j - 1], order[j]
-            j -= 1
-    for k in range(3):
-        for c in range(3):
-            V[k, c] = 1.0 if c == order[k] else 0.0
-    return (vals[order[0]], vals[order[1]], vals[order[2]])
+    vals = (a00, a11, a22)
+    o0, o1, o2 = 0, 1, 2  # an insertion sort of the indices (stable, as sorted's)
+    if vals[o1] < vals[o0]:
+        o0, o1 = o1, o0
+    if vals[o2] < vals[o1]:
+        o1, o2 = o2, o1
+        if vals[o1] < vals[o0]:
+            o0, o1 = o1, o0
+    for c in range(3):
+        V[0, c] = 1.0 if c == o0 else 0.0
+        V[1, c] = 1.0 if c == o1 else 0.0
+        V[2, c] = 1.0 if c == o2 else 0.0
+    return (vals[o0], vals[o1], vals[o2])
 
 
 @njit(cache=True)
@@ -207,21 +209,22 @@ def eigh3(
     ct, st = math.cos(theta), math.sin(theta)
     e_hi = (ct * u[0] + st * w[0], ct * u[1] + st * w[1], ct * u[2] + st * w[2])
     e_lo = (ct * w[0] - st * u[0], ct * w[1] - st * u[1], ct * w[2] - st * u[2])
-    if top:
-        ws = [m - h, m + h, lam]
-        vs = [e_lo, e_hi, v]
+    if top:  # (the same sort as there, on scalars and tuples: no list is allocated)
+        w0, w1, w2 = m - h, m + h, lam
+        v0, v1, v2 = e_lo, e_hi, v
     else:
-        ws = [lam, m - h, m + h]
-        vs = [v, e_lo, e_hi]
-    if ws[1] < ws[0]:
-        ws[0], ws[1], vs[0], vs[1] = ws[1], ws[0], vs[1], vs[0]
-    if ws[2] < ws[1]:
-        ws[1], ws[2], vs[1], vs[2] = ws[2], ws[1], vs[2], vs[1]
-        if ws[1] < ws[0]:
-            ws[0], ws[1], vs[0], vs[1] = ws[1], ws[0], vs[1], vs[0]
-    for k in range(3):
-        V[k, 0], V[k, 1], V[k, 2] = vs[k][0], vs[k][1], vs[k][2]
-    return (ws[0], ws[1], ws[2])
+        w0, w1, w2 = lam, m - h, m + h
+        v0, v1, v2 = v, e_lo, e_hi
+    if w1 < w0:
+        w0, w1, v0, v1 = w1, w0, v1, v0
+    if w2 < w1:
+        w1, w2, v1, v2 = w2, w1, v2, v1
+        if w1 < w0:
+            w0, w1, v0, v1 = w1, w0, v1, v0
+    V[0, 0], V[0, 1], V[0, 2] = v0[0], v0[1], v0[2]
+    V[1, 0], V[1, 1], V[1, 2] = v1[0], v1[1], v1[2]
+    V[2, 0], V[2, 1], V[2, 2] = v2[0], v2[1], v2[2]
+    return (w0, w1, w2)
 
 
 # -- geometry -----------------------------------------------------------------------------------
