@@ -12,8 +12,14 @@ from typing import Any
 
 import numpy as np
 import pytest
+from hypothesis import settings
 
 from handctrl.theory.spatial import grasp_matrix
+
+# No per-example deadline: speed is measured in benchmarks/, not asserted by tests, and a first
+# example may compile Numba kernels when the cache is cold (a fresh clone: seconds).
+settings.register_profile("handctrl", deadline=None)
+settings.load_profile("handctrl")
 
 
 def _equilibrate(
