@@ -5,7 +5,7 @@ static and dynamic upper bounds, and the robustness of the holds.
 
 Run (CPU-heavy: ~30-60 min on a loaded 2-core machine; parts with --only):
 
-    python -m benchmarks.mujoco_proof [--only transition,spin,slip,slip_free_spin,...] [--quick]
+    python -m benchmarks.mujoco_proof [--only transition,spin,horizon,slip,...] [--quick]
     (parts: transition, spin, slip, slip_free_spin, slip_free_slide, robust)
     python -m benchmarks.mujoco_proof --predictions-only   # the models' columns only, seconds
     python -m benchmarks.mujoco_proof --free-slide-predictions --out docs/results/mujoco_proof_slip.json
@@ -195,9 +195,11 @@ def probe(
     *,
     early_exit: bool,
     torsional_friction: float = 0.005,
+    horizon: float = HORIZON,
 ) -> list[Response]:
-    """Run the six kicks at gain kp (critical damping of eq. 62); stop at the first unstable
-    one when ``early_exit``; ``torsional_friction`` γ [m] of the scene's contacts."""
+    """Run the six kicks at gain kp (critical damping of eq. 62) for ``horizon`` [s]; stop at
+    the first unstable one when ``early_exit``; ``torsional_friction`` γ [m] of the scene's
+    contacts."""
     shape = GRASPS[name]
     L = size(shape)
     kv = critical_damping(plan.grasp, plan.forces, kp)
@@ -208,7 +210,7 @@ def probe(
             placement,
             plan,
             shape=shape,
-            duration=HORIZON,
+            duration=horizon,
             palm=palm,
             control_point=point,
             kp=kp,
@@ -405,6 +407,37 @@ def run_spin(hand: Hand, data: dict[str, Any], path: Path, iters: int = 6) -> No
             save(path, data)
 
 
+#: The long-horizon check of the 10 s transitions (MuJoCo's default γ = 5 mm, where k* lies
+#: between the rolling model's held- and free-spin bounds): grasp|palm|point and the gains
+#: [N/m], one below the 10 s k* and the others above it, below the free-spin bound.
+LONG_CASES = {"ball|up|contact": (4.5, 6.0, 15.0, 25.0), "box|up|contact": (19.0, 23.5)}
+LONG_HORIZON = 300.0  # [s]
+
+
+def run_horizon(hand: Hand, data: dict[str, Any], path: Path) -> None:
+    """The six kicks over :data:`LONG_HORIZON` at the gains of :data:`LONG_CASES`: is the 10 s
+    verdict on either side of k* the verdict of a 30× longer run (no slow growth hidden)?"""
+    data.setdefault("horizon", {})
+    for key, gains in LONG_CASES.items():
+        name, palm, point = key.split("|")
+        placement, plan = grasp(hand, name, palm)
+        measured = data.get("transition", {}).get(key, {})
+        for kp in gains:
+            k = f"{key}|{kp:g}"
+            if k in data["horizon"]:
+                continue
+            rs = probe(hand, name, palm, point, placement, plan, kp, early_exit=False,
+                       horizon=LONG_HORIZON)  # fmt: skip
+            data["horizon"][k] = {
+                "kp": kp,
+                "horizon": LONG_HORIZON,
+                **{f: measured.get(f) for f in ("k_star", "rolling_bound", "rolling_locked_bound")},
+                "runs": [asdict(x) for x in rs],
+            }
+            print(f"  horizon {k}: " + ", ".join(f"{x.kick} {x.verdict}" for x in rs), flush=True)
+            save(path, data)
+
+
 def _rolling_model(
     hand: Hand, name: str, point: str, placement: Any, plan: Any, **bounds: Any
 ) -> Any:
@@ -530,7 +563,9 @@ def main(argv: list[str] | None = None) -> int:
         action="store_true",
         help="recompute the models' predictions of the cases in the JSON, keep the measurements",
     )
-    ap.add_argument("--only", default="transition,spin,slip,slip_free_spin,slip_free_slide,robust")
+    ap.add_argument(
+        "--only", default="transition,spin,horizon,slip,slip_free_spin,slip_free_slide,robust"
+    )
     ap.add_argument("--quick", action="store_true")
     ap.add_argument(
         "--free-slide-predictions",
@@ -576,6 +611,8 @@ def main(argv: list[str] | None = None) -> int:
         run_transitions(hand, data, path, args.quick, args.iters, skip)
     if "spin" in parts:
         run_spin(hand, data, path, iters=4 if args.quick else 6)
+    if "horizon" in parts:
+        run_horizon(hand, data, path)
     if "slip" in parts:
         run_slip(hand, data, path, args.quick)
     if "slip_free_spin" in parts:

@@ -203,10 +203,10 @@ def spin_table(data: dict[str, Any]) -> list[str]:
         f"{count['free'][0]} of {count['free'][1]} ({span('free')}). Ten times MuJoCo's "
         f"torsional friction (γ = 5 cm): the held-spin bound in {count['held'][0]} of "
         f"{count['held'][1]} ({span('held')}); where it misses, k* stays near the free-spin "
-        "bound: the spin the held model needs at the kicks' amplitude is more than γ f_n, and "
-        "MuJoCo's friction holds it only that far (its torsion is a soft, velocity-based "
-        "constraint that the no-slip iterations tighten but do not lock). The scene's default "
-        "γ = 5 mm lies between the two: the counts above.",
+        "bound: MuJoCo's torsion is a soft, velocity-level constraint that the no-slip "
+        "iterations tighten but do not lock, which the held model's rigid spin leaves out. "
+        "The scene's default γ = 5 mm lies between the two: the counts above; "
+        "the same transitions over 300 s: the horizon table below.",
     ]
     before = data.get("spin_before_departs", {})
     if before:
@@ -221,6 +221,56 @@ def spin_table(data: dict[str, Any]) -> list[str]:
             "roll away while settling and rest far from the plan, which the growth fit after "
             f"the kick does not see (k* [N/m] before this rule → with it: {pairs})."
         )
+    return lines
+
+
+def horizon_table(data: dict[str, Any]) -> list[str]:
+    """The 10 s transitions checked over 300 s on both sides of k* (MuJoCo's default γ)."""
+    runs = data.get("horizon", {})
+    if not runs:
+        return []
+    lines = [
+        "### The horizon: the 10 s verdicts over 300 s",
+        "",
+        "MuJoCo's default γ = 5 mm, the six kicks of the main table, each run 300 s instead of "
+        "10 s (`benchmarks/mujoco_proof.py --only horizon`).",
+        "",
+        "| grasp | palm | control point | k_p [N/m] | 10 s k* [N/m] | k_p / k* | rolling, "
+        "spin held / free [N/m] | verdicts over 300 s (six kicks) | max turn [°] | largest "
+        "σ [1/s] | 10 s side confirmed |",
+        "|---|---|---|---|---|---|---|---|---|---|---|",
+    ]
+    agree = 0
+    for key, c in runs.items():
+        name, palm, point, _ = key.split("|")
+        verdicts = [r["verdict"] for r in c["runs"]]
+        unstable = any(v in ("drops", "diverges", "departs") for v in verdicts)
+        above = c["kp"] > c["k_star"]
+        ok = unstable != above
+        agree += ok
+        counts = ", ".join(f"{verdicts.count(v)} {v}" for v in dict.fromkeys(verdicts))
+        lines.append(
+            f"| {name} | {palm} | {point} | {_f(c['kp'])} | {_f(c['k_star'])} | "
+            f"{c['kp'] / c['k_star']:.2f} | {_f(c['rolling_locked_bound'])} / "
+            f"{_f(c['rolling_bound'])} | {counts} | "
+            f"{max(r['max_rotation_deg'] for r in c['runs']):.3g} | "
+            f"{max(r['sigma'] for r in c['runs']):.2g} | {'yes' if ok else 'no'} |"
+        )
+    held = [c for c in runs.values() if c["kp"] > c["k_star"]]
+    turns = [max(r["max_rotation_deg"] for r in c["runs"]) for c in held]
+    lines += [
+        "",
+        f"In {agree} of {len(runs)} the 300 s runs fall on the side of k* that the 10 s "
+        "bisection put them: below it the grasp drops or departs, above it (and below the "
+        "free-spin bound, where a pad that spins freely loses the grasp) it holds"
+        + (
+            f" with a slow creep ({min(turns):.2g}–{max(turns):.2g}° over 300 s, no "
+            "exponential growth): the torsional friction holds the spin, not a viscous damping "
+            "that only delays a free-spin divergence."
+            if turns
+            else "."
+        ),
+    ]
     return lines
 
 
@@ -717,6 +767,8 @@ def main() -> int:
         "## The pads' spin: the scene's torsional friction at the model's two limits",
         "",
         *spin_table(data),
+        "",
+        *horizon_table(data),
         "",
         "## Upper bound: slip onset after a 1 mm target step along the worst direction",
         "",

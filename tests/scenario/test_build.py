@@ -289,8 +289,9 @@ def test_given_forces_must_balance_the_load() -> None:
     assert "equilibrium" in str(info.value)
 
 
-def test_planned_superellipse_forces_on_a_cylinder() -> None:
-    data = _config(
+def _planned_cylinder(**forces: Any) -> dict[str, Any]:
+    """The planar superellipse placement on a cylinder, forces planned with ``forces``."""
+    return _config(
         "paper_superellipse_planar",
         planar=False,
         contacts__forces="planned",
@@ -303,10 +304,13 @@ def test_planned_superellipse_forces_on_a_cylinder() -> None:
             "height": 0.05,
             "mass": 0.05,
         },
-        forces={"grip": 1.0, "f_max": 5.0},
+        forces=forces,
         disturbance={},
     )
-    s = build_scenario(data)
+
+
+def test_planned_superellipse_forces_on_a_cylinder() -> None:
+    s = build_scenario(_planned_cylinder(grip=1.0, f_max=5.0))
     assert not s.forces_given
     assert s.grasp.n == 4
     assert s.grasp_plan.force_plan.solver != "given"
@@ -320,22 +324,7 @@ def test_planned_superellipse_forces_on_a_cylinder() -> None:
 def test_a_grip_beyond_the_planners_precision_names_forces_grip() -> None:
     """A grip 7e7 × f_max (the scenario fuzz's): refused with the key, not planned to a plan
     that fails its own check."""
-    data = _config(
-        "paper_superellipse_planar",
-        planar=False,
-        contacts__forces="planned",
-        contacts__fn=...,
-        contacts__ft=...,
-        object={
-            "shape": "cylinder",
-            "a": 0.05,
-            "m": 0.6666666666666666,
-            "height": 0.05,
-            "mass": 0.05,
-        },
-        forces={"grip": 3.5e8, "f_max": 5.0},
-        disturbance={},
-    )
+    data = _planned_cylinder(grip=3.5e8, f_max=5.0)
     with pytest.raises(ConfigError, match=r"forces\.grip: .*10000 × f_max"):
         build_scenario(data)
 
