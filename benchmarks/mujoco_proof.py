@@ -409,8 +409,11 @@ def run_spin(hand: Hand, data: dict[str, Any], path: Path, iters: int = 6) -> No
 
 #: The long-horizon check of the 10 s transitions (MuJoCo's default γ = 5 mm, where k* lies
 #: between the rolling model's held- and free-spin bounds): grasp|palm|point and the gains
-#: [N/m], one below the 10 s k* and the others above it, below the free-spin bound.
-LONG_CASES = {"ball|up|contact": (4.5, 6.0, 15.0, 25.0), "box|up|contact": (19.0, 23.5)}
+#: [N/m], one below the 10 s k* and the others above it, up to the free-spin bound.
+LONG_CASES = {
+    "ball|up|contact": (4.5, 6.0, 15.0, 25.0, 30.0),
+    "box|up|contact": (19.0, 23.5, 25.0, 28.0),
+}
 LONG_HORIZON = 300.0  # [s]
 
 

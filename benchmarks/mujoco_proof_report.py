@@ -225,52 +225,86 @@ def spin_table(data: dict[str, Any]) -> list[str]:
 
 
 def horizon_table(data: dict[str, Any]) -> list[str]:
-    """The 10 s transitions checked over 300 s on both sides of k* (MuJoCo's default γ)."""
+    """The 10 s transitions checked over 300 s on both sides of k* (MuJoCo's default γ).
+
+    Over 300 s the growth fit of the 10 s criterion reads a slow wander of a degree as growth
+    (e(end)/e(start) of a tiny start), so a 300 s run is read by the pose alone: lost when the
+    object drops or leaves the planned pose by DEPART_ROTATION or DEPART_DRIFT, held otherwise.
+    """
+    from handctrl.sim.mujoco.response import DEPART_DRIFT, DEPART_ROTATION
+
     runs = data.get("horizon", {})
     if not runs:
         return []
+
+    def turn(c: dict[str, Any]) -> float:
+        return max(r["max_rotation_deg"] for r in c["runs"])
+
+    def drift(c: dict[str, Any]) -> float:
+        return max(r["max_drift_mm"] for r in c["runs"])
+
+    def lost(c: dict[str, Any]) -> bool:
+        return (
+            any(r["verdict"] == "drops" for r in c["runs"])
+            or turn(c) > math.degrees(DEPART_ROTATION)
+            or drift(c) > DEPART_DRIFT * 1e3
+        )
+
     lines = [
-        "### The horizon: the 10 s verdicts over 300 s",
+        "### The horizon: the 10 s transitions over 300 s",
         "",
         "MuJoCo's default γ = 5 mm, the six kicks of the main table, each run 300 s instead of "
-        "10 s (`benchmarks/mujoco_proof.py --only horizon`).",
+        "10 s (`benchmarks/mujoco_proof.py --only horizon`). Read by the pose: lost when the "
+        f"object drops or leaves its planned pose by {math.degrees(DEPART_ROTATION):.0f}° or "
+        f"{DEPART_DRIFT * 1e3:g} mm (the criterion's 'departs'); the 10 s growth fit's verdicts "
+        "beside it (over 300 s it reads a slow wander of a degree from a tiny start as growth).",
         "",
         "| grasp | palm | control point | k_p [N/m] | 10 s k* [N/m] | k_p / k* | rolling, "
-        "spin held / free [N/m] | verdicts over 300 s (six kicks) | max turn [°] | largest "
-        "σ [1/s] | 10 s side confirmed |",
-        "|---|---|---|---|---|---|---|---|---|---|---|",
+        "spin held / free [N/m] | over 300 s | max turn [°] / drift [mm] | the growth fit's "
+        "verdicts (six kicks), largest σ [1/s] |",
+        "|---|---|---|---|---|---|---|---|---|---|",
     ]
     agree = 0
-    for key, c in runs.items():
+    for key, c in sorted(runs.items(), key=lambda kc: (kc[0].rsplit("|", 1)[0], kc[1]["kp"])):
         name, palm, point, _ = key.split("|")
         verdicts = [r["verdict"] for r in c["runs"]]
-        unstable = any(v in ("drops", "diverges", "departs") for v in verdicts)
-        above = c["kp"] > c["k_star"]
-        ok = unstable != above
-        agree += ok
+        agree += lost(c) != (c["kp"] > c["k_star"])
         counts = ", ".join(f"{verdicts.count(v)} {v}" for v in dict.fromkeys(verdicts))
         lines.append(
             f"| {name} | {palm} | {point} | {_f(c['kp'])} | {_f(c['k_star'])} | "
             f"{c['kp'] / c['k_star']:.2f} | {_f(c['rolling_locked_bound'])} / "
-            f"{_f(c['rolling_bound'])} | {counts} | "
-            f"{max(r['max_rotation_deg'] for r in c['runs']):.3g} | "
-            f"{max(r['sigma'] for r in c['runs']):.2g} | {'yes' if ok else 'no'} |"
+            f"{_f(c['rolling_bound'])} | {'lost' if lost(c) else 'held'} | "
+            f"{turn(c):.3g} / {drift(c):.3g} | {counts}; "
+            f"{max(r['sigma'] for r in c['runs']):.2g} |"
         )
-    held = [c for c in runs.values() if c["kp"] > c["k_star"]]
-    turns = [max(r["max_rotation_deg"] for r in c["runs"]) for c in held]
-    lines += [
-        "",
-        f"In {agree} of {len(runs)} the 300 s runs fall on the side of k* that the 10 s "
-        "bisection put them: below it the grasp drops or departs, above it (and below the "
-        "free-spin bound, where a pad that spins freely loses the grasp) it holds"
-        + (
-            f" with a slow creep ({min(turns):.2g}–{max(turns):.2g}° over 300 s, no "
-            "exponential growth): the torsional friction holds the spin, not a viscous damping "
-            "that only delays a free-spin divergence."
-            if turns
-            else "."
-        ),
-    ]
+    text = (
+        f"In {agree} of {len(runs)} the 300 s runs fall on the side of k* where the 10 s "
+        "bisection put them."
+    )
+    groups: dict[str, list[dict[str, Any]]] = {}
+    for k, c in runs.items():
+        groups.setdefault(k.rsplit("|", 1)[0], []).append(c)
+    for g, cs in groups.items():
+        cs = sorted(cs, key=lambda c: c["kp"])
+        below = [c["kp"] for c in cs if lost(c)]
+        above = [c["kp"] for c in cs if not lost(c) and (not below or c["kp"] > max(below))]
+        held = [c for c in cs if not lost(c)]
+        part = f" {g.replace('|', ' ')}: "
+        if below and above:
+            part += f"over 300 s the transition lies in {_f(max(below))}–{_f(min(above))} N/m"
+        elif above:
+            part += f"held over 300 s from {_f(min(above))} N/m"
+        else:
+            part += f"lost over 300 s up to {_f(max(below))} N/m"
+        part += (
+            f" (10 s k* {_f(cs[0]['k_star'])}, rolling bound with the spin held "
+            f"{_f(cs[0]['rolling_locked_bound'])}, free {_f(cs[0]['rolling_bound'])})"
+        )
+        if held:
+            lo, hi = f"{min(map(turn, held)):.2g}", f"{max(map(turn, held)):.2g}"
+            part += f"; held runs turn {lo if lo == hi else lo + '–' + hi}° over 300 s"
+        text += part + "."
+    lines += ["", text]
     return lines
 
 
