@@ -2,7 +2,9 @@
 
 Each row is a median against its budget; where the budget is a ratio to an anchor (the
 controller tick against the bare Pinocchio calls it makes, the MuJoCo loop against real time,
-two processes against one) the anchor is measured in the same run. The scripts in
+two processes against one) the anchor is measured in the same run; the two-core ratio has the
+machine's own beside it (a pure loop on the same pool, rounds taken in turn: a shared host
+gives less than 2×). The scripts in
 ``benchmarks/`` go further (side-by-side comparisons with cvxpy + Clarabel, scaling tables,
 memory); this is the quick self-check a user runs after installing. Absolute times depend on
 the machine and its load: read the ratios.
@@ -127,12 +129,20 @@ def _gain_batch() -> BenchResult:
     return BenchResult("gain_bounds_batch, 4 contacts", rate, "grasps/s", ">= 200 000", rate >= 2e5)
 
 
+def _loop(n: int) -> float:
+    """A pure-Python loop of n steps: the two-core anchor (no data, no I/O, no shared state)."""
+    total = 0.0
+    for i in range(n):
+        total += i * 0.5
+    return total
+
+
 def _batches(quick: bool) -> list[BenchResult]:
-    """plan_batch on one and two processes (random 4-contact tripods)."""
+    """plan_batch on one and two processes (random 4-contact tripods; medians of 3 rounds)."""
     from handctrl.cases import random_grasps
     from handctrl.planning import plan_batch
 
-    count = 5000 if quick else 40_000
+    count = 5000 if quick else 20_000
     gs = random_grasps(0, count, 4, kind="tripod", mu=0.8, mass=0.2)
     points = np.stack([g.points for g in gs])
     normals = np.stack([g.normals for g in gs])
@@ -140,12 +150,25 @@ def _batches(quick: bool) -> list[BenchResult]:
     # the workers started first (imports, the compiled kernel's load: once per process, kept
     # between calls), as they are for every call after the first on a dataset
     plan_batch(points[:64], normals[:64], 0.8, wrench[:64], f_max=20.0, workers=2)
-    rates = {}
-    for workers in (1, 2):
+    from handctrl.planning.engines import run_chunks
+
+    steps = 300_000 if quick else 3_000_000  # the anchor's ~0.1 / 1 s per round on one core
+    times: dict[int, list[float]] = {1: [], 2: []}
+    loops: dict[int, list[float]] = {1: [], 2: []}
+    for _ in range(3):  # rounds taken in turn, medians: a shared machine's bursts hit both
+        for workers in (1, 2):
+            t0 = time.perf_counter()
+            plan_batch(points, normals, 0.8, wrench, f_max=20.0, workers=workers)
+            times[workers].append(time.perf_counter() - t0)
         t0 = time.perf_counter()
-        plan_batch(points, normals, 0.8, wrench, f_max=20.0, workers=workers)
-        rates[workers] = count / (time.perf_counter() - t0)
+        _loop(2 * steps)
+        loops[1].append(time.perf_counter() - t0)
+        t0 = time.perf_counter()
+        run_chunks(_loop, [(steps,), (steps,)], [1, 1], workers=2)  # plan_batch's own pool
+        loops[2].append(time.perf_counter() - t0)
+    rates = {w: count / float(np.median(t)) for w, t in times.items()}
     scaling = rates[2] / rates[1]
+    anchor = float(np.median(loops[1]) / np.median(loops[2]))
     return [
         BenchResult(
             "plan_batch, 4 contacts, 1 core",
@@ -155,6 +178,7 @@ def _batches(quick: bool) -> list[BenchResult]:
             rates[1] >= 10_000,
         ),
         BenchResult("plan_batch, 2 cores vs 1", scaling, "×", ">= 1.8×", scaling >= 1.8),
+        BenchResult("anchor: a pure loop, 2 processes vs 1", anchor, "×", "(the machine)", True),
     ]
 
 
