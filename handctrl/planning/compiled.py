@@ -96,6 +96,7 @@ __all__ = [
     "Space",
     "Workspace",
     "grasp_input",
+    "input_size",
     "kept_cuts",
     "new_space",
     "plan_arrays",
@@ -110,6 +111,7 @@ __all__ = [
     "space",
     "views",
     "workspace",
+    "write_input",
 ]
 
 #: Exit codes of the kernel: forces found; no load (f = 0); a wrench no contact force can
@@ -865,6 +867,35 @@ def preload(n: int, facets: int, capacity: int) -> None:
     )
 
 
+def input_size(n: int, has_ref: bool) -> int:
+    """The length of one grasp's input array for n contacts (:func:`grasp_input`'s layout)."""
+    return 13 * n + 6 if has_ref else 10 * n + 6
+
+
+def write_input(
+    inp: FloatArray,
+    g: Grasp,
+    cone_margin: FloatArray,
+    f_ref: FloatArray | None,
+    *,
+    wrench_only: bool = False,
+) -> None:
+    """Write grasp ``g``, its cone margins (n,) and reference forces (3n,) into ``inp`` in
+    :func:`grasp_input`'s layout; only the wrench when ``wrench_only`` (the rest as written).
+    """
+    n = g.n
+    if not wrench_only:
+        inp[: 3 * n] = g.points.reshape(-1)
+        inp[3 * n : 6 * n] = g.normals.reshape(-1)
+        inp[6 * n : 7 * n] = g.mu
+        inp[7 * n + 6 : 8 * n + 6] = g.f_min
+        inp[8 * n + 6 : 9 * n + 6] = g.f_max
+        inp[9 * n + 6 : 10 * n + 6] = cone_margin
+        if f_ref is not None:
+            inp[10 * n + 6 :] = f_ref
+    inp[7 * n : 7 * n + 6] = g.wrench
+
+
 def run_one(g: Grasp, opts: PlanOptions, cone_margin: FloatArray) -> tuple[int, Space, FloatArray]:
     """:func:`plan_one` on grasp ``g`` (its f_max already the options') with the cone margins
     (n,): the exit code, the thread's :class:`Space` of the problem size (its ``ws.info``: QP
@@ -872,19 +903,9 @@ def run_one(g: Grasp, opts: PlanOptions, cone_margin: FloatArray) -> tuple[int, 
     """
     n = g.n
     sp = space(n, opts.facets, opts.cut_capacity)
-    parts = [
-        g.points.reshape(-1),
-        g.normals.reshape(-1),
-        g.mu,
-        g.wrench,
-        g.f_min,
-        g.f_max,
-        cone_margin,
-    ]
     f_ref = opts.reference_forces(g.normals, g.f_max) if opts.reference is not None else None
-    if f_ref is not None:
-        parts.append(f_ref)
-    inp = np.concatenate(parts)
+    inp = np.empty(input_size(n, f_ref is not None))
+    write_input(inp, g, cone_margin, f_ref)
     out = np.empty(certificate_size(n))
     code = plan_one(
         sp.floats,

@@ -906,18 +906,16 @@ class _KernelRows:
         self.size = _KERNEL[0][1].certificate_size(n)
         #: The grasp the rows hold (None: none yet).
         self.grasp: Grasp | None = None
-        #: points, normals (3n each), μ (n), wrench (6), f_min, f_max, cone margins (n each),
-        #: reference forces (3n): the input of replan_one.
-        self.inp = np.zeros(13 * n + 6)
+        #: the input of replan_one (compiled.write_input's layout, room for reference forces)
+        self.inp = np.zeros(compiled.input_size(n, True))
         self.written: tuple[Any, ...] = ()  # the arrays inp holds, but the wrench
 
     def write(self, g: Grasp, delta: FloatArray, f_ref: FloatArray | None) -> None:
         """Put the call's grasp, cone margins δ (n,) and reference forces (3n,) into the input
         (only the wrench when the other arrays are those it holds).
         """
-        n, inp = self.n, self.inp
         w = self.written
-        if not (
+        same = bool(
             w
             and w[0] is g.points
             and w[1] is g.normals
@@ -927,17 +925,10 @@ class _KernelRows:
             and w[5] is delta
             and f_ref is None
             and w[6] is None
-        ):
-            inp[: 3 * n] = g.points.reshape(-1)
-            inp[3 * n : 6 * n] = g.normals.reshape(-1)
-            inp[6 * n : 7 * n] = g.mu
-            inp[7 * n + 6 : 8 * n + 6] = g.f_min
-            inp[8 * n + 6 : 9 * n + 6] = g.f_max
-            inp[9 * n + 6 : 10 * n + 6] = delta
-            if f_ref is not None:
-                inp[10 * n + 6 :] = f_ref
+        )
+        self.module.write_input(self.inp, g, delta, f_ref, wrench_only=same)
+        if not same:
             self.written = (g.points, g.normals, g.mu, g.f_min, g.f_max, delta, f_ref)
-        inp[7 * n : 7 * n + 6] = g.wrench
 
     def cut_count(self) -> int:
         """How many cut rows the rows keep."""
