@@ -676,29 +676,21 @@ def robust_table(data: dict[str, Any]) -> list[str]:
         "| variant | " + " | ".join(c.replace("|", " ") for c in cols) + " |",
         "|---|" + "---|" * len(cols),
     ]
+
+    def cell(r: dict[str, Any] | None) -> str:
+        if r is None:
+            return ""
+        if r["held"]:
+            return f"held {_f(r['max_drift_mm'], 2)} / {_f(r['max_slide_mm'], 2)}"
+        return f"**drops** at {_f(r['drop_time'], 2)} s"
+
     for v in variants:
-        cells = []
-        for c in cols:
-            r = rob.get(f"{c}|{v}")
-            if r is None:
-                cells.append("")
-            elif r["held"]:
-                cells.append(f"held {_f(r['max_drift_mm'], 2)} / {_f(r['max_slide_mm'], 2)}")
-            else:
-                cells.append(f"**drops** at {_f(r['drop_time'], 2)} s")
+        cells = [cell(rob.get(f"{c}|{v}")) for c in cols]
         lines.append(f"| {v} | " + " | ".join(cells) + " |")
     before = data.get("robust_force_only_law", {})
     base = next(iter(variants), None)
     if before and base is not None:
-        cells = []
-        for c in cols:
-            r = before.get(f"{c}|{base}")
-            if r is None:
-                cells.append("")
-            elif r["held"]:
-                cells.append(f"held {_f(r['max_drift_mm'], 2)} / {_f(r['max_slide_mm'], 2)}")
-            else:
-                cells.append(f"**drops** at {_f(r['drop_time'], 2)} s")
+        cells = [cell(before.get(f"{c}|{base}")) for c in cols]
         lines.append(
             "| baseline with the force-only pad-centre law (before ImpedancePlan.arms) | "
             + " | ".join(cells)
