@@ -196,10 +196,11 @@ def probe(
     early_exit: bool,
     torsional_friction: float = 0.005,
     horizon: float = HORIZON,
+    noslip_iterations: int = 20,
 ) -> list[Response]:
     """Run the six kicks at gain kp (critical damping of eq. 62) for ``horizon`` [s]; stop at
     the first unstable one when ``early_exit``; ``torsional_friction`` γ [m] of the scene's
-    contacts."""
+    contacts, ``noslip_iterations`` its no-slip solver's."""
     shape = GRASPS[name]
     L = size(shape)
     kv = critical_damping(plan.grasp, plan.forces, kp)
@@ -217,6 +218,7 @@ def probe(
             kv=kv,
             push=push,
             torsional_friction=torsional_friction,
+            noslip_iterations=noslip_iterations,
         )
         out.append(response(r, label, L))
         if early_exit and out[-1].verdict in UNSTABLE_VERDICTS:
@@ -237,6 +239,7 @@ def transition(
     hi: float = 4.0,
     iters: int = 7,
     torsional_friction: float = 0.005,
+    noslip_iterations: int = 20,
 ) -> None:
     """Bisect k* (multipliers of the point bound, geometric) on the axis-free criterion."""
     base = case.point_bound
@@ -252,6 +255,7 @@ def transition(
             m * base,
             early_exit=True,
             torsional_friction=torsional_friction,
+            noslip_iterations=noslip_iterations,
         )
         case.probes[f"{m:.4g}"] = [asdict(x) for x in rs]
         print(
@@ -404,6 +408,65 @@ def run_spin(hand: Hand, data: dict[str, Any], path: Path, iters: int = 6) -> No
                 f"{model:.4g} N/m",
                 flush=True,
             )
+            save(path, data)
+
+
+#: Between the spin table's two limits: k* of the palm-up grasps at contact-point control with
+#: the scene's torsional friction γ [m] at 2× and 4× MuJoCo's default, and (box) with more
+#: no-slip iterations at the default γ — does k* move from the free-spin toward the held-spin
+#: bound as γ grows, and is the default γ's spin held loosely because the 20 no-slip iterations
+#: have not converged? (label: (γ [m], no-slip iterations))
+SPIN_SWEEP = {
+    "gamma 1 cm": (0.01, 20),
+    "gamma 2 cm": (0.02, 20),
+    "noslip 100": (0.005, 100),
+    "noslip 400": (0.005, 400),
+}
+#: [s] the horizon of the re-run of a sweep case found unstable at the top of its bisection
+SWEEP_RECHECK = 60.0
+SPIN_SWEEP_CASES = {
+    "gamma 1 cm": ("ball|up|contact", "box|up|contact", "cylinder|up|contact"),
+    "gamma 2 cm": ("ball|up|contact", "box|up|contact", "cylinder|up|contact"),
+    "noslip 100": ("box|up|contact",),
+    "noslip 400": ("box|up|contact",),
+}
+
+
+def run_spin_sweep(hand: Hand, data: dict[str, Any], path: Path, iters: int = 6) -> None:
+    """k* of :data:`SPIN_SWEEP_CASES` at the scene settings of :data:`SPIN_SWEEP` (the spin
+    table's bisection: 0.05–1.2× the point bound, ``iters`` steps)."""
+    data.setdefault("spin_sweep", {})
+    for label, (gamma, noslip) in SPIN_SWEEP.items():
+        for key in SPIN_SWEEP_CASES[label]:
+            k = f"{key}|{label}"
+            if k in data["spin_sweep"]:
+                continue
+            name, palm, point = key.split("|")
+            placement, plan = grasp(hand, name, palm)
+            t0 = time.perf_counter()
+            case = models(hand, name, palm, point, placement, plan)
+            transition(
+                hand,
+                case,
+                placement,
+                plan,
+                hi=1.2,
+                iters=iters,
+                torsional_friction=gamma,
+                noslip_iterations=noslip,
+            )
+            data["spin_sweep"][k] = asdict(case) | {
+                "torsional_friction": gamma,
+                "noslip_iterations": noslip,
+                "wall_s": time.perf_counter() - t0,
+            }
+            if case.transition.startswith("above"):  # unstable at the top: the same gain, 60 s
+                rs = probe(hand, name, palm, point, placement, plan, 1.2 * case.point_bound,
+                           early_exit=False, torsional_friction=gamma, horizon=SWEEP_RECHECK,
+                           noslip_iterations=noslip)  # fmt: skip
+                data["spin_sweep"][k]["recheck"] = [asdict(x) for x in rs]
+                data["spin_sweep"][k]["recheck_horizon"] = SWEEP_RECHECK
+            print(f"  spin sweep {k}: k* {case.k_star:.4g} N/m ({case.transition})", flush=True)
             save(path, data)
 
 
@@ -567,7 +630,8 @@ def main(argv: list[str] | None = None) -> int:
         help="recompute the models' predictions of the cases in the JSON, keep the measurements",
     )
     ap.add_argument(
-        "--only", default="transition,spin,horizon,slip,slip_free_spin,slip_free_slide,robust"
+        "--only",
+        default="transition,spin,spin_sweep,horizon,slip,slip_free_spin,slip_free_slide,robust",
     )
     ap.add_argument("--quick", action="store_true")
     ap.add_argument(
@@ -614,6 +678,8 @@ def main(argv: list[str] | None = None) -> int:
         run_transitions(hand, data, path, args.quick, args.iters, skip)
     if "spin" in parts:
         run_spin(hand, data, path, iters=4 if args.quick else 6)
+    if "spin_sweep" in parts:
+        run_spin_sweep(hand, data, path, iters=4 if args.quick else 6)
     if "horizon" in parts:
         run_horizon(hand, data, path)
     if "slip" in parts:

@@ -203,8 +203,8 @@ def spin_table(data: dict[str, Any]) -> list[str]:
         f"{count['free'][0]} of {count['free'][1]} ({span('free')}). Ten times MuJoCo's "
         f"torsional friction (γ = 5 cm): the held-spin bound in {count['held'][0]} of "
         f"{count['held'][1]} ({span('held')}); where it misses, k* stays near the free-spin "
-        "bound: MuJoCo's torsion is a soft, velocity-level constraint that the no-slip "
-        "iterations tighten but do not lock, which the held model's rigid spin leaves out. "
+        "bound: MuJoCo's torsion holds the spin less than the held model's rigid one (not for "
+        "want of no-slip iterations: the table after this one). "
         "The scene's default γ = 5 mm lies between the two: the counts above; "
         "the same transitions over 300 s: the horizon table below.",
     ]
@@ -222,6 +222,88 @@ def spin_table(data: dict[str, Any]) -> list[str]:
             f"the kick does not see (k* [N/m] before this rule → with it: {pairs})."
         )
     return lines
+
+
+def spin_sweep_table(data: dict[str, Any]) -> list[str]:
+    """k* between the spin table's limits: γ at 2× and 4× MuJoCo's default, and more no-slip
+    iterations at the default γ, beside k* at γ = 0, 5 mm and 5 cm."""
+    sweep = data.get("spin_sweep", {})
+    if not sweep:
+        return []
+    spin, main = data.get("spin", {}), data.get("transition", {})
+
+    def k_at(case: dict[str, Any] | None) -> str:
+        if not case:
+            return "–"
+        return _f(case["k_star"]) if case["transition"] == "measured" else case["transition"]
+
+    lines = [
+        "### Between the limits: the scene's γ and its no-slip iterations",
+        "",
+        "k* at contact-point control, palm up, with the scene's torsional friction γ or its "
+        "no-slip iterations changed (`benchmarks/mujoco_proof.py --only spin_sweep`, the "
+        "bisection of the spin table), beside k* at γ = 0, 5 mm (20 iterations: the main "
+        "table) and 5 cm.",
+        "",
+        "| grasp | γ [m] | no-slip iterations | measured k* [N/m] (bracket) | k* at γ = 0 / 5 mm / "
+        "5 cm [N/m] | rolling, spin held / free [N/m] |",
+        "|---|---|---|---|---|---|",
+    ]
+    rechecks = []
+    for key, c in sorted(sweep.items(), key=lambda kc: (kc[0].split("|")[0], kc[0])):
+        name, palm, point, _ = key.split("|")
+        base = f"{name}|{palm}|{point}"
+        if c["transition"] == "measured":
+            lo, hi = c["bracket"]
+            meas = f"{_f(c['k_star'])} ({_f(lo)}–{_f(hi)})"
+        else:
+            meas = c["transition"]
+        if "recheck" in c:
+            runs = c["recheck"]
+            verdicts = [r["verdict"] for r in runs]
+            meas += "†"
+            rechecks.append(
+                f"{name} at γ = {c['torsional_friction']:g} m: unstable at the top of the "
+                f"bisection (1.2× the point bound, {_f(1.2 * c['point_bound'])} N/m) by the "
+                "10 s growth fit, on a response of "
+                f"{max(r['max_rotation_deg'] for r in c['probes']['1.2']):.2g}°; the same gain "
+                f"over {c['recheck_horizon']:g} s: "
+                + ", ".join(f"{verdicts.count(v)} {v}" for v in dict.fromkeys(verdicts))
+                + f", at most {max(r['max_rotation_deg'] for r in runs):.2g}° and "
+                f"{max(r['max_drift_mm'] for r in runs):.2g} mm"
+            )
+        limits = " / ".join(
+            k_at(x) for x in (spin.get(f"{base}|free"), main.get(base), spin.get(f"{base}|held"))
+        )
+        lines.append(
+            f"| {name} | {c['torsional_friction']:g} | {c['noslip_iterations']} | {meas} | "
+            f"{limits} | {_f(c['rolling_locked_bound'])} / {_f(c['rolling_bound'])} |"
+        )
+    noslip = [c["k_star"] for c in sweep.values() if c["noslip_iterations"] != 20]
+    box = main.get("box|up|contact", {}).get("k_star")
+    text = ""
+    if noslip and box:
+        text += (
+            f"More no-slip iterations leave the box's k* where it was ({_f(box)} N/m with 20, "
+            f"{'–'.join(dict.fromkeys(_f(k) for k in noslip))} N/m with 100 and 400): the "
+            "spin held loosely at γ = 5 mm is not an unconverged no-slip solve. "
+        )
+    text += (
+        "Between γ = 0 and 5 cm k* does not move monotonically from the free-spin toward the "
+        "held-spin bound: the ball's is near its held bound at every γ > 0 measured, the "
+        "box's reaches its held bound only at 5 cm, the cylinder's stays within 10 % of its "
+        "free-spin value throughout (the pads' "
+        "torsion shares MuJoCo's elliptic condim-4 cone with the tangential force, "
+        "√(|f_t|²/μ² + τ²/γ²) ≤ f_n, so γ changes how the cone is shared as well as how much "
+        "spin it holds; no handctrl model has that cone)."
+    )
+    if rechecks:
+        text += (
+            " † " + "; ".join(rechecks) + ": a false positive of the growth fit on a "
+            "response too small to read (the criterion's weak point: a growth factor of e "
+            "from a start of a tenth of a degree)."
+        )
+    return [*lines, "", text]
 
 
 def horizon_table(data: dict[str, Any]) -> list[str]:
@@ -793,6 +875,8 @@ def main() -> int:
         "## The pads' spin: the scene's torsional friction at the model's two limits",
         "",
         *spin_table(data),
+        "",
+        *spin_sweep_table(data),
         "",
         *horizon_table(data),
         "",
