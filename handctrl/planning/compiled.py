@@ -74,7 +74,7 @@ from handctrl.planning.dual_qp import (
     set_spans,
     solve_qp,
 )
-from handctrl.planning.grasp import Grasp
+from handctrl.planning.grasp import Grasp, load_scale
 from handctrl.planning.kernel import Outcome
 from handctrl.planning.options import PlanOptions, check_reference_span
 
@@ -806,7 +806,7 @@ def plan_arrays(
             opts.reference_forces(normals[0])  # (n, 3), else a GraspError naming it
         f_ref, has_ref = _canonical(np.broadcast_to(ref, (B, n, 3))), True
     if has_ref:
-        check_reference_span(f_ref, f_max)
+        check_reference_span(f_ref, f_max, load_scale(points, wrench, f_min))
     out = BatchOut(
         np.full(B, UNDECIDED, dtype=np.int64),
         np.zeros((B, 3), dtype=np.int64),
@@ -903,7 +903,7 @@ def run_one(g: Grasp, opts: PlanOptions, cone_margin: FloatArray) -> tuple[int, 
     """
     n = g.n
     sp = space(n, opts.facets, opts.cut_capacity)
-    f_ref = opts.reference_forces(g.normals, g.f_max) if opts.reference is not None else None
+    f_ref = opts.grasp_reference(g)
     inp = np.empty(input_size(n, f_ref is not None))
     write_input(inp, g, cone_margin, f_ref)
     out = np.empty(certificate_size(n))

@@ -35,7 +35,7 @@ from handctrl.errors import GraspError
 from handctrl.theory.friction import cone_margin, normal_parts, torsion_distance
 from handctrl.theory.spatial import grasp_matrix, torsion_matrix
 
-__all__ = ["DEFAULT_F_MIN", "Grasp", "grasp_reach", "wrench_scale"]
+__all__ = ["DEFAULT_F_MIN", "Grasp", "grasp_reach", "load_scale", "wrench_scale"]
 
 #: Default least normal force per contact [N]: a light grip so that no contact opens. Pass
 #: ``f_min=0`` to allow contacts to carry no load.
@@ -53,6 +53,22 @@ def wrench_scale(wrench: FloatArray, reach: float) -> float:
     force = (w[0] ** 2 + w[1] ** 2 + w[2] ** 2) ** 0.5
     moment = (w[3] ** 2 + w[4] ** 2 + w[5] ** 2) ** 0.5
     return float(force + moment / reach)
+
+
+def load_scale(points: FloatArray, wrench: FloatArray, f_min: FloatArray) -> Any:
+    r"""The force scale [N] a grasp's forces must resolve, one per grasp of (..., n, 3) points,
+    (..., 6) wrenches and (..., n) least normal forces: :math:`\max(|w_f| + |w_m|/R,\
+    \max_i f_{min,i})`, R = max|ρ_i| (at least 1e-12) — the load to balance and the least
+    grip (0 for a grasp with neither). A float for one grasp ((n, 3) points), else (...,).
+    """
+    if points.ndim == 2:  # one grasp: the scalar helpers (a re-plan's hot path)
+        grip = float(f_min.max()) if f_min.shape[0] else 0.0
+        return max(wrench_scale(wrench, grasp_reach(points)), grip)
+    reach = np.maximum(np.sqrt(np.einsum("...ij,...ij->...i", points, points)).max(axis=-1), 1e-12)
+    w = np.asarray(wrench)
+    share = np.linalg.norm(w[..., :3], axis=-1) + np.linalg.norm(w[..., 3:], axis=-1) / reach
+    least = f_min.max(axis=-1) if f_min.shape[-1] else np.zeros(f_min.shape[:-1])
+    return np.maximum(share, least)
 
 
 _F64 = np.dtype(np.float64)

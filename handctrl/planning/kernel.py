@@ -459,7 +459,7 @@ def _fresh(grasp: Grasp, opts: PlanOptions, cones: ConeRows) -> WarmQP:
     capacity = 0 if opts.planar else opts.cut_capacity
     layout = Layout(grasp, opts.facets, opts.planar, capacity, opts.objective, cones)
     layout.set_cone_margin(opts.per_contact("cone_margin", grasp.n))
-    layout.objective(opts.reference_forces(grasp.normals, grasp.f_max))
+    layout.objective(opts.grasp_reference(grasp))
     # the refinement's and the fall-backs' QPs stay numpy (stiffness data and refresh): where
     # the kernel leaves a grasp to them, the answer is the numpy path's, bit for bit
     qp = WarmQP(layout, make_backend(opts.solver), grasp)

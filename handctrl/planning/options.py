@@ -32,6 +32,7 @@ from handctrl._validation import (
     read_only,
 )
 from handctrl.errors import GraspError
+from handctrl.planning.grasp import Grasp, load_scale
 
 __all__ = [
     "BACKENDS",
@@ -114,7 +115,8 @@ class PlanOptions:
     reference
         ``None``: minimum-norm forces; a number or (n,): a desired grip, f_ref,i = g_i n_i [N];
         an (n, 3) array: forces to stay close to (e.g. the previous tick's plan). At most
-        :data:`REFERENCE_SPAN` (10⁴) × each contact's f_max (:func:`check_reference_span`).
+        :data:`REFERENCE_SPAN` (10⁴) × each contact's f_max, or where f_max is infinite × the
+        grasp's load scale (:func:`check_reference_span`).
     objective
         ``"norm"`` (½|f − f_ref|²) or ``"margin"`` (maximise λ_min(sym K) within the bounds;
         needs a finite f_max).
@@ -257,13 +259,23 @@ class PlanOptions:
             raise GraspError(name, f"a scalar or shape ({n},)", f"shape {value.shape}")
         return np.array(value)
 
+    def grasp_reference(self, grasp: Grasp) -> FloatArray | None:
+        """:meth:`reference_forces` of ``grasp``: checked against its f_max and, where that is
+        infinite, its load scale (:func:`~handctrl.planning.grasp.load_scale`).
+        """
+        if self.reference is None:
+            return None
+        load = load_scale(grasp.points, grasp.wrench, grasp.f_min)
+        return self.reference_forces(grasp.normals, grasp.f_max, load)
+
     def reference_forces(
-        self, normals: FloatArray, f_max: FloatArray | None = None
+        self, normals: FloatArray, f_max: FloatArray | None = None, load: float = 0.0
     ) -> FloatArray | None:
         r"""The objective's f_ref (3n,) for contacts with inward ``normals`` (n, 3): ``None`` (no
         reference), the grips g_i along the normals, :math:`f_{ref,i} = g_i n_i` [N], or the
         (n, 3) reference forces themselves; checked against the contacts' ``f_max`` (n,) [N]
-        when given (:func:`check_reference_span`).
+        when given, and the grasp's ``load`` scale [N] (:func:`~handctrl.planning.grasp.
+        load_scale`) where f_max is infinite (:func:`check_reference_span`).
         """
         ref = self.reference
         if ref is None:
@@ -279,33 +291,46 @@ class PlanOptions:
         else:
             f_ref = ref
         if f_max is not None:
-            check_reference_span(f_ref, f_max)
+            check_reference_span(f_ref, f_max, load)
         return f_ref.ravel()
 
 
-def check_reference_span(f_ref: FloatArray, f_max: FloatArray) -> None:
+def check_reference_span(f_ref: FloatArray, f_max: FloatArray, load: Any = 0.0) -> None:
     r"""Refuse reference forces f_ref (..., n, 3) [N] larger than :data:`REFERENCE_SPAN` times
-    their contacts' f_max (..., n) [N] (finite bounds only).
+    their contacts' f_max (..., n) [N], or where f_max is infinite times the grasp's ``load``
+    scale (scalar or (...,) [N], :func:`~handctrl.planning.grasp.load_scale`; 0: no scale, no
+    limit).
+
+    The QP is solved in forces scaled by its largest force, |f_ref| included, and its rows
+    are resolved to a fixed fraction of that scale: a reference far above the load and the
+    bounds the forces must meet leaves them unresolved (equilibrium missed by more than the
+    plan's own check accepts).
 
     Raises
     ------
     GraspError
-        Naming ``reference``: a force :math:`|f_{ref,i}| > 10^4 f_{max,i}`.
+        Naming ``reference``: a force :math:`|f_{ref,i}| > 10^4 f_{max,i}` (or 10⁴ × the load).
     """
     size = np.sqrt(np.einsum("...j,...j->...", f_ref, f_ref))
-    bad = size > REFERENCE_SPAN * f_max
+    finite = np.isfinite(f_max)
+    scale = np.asarray(load, dtype=np.float64)[..., None]
+    bound = np.where(finite, f_max, np.where(scale > 0.0, scale, np.inf))
+    bad = size > REFERENCE_SPAN * bound
     if bad.any():
         at = np.unravel_index(int(np.flatnonzero(bad.ravel())[0]), bad.shape)
         i = int(at[-1])
-        top = float(np.broadcast_to(f_max, bad.shape)[at])
+        top = float(np.broadcast_to(bound, bad.shape)[at])
+        what = "f_max" if bool(np.broadcast_to(finite, bad.shape)[at]) else "the load scale"
         raise GraspError(
             "reference",
-            f"reference forces <= {REFERENCE_SPAN:g} × f_max",
+            f"reference forces <= {REFERENCE_SPAN:g} × f_max (or × the load where f_max is "
+            "infinite)",
             f"{float(size[at]):g} N",
-            detail=f"expected reference forces of at most {REFERENCE_SPAN:g} × f_max (the "
-            f"planner's answer is exact to about 2e-16 × |f_ref|, beyond that more than its own "
-            f"check accepts: a unit slip?), got {float(size[at]):g} N at contact {i} with "
-            f"f_max = {top:g} N",
+            detail=f"expected reference forces of at most {REFERENCE_SPAN:g} × f_max, or where "
+            f"f_max is infinite {REFERENCE_SPAN:g} × the load scale max(|w_f| + |w_m|/R, f_min) "
+            "(the planner resolves its rows to a fixed fraction of its largest force: beyond "
+            "that the equilibrium is missed by more than its own check accepts — a unit slip?), "
+            f"got {float(size[at]):g} N at contact {i} with {what} = {top:g} N",
         )
 
 

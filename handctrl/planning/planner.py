@@ -243,7 +243,7 @@ class ForcePlanner:
         layout = qp.layout
         layout.refresher = compiled_twin(kernel)
         layout.set_cone_margin(_cone_margins(opts, layout.n))
-        layout.objective(opts.reference_forces(qp.grasp.normals, qp.grasp.f_max))
+        layout.objective(opts.grasp_reference(qp.grasp))
         qp.activate(_target(opts))
         qp.push()
         return qp
@@ -361,7 +361,7 @@ class ForcePlanner:
             return None
         n = g.n
         delta = _cone_margins(opts, n)
-        f_ref = opts.reference_forces(g.normals, g.f_max) if opts.reference is not None else None
+        f_ref = opts.grasp_reference(g)
         twin = self._kernel
         if twin is None or twin.n != n:
             twin = self._kernel = _KernelRows(compiled, n, opts)

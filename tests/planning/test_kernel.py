@@ -239,3 +239,50 @@ def test_a_reference_far_above_f_max_plans_inside_the_bounds_or_is_refused(backe
         hc.ForcePlanner(g, hc.PlanOptions(backend=backend)).solve(reference=3.5e8)
     with pytest.raises(hc.GraspError, match="reference"):
         hc.plan_batch(np.array([p, p]), np.array([-p / 0.05] * 2), mu=0.5, f_max=5.0, options=far)
+
+
+@pytest.mark.parametrize("backend", ["numba", "numpy"])
+def test_a_reference_far_above_the_load_without_f_max_is_refused(backend, check_plan):
+    """No f_max: the span is measured against the load scale max(|w_f| + |w_m|/R, f_min)
+    (the scenario fuzz found a 1e12 N grip on a 200 g pinch: the QP, scaled by |f_ref|, resolved
+    its rows to 1e-10 × 1e12 N, swallowed the weight and the stability row, and returned
+    f_min-forces out of equilibrium by 2 N, "unstable"). Up to the span the plans pass their
+    check; beyond, a GraspError names the reference, on every entry point."""
+    from handctrl.planning.grasp import load_scale
+    from handctrl.planning.options import REFERENCE_SPAN
+
+    p = np.array([[0.02, 0.0, 0.0], [-0.02, 0.0, 0.0]])
+    n = np.array([[-1.0, 0.0, 0.0], [1.0, 0.0, 0.0]])
+    g = Grasp.with_gravity(p, n, 0.8, mass=0.2, f_min=0.5)
+    load = load_scale(g.points, g.wrench, g.f_min)
+    assert load == pytest.approx(0.2 * 9.81)
+    inside = hc.PlanOptions(reference=0.9 * REFERENCE_SPAN * load, backend=backend)
+    check_plan(plan_forces(g, inside), g)
+    lighter = g.replace(wrench=[0, 0, -1.5, 0, 0, 0])  # 1.5 N: the same grip is now beyond
+    planner = hc.ForcePlanner(g, inside)
+    check_plan(planner.solve(wrench=[0, 0, -2.5, 0, 0, 0]), g.replace(wrench=[0, 0, -2.5, 0, 0, 0]))
+    with pytest.raises(hc.GraspError, match=r"reference: .* at contact 0 with the load scale"):
+        planner.solve(wrench=lighter.wrench)
+    far = hc.PlanOptions(reference=1e10, backend=backend)
+    with pytest.raises(hc.GraspError, match=r"reference: .* 1e\+10 N at contact 0"):
+        plan_forces(g, far)
+    with pytest.raises(hc.GraspError, match="reference"):
+        hc.plan_batch(p[None], n[None], mu=0.8, wrench=g.wrench, f_min=0.5, options=far)
+    # no load, no least force, no f_max: nothing to resolve beside the reference itself
+    free = Grasp(p, n, 0.8, f_min=0.0)
+    assert load_scale(free.points, free.wrench, free.f_min) == 0.0
+    check_plan(plan_forces(free, far), free)
+
+
+def test_load_scale_of_a_batch_is_each_grasps():
+    """load_scale on (B, n, 3) arrays equals the single-grasp value row by row."""
+    from handctrl.planning.grasp import load_scale
+
+    rng = np.random.default_rng(3)
+    points, wrench, f_min = rng.normal(size=(5, 3, 3)), rng.normal(size=(5, 6)), rng.random((5, 3))
+    f_min[2] = 10.0  # this row's scale is its least force
+    batch = load_scale(points, wrench, f_min)
+    one = [load_scale(points[b], wrench[b], f_min[b]) for b in range(5)]
+    np.testing.assert_allclose(batch, one, rtol=1e-14)
+    assert batch[2] == 10.0
+

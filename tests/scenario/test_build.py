@@ -327,6 +327,15 @@ def test_a_grip_beyond_the_planners_precision_names_forces_grip() -> None:
     data = _planned_cylinder(grip=3.5e8, f_max=5.0)
     with pytest.raises(ConfigError, match=r"forces\.grip: .*10000 × f_max"):
         build_scenario(data)
+    # without f_max, against the load (the fuzz's 1e12 N on the soft pinch, both models)
+    for model in ("soft", "point"):
+        data = _config("pinch_box_soft", forces={"grip": 1e12, "f_min": 0.5})
+        if model == "point":
+            for key in ("torsional_friction", "rotational_stiffness"):
+                data.pop(key)
+            data["contact_model"] = "point"
+        with pytest.raises(ConfigError, match=r"forces\.grip: .*the load scale = 1\.962 N"):
+            build_scenario(data)
 
 
 # -- explicit contacts -----------------------------------------------------------------------
