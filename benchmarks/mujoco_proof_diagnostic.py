@@ -17,7 +17,16 @@ torsion of condim 4, which :class:`handctrl.sim.mujoco.ContactMonitor` does not 
    step, translational (|f_t|/(μ f_n)) and combined (MuJoCo's elliptic cone of condim 4,
    :math:`\sqrt{|f_t|^2/\mu^2 + \tau^2/\gamma^2}/f_n`).
 
-Run: ``python -m benchmarks.mujoco_proof_diagnostic`` (about a minute); writes
+3. **Free object, kicked** (the lower-bound experiment's kicks, palm up, contact-point control,
+   the scene's γ = 5 mm, at 0.85× and 1.15× the measured k*): per contact the largest torsion use
+   after the kick, :math:`|\tau| / (\gamma\sqrt{f_n^2 - |f_t|^2/\mu^2})` (1: the elliptic cone
+   of condim 4 saturated by the torsion), the share of ticks with the use above 0.98, the pad's
+   spin slip on the object in the 0.2 s after the kick and its net spin creep from 1 s after the
+   kick to the end of the 10 s run [mrad], and the mean torsion use over that window: is the
+   spin held after the kick's transient, and how.
+
+Run: ``python -m benchmarks.mujoco_proof_diagnostic`` (about four minutes; ``--only kicked``
+adds section 3 to the JSON there); writes
 docs/results/mujoco_proof_diagnostic.json, which ``python -m benchmarks.mujoco_proof_report``
 renders.
 """
@@ -35,7 +44,15 @@ if __package__ in (None, ""):  # run as a script: make the repository root impor
     sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
 from benchmarks.mujoco_experiments import critical_damping
-from benchmarks.mujoco_proof import D_STEP, GRASPS, OUT, _rolling_model, grasp, step_direction
+from benchmarks.mujoco_proof import (
+    D_STEP,
+    GRASPS,
+    OUT,
+    _rolling_model,
+    grasp,
+    kicks,
+    step_direction,
+)
 from handctrl import HandController
 from handctrl.gains import gain_bounds
 from handctrl.hand import Hand, contact_point_hand
@@ -58,10 +75,12 @@ def run(
     force_only: bool = False,
     duration: float = 1.0,
     t_step: float = 0.5,
+    push: Any = None,
 ) -> tuple[np.ndarray, np.ndarray]:
     """One run (palm up, the run_mujoco controller and scene; ``gamma`` overrides the pads'
     torsional friction; ``force_only``: the law without its arms' moments, as it was before
-    ImpedancePlan.arms): the four constraint rows' forces and velocities per tick and pad,
+    ImpedancePlan.arms; ``push``: a :class:`~handctrl.sim.mujoco.Push` on the object, as
+    run_mujoco applies it): the four constraint rows' forces and velocities per tick and pad,
     (T, n, 4) each ([N, N, N, N·m], [m/s, m/s, m/s, rad/s]; MuJoCo's contact frame)."""
     import mujoco
 
@@ -90,9 +109,15 @@ def run(
         vel = np.zeros((ticks, hand.n, 4))
         stepped = ctrl.targets + R @ (-step * u)
         pads = {g: i for i, g in enumerate(scene.pad_geoms)}
+        if push is not None:
+            k0 = round(push.start / model.opt.timestep)
+            k1 = k0 + round(push.duration / model.opt.timestep)
+            wrench = np.r_[push.force, push.torque]
         for k in range(ticks):
             if step and k == round(t_step / model.opt.timestep):
                 ctrl.update(targets=stepped)
+            if push is not None:
+                data.xfrc_applied[scene.object_body] = wrench if k0 <= k < k1 else 0.0
             ctrl.step(data.qpos[qi], data.qvel[vi], tau)
             data.ctrl[ai] = tau
             mujoco.mj_step(model, data)
@@ -199,10 +224,57 @@ def free_step(hand: Hand) -> dict[str, Any]:
     return out
 
 
-def main() -> int:
+#: Section 3: the grasps and the gains, multiples of the measured k* (palm up, contact point)
+KICKED = ("ball", "box", "cylinder")
+KICKED_GAINS = (0.85, 1.15)
+KICKED_HORIZON = 10.0  # [s] as the lower-bound experiment
+
+
+def kicked(hand: Hand) -> dict[str, Any]:
+    """Section 3 of the module doc (k* from docs/results/mujoco_proof.json)."""
+    proof = json.loads((OUT / "mujoco_proof.json").read_text())["transition"]
+    out: dict[str, Any] = {}
+    for name in KICKED:
+        k_star = float(proof[f"{name}|up|contact"]["k_star"])
+        placement, _ = grasp(hand, name, "up")
+        for m in KICKED_GAINS:
+            for label, push in kicks(GRASPS[name], placement):
+                rows, vel = run(hand, name, "contact", m * k_star, 0.0, pinned=False,
+                                duration=KICKED_HORIZON, push=push)  # fmt: skip
+                dt = 1e-3
+                k1 = round((push.start + push.duration) / dt)
+                late = k1 + round(1.0 / dt)
+                fn, ft, tau = rows[..., 0], np.hypot(rows[..., 1], rows[..., 2]), rows[..., 3]
+                cap = GAMMA * np.sqrt(np.maximum(fn**2 - ft**2, 0.0))  # μ = 1 (the scene's)
+                use = np.where(cap > 0, np.abs(tau) / np.maximum(cap, 1e-300), 0.0)
+                out[f"{name}|{m:g}|{label}"] = {
+                    "k_star": k_star,
+                    "kp": m * k_star,
+                    "max_use": use[k1:].max(axis=0).tolist(),
+                    "saturated_share": (use[k1:] > 0.98).mean(axis=0).tolist(),
+                    "kick_slip_mrad": (
+                        np.abs(vel[k1 : k1 + 200, :, 3]).sum(axis=0) * dt * 1e3
+                    ).tolist(),
+                    "late_creep_mrad": (vel[late:, :, 3].sum(axis=0) * dt * 1e3).tolist(),
+                    "late_mean_use": use[late:].mean(axis=0).tolist(),
+                }
+            print(f"  kicked {name} {m:g}x k*: done", flush=True)
+    return out
+
+
+def main(argv: list[str] | None = None) -> int:
+    import argparse
+
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--only", default="settled,free,kicked", help="sections, comma-separated")
+    parts = set(ap.parse_args(argv).only.split(","))
     hand = Hand.allegro()
-    data = {"settled": settled(hand), "free": free_step(hand), "gamma": GAMMA}
     path = OUT / "mujoco_proof_diagnostic.json"
+    data = json.loads(path.read_text()) if path.is_file() else {}
+    data["gamma"] = GAMMA
+    for part, fn in (("settled", settled), ("free", free_step), ("kicked", kicked)):
+        if part in parts:
+            data[part] = fn(hand)
     path.write_text(json.dumps(data, indent=1))
     print(f"wrote {path}")
     return 0

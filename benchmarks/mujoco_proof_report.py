@@ -582,6 +582,66 @@ def diagnostic_tables(diag: dict[str, Any]) -> list[str]:
         "coupling (the kinematic spin above) and the transient of the free object; not done "
         "here.",
     ]
+    return lines + _kicked_table(diag.get("kicked", {}))
+
+
+def _kicked_table(kicked: dict[str, Any]) -> list[str]:
+    """Diagnostic 3: the pads' torsion and spin after the lower-bound experiment's kicks."""
+    if not kicked:
+        return []
+    lines = [
+        "",
+        "### Diagnostic 3: the pads' spin after a kick (the lower bound's runs, γ = 5 mm)",
+        "",
+        "Palm up, contact-point control, the six kicks of the lower-bound table, 10 s, at 0.85× "
+        "and 1.15× the measured k*. Per contact (0–3, the thumb last): the largest torsion use "
+        "after the kick |τ| / (γ √(f_n² − |f_t|²/μ²)) (1: MuJoCo's elliptic condim-4 cone "
+        "saturated by the torsion) and the share of ticks above 0.98; the pad's spin slip on the "
+        "object in the 0.2 s after the kick; its net spin from 1 s after the kick to the end "
+        "[mrad]; and the mean torsion use over that window.",
+        "",
+        "| grasp | k_p / k* | kick | largest use | ticks above 0.98 [%] | slip in 0.2 s [mrad] | "
+        "net spin, 2–10 s [mrad] | mean use, 2–10 s |",
+        "|---|---|---|---|---|---|---|---|",
+    ]
+    fingers: list[tuple[str, list[float]]] = []
+    thumb, shares, uses = [], [], []
+    for key, c in kicked.items():
+        name, m, kick = key.split("|")
+
+        def cells(xs: list[float], scale: float = 1.0, digits: int = 2) -> str:
+            return ", ".join(_f(scale * x, digits) for x in xs)
+
+        lines.append(
+            f"| {name} | {m} | {kick} | {cells(c['max_use'])} | "
+            f"{cells(c['saturated_share'], 100.0)} | {cells(c['kick_slip_mrad'])} | "
+            f"{cells(c['late_creep_mrad'])} | {cells(c['late_mean_use'])} |"
+        )
+        fingers.append((m, [abs(x) for x in c["late_creep_mrad"][:-1]]))
+        thumb.append(abs(c["late_creep_mrad"][-1]))
+        shares.append(max(c["saturated_share"]))
+        uses += c["late_mean_use"]
+    groups: dict[str, list[float]] = {}
+    for m, v in fingers:
+        groups.setdefault(m, []).extend(v)
+    lines += [
+        "",
+        f"The torsion saturates the cone only around the kick (at most {100 * max(shares):.2g} % "
+        "of the ticks after it), where the pads slip in spin by about a milliradian; from 1 s "
+        f"after the kick on the torsion uses {min(uses):.2g}–{max(uses):.2g} of the cone on "
+        "average, and yet the three fingers' pads keep turning on the object over 8 s: "
+        + "; ".join(
+            f"at {m}× k* a median {np.median(v):.2g} mrad (largest {max(v):.2g})"
+            for m, v in groups.items()
+        )
+        + f", while the thumb's (the largest normal force) turns at most {max(thumb):.2g} mrad. "
+        "MuJoCo's condim-4 torsion holds the spin against fast motion and lets it creep under "
+        "a torsion well inside the cone: neither the held-spin model's rigid spin nor the "
+        "free-spin model's, but a slow yield whose effect grows with the horizon (the horizon "
+        "table: the box's transition reaches its free-spin bound over 300 s). More no-slip "
+        "iterations do not stop it (the γ sweep above). A model of it needs the engine's "
+        "regularised torsion and the object's dynamics, which the static rolling model has not.",
+    ]
     return lines
 
 
