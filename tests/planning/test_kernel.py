@@ -285,4 +285,3 @@ def test_load_scale_of_a_batch_is_each_grasps():
     one = [load_scale(points[b], wrench[b], f_min[b]) for b in range(5)]
     np.testing.assert_allclose(batch, one, rtol=1e-14)
     assert batch[2] == 10.0
-
