@@ -197,10 +197,12 @@ def probe(
     torsional_friction: float = 0.005,
     horizon: float = HORIZON,
     noslip_iterations: int = 20,
+    impratio: float = 10.0,
 ) -> list[Response]:
     """Run the six kicks at gain kp (critical damping of eq. 62) for ``horizon`` [s]; stop at
     the first unstable one when ``early_exit``; ``torsional_friction`` γ [m] of the scene's
-    contacts, ``noslip_iterations`` its no-slip solver's."""
+    contacts, ``noslip_iterations`` its no-slip solver's, ``impratio`` its friction-to-normal
+    impedance ratio."""
     shape = GRASPS[name]
     L = size(shape)
     kv = critical_damping(plan.grasp, plan.forces, kp)
@@ -219,6 +221,7 @@ def probe(
             push=push,
             torsional_friction=torsional_friction,
             noslip_iterations=noslip_iterations,
+            impratio=impratio,
         )
         out.append(response(r, label, L))
         if early_exit and out[-1].verdict in UNSTABLE_VERDICTS:
@@ -240,6 +243,7 @@ def transition(
     iters: int = 7,
     torsional_friction: float = 0.005,
     noslip_iterations: int = 20,
+    impratio: float = 10.0,
 ) -> None:
     """Bisect k* (multipliers of the point bound, geometric) on the axis-free criterion."""
     base = case.point_bound
@@ -256,6 +260,7 @@ def transition(
             early_exit=True,
             torsional_friction=torsional_friction,
             noslip_iterations=noslip_iterations,
+            impratio=impratio,
         )
         case.probes[f"{m:.4g}"] = [asdict(x) for x in rs]
         print(
@@ -412,15 +417,19 @@ def run_spin(hand: Hand, data: dict[str, Any], path: Path, iters: int = 6) -> No
 
 
 #: Between the spin table's two limits: k* of the palm-up grasps at contact-point control with
-#: the scene's torsional friction γ [m] at 2× and 4× MuJoCo's default, and (box) with more
-#: no-slip iterations at the default γ — does k* move from the free-spin toward the held-spin
-#: bound as γ grows, and is the default γ's spin held loosely because the 20 no-slip iterations
-#: have not converged? (label: (γ [m], no-slip iterations))
+#: the scene's torsional friction γ [m] at 2× and 4× MuJoCo's default, with more no-slip
+#: iterations at the default γ (box) and with stiffer friction rows (impratio, MuJoCo's
+#: friction-to-normal impedance ratio; the scene's is 10) — does k* move from the free-spin
+#: toward the held-spin bound as γ grows, is the default γ's spin held loosely because the 20
+#: no-slip iterations have not converged, or because the friction rows are soft? (label: (γ [m],
+#: no-slip iterations, impratio))
 SPIN_SWEEP = {
-    "gamma 1 cm": (0.01, 20),
-    "gamma 2 cm": (0.02, 20),
-    "noslip 100": (0.005, 100),
-    "noslip 400": (0.005, 400),
+    "gamma 1 cm": (0.01, 20, 10.0),
+    "gamma 2 cm": (0.02, 20, 10.0),
+    "noslip 100": (0.005, 100, 10.0),
+    "noslip 400": (0.005, 400, 10.0),
+    "impratio 100": (0.005, 20, 100.0),
+    "impratio 1000": (0.005, 20, 1000.0),
 }
 #: [s] the horizon of the re-run of a sweep case found unstable at the top of its bisection
 SWEEP_RECHECK = 60.0
@@ -429,6 +438,8 @@ SPIN_SWEEP_CASES = {
     "gamma 2 cm": ("ball|up|contact", "box|up|contact", "cylinder|up|contact"),
     "noslip 100": ("box|up|contact",),
     "noslip 400": ("box|up|contact",),
+    "impratio 100": ("ball|up|contact", "box|up|contact", "cylinder|up|contact"),
+    "impratio 1000": ("ball|up|contact", "box|up|contact", "cylinder|up|contact"),
 }
 
 
@@ -436,7 +447,7 @@ def run_spin_sweep(hand: Hand, data: dict[str, Any], path: Path, iters: int = 6)
     """k* of :data:`SPIN_SWEEP_CASES` at the scene settings of :data:`SPIN_SWEEP` (the spin
     table's bisection: 0.05–1.2× the point bound, ``iters`` steps)."""
     data.setdefault("spin_sweep", {})
-    for label, (gamma, noslip) in SPIN_SWEEP.items():
+    for label, (gamma, noslip, impratio) in SPIN_SWEEP.items():
         for key in SPIN_SWEEP_CASES[label]:
             k = f"{key}|{label}"
             if k in data["spin_sweep"]:
@@ -454,16 +465,18 @@ def run_spin_sweep(hand: Hand, data: dict[str, Any], path: Path, iters: int = 6)
                 iters=iters,
                 torsional_friction=gamma,
                 noslip_iterations=noslip,
+                impratio=impratio,
             )
             data["spin_sweep"][k] = asdict(case) | {
                 "torsional_friction": gamma,
                 "noslip_iterations": noslip,
+                "impratio": impratio,
                 "wall_s": time.perf_counter() - t0,
             }
             if case.transition.startswith("above"):  # unstable at the top: the same gain, 60 s
                 rs = probe(hand, name, palm, point, placement, plan, 1.2 * case.point_bound,
                            early_exit=False, torsional_friction=gamma, horizon=SWEEP_RECHECK,
-                           noslip_iterations=noslip)  # fmt: skip
+                           noslip_iterations=noslip, impratio=impratio)  # fmt: skip
                 data["spin_sweep"][k]["recheck"] = [asdict(x) for x in rs]
                 data["spin_sweep"][k]["recheck_horizon"] = SWEEP_RECHECK
             print(f"  spin sweep {k}: k* {case.k_star:.4g} N/m ({case.transition})", flush=True)

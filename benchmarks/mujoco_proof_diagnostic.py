@@ -23,7 +23,8 @@ torsion of condim 4, which :class:`handctrl.sim.mujoco.ContactMonitor` does not 
    of condim 4 saturated by the torsion), the share of ticks with the use above 0.98, the pad's
    spin slip on the object in the 0.2 s after the kick and its net spin creep from 1 s after the
    kick to the end of the 10 s run [mrad], and the mean torsion use over that window: is the
-   spin held after the kick's transient, and how.
+   spin held after the kick's transient, and how; the box once more with stiffer friction rows
+   (impratio 1000).
 
 Run: ``python -m benchmarks.mujoco_proof_diagnostic`` (about four minutes; ``--only kicked``
 adds section 3 to the JSON there); writes
@@ -76,12 +77,14 @@ def run(
     duration: float = 1.0,
     t_step: float = 0.5,
     push: Any = None,
+    impratio: float | None = None,
 ) -> tuple[np.ndarray, np.ndarray]:
     """One run (palm up, the run_mujoco controller and scene; ``gamma`` overrides the pads'
     torsional friction; ``force_only``: the law without its arms' moments, as it was before
     ImpedancePlan.arms; ``push``: a :class:`~handctrl.sim.mujoco.Push` on the object, as
-    run_mujoco applies it): the four constraint rows' forces and velocities per tick and pad,
-    (T, n, 4) each ([N, N, N, N·m], [m/s, m/s, m/s, rad/s]; MuJoCo's contact frame)."""
+    run_mujoco applies it; ``impratio`` overrides the scene's): the four constraint rows'
+    forces and velocities per tick and pad, (T, n, 4) each ([N, N, N, N·m], [m/s, m/s, m/s,
+    rad/s]; MuJoCo's contact frame)."""
     import mujoco
 
     placement, plan = grasp(hand, name, "up")
@@ -90,6 +93,8 @@ def run(
     u, _ = step_direction(plan)
     scene = build_scene(hand, GRASPS[name], placement, gravity=g, pinned=pinned)
     model = scene.model
+    if impratio is not None:
+        model.opt.impratio = impratio
     if gamma is not None:
         for pad in scene.pad_geoms:
             model.geom_friction[pad, 1] = gamma
@@ -228,26 +233,30 @@ def free_step(hand: Hand) -> dict[str, Any]:
 KICKED = ("ball", "box", "cylinder")
 KICKED_GAINS = (0.85, 1.15)
 KICKED_HORIZON = 10.0  # [s] as the lower-bound experiment
+#: and the box again with stiffer friction rows (impratio 1000, the scene's 10)
+KICKED_STIFF = ("box", 1000.0)
 
 
 def kicked(hand: Hand) -> dict[str, Any]:
     """Section 3 of the module doc (k* from docs/results/mujoco_proof.json)."""
     proof = json.loads((OUT / "mujoco_proof.json").read_text())["transition"]
     out: dict[str, Any] = {}
-    for name in KICKED:
+    variants = [(name, None) for name in KICKED] + [KICKED_STIFF]
+    for name, impratio in variants:
         k_star = float(proof[f"{name}|up|contact"]["k_star"])
         placement, _ = grasp(hand, name, "up")
+        tag = "" if impratio is None else f"|impratio {impratio:g}"
         for m in KICKED_GAINS:
             for label, push in kicks(GRASPS[name], placement):
                 rows, vel = run(hand, name, "contact", m * k_star, 0.0, pinned=False,
-                                duration=KICKED_HORIZON, push=push)  # fmt: skip
+                                duration=KICKED_HORIZON, push=push, impratio=impratio)  # fmt: skip
                 dt = 1e-3
                 k1 = round((push.start + push.duration) / dt)
                 late = k1 + round(1.0 / dt)
                 fn, ft, tau = rows[..., 0], np.hypot(rows[..., 1], rows[..., 2]), rows[..., 3]
                 cap = GAMMA * np.sqrt(np.maximum(fn**2 - ft**2, 0.0))  # μ = 1 (the scene's)
                 use = np.where(cap > 0, np.abs(tau) / np.maximum(cap, 1e-300), 0.0)
-                out[f"{name}|{m:g}|{label}"] = {
+                out[f"{name}|{m:g}|{label}{tag}"] = {
                     "k_star": k_star,
                     "kp": m * k_star,
                     "max_use": use[k1:].max(axis=0).tolist(),
@@ -258,7 +267,7 @@ def kicked(hand: Hand) -> dict[str, Any]:
                     "late_creep_mrad": (vel[late:, :, 3].sum(axis=0) * dt * 1e3).tolist(),
                     "late_mean_use": use[late:].mean(axis=0).tolist(),
                 }
-            print(f"  kicked {name} {m:g}x k*: done", flush=True)
+            print(f"  kicked {name}{tag} {m:g}x k*: done", flush=True)
     return out
 
 

@@ -240,14 +240,15 @@ def spin_sweep_table(data: dict[str, Any]) -> list[str]:
     lines = [
         "### Between the limits: the scene's γ and its no-slip iterations",
         "",
-        "k* at contact-point control, palm up, with the scene's torsional friction γ or its "
-        "no-slip iterations changed (`benchmarks/mujoco_proof.py --only spin_sweep`, the "
-        "bisection of the spin table), beside k* at γ = 0, 5 mm (20 iterations: the main "
-        "table) and 5 cm.",
+        "k* at contact-point control, palm up, with the scene's torsional friction γ, its "
+        "no-slip iterations or its impratio (MuJoCo's friction-to-normal impedance ratio: "
+        "stiffer friction rows as it grows) changed (`benchmarks/mujoco_proof.py --only "
+        "spin_sweep`, the bisection of the spin table), beside k* at γ = 0, 5 mm (20 "
+        "iterations, impratio 10: the main table) and 5 cm.",
         "",
-        "| grasp | γ [m] | no-slip iterations | measured k* [N/m] (bracket) | k* at γ = 0 / 5 mm / "
-        "5 cm [N/m] | rolling, spin held / free [N/m] |",
-        "|---|---|---|---|---|---|",
+        "| grasp | γ [m] | no-slip iterations | impratio | measured k* [N/m] (bracket) | k* at "
+        "γ = 0 / 5 mm / 5 cm [N/m] | rolling, spin held / free [N/m] |",
+        "|---|---|---|---|---|---|---|",
     ]
     rechecks = []
     for key, c in sorted(sweep.items(), key=lambda kc: (kc[0].split("|")[0], kc[0])):
@@ -276,7 +277,8 @@ def spin_sweep_table(data: dict[str, Any]) -> list[str]:
             k_at(x) for x in (spin.get(f"{base}|free"), main.get(base), spin.get(f"{base}|held"))
         )
         lines.append(
-            f"| {name} | {c['torsional_friction']:g} | {c['noslip_iterations']} | {meas} | "
+            f"| {name} | {c['torsional_friction']:g} | {c['noslip_iterations']} | "
+            f"{c['impratio']:g} | {meas} | "
             f"{limits} | {_f(c['rolling_locked_bound'])} / {_f(c['rolling_bound'])} |"
         )
     noslip = [c["k_star"] for c in sweep.values() if c["noslip_iterations"] != 20]
@@ -297,6 +299,30 @@ def spin_sweep_table(data: dict[str, Any]) -> list[str]:
         "√(|f_t|²/μ² + τ²/γ²) ≤ f_n, so γ changes how the cone is shared as well as how much "
         "spin it holds; no handctrl model has that cone)."
     )
+    stiff = {
+        k.split("|")[0]: c
+        for k, c in sweep.items()
+        if c["impratio"] == max(x["impratio"] for x in sweep.values()) and c["impratio"] > 10
+    }
+    if stiff:
+        top = next(iter(stiff.values()))["impratio"]
+        parts = []
+        for name, c in stiff.items():
+            base = main.get(f"{name}|up|contact", {})
+            held = c["rolling_locked_bound"]
+            parts.append(
+                f"the {name} {_f(base.get('k_star', float('nan')))} → {_f(c['k_star'])} N/m "
+                f"(k*/held {c['k_star'] / held:.2f})"
+            )
+        text += (
+            f" Stiffer friction rows do move k* toward the held-spin bound: with impratio "
+            f"{top:g} instead of 10, " + ", ".join(parts) + ". The creep of diagnostic 3 "
+            "below is the regularised friction constraint yielding: as it stiffens the box's k* "
+            "comes to within 10 % of its held-spin bound, the cylinder's moves a third of the "
+            "way, the "
+            "ball's not at all (its k* stays 1.7× its held bound, a miss the spin does not "
+            "explain)."
+        )
     if rechecks:
         text += (
             " † " + "; ".join(rechecks) + ": a false positive of the growth fit on a "
@@ -600,23 +626,28 @@ def _kicked_table(kicked: dict[str, Any]) -> list[str]:
         "object in the 0.2 s after the kick; its net spin from 1 s after the kick to the end "
         "[mrad]; and the mean torsion use over that window.",
         "",
-        "| grasp | k_p / k* | kick | largest use | ticks above 0.98 [%] | slip in 0.2 s [mrad] | "
-        "net spin, 2–10 s [mrad] | mean use, 2–10 s |",
-        "|---|---|---|---|---|---|---|---|",
+        "| grasp | impratio | k_p / k* | kick | largest use | ticks above 0.98 [%] | slip in "
+        "0.2 s [mrad] | net spin, 2–10 s [mrad] | mean use, 2–10 s |",
+        "|---|---|---|---|---|---|---|---|---|",
     ]
     fingers: list[tuple[str, list[float]]] = []
     thumb, shares, uses = [], [], []
+    creep: dict[tuple[str, str, str], list[float]] = {}  # (grasp, impratio, k_p/k*) → creep
     for key, c in kicked.items():
-        name, m, kick = key.split("|")
+        name, m, kick, *variant = key.split("|")
+        imp = variant[0].split()[1] if variant else "10"
+        creep.setdefault((name, imp, m), []).extend(abs(x) for x in c["late_creep_mrad"][:-1])
 
         def cells(xs: list[float], scale: float = 1.0, digits: int = 2) -> str:
             return ", ".join(_f(scale * x, digits) for x in xs)
 
         lines.append(
-            f"| {name} | {m} | {kick} | {cells(c['max_use'])} | "
+            f"| {name} | {imp} | {m} | {kick} | {cells(c['max_use'])} | "
             f"{cells(c['saturated_share'], 100.0)} | {cells(c['kick_slip_mrad'])} | "
             f"{cells(c['late_creep_mrad'])} | {cells(c['late_mean_use'])} |"
         )
+        if variant:
+            continue
         fingers.append((m, [abs(x) for x in c["late_creep_mrad"][:-1]]))
         thumb.append(abs(c["late_creep_mrad"][-1]))
         shares.append(max(c["saturated_share"]))
@@ -636,7 +667,19 @@ def _kicked_table(kicked: dict[str, Any]) -> list[str]:
         )
         + f", while the thumb's (the largest normal force) turns at most {max(thumb):.2g} mrad. "
         "MuJoCo's condim-4 torsion holds the spin against fast motion and lets it creep under "
-        "a torsion well inside the cone: neither the held-spin model's rigid spin nor the "
+        "a torsion well inside the cone"
+        + "".join(
+            f" (the {name}'s fingers with impratio {imp} instead of 10: "
+            + "; ".join(
+                f"at {m}× k* a median {np.median(creep[(name, '10', m)]):.2g} → "
+                f"{np.median(v):.2g} mrad"
+                for (g, i, m), v in creep.items()
+                if (g, i) == (name, imp)
+            )
+            + "; its k* moves toward the held bound, the γ sweep above)"
+            for name, imp in dict.fromkeys((g, i) for g, i, _ in creep if i != "10")
+        )
+        + ": neither the held-spin model's rigid spin nor the "
         "free-spin model's, but a slow yield whose effect grows with the horizon (the horizon "
         "table: the box's transition reaches its free-spin bound over 300 s). More no-slip "
         "iterations do not stop it (the γ sweep above). A model of it needs the engine's "
