@@ -483,6 +483,37 @@ def run_spin_sweep(hand: Hand, data: dict[str, Any], path: Path, iters: int = 6)
             save(path, data)
 
 
+#: The main table's 24 transitions again with stiffer friction rows (impratio, the scene's 10):
+#: the spin sweep found the box's k* near its held-spin bound there (diagnostic 3: the pads'
+#: creep roughly halves) — how far does the held-spin model go once the engine's torsion creeps
+#: less?
+STIFF_IMPRATIO = 1000.0
+
+
+def run_stiff(hand: Hand, data: dict[str, Any], path: Path, iters: int = 6) -> None:
+    """k* of every grasp, palm and control point of the main table with impratio
+    :data:`STIFF_IMPRATIO` (the spin table's bisection: 0.05–1.2× the point bound)."""
+    data.setdefault("stiff", {})
+    for name in GRASPS:
+        for palm in PALMS:
+            placement, plan = grasp(hand, name, palm)
+            for point in POINTS:
+                key = f"{name}|{palm}|{point}"
+                if key in data["stiff"] or key not in data.get("transition", {}):
+                    continue
+                t0 = time.perf_counter()
+                case = models(hand, name, palm, point, placement, plan)
+                transition(hand, case, placement, plan, hi=1.2, iters=iters,
+                           impratio=STIFF_IMPRATIO)  # fmt: skip
+                data["stiff"][key] = asdict(case) | {
+                    "impratio": STIFF_IMPRATIO,
+                    "wall_s": time.perf_counter() - t0,
+                }
+                print(f"  stiff {key}: k* {case.k_star:.4g} N/m ({case.transition}), held "
+                      f"{case.rolling_locked_bound:.4g}", flush=True)  # fmt: skip
+                save(path, data)
+
+
 #: The long-horizon check of the 10 s transitions (MuJoCo's default γ = 5 mm, where k* lies
 #: between the rolling model's held- and free-spin bounds): grasp|palm|point and the gains
 #: [N/m], one below the 10 s k* and the others above it, up to the free-spin bound.
@@ -644,7 +675,8 @@ def main(argv: list[str] | None = None) -> int:
     )
     ap.add_argument(
         "--only",
-        default="transition,spin,spin_sweep,horizon,slip,slip_free_spin,slip_free_slide,robust",
+        default="transition,spin,spin_sweep,stiff,horizon,slip,slip_free_spin,slip_free_slide,"
+        "robust",
     )
     ap.add_argument("--quick", action="store_true")
     ap.add_argument(
@@ -693,6 +725,8 @@ def main(argv: list[str] | None = None) -> int:
         run_spin(hand, data, path, iters=4 if args.quick else 6)
     if "spin_sweep" in parts:
         run_spin_sweep(hand, data, path, iters=4 if args.quick else 6)
+    if "stiff" in parts:
+        run_stiff(hand, data, path, iters=4 if args.quick else 6)
     if "horizon" in parts:
         run_horizon(hand, data, path)
     if "slip" in parts:

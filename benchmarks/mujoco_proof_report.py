@@ -332,6 +332,81 @@ def spin_sweep_table(data: dict[str, Any]) -> list[str]:
     return [*lines, "", text]
 
 
+def stiff_table(data: dict[str, Any]) -> list[str]:
+    """The main table's transitions with stiffer friction rows (impratio), beside the rolling
+    model's held- and free-spin bounds."""
+    stiff, main = data.get("stiff", {}), data.get("transition", {})
+    if not stiff:
+        return []
+    imp = next(iter(stiff.values()))["impratio"]
+    lines = [
+        f"### Stiffer friction rows: the {len(stiff)} transitions at impratio {imp:g}",
+        "",
+        f"The main table's grasps, palms and control points with impratio {imp:g} instead of the "
+        "scene's 10 (`benchmarks/mujoco_proof.py --only stiff`; γ = 5 mm, 20 no-slip "
+        "iterations, the spin table's bisection): the engine's friction rows, torsion included, "
+        "made stiffer, so that the pads' spin creeps less (diagnostic 3).",
+        "",
+        "| grasp | palm | control point | rolling, spin held / free [N/m] | k* at impratio 10 "
+        f"[N/m] | k* at impratio {imp:g} [N/m] (bracket) | k*/held | within ±15 % of held |",
+        "|---|---|---|---|---|---|---|---|",
+    ]
+    hits = {"contact": [0, 0], "pad": [0, 0]}
+    before = 0
+    ratios: list[float] = []
+    closed: list[float] = []  # the share of the gap from k* (impratio 10) to the held bound closed
+    by_grasp: dict[str, list[float]] = {}
+    for key, c in stiff.items():
+        name, palm, point = key.split("|")
+        held, free = c["rolling_locked_bound"], c["rolling_bound"]
+        base = main.get(key, {})
+        if c["transition"] == "measured":
+            lo, hi = c["bracket"]
+            r = c["k_star"] / held
+            ok = abs(r - 1) <= 0.15
+            hits[point][0] += ok
+            hits[point][1] += 1
+            ratios.append(r)
+            by_grasp.setdefault(name, []).append(r)
+            meas, ratio, mark = (
+                f"{_f(c['k_star'])} ({_f(lo)}–{_f(hi)})",
+                f"{r:.2f}",
+                "yes" if ok else "no",
+            )
+        else:
+            meas, ratio, mark = c["transition"], "–", "–"
+        if base.get("transition") == "measured":
+            before += abs(base["k_star"] / held - 1) <= 0.15
+            if c["transition"] == "measured" and base["k_star"] != held:
+                closed.append((base["k_star"] - c["k_star"]) / (base["k_star"] - held))
+        lines.append(
+            f"| {name} | {palm} | {point} | {_f(held)} / {_f(free)} | "
+            f"{_f(base.get('k_star', float('nan')))} | {meas} | {ratio} | {mark} |"
+        )
+    total = hits["contact"][1] + hits["pad"][1]
+    within = hits["contact"][0] + hits["pad"][0]
+    lines += [
+        "",
+        f"With impratio {imp:g} the held-spin rolling bound is within ±15 % of k* in {within} of "
+        f"{total} (contact-point control {hits['contact'][0]} of {hits['contact'][1]}, "
+        f"pad-centre control {hits['pad'][0]} of {hits['pad'][1]}; k*/held "
+        f"{min(ratios):.2f}–{max(ratios):.2f}), against {before} of {len(stiff)} with the "
+        f"scene's impratio 10; k* moves toward the held bound in {sum(x > 0 for x in closed)} "
+        f"of {len(closed)} and closes a median {np.median(closed):.0%} of the gap. By grasp, "
+        "k*/held: "
+        + "; ".join(
+            f"{g} {min(v):.2f}–{max(v):.2f} ({sum(abs(x - 1) <= 0.15 for x in v)} of {len(v)} "
+            "within)"
+            for g, v in by_grasp.items()
+        )
+        + ": where k* stays well above the held bound with the stiffer rows, the miss is not "
+        "the spin's creep alone (the static model also leaves out the fingers' inertia and the "
+        "soft normal contacts). This is a diagnostic of what the held model misses, not the "
+        "proof's scene: the proof's numbers stay those of the main table.",
+    ]
+    return lines
+
+
 def horizon_table(data: dict[str, Any]) -> list[str]:
     """The 10 s transitions checked over 300 s on both sides of k* (MuJoCo's default γ).
 
@@ -980,6 +1055,8 @@ def main() -> int:
         *spin_table(data),
         "",
         *spin_sweep_table(data),
+        "",
+        *stiff_table(data),
         "",
         *horizon_table(data),
         "",
