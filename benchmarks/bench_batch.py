@@ -5,7 +5,9 @@ Issue 11 rows: ``plan_many``/batch planning >= 10 000 grasps/s/core and >= 1.8x 
 planning 10^7 grasps from a file within 1 GiB of resident memory beyond the output; a projected
 wall time for 427 M grasps (DexGraspNet 2.0) on 64 cores.
 
-Run:  python benchmarks/bench_batch.py [--batch 6000] [--file-rows 200000] [--engines]
+Also the cost of soft rows (torsional friction), which have no compiled path.
+
+Run:  python benchmarks/bench_batch.py [--batch 6000] [--file-rows 200000] [--engines] [--soft 300]
 """
 
 from __future__ import annotations
@@ -63,6 +65,35 @@ def arrays(batch: int) -> dict[str, float]:
     its = float(np.mean(ref.iterations))
     print(f"  QP solves per grasp {its:.2f}, cut rounds {np.mean(ref.cuts):.2f}")
     return {"rate1": rate1, "rate2": rate2, "solves": its}
+
+
+def soft(rows: int, gamma: float = 0.005) -> dict[str, float]:
+    """Soft rows (torsional friction γ on every contact): plan_batch on 1 process beside a loop
+    of plan_forces on the same grasps and the same rows hard on the compiled path (interleaved,
+    best of 3): the cost of a soft row, which has no compiled path (planning/arrays.py)."""
+    data = dataset(rows, seed=1)
+    grasps = [
+        hc.Grasp(data["points"][b], data["normals"][b], 0.8, data["wrench"][b], f_max=20.0,
+                 torsional_friction=gamma)
+        for b in range(rows)
+    ]  # fmt: skip
+    best = {"batch": np.inf, "loop": np.inf, "hard": np.inf}
+    for _ in range(3):
+        for key, fn in (
+            ("batch", lambda: hc.plan_batch(**data, torsional_friction=gamma)),
+            ("loop", lambda: [hc.plan_forces(g) for g in grasps]),
+            ("hard", lambda: hc.plan_batch(**data)),
+        ):
+            dt, _ = timed(fn)
+            best[key] = min(best[key], dt)
+    per = {k: v / rows for k, v in best.items()}
+    print(f"soft rows (γ = {gamma:g} m), {rows} random 4-contact tripods, 1 process")
+    print(f"  plan_batch, soft    : {per['batch'] * 1e3:6.3f} ms a row")
+    print(f"  loop of plan_forces : {per['loop'] * 1e3:6.3f} ms a row "
+          f"(batch / loop {per['batch'] / per['loop']:.2f})")  # fmt: skip
+    print(f"  plan_batch, hard    : {per['hard'] * 1e3:6.3f} ms a row "
+          f"(soft / hard {per['batch'] / per['hard']:.1f}x)")  # fmt: skip
+    return per
 
 
 def engines(batch: int) -> dict[str, float]:
@@ -126,8 +157,11 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--batch", type=int, default=6000)
     parser.add_argument("--file-rows", type=int, default=100_000)
     parser.add_argument("--engines", action="store_true", help="also Dask and Ray clusters")
+    parser.add_argument("--soft", type=int, default=300, help="soft rows timed (0: none)")
     args = parser.parse_args(argv)
     a = arrays(args.batch)
+    if args.soft:
+        soft(args.soft)
     if args.engines:
         engines(args.batch)
     f = files(args.file_rows, 2)

@@ -331,22 +331,30 @@ class GainBounds:
         """The weights' translational part (n,) or (n, 3, 3) (for the damping's C_6)."""
         return self.weights[:, :3, :3] if self.weights.ndim == 3 else self.weights
 
+    def _mass_and_damping(self) -> tuple[FloatArray, FloatArray]:
+        """The object's mass matrix M (6, 6) and damping pattern C_6 (6, 6) per unit k_v
+        (eqs. 62–64), with a soft model's locked spin: the finger's rotational damping
+        k_v n_iᵀW_rr,i n_i about the normal turns the object as its rotational stiffness does
+        (point contacts, r = 0).
+        """
+        g = self.grasp
+        M, C6, _ = object_matrices(
+            g, g.points, np.zeros((3, 3)), self._translational_weights(), 0.0
+        )
+        if self.model is not None and self.model.kin.soft:
+            nrm = g.normals
+            spin = np.einsum("ia,iab,ib->i", nrm, self.weights[:, 3:, 3:], nrm)
+            C6 = C6.copy()
+            C6[3:, 3:] += np.einsum("i,ia,ib->ab", spin, nrm, nrm)
+        return M, C6
+
     @cached_property
     def _damping(self) -> tuple[float, float]:
         """(k_v, least damping ratio) at ``kp`` (nan without mass and inertia or a window)."""
         g = self.grasp
         if not self.feasible or g.mass is None or g.inertia is None:
             return np.nan, np.nan
-        M, C6, _ = object_matrices(
-            g, g.points, np.zeros((3, 3)), self._translational_weights(), 0.0
-        )
-        if self.model is not None and self.model.kin.soft:
-            # a locked spin: the finger's rotational damping k_v n_iᵀW_rr,i n_i about the normal
-            # turns the object as its rotational stiffness does (point contacts, r = 0)
-            nrm = g.normals
-            spin = np.einsum("ia,iab,ib->i", nrm, self.weights[:, 3:, 3:], nrm)
-            C6 = C6.copy()
-            C6[3:, 3:] += np.einsum("i,ia,ib->ab", spin, nrm, nrm)
+        M, C6 = self._mass_and_damping()
         K = self.object_stiffness(self.kp)
         return modal_damping(M, C6, 0.5 * (K + K.T))
 
@@ -370,19 +378,9 @@ class GainBounds:
         directions): the stability test that counts when the stiffness is not symmetric. None
         without mass and inertia or without a window.
         """
-        g = self.grasp
         if not np.isfinite(self.kv):
             return None
-        M, C6, _ = object_matrices(
-            g, g.points, np.zeros((3, 3)), self._translational_weights(), 0.0
-        )
-        if self.model is not None and self.model.kin.soft:
-            # a locked spin: the finger's rotational damping k_v n_iᵀW_rr,i n_i about the normal
-            # turns the object as its rotational stiffness does (point contacts, r = 0)
-            nrm = g.normals
-            spin = np.einsum("ia,iab,ib->i", nrm, self.weights[:, 3:, 3:], nrm)
-            C6 = C6.copy()
-            C6[3:, 3:] += np.einsum("i,ia,ib->ab", spin, nrm, nrm)
+        M, C6 = self._mass_and_damping()
         K = self.object_stiffness(self.kp)
         n = 6
         Minv = np.linalg.inv(M)

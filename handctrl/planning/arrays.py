@@ -16,10 +16,10 @@ costs little beside planning them.
 **Soft contacts** (a ``torsional_friction`` γ (B, n) given: |τ_i| <= γ_i f_n,i, the soft-finger
 model of :class:`~handctrl.Grasp`): the rows with some γ_i > 0 are planned one by one by
 :func:`~handctrl.plan_forces` itself, on its numpy path (the compiled kernel has no torsion
-variables; ~0.6–0.7 ms a row), so they are that plan exactly; the other rows of the batch are
-hard grasps and take the path above. The plan then carries the torsions (B, n) [N·m] (0 at the
-rows without γ, NaN without forces) and their margins γ f_n − |τ|, and every residual includes
-their couples :math:`\sum_i \tau_i n_i`.
+variables; their cost: ``benchmarks/bench_batch.py --soft``), so they are that plan exactly;
+the other rows of the batch are hard grasps and take the path above. The plan then carries
+the torsions (B, n) [N·m] (0 at the rows without γ, NaN without forces) and their margins
+γ f_n − |τ|, and every residual includes their couples :math:`\sum_i \tau_i n_i`.
 
 Status codes (:data:`~handctrl.planning.kernel.STATUS_CODES`): 0 ``"stable"``, 1 ``"unstable"``,
 2 ``"infeasible"`` (forces NaN), 3 ``"failed"`` (the solver gave no verdict: where

@@ -169,8 +169,9 @@ def plan_batch(
     Notes
     -----
     Soft rows (some γ_i > 0) have no compiled path: the batch plans each of them with
-    :func:`plan_forces` on its numpy path (~0.6–0.7 ms a row, the same plan exactly; the
-    hard rows of the same batch keep the compiled path), and the plan carries their torsions
+    :func:`plan_forces` on its numpy path (at its speed, ``benchmarks/bench_batch.py --soft``;
+    the same plan exactly; the hard rows of the same batch keep the compiled path), and the
+    plan carries their torsions
     (:attr:`BatchPlan.torsions <handctrl.planning.arrays.BatchPlan.torsions>`,
     :mod:`~handctrl.planning.arrays`).
     """
